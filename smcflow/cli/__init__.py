@@ -1,0 +1,1 @@
+"""The ``smcflow`` command: one module per sub-command (see ``main.py``)."""
