@@ -23,6 +23,7 @@ _COMMANDS = {
     "compact": ("smcflow.cli.compact", "Compact a stack with beam elements and unilateral contacts."),
     "calibrate": ("smcflow.cli.calibrate", "Fit the visco-friction model to squeeze-flow CSV records."),
     "material": ("smcflow.cli.material", "Material cards: build one from fitted parameters."),
+    "mould": ("smcflow.cli.mould", "Fill a planar mould with the gap-averaged (Hele-Shaw) solver."),
     "demo": ("smcflow.cli.demo", "Run the embedded default job end to end."),
 }
 
