@@ -24,6 +24,8 @@ _COMMANDS = {
     "calibrate": ("smcflow.cli.calibrate", "Fit the visco-friction model to squeeze-flow CSV records."),
     "material": ("smcflow.cli.material", "Material cards: build one from fitted parameters."),
     "mould": ("smcflow.cli.mould", "Fill a planar mould with the gap-averaged (Hele-Shaw) solver."),
+    "scene": ("smcflow.cli.scene", "Scene files: write a commented template, check a scene."),
+    "run": ("smcflow.cli.run", "Run a scene end to end: calibrate, choose the model, solve, post-process."),
     "demo": ("smcflow.cli.demo", "Run the embedded default job end to end."),
 }
 

@@ -1,0 +1,114 @@
+"""Angular factor α (and its companion β) of a planar orientation distribution.
+
+α = (π/2) ⟨|sin(θ − θ')|⟩ over all pairs, Eq. (2.16) / (2.21); β = (π/2) ⟨|cos(θ − θ')|⟩,
+Eq. (2.21). α = 1 for the isotropic law, α → 0 for aligned objects, and α = sin γ for the
+uniform law on [−γ, γ], Eq. (2.35). Angles in rad; both factors are dimensionless.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from smcflow.errors import InputError
+
+__all__ = ["angular_factor", "angular_factor_cos", "angular_factor_density", "angular_factor_uniform"]
+
+
+def _sorted_angles(theta: np.ndarray, name: str) -> np.ndarray:
+    t = np.asarray(theta, dtype=float).ravel()
+    if t.size < 2:
+        raise InputError(f"{name}: expected at least 2 orientations to form a pair, got {t.size}")
+    if not np.all(np.isfinite(t)):
+        raise InputError(f"{name}: expected finite angles in rad")
+    return np.sort(np.mod(t, np.pi))
+
+
+def angular_factor(theta: np.ndarray) -> float:
+    """Angular factor α = (π/2) ⟨|sin(θ_i − θ_j)|⟩ over all pairs i ≠ j, Eq. (2.16).
+
+    Exact, in O(N log N): with the angles sorted in [0, π), every difference θ_j − θ_i (j > i)
+    lies in [0, π) where sin ≥ 0, so the sum of |sin| splits into prefix sums of cos θ and sin θ.
+    Averaging over *all* pairs, not over crossing pairs only (which biases α upward: aligned pairs
+    rarely cross).
+
+    Parameters
+    ----------
+    theta : array_like (N,)
+        Orientations, rad (any range; folded modulo π).
+
+    Returns
+    -------
+    float
+        α in [0, 1].
+    """
+    t = _sorted_angles(theta, "theta")
+    n = t.size
+    c, s = np.cos(t), np.sin(t)
+    cc = np.concatenate([[0.0], np.cumsum(c)[:-1]])  # sum over i < j
+    cs = np.concatenate([[0.0], np.cumsum(s)[:-1]])
+    total = float(np.sum(s * cc - c * cs))  # Σ_{i<j} sin(θ_j − θ_i)
+    return float(np.pi / 2 * total / (n * (n - 1) / 2))
+
+
+def angular_factor_cos(theta: np.ndarray) -> float:
+    """Companion factor β = (π/2) ⟨|cos(θ_i − θ_j)|⟩ over all pairs i ≠ j, Eq. (2.21).
+
+    Exact in O(N log N): cos(θ_j − θ_i) ≥ 0 when θ_j − θ_i ≤ π/2, found by a binary search.
+    β = 1 for the isotropic law and π/2 for aligned objects.
+    """
+    t = _sorted_angles(theta, "theta")
+    n = t.size
+    c, s = np.cos(t), np.sin(t)
+    pc = np.concatenate([[0.0], np.cumsum(c)])
+    ps = np.concatenate([[0.0], np.cumsum(s)])
+    j = np.arange(n)
+    k = np.minimum(np.searchsorted(t, t - np.pi / 2, side="left"), j)
+    # Σ_{i<j} |cos(θ_j − θ_i)| = Σ_{k<=i<j} cos − Σ_{i<k} cos
+    near = c * (pc[j] - pc[k]) + s * (ps[j] - ps[k])
+    far = c * pc[k] + s * ps[k]
+    total = float(np.sum(near - far))
+    return float(np.pi / 2 * total / (n * (n - 1) / 2))
+
+
+def angular_factor_density(density: Callable[[np.ndarray], np.ndarray], *, grid: int = 2048) -> tuple[float, float]:
+    """Angular factors (α, β) of an orientation density ψ(θ) on [0, π), Eq. (2.16), (2.21).
+
+    α = (π/2) ∬ |sin(θ − θ')| ψ(θ) ψ(θ') dθ dθ' for independent orientations; ψ need not be
+    normalised. Midpoint rule on ``grid`` points (error O(grid⁻²) for smooth ψ).
+
+    Returns
+    -------
+    (float, float)
+        α and β.
+    """
+    h = np.pi / grid
+    t = (np.arange(grid) + 0.5) * h
+    try:
+        psi = np.asarray(density(t), dtype=float) * np.ones_like(t)
+    except Exception as e:
+        raise InputError(f"density: psi(theta) failed on an array of angles: {e}") from e
+    if not np.all(np.isfinite(psi)) or np.any(psi < 0) or psi.sum() <= 0:
+        raise InputError("density: expected a finite, non-negative, non-zero psi(theta) on [0, pi)")
+    w = psi / psi.sum()
+    # circular correlation over the period π: kernel |sin| and |cos| of the lag
+    lag = np.arange(grid) * h
+    fw = np.fft.rfft(w)
+    corr = np.fft.irfft(fw * np.conj(fw), n=grid)  # corr[k] = Σ_i w_i w_{i+k}
+    alpha = float(np.pi / 2 * np.sum(corr * np.abs(np.sin(lag))))
+    beta = float(np.pi / 2 * np.sum(corr * np.abs(np.cos(lag))))
+    return alpha, beta
+
+
+def angular_factor_uniform(gamma: float) -> float:
+    """α = sin γ for orientations uniform on [−γ, γ], Eq. (2.35).
+
+    Raises
+    ------
+    InputError
+        If ``gamma`` is not in [0, π/2].
+    """
+    gamma = float(gamma)
+    if not (0.0 <= gamma <= np.pi / 2):
+        raise InputError(f"gamma: expected an angle in [0, pi/2] rad, got {gamma!r}")
+    return float(np.sin(gamma))

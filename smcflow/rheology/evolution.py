@@ -1,0 +1,139 @@
+"""Evolution of the fibrous mesostructure during the flow (thesis Eqs. (4.15)–(4.16), (5.3)–(5.4)).
+
+The evolution coefficient of Eq. (4.16), C = (τ# + k)/(η K), is, with τ# = η σ# and
+η ∝ ε̇ at constant closing speed (4.44), C = −(1/K) ∂σ#/∂ε = −(1/(α r)) ∂ε#/∂ε. We keep this
+definition — it is the one of Tables 4.8–4.9, which lie in [0, 1] — so that the state evolution
+(5.3)–(5.4) reads
+
+    dε̇ = ε̇ dε,    dε# = −α r C dε,    dτ# = H K (ε# − α r C) dε̇   (as long as ε# > 0),
+
+and its first order in ε is exactly the calibrated model (4.13) with k0 = η0 K C − τ0#.
+(The thesis writes |dε#/dε| in (5.4) and C in (4.16) for the same symbol; the two differ by the
+factor α r. With the calibrated values, |dε#/dε| = α r C would be ≈ 31 for LF-SMC-30.)
+SI units.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from smcflow.rheology.descriptors import eps_hash as _eps_hash
+
+__all__ = ["C0", "eta0_K", "relaxation_ratio", "evolved_eps_hash", "state_rates"]
+
+
+def eta0_K(mu0_hash: float, eps_dot0: float, phi: float, r: float, alpha: float = 1.0) -> float:
+    """Scale η0 K = H K ε̇0 α r of Eq. (4.16) and Table 4.9, from μ0# = H K ε0# (Eq. (4.14)).
+
+    Parameters
+    ----------
+    mu0_hash : float
+        Initial friction viscosity μ0#, Pa·s.
+    eps_dot0 : float
+        Initial strain rate ε̇0 = v/h0, 1/s.
+    phi, r, alpha : float
+        Bundle fraction (4.32), aspect ratio (4.33), angular factor.
+
+    Returns
+    -------
+    float
+        η0 K, Pa.
+    """
+    e0 = float(_eps_hash(phi, r, alpha))
+    if e0 <= 0:
+        from smcflow.errors import InputError
+        raise InputError(f"φαr − 1 must be positive for H·K = μ0#/ε0# to exist (φ={phi}, α={alpha}, r={r})")
+    return mu0_hash / e0 * eps_dot0 * alpha * r
+
+
+def C0(mu0_hash: float, k0: float, eps_dot0: float, phi: float, r: float, alpha: float = 1.0) -> float:
+    """Initial evolution coefficient, Eq. (4.16): C0 = (τ0# + k0) / (η0 K).
+
+    With τ0# = μ0# ε̇0 (4.11) and η0 K = H K ε̇0 α r, H K = μ0#/ε0# (4.14).
+
+    Parameters
+    ----------
+    mu0_hash : float
+        Initial friction viscosity μ0#, Pa·s.
+    k0 : float
+        Relaxation stiffness, Pa.
+    eps_dot0 : float
+        Initial strain rate ε̇0 = v/h0, 1/s.
+    phi, r, alpha : float
+        Bundle fraction (4.32), aspect ratio (4.33), angular factor.
+
+    Returns
+    -------
+    float
+        C0, dimensionless (Table 4.8: 0.80 for LF-SMC-30 at 0.5 mm/s).
+    """
+    return (mu0_hash * eps_dot0 + k0) / eta0_K(mu0_hash, eps_dot0, phi, r, alpha)
+
+
+def relaxation_ratio(mu0_hash: float, k0: float, eps_dot0: float, phi: float, r: float,
+                     alpha: float = 1.0) -> float:
+    """Scaled relaxation stiffness k0 / (η0 K) of Table 4.9 (Eq. (4.16)).
+
+    Parameters
+    ----------
+    mu0_hash, k0, eps_dot0, phi, r, alpha : float
+        As in :func:`C0`.
+
+    Returns
+    -------
+    float
+        k0/(η0 K), dimensionless (Table 4.9: 0.35 for LF-SMC-30 at 0.5 mm/s).
+    """
+    return k0 / eta0_K(mu0_hash, eps_dot0, phi, r, alpha)
+
+
+def evolved_eps_hash(eps_hash0: float, C: float, eps: float | np.ndarray,
+                     alpha_r: float) -> float | np.ndarray:
+    """Mesostructure strain along the flow, integral of (5.4): ε# = (ε0# − α r C ε)⁺.
+
+    Parameters
+    ----------
+    eps_hash0 : float
+        ε# at the start of the flow (Eq. (4.1)).
+    C : float
+        Evolution coefficient (Eq. (4.16)); 0 freezes the mesostructure.
+    eps : float or ndarray
+        Logarithmic compression strain ε = ln(h0/h).
+    alpha_r : float
+        Product α r.
+
+    Returns
+    -------
+    float or ndarray
+        ε# ≥ 0.
+    """
+    return np.maximum(eps_hash0 - alpha_r * C * np.asarray(eps, float), 0.0)[()]
+
+
+def state_rates(eps_dot: float, eps_hash: float, HK: float, C: float,
+                alpha_r: float) -> tuple[float, float, float]:
+    """Derivatives with respect to ε of the state (ε̇, ε#, τ#), Eqs. (5.3)–(5.4).
+
+    dε̇/dε = ε̇ (5.3); dε#/dε = −α r C while ε# > 0, else 0; dτ#/dε = H K (ε# − α r C) ε̇ (5.4)
+    (zero once the contacts are released, ε# = 0).
+
+    Parameters
+    ----------
+    eps_dot : float
+        Strain rate, 1/s.
+    eps_hash : float
+        Current ε#.
+    HK : float
+        H·K, Pa·s.
+    C : float
+        Evolution coefficient (Eq. (4.16)).
+    alpha_r : float
+        Product α r.
+
+    Returns
+    -------
+    tuple of float
+        (dε̇/dε, dε#/dε, dτ#/dε).
+    """
+    if eps_hash <= 0.0:
+        return eps_dot, 0.0, 0.0
+    return eps_dot, -alpha_r * C, HK * (eps_hash - alpha_r * C) * eps_dot

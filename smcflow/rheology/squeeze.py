@@ -1,0 +1,187 @@
+"""Radial squeeze flow of a cylindrical SMC charge between parallel platens (thesis §4.3.5, App. 4.B).
+
+Charge radius from volume conservation (4.6)–(4.7), compression stress of the visco-friction
+model (4.12), its first-order form (4.13)/(4.47), and the closed-form platen force at constant
+closing speed with or without the mesostructure evolution (5.3)–(5.4). SI units; compression is
+positive (strain, strain rate, stress, force).
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from smcflow.errors import InputError
+from smcflow.rheology._checks import positive
+from smcflow.rheology.evolution import evolved_eps_hash
+from smcflow.rheology.friction import mu_hash as _mu_hash
+
+if TYPE_CHECKING:  # pragma: no cover
+    from smcflow.rheology.material_card import MaterialCard
+
+__all__ = ["R0", "radius", "squeeze_stress", "squeeze_stress_first_order", "squeeze_force_analytic"]
+
+
+def R0(mass: float, density: float, h0: float) -> float:
+    """Initial charge radius from its mass, Eq. (4.6): R0 = √(m / (π ρ h0)).
+
+    Parameters
+    ----------
+    mass : float
+        Charge mass m, kg.
+    density : float
+        Compound density ρ, kg/m³.
+    h0 : float
+        Thickness at the start of the flow (point P2), m.
+
+    Returns
+    -------
+    float
+        R0, m.
+    """
+    return float(np.sqrt(positive("mass", mass) / (np.pi * positive("density", density) * positive("h0", h0))))
+
+
+def radius(h: float | np.ndarray, h0: float, R0: float) -> float | np.ndarray:
+    """Charge radius at gap h by volume conservation, Eq. (4.7): R = R0 √(h0 / h).
+
+    Parameters
+    ----------
+    h : float or ndarray
+        Current gap, m (> 0).
+    h0, R0 : float
+        Gap and radius at the start of the flow, m.
+
+    Returns
+    -------
+    float or ndarray
+        R, m.
+    """
+    h = np.asarray(h, float)
+    if np.any(h <= 0):
+        raise InputError("radius: the gap h must be positive (m)")
+    return (R0 * np.sqrt(h0 / h))[()]
+
+
+def squeeze_stress(mu: float, mu_hash: float | np.ndarray, R: float | np.ndarray,
+                   h: float | np.ndarray, eps_dot: float | np.ndarray) -> float | np.ndarray:
+    """Compression stress of the visco-friction model, Eq. (4.12).
+
+    Σ = (3/2) (R/h)² μ ε̇ + μ# ε̇ — the no-slip Newtonian radial squeeze (Engmann et al. 2005)
+    in parallel with the friction of the fibrous mesostructure (4.11).
+
+    Parameters
+    ----------
+    mu : float
+        Viscosity μ, Pa·s.
+    mu_hash : float or ndarray
+        Friction viscosity μ# = H K ε# (Eq. (4.11)), Pa·s.
+    R, h : float or ndarray
+        Charge radius and gap, m.
+    eps_dot : float or ndarray
+        Compression strain rate ε̇ = −ḣ/h, 1/s.
+
+    Returns
+    -------
+    float or ndarray
+        Σ = F / (π R²), Pa.
+    """
+    R = np.asarray(R, float)
+    h = np.asarray(h, float)
+    e = np.asarray(eps_dot, float)
+    return (1.5 * (R / h) ** 2 * mu * e + np.asarray(mu_hash, float) * e)[()]
+
+
+def squeeze_stress_first_order(mu: float, mu0_hash: float, k0: float, R: float | np.ndarray,
+                               h: float | np.ndarray, eps_dot: float | np.ndarray,
+                               eps: float | np.ndarray, eps_dot0: float) -> float | np.ndarray:
+    """First-order visco-friction compression stress, Eqs. (4.13)/(4.47).
+
+    Σ = (3/2) (R/h)² μ ε̇ + μ0# ε̇0 − k0 ε, with ε = −ln(h/h0) the logarithmic strain.
+
+    Parameters
+    ----------
+    mu : float
+        Viscosity μ, Pa·s.
+    mu0_hash : float
+        Initial friction viscosity μ0#, Pa·s.
+    k0 : float
+        Relaxation stiffness k0 = −∂τ#/∂ε at ε = 0, Pa.
+    R, h : float or ndarray
+        Charge radius and gap, m.
+    eps_dot : float or ndarray
+        ε̇ = −ḣ/h, 1/s.
+    eps : float or ndarray
+        ε = ln(h0/h).
+    eps_dot0 : float
+        Strain rate at the start of the flow ε̇0 = −ḣ0/h0, 1/s.
+
+    Returns
+    -------
+    float or ndarray
+        Σ, Pa.
+    """
+    R = np.asarray(R, float)
+    h = np.asarray(h, float)
+    return (1.5 * (R / h) ** 2 * mu * np.asarray(eps_dot, float) + mu0_hash * eps_dot0
+            - k0 * np.asarray(eps, float))[()]
+
+
+def squeeze_force_analytic(card: "MaterialCard", h0: float, R0: float, h_end: float, speed: float,
+                           evolution: bool = True, n: int = 2001
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Platen force of a homogeneous radial squeeze at constant closing speed, in closed form.
+
+    The gap closes as h(t) = h0 − v t, so ε̇ = v/h, ε = ln(h0/h) and R = R0 √(h0/h) (4.7).
+    The stress is Eq. (4.12) with μ# = H K ε# (4.11):
+
+    - ``evolution=False``: the mesostructure is frozen (C = 0), μ# = H K ε0#;
+    - ``evolution=True``: ε# evolves by (5.3)–(5.4), ε# = (ε0# − α r C ε)⁺ (see
+      :func:`smcflow.rheology.evolved_eps_hash`), whose first order in ε is Eq. (4.13) with
+      k0 = η0 K C − τ0# (Eq. (4.16)).
+
+    The force is F = Σ π R² (Eq. (4.8)). In the Newtonian limit (H K = 0) this is Stefan's law
+    F = 3 π μ R⁴ v / (2 h³).
+
+    Parameters
+    ----------
+    card : MaterialCard
+        Material (μ, H·K, C, α, bundle geometry, fibre fraction).
+    h0, R0 : float
+        Gap and charge radius at the start of the flow, m.
+    h_end : float
+        Final gap, m (0 < h_end < h0).
+    speed : float
+        Closing speed v = −ḣ > 0, m/s.
+    evolution : bool, default True
+        Evolve the mesostructure with the card's C, or keep μ# constant.
+    n : int, default 2001
+        Number of time samples (≥ 2).
+
+    Returns
+    -------
+    t : ndarray (n,)
+        Time from the start of the flow, s.
+    gap : ndarray (n,)
+        Gap h(t), m.
+    force : ndarray (n,)
+        Compression force on the platen, N (positive).
+    """
+    h0 = positive("h0", h0)
+    R0 = positive("R0", R0)
+    h_end = positive("h_end", h_end)
+    speed = positive("speed", speed)
+    if h_end >= h0:
+        raise InputError(f"h_end must be smaller than h0 (got h_end={h_end} m, h0={h0} m)")
+    if int(n) < 2:
+        raise InputError(f"n must be at least 2, got {n}")
+    t = np.linspace(0.0, (h0 - h_end) / speed, int(n))
+    gap = h0 - speed * t
+    gap[-1] = h_end
+    eps = np.log(h0 / gap)
+    eps_dot = speed / gap
+    R = R0 * np.sqrt(h0 / gap)
+    C = card.C if evolution else 0.0
+    eh = evolved_eps_hash(card.eps_hash, C, eps, card.alpha * card.r)
+    sigma = squeeze_stress(card.mu, _mu_hash(card.HK, eh), R, gap, eps_dot)
+    return t, gap, sigma * np.pi * R ** 2
