@@ -1,1 +1,16 @@
-"""See DESIGN.md §2."""
+"""Mesoscale compaction: beam FE between overlap nodes with unilateral contacts (thesis §3.2–3.4).
+
+See DESIGN.md §2–3: beam elements (3.41)–(3.43), mesh and constraints (3.15)–(3.17), the exact
+event-driven path (3.20)–(3.26) with contact release, VTK export.
+"""
+from smcflow.compaction.beam import (MODELS, BeamModel, bundle_stiffness, cantilever_flexibility,
+                                     cantilever_rotation, element_stiffness, psi, section_properties)
+from smcflow.compaction.mesh import BOTTOM, CONTACT, TOP, ContactMesh, build_mesh
+from smcflow.compaction.solver import CompactionResult, CompactionState, compact
+
+__all__ = [
+    "MODELS", "BeamModel", "section_properties", "psi", "element_stiffness", "bundle_stiffness",
+    "cantilever_flexibility", "cantilever_rotation",
+    "ContactMesh", "build_mesh", "BOTTOM", "CONTACT", "TOP",
+    "CompactionResult", "CompactionState", "compact",
+]

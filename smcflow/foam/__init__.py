@@ -1,1 +1,47 @@
-"""See DESIGN.md §2."""
+"""OpenFOAM layer (DESIGN.md §2, §4): toolchain discovery and bootstrap, case dictionaries,
+runner (serial and MPI) with progress and clear errors, and result readers.
+
+``toolchain``   :func:`find_toolchain` -> :class:`Toolchain` (run/build environments, solvers, MPI)
+``bootstrap``   :func:`bootstrap`: Debian package + source headers + wmake + ``solvers/Allwmake``
+``dictionary``  OpenFOAM dictionaries with PyFoam; ``blockMeshDict`` builders
+``runner``      :func:`run_utility`, :func:`run_solver` raising :class:`~smcflow.errors.OpenFOAMError`
+``results``     :func:`read_forces`, :func:`foam_to_vtk`, :func:`read_fields`, :func:`write_case_foam`
+"""
+from smcflow.foam.bootstrap import bootstrap, pending_steps
+from smcflow.foam.dictionary import (
+    block_mesh_dict,
+    box_block_mesh,
+    copy_case_template,
+    decompose_par_dict,
+    dimensions,
+    foam_dict_text,
+    nonuniform,
+    raw,
+    read_foam_dict,
+    uniform,
+    update_foam_dict,
+    vector,
+    write_foam_dict,
+)
+from smcflow.foam.results import (
+    ForceHistory,
+    foam_to_vtk,
+    open_foam_reader,
+    read_fields,
+    read_forces,
+    vtk_times,
+    write_case_foam,
+)
+from smcflow.foam.runner import RunResult, fatal_message, run_solver, run_utility
+from smcflow.foam.toolchain import Toolchain, cache_dir, expected_solvers, find_toolchain, mpi_works
+
+__all__ = [
+    "Toolchain", "find_toolchain", "cache_dir", "expected_solvers", "mpi_works",
+    "bootstrap", "pending_steps",
+    "foam_dict_text", "write_foam_dict", "read_foam_dict", "update_foam_dict", "copy_case_template",
+    "vector", "dimensions", "uniform", "nonuniform", "raw",
+    "block_mesh_dict", "box_block_mesh", "decompose_par_dict",
+    "RunResult", "run_utility", "run_solver", "fatal_message",
+    "ForceHistory", "read_forces", "foam_to_vtk", "vtk_times", "read_fields", "write_case_foam",
+    "open_foam_reader",
+]

@@ -12,7 +12,8 @@ import numpy as np
 
 from smcflow.errors import InputError
 
-__all__ = ["angular_factor", "angular_factor_cos", "angular_factor_density", "angular_factor_uniform"]
+__all__ = ["angular_factor", "angular_factor_cos", "angular_factor_density", "angular_factor_uniform",
+           "angular_factor_sin_gamma"]
 
 
 def _sorted_angles(theta: np.ndarray, name: str) -> np.ndarray:
@@ -100,15 +101,43 @@ def angular_factor_density(density: Callable[[np.ndarray], np.ndarray], *, grid:
     return alpha, beta
 
 
+def _check_gamma(gamma: float) -> float:
+    gamma = float(gamma)
+    if not np.isfinite(gamma) or not (0.0 <= gamma <= np.pi / 2):
+        raise InputError(f"gamma: expected an angle in [0, pi/2] rad, got {gamma!r}")
+    return gamma
+
+
 def angular_factor_uniform(gamma: float) -> float:
-    """α = sin γ for orientations uniform on [−γ, γ], Eq. (2.35).
+    """Exact angular factor of orientations uniform on [−γ, γ]: Eq. (2.16) evaluated in closed form.
+
+    The difference of two independent angles is triangular on [−2γ, 2γ], and for γ ≤ π/2
+    ∫₀^{2γ} sin(d) (2γ − d) dd = 2γ − sin 2γ, so
+
+        α(γ) = π (2γ − sin 2γ) / (4γ²),   α(π/2) = 1,   α(γ) ≈ (π/3) γ as γ → 0.
+
+    The thesis approximates this by α = sin γ, Eq. (2.35) (:func:`angular_factor_sin_gamma`);
+    the two agree at γ = π/2 and differ by +2.8 % at π/4 and +4.2 % at π/8.
 
     Raises
     ------
     InputError
         If ``gamma`` is not in [0, π/2].
     """
-    gamma = float(gamma)
-    if not (0.0 <= gamma <= np.pi / 2):
-        raise InputError(f"gamma: expected an angle in [0, pi/2] rad, got {gamma!r}")
-    return float(np.sin(gamma))
+    gamma = _check_gamma(gamma)
+    if gamma < 1e-4:  # series: (2γ − sin 2γ) ≈ (2γ)³/6, avoids cancellation
+        return float(np.pi * (8 * gamma ** 3 / 6 - 32 * gamma ** 5 / 120) / (4 * gamma ** 2))
+    return float(np.pi * (2 * gamma - np.sin(2 * gamma)) / (4 * gamma ** 2))
+
+
+def angular_factor_sin_gamma(gamma: float) -> float:
+    """The thesis's angular factor for a uniform law on [−γ, γ]: α = sin γ, Eq. (2.35).
+
+    An approximation of the exact :func:`angular_factor_uniform` (equal at γ = 0 and π/2).
+
+    Raises
+    ------
+    InputError
+        If ``gamma`` is not in [0, π/2].
+    """
+    return float(np.sin(_check_gamma(gamma)))

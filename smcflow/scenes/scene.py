@@ -2,7 +2,11 @@
 
 A scene is a TOML file with the tables ``[scene]``, ``[mould]``, ``[[charge]]``, ``[press]``,
 ``[material]``, ``[fidelity]``, ``[numerics]`` and ``[outputs]``. Every length is in metres,
-every speed in m/s, every mass in kg (SI, DESIGN.md §5.5). :func:`load_scene` checks the whole
+every speed in m/s, every mass in kg (SI, DESIGN.md §5.5). Optional tables ``[mesostructure]``
+(a random stack measured for φ* and α) and ``[ensemble]`` (realizations, sweeps, executor) follow.
+A file reference ``"smcflow:NAME"`` points to data shipped with smcflow (``smcflow:LF-SMC-30`` is
+the default material card, ``smcflow:records/*.csv`` the example records); other references are
+relative to the scene file, and record lists may use glob patterns. :func:`load_scene` checks the whole
 file before anything runs: an unknown key (with the closest known one suggested), a value of the
 wrong type, a length that is plausible only in millimetres, a charge outside the mould or a
 missing record file raise :class:`~smcflow.errors.InputError` naming the file, the key, its line
@@ -15,13 +19,18 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
 from smcflow.errors import InputError
+from smcflow.scenes import outline as _ol
+from smcflow.scenes.outline import Outline
+from smcflow.scenes.outline import contains as _contains
 
 __all__ = [
-    "Outline", "Charge", "Press", "MaterialSource", "Numerics", "Outputs", "Scene",
-    "load_scene", "parse_scene", "FIDELITIES",
+    "Shape", "Mould", "Charge", "Press", "MaterialSource", "Numerics", "Outputs", "Mesostructure",
+    "Ensemble", "Scene", "load_scene", "parse_scene", "shipped_data", "FIDELITIES",
+    "ENSEMBLE_VARIATIONS",
 ]
 
 FIDELITIES = ("auto", "analytic", "hele-shaw", "resolved")
@@ -33,17 +42,24 @@ _SPEED_RANGE = (1e-7, 1.0)          # m/s: press closing speeds
 
 _KEYS = {
     "scene": {"name", "description"},
-    "mould": {"shape", "radius", "width", "height", "vertices", "notches", "origin"},
+    "mould": {"shape", "radius", "width", "height", "vertices", "notches", "origin", "center"},
     "charge": {"shape", "radius", "width", "height", "vertices", "center", "origin", "plies",
                "ply_thickness", "thickness", "mass", "name"},
     "press": {"speed", "speed_profile", "final_gap", "force_limit"},
     "material": {"card", "records", "samples", "mass", "density", "films", "compliance",
                  "open_position", "fiber_length", "bundle_width", "bundle_thickness",
-                 "fiber_fraction", "alpha", "friction", "evolution", "segregation"},
+                 "fiber_fraction", "alpha", "friction", "evolution", "segregation",
+                 "mu", "HK", "C", "name"},
     "fidelity": {"level"},
     "numerics": {"cell_size", "cells_gap", "courant", "parallel", "max_delta_t", "write_interval"},
     "outputs": {"dir", "vtk", "plots", "write_times"},
+    "mesostructure": {"bundles", "size", "seed", "realizations"},
+    "ensemble": {"realizations", "seed", "vary", "speeds", "scheduler", "workers"},
 }
+ENSEMBLE_VARIATIONS = ("mesostructure", "material", "speed")
+# material values a scene may set on top of a card (the card's own validation still applies)
+_CARD_OVERRIDES = ("mu", "HK", "C", "alpha", "fiber_fraction", "fiber_length", "bundle_width",
+                   "bundle_thickness", "density", "name")
 _REQUIRED_TABLES = ("mould", "charge", "press", "material")
 
 
@@ -78,81 +94,51 @@ class _Where:
 
 
 @dataclass(frozen=True)
-class Outline:
-    """A planar outline: ``disc`` (radius, centre), ``rectangle`` (width × height from its
-    lower-left ``origin``) or ``polygon`` (vertices), with optional semicircular ``notches``
-    (each ``{center=[x, y], radius=r}``) cut out of it. Metres."""
+class Shape:
+    """How a scene specified an outline: its ``kind`` (``disc``, ``rectangle``, ``polygon``) and,
+    for a disc, the exact ``radius`` and ``center`` (m). The geometry itself is the
+    :class:`smcflow.scenes.outline.Outline` polygon; this records what the closed form needs
+    (a disc's polygon has the circle's area, not its radius)."""
 
-    shape: str
+    kind: str
     radius: float | None = None
-    width: float | None = None
-    height: float | None = None
-    origin: tuple[float, float] = (0.0, 0.0)
-    vertices: tuple[tuple[float, float], ...] = ()
-    notches: tuple[tuple[float, float, float], ...] = ()
+    center: tuple[float, float] = (0.0, 0.0)
+    notches: int = 0
 
-    def polygon(self, n_arc: int = 64) -> list[tuple[float, float]]:
-        """Vertices of the outline (a disc as a regular ``n_arc``-gon), without notches."""
-        ox, oy = self.origin
-        if self.shape == "disc":
-            return [(ox + self.radius * math.cos(2 * math.pi * k / n_arc),
-                     oy + self.radius * math.sin(2 * math.pi * k / n_arc)) for k in range(n_arc)]
-        if self.shape == "rectangle":
-            return [(ox, oy), (ox + self.width, oy), (ox + self.width, oy + self.height),
-                    (ox, oy + self.height)]
-        return list(self.vertices)
+
+@dataclass(frozen=True)
+class Mould:
+    """The mould cavity (or the platens of a squeeze): its outline polygon and how it was given."""
+
+    outline: Outline
+    shape: Shape
 
     def contains(self, x: float, y: float) -> bool:
-        """Whether the point lies inside the outline and outside every notch."""
-        for cx, cy, r in self.notches:
-            if (x - cx) ** 2 + (y - cy) ** 2 < r * r:
-                return False
-        if self.shape == "disc":
-            ox, oy = self.origin
-            return (x - ox) ** 2 + (y - oy) ** 2 <= self.radius ** 2 * (1 + 1e-12)
-        return _point_in_polygon(x, y, self.polygon())
+        """Whether the point lies inside the cavity."""
+        return bool(_contains(self.outline, x, y))
 
     @property
     def area(self) -> float:
-        """Area without notches, m²."""
-        if self.shape == "disc":
-            return math.pi * self.radius ** 2
-        pts = self.polygon()
-        return 0.5 * abs(sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1])))
+        """Cavity area, m²."""
+        return self.outline.area
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
         """(xmin, ymin, xmax, ymax), m."""
-        if self.shape == "disc":
-            ox, oy = self.origin
-            return ox - self.radius, oy - self.radius, ox + self.radius, oy + self.radius
-        xs, ys = zip(*self.polygon())
-        return min(xs), min(ys), max(xs), max(ys)
-
-
-def _point_in_polygon(x: float, y: float, pts: list[tuple[float, float]]) -> bool:
-    inside = False
-    n = len(pts)
-    for k in range(n):
-        (x0, y0), (x1, y1) = pts[k], pts[(k + 1) % n]
-        if (y0 > y) != (y1 > y):
-            xc = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-            if x < xc:
-                inside = not inside
-            elif x == xc:
-                return True
-    return inside
+        return self.outline.bounds
 
 
 @dataclass(frozen=True)
 class Charge:
-    """One charge: its outline, ``plies`` plies of ``ply_thickness`` each (m), optional mass (kg)."""
+    """One charge: its outline, ``plies`` plies of ``ply_thickness`` each (m), optional mass (kg),
+    and how its outline was given (``shape``)."""
 
     outline: Outline
     plies: int
     ply_thickness: float
     mass: float | None = None
     name: str = ""
+    shape: Shape = Shape("polygon")
 
     @property
     def thickness(self) -> float:
@@ -191,7 +177,11 @@ class Press:
 @dataclass(frozen=True)
 class MaterialSource:
     """Where the material comes from: a material ``card`` file, or ``records`` to calibrate
-    with the bundle geometry; switches for the three mechanisms of the model."""
+    with the bundle geometry; switches for the three mechanisms of the model.
+
+    ``overrides`` holds card values the scene sets itself (``mu`` Pa·s, ``HK`` Pa·s, ``C``,
+    ``alpha``, ``fiber_fraction``, bundle sizes in m, ``density`` kg/m³); ``options`` the
+    calibration settings (``mass``, ``films``, ``compliance``, ... as the calibrate command)."""
 
     card: Path | None = None
     records: tuple[Path, ...] = ()
@@ -199,6 +189,33 @@ class MaterialSource:
     friction: bool = True
     evolution: bool = True
     segregation: bool = True
+    overrides: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Mesostructure:
+    """A random planar stack of the scene's bundles, generated to measure φ* (2.18) and α (2.16):
+    ``bundles`` per realization, periodic domain side ``size`` (m; default 4 fibre lengths),
+    ``seed`` of the numpy Generator, ``realizations`` averaged."""
+
+    bundles: int = 2000
+    size: float | None = None
+    seed: int = 0
+    realizations: int = 1
+
+
+@dataclass(frozen=True)
+class Ensemble:
+    """Many realizations or a sweep of one scene: ``realizations`` runs with varied
+    ``vary`` ⊆ {mesostructure, material, speed}, optional explicit press ``speeds`` (m/s),
+    a Dask ``scheduler`` address (local processes when None) and ``workers``."""
+
+    realizations: int = 1
+    seed: int = 0
+    vary: tuple[str, ...] = ()
+    speeds: tuple[float, ...] = ()
+    scheduler: str | None = None
+    workers: int | None = None
 
 
 @dataclass(frozen=True)
@@ -227,7 +244,7 @@ class Scene:
     """A validated scene. Built by :func:`load_scene` / :func:`parse_scene`."""
 
     name: str
-    mould: Outline
+    mould: Mould
     charges: tuple[Charge, ...]
     press: Press
     material: MaterialSource
@@ -235,6 +252,9 @@ class Scene:
     numerics: Numerics = Numerics()
     outputs: Outputs = Outputs()
     source: Path | None = None
+    mesostructure: Mesostructure | None = None
+    ensemble: Ensemble | None = None
+    description: str = ""
 
     @property
     def h0(self) -> float:
@@ -249,10 +269,11 @@ class Scene:
     @property
     def is_radial_squeeze(self) -> bool:
         """One disc charge centred in a disc mould (the homogeneous radial squeeze)."""
-        if self.mould.shape != "disc" or len(self.charges) != 1 or self.mould.notches:
+        m = self.mould.shape
+        if m.kind != "disc" or len(self.charges) != 1 or m.notches:
             return False
-        c = self.charges[0].outline
-        return c.shape == "disc" and math.dist(c.origin, self.mould.origin) < 1e-9 * self.mould.radius
+        c = self.charges[0].shape
+        return c.kind == "disc" and math.dist(c.center, m.center) < 1e-9 * m.radius
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -296,11 +317,11 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
                     raise w.error(table, key, f"unknown key{_suggest(key, _KEYS[table])}; expected one of "
                                   + ", ".join(sorted(_KEYS[table])), i if isinstance(value, list) else None)
 
-    mould = _outline(w, "mould", data["mould"], None)
+    mould = Mould(*_outline(w, "mould", data["mould"], None))
     charges_data = data["charge"] if isinstance(data["charge"], list) else [data["charge"]]
     charges = []
     for i, c in enumerate(charges_data):
-        outline = _outline(w, "charge", c, i)
+        outline, shape = _outline(w, "charge", c, i)
         plies = c.get("plies", 1)
         if not isinstance(plies, int) or isinstance(plies, bool) or plies < 1:
             raise w.error("charge", "plies", f"expected a whole number of plies ≥ 1, got {plies!r}", i)
@@ -311,7 +332,7 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
         else:
             t = _gap(w, "charge", "ply_thickness", c, i)
         mass = _positive(w, "charge", "mass", c, i, "kg") if "mass" in c else None
-        charge = Charge(outline, plies, t, mass, str(c.get("name", f"charge{i}")))
+        charge = Charge(outline, plies, t, mass, str(c.get("name", f"charge{i}")), shape)
         _check_inside(w, mould, charge, i)
         charges.append(charge)
 
@@ -357,8 +378,15 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
     outputs = Outputs(dir=(base / o["dir"]) if "dir" in o else None, vtk=bool(o.get("vtk", True)),
                       plots=bool(o.get("plots", True)))
     name = str(data.get("scene", {}).get("name", Path(path).stem))
+    meso = _mesostructure(w, data["mesostructure"]) if "mesostructure" in data else None
+    ens = _ensemble(w, data["ensemble"]) if "ensemble" in data else None
+    if ens and "speed" in ens.vary and not ens.speeds:
+        raise w.error("ensemble", "vary", "varying the speed needs speeds = [v1, v2, ...] (m/s)")
+    if ens and "mesostructure" in ens.vary and meso is None:
+        raise w.error("ensemble", "vary", "varying the mesostructure needs a [mesostructure] table")
     return Scene(name, mould, tuple(charges), press, material, level, numerics, outputs,
-                 Path(path) if path != "<scene>" else None)
+                 Path(path) if path != "<scene>" else None, meso, ens,
+                 str(data.get("scene", {}).get("description", "")))
 
 
 def _suggest(word: str, choices) -> str:
@@ -421,16 +449,44 @@ def _point(w, table, key, d, index, default=(0.0, 0.0)):
     return float(v[0]), float(v[1])
 
 
-def _outline(w, table, d, index) -> Outline:
+def _outline(w, table, d, index) -> tuple[Outline, Shape]:
     shape = d.get("shape")
     shapes = ("disc", "rectangle", "polygon")
     if shape not in shapes:
         raise w.error(table, "shape" if "shape" in d else None,
                       f"expected shape = one of {', '.join(shapes)}, got {shape!r}{_suggest(str(shape), shapes)}", index)
-    notches = []
-    for k, nd in enumerate(d.get("notches", [])):
-        if not isinstance(nd, dict) or set(nd) - {"center", "radius"}:
-            raise w.error(table, "notches", "expected notches = [{center = [x, y], radius = r}, ...] in m", index)
+    label = f"[{table}]" + (f"[{index}]" if index is not None else "")
+    try:
+        if shape == "disc":
+            key = "center" if "center" in d else "origin"
+            r = _length(w, table, "radius", d, index)
+            c = _point(w, table, key, d, index)
+            out, spec = _ol.disc(c[0], c[1], r, name=label), Shape("disc", r, c)
+        elif shape == "rectangle":
+            width, height = _length(w, table, "width", d, index), _length(w, table, "height", d, index)
+            if "center" in d:
+                cx, cy = _point(w, table, "center", d, index)
+                origin = (cx - width / 2, cy - height / 2)
+            else:
+                origin = _point(w, table, "origin", d, index)
+            out = _ol.rectangle(origin[0], origin[1], width, height, name=label)
+            spec = Shape("rectangle", None, (origin[0] + width / 2, origin[1] + height / 2))
+        else:
+            verts = d.get("vertices")
+            if not (isinstance(verts, list) and len(verts) >= 3):
+                raise w.error(table, "vertices", "a polygon needs vertices = [[x, y], ...] with at least 3 points (m)", index)
+            pts = [_point(w, table, "vertices", {"vertices": v}, index) for v in verts]
+            out = _ol.polygon(pts, name=label)
+            spec = Shape("polygon", None, tuple(float(q) for q in out.vertices.mean(axis=0)))
+    except InputError as e:
+        raise w.error(table, None, str(e), index) from None
+    notches = d.get("notches", [])
+    if not isinstance(notches, list):
+        raise w.error(table, "notches", "expected notches = [{center = [x, y], radius = r}, ...] in m", index)
+    for nd in notches:
+        if not isinstance(nd, dict) or set(nd) - {"center", "radius", "outward"}:
+            raise w.error(table, "notches", "expected notches = [{center = [x, y], radius = r, outward = false}, ...] "
+                          "in m (a semicircle centred on an edge; outward = true adds a tab)", index)
         if "center" not in nd:
             raise w.error(table, "notches", "a notch needs center = [x, y] (m)", index)
         cx, cy = _point(w, table, "center", nd, index)
@@ -438,38 +494,23 @@ def _outline(w, table, d, index) -> Outline:
             raise w.error(table, "notches", "a notch needs radius = r (m)", index)
         r = _number(w, table, "radius", nd, index)
         _in_range(w, table, "notches", r, _LENGTH_RANGE, "m", index)
-        notches.append((cx, cy, r))
-    if shape == "disc":
-        key = "center" if "center" in d else "origin"
-        return Outline("disc", radius=_length(w, table, "radius", d, index),
-                       origin=_point(w, table, key, d, index), notches=tuple(notches))
-    if shape == "rectangle":
-        width, height = _length(w, table, "width", d, index), _length(w, table, "height", d, index)
-        if "center" in d:
-            cx, cy = _point(w, table, "center", d, index)
-            origin = (cx - width / 2, cy - height / 2)
-        else:
-            origin = _point(w, table, "origin", d, index)
-        return Outline("rectangle", width=width, height=height, origin=origin, notches=tuple(notches))
-    verts = d.get("vertices")
-    if not (isinstance(verts, list) and len(verts) >= 3):
-        raise w.error(table, "vertices", "a polygon needs vertices = [[x, y], ...] with at least 3 points (m)", index)
-    pts = tuple(_point(w, table, "vertices", {"vertices": v}, index) for v in verts)
-    out = Outline("polygon", vertices=pts, notches=tuple(notches))
-    if out.area <= 0:
-        raise w.error(table, "vertices", "the polygon has zero area", index)
-    return out
+        try:
+            out = _ol.with_semicircular_notch(out, (cx, cy), r, outward=bool(nd.get("outward", False)))
+        except InputError as e:
+            raise w.error(table, "notches", str(e), index) from None
+    if notches:
+        spec = Shape(spec.kind, spec.radius, spec.center, len(notches))
+    return out, spec
 
 
-def _check_inside(w, mould: Outline, charge: Charge, index: int) -> None:
-    pts = charge.outline.polygon(32)
-    # a charge may touch the mould wall: test points pulled a hair towards the charge's centroid
-    cx = sum(p[0] for p in pts) / len(pts)
-    cy = sum(p[1] for p in pts) / len(pts)
-    eps = 1e-6
-    outside = [(x, y) for x, y in pts if not mould.contains(x + (cx - x) * eps, y + (cy - y) * eps)]
-    if outside:
-        x, y = outside[0]
+def _check_inside(w, mould: Mould, charge: Charge, index: int) -> None:
+    v = charge.outline.vertices
+    c = v.mean(axis=0)
+    # a charge may touch the mould wall: test its vertices pulled a hair towards its centroid
+    p = v + (c - v) * 1e-6
+    inside = _contains(mould.outline, p[:, 0], p[:, 1])
+    if not inside.all():
+        x, y = p[~inside][0]
         raise w.error("charge", None, f"the charge reaches outside the mould (e.g. at x = {x:g} m, y = {y:g} m); "
                       "place it inside the mould outline", index)
     if charge.outline.area > mould.area * (1 + 1e-9):
@@ -477,30 +518,75 @@ def _check_inside(w, mould: Outline, charge: Charge, index: int) -> None:
                       f"area {mould.area:g} m²", index)
 
 
+def shipped_data(ref: str) -> Path:
+    """Path of a data file shipped with smcflow, from ``"smcflow:REL"`` (REL under
+    ``smcflow/data/``; a bare card name like ``smcflow:LF-SMC-30`` means
+    ``materials/LF-SMC-30.toml``)."""
+    rel = ref.split(":", 1)[1] if ref.startswith("smcflow:") else ref
+    if "/" not in rel and not rel.endswith(".toml"):
+        rel = f"materials/{rel}.toml"
+    return Path(str(resources.files("smcflow") / "data" / rel))
+
+
+def _resolve(base: Path, ref: str) -> Path:
+    return shipped_data(ref) if ref.startswith("smcflow:") else base / ref
+
+
 def _material(w, d: dict, base: Path) -> MaterialSource:
-    flags = {k: bool(d.get(k, True)) for k in ("friction", "evolution", "segregation")}
+    flags = {}
+    for k in ("friction", "evolution", "segregation"):
+        v = d.get(k, True)
+        if not isinstance(v, bool):
+            raise w.error("material", k, f"expected true or false, got {v!r}")
+        flags[k] = v
+    overrides = {}
+    for k in _CARD_OVERRIDES:
+        if k not in d or ("records" in d and k not in ("mu", "HK", "C", "name")):
+            continue
+        if k == "name":
+            overrides[k] = str(d[k])
+            continue
+        v = _number(w, "material", k, d)
+        rng = {"mu": (1e-3, 1e9, "Pa s"), "HK": (0.0, 1e12, "Pa s"), "C": (0.0, 1.0, "(dimensionless)"),
+               "alpha": (1e-3, 1.0, "(dimensionless)"), "fiber_fraction": (1e-6, 2 / math.pi, "(volume fraction)"),
+               "density": (1.0, 1e5, "kg/m3")}.get(k, (1e-7, 1.0, "m"))
+        lo, hi, unit = rng
+        if not lo <= v <= hi:
+            _in_range(w, "material", k, v, (lo, hi), unit)
+        overrides[k] = v
     if "card" in d:
         if "records" in d:
             raise w.error("material", "records", "give either card or records, not both")
-        card = base / d["card"]
+        if not isinstance(d["card"], str):
+            raise w.error("material", "card", f"expected a file name, got {d['card']!r}")
+        card = _resolve(base, d["card"])
         if not card.is_file():
             raise w.error("material", "card", f"material card file not found: {card}")
-        return MaterialSource(card=card, **flags)
+        return MaterialSource(card=card, overrides=overrides, **flags)
     if "records" not in d:
         raise w.error("material", None, "expected card = 'CARD.toml' or records = ['file.csv', ...] "
                       "with the bundle geometry")
     recs = d["records"]
     if isinstance(recs, str):
         recs = [recs]
+    if not isinstance(recs, list) or not recs or not all(isinstance(r, str) for r in recs):
+        raise w.error("material", "records", f"expected a list of CSV file names, got {d['records']!r}")
     paths = []
     for r in recs:
-        p = base / r
+        if any(ch in r for ch in "*?["):
+            pat = _resolve(base, r)
+            found = sorted(pat.parent.glob(pat.name)) if pat.parent.is_dir() else []
+            if not found:
+                raise w.error("material", "records", f"no record file matches {pat}")
+            paths.extend(found)
+            continue
+        p = _resolve(base, r)
         if not p.is_file():
             raise w.error("material", "records", f"record file not found: {p}")
         paths.append(p)
     for key in ("compliance", "samples"):
-        if key in d and not (base / d[key]).is_file():
-            raise w.error("material", key, f"file not found: {base / d[key]}")
+        if key in d and not _resolve(base, d[key]).is_file():
+            raise w.error("material", key, f"file not found: {_resolve(base, d[key])}")
     for key in ("fiber_length", "bundle_width", "bundle_thickness"):
         if key not in d:
             raise w.error("material", None, f"calibrating from records needs '{key}' (m) for the bundle geometry")
@@ -510,8 +596,47 @@ def _material(w, d: dict, base: Path) -> MaterialSource:
     ff = _number(w, "material", "fiber_fraction", d)
     if not 0 < ff < 1:
         raise w.error("material", "fiber_fraction", f"expected a volume fraction in (0, 1), got {ff:g}")
-    opts = {k: v for k, v in d.items() if k not in ("card", "records", *flags)}
+    opts = {k: v for k, v in d.items() if k not in ("card", "records", "mu", "HK", "C", *flags)}
     for key in ("compliance", "samples"):
         if key in opts:
-            opts[key] = base / opts[key]
-    return MaterialSource(records=tuple(paths), options=opts, **flags)
+            opts[key] = _resolve(base, opts[key])
+    return MaterialSource(records=tuple(paths), options=opts, overrides=overrides, **flags)
+
+
+def _mesostructure(w, d: dict) -> Mesostructure:
+    size = _length(w, "mesostructure", "size", d, None) if "size" in d else None
+    seed = d.get("seed", 0)
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise w.error("mesostructure", "seed", f"expected a whole number ≥ 0, got {seed!r}")
+    bundles = _int(w, "mesostructure", "bundles", d, 2000, 10)
+    if bundles > 200_000:
+        raise w.error("mesostructure", "bundles", f"expected at most 200000 bundles, got {bundles}")
+    return Mesostructure(bundles=bundles, size=size, seed=seed,
+                         realizations=_int(w, "mesostructure", "realizations", d, 1, 1))
+
+
+def _ensemble(w, d: dict) -> Ensemble:
+    vary = d.get("vary", [])
+    if isinstance(vary, str):
+        vary = [vary]
+    if not isinstance(vary, list) or any(v not in ENSEMBLE_VARIATIONS for v in vary):
+        bad = [v for v in (vary if isinstance(vary, list) else [vary]) if v not in ENSEMBLE_VARIATIONS]
+        raise w.error("ensemble", "vary", f"expected a list from {', '.join(ENSEMBLE_VARIATIONS)}, got {bad!r}"
+                      + (_suggest(str(bad[0]), ENSEMBLE_VARIATIONS) if bad else ""))
+    speeds = d.get("speeds", [])
+    if not isinstance(speeds, list):
+        raise w.error("ensemble", "speeds", f"expected a list of speeds in m/s, got {speeds!r}")
+    for v in speeds:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise w.error("ensemble", "speeds", f"expected numbers (m/s), got {v!r}")
+        _in_range(w, "ensemble", "speeds", float(v), _SPEED_RANGE, "m/s")
+    sched = d.get("scheduler")
+    if sched is not None and not (isinstance(sched, str) and re.match(r"^[a-z]+://\S+$", sched)):
+        raise w.error("ensemble", "scheduler", f"expected a Dask scheduler address like 'tcp://host:8786', got {sched!r}")
+    seed = d.get("seed", 0)
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise w.error("ensemble", "seed", f"expected a whole number ≥ 0, got {seed!r}")
+    workers = _int(w, "ensemble", "workers", d, 1, 1) if "workers" in d else None
+    n = _int(w, "ensemble", "realizations", d, max(1, len(speeds)), 1)
+    return Ensemble(realizations=n, seed=seed, vary=tuple(vary), speeds=tuple(float(v) for v in speeds),
+                    scheduler=sched, workers=workers)

@@ -1,0 +1,107 @@
+"""Machine compliance: the deflection of the load train as a function of the force (thesis §4.3.4).
+
+A compliance record is a test with the platens closed on no sample: past contact, every
+displacement the machine reports is its own deflection δ(F). The crosshead then reports a gap
+smaller than the true one by δ(F), so a sample's gap is corrected as h = h_read + δ(F).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from smcflow.calibration.records import Record
+from smcflow.errors import InputError
+
+__all__ = ["Compliance", "compliance_from_record"]
+
+
+@dataclass(frozen=True)
+class Compliance:
+    """Deflection of the machine versus force, interpolated in force.
+
+    Attributes
+    ----------
+    force : ndarray
+        Increasing compressive forces, N (starts at 0).
+    deflection : ndarray
+        Non-decreasing deflection δ(F), m (starts at 0).
+    source : str
+        The compliance record it was measured from.
+    """
+
+    force: np.ndarray
+    deflection: np.ndarray
+    source: str = ""
+
+    def deflection_at(self, F: np.ndarray) -> np.ndarray:
+        """δ(F), m: linear interpolation, 0 below contact, last slope extrapolated above the range."""
+        F = np.asarray(F, float)
+        d = np.interp(F, self.force, self.deflection, left=0.0)
+        fmax = self.force[-1]
+        if np.any(F > fmax):
+            k = max(len(self.force) // 10, 1)
+            slope = (self.deflection[-1] - self.deflection[-1 - k]) / max(fmax - self.force[-1 - k], 1e-300)
+            d = np.where(F > fmax, self.deflection[-1] + slope * (F - fmax), d)
+        return d
+
+
+def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
+    """Measure δ(F) from a record of the platens closing on no sample.
+
+    The loading branch (contact to force maximum) is averaged in ``bins`` geometrically spaced
+    force bins; the
+    displacement direction (gap decreasing or stroke increasing) is read from the data.
+
+    Parameters
+    ----------
+    record : Record
+        Compliance record (any supported layout).
+    bins : int, default 60
+        Number of force bins.
+
+    Returns
+    -------
+    Compliance
+
+    Raises
+    ------
+    InputError
+        The record holds no loading branch.
+    """
+    F = np.asarray(record.force, float)
+    x = np.asarray(record.displacement, float)
+    if F[np.argmax(np.abs(F))] < 0:
+        F = -F
+    i3 = int(np.argmax(F))
+    fmax = F[i3]
+    n0 = max(len(F) // 20, 5)
+    noise = float(np.std(F[:n0])) if i3 > n0 else 0.0
+    thr = max(10.0 * noise, 0.0005 * fmax)
+    above = np.nonzero(F[: i3 + 1] > thr)[0]
+    if fmax <= 0 or above.size < 10:
+        raise InputError(f"{record.source}: compliance record {record.name!r} has no loading branch "
+                         "(the force never rises above the noise)")
+    ic = int(above[0])
+    Fl = F[ic:i3 + 1]
+    xl = x[ic:i3 + 1]
+    sign = 1.0 if xl[-1] >= xl[0] else -1.0          # stroke grows, gap shrinks
+    # contact position by extrapolating the first loaded points to F = thr
+    d = sign * (xl - xl[0])
+    edges = np.geomspace(thr, fmax, bins + 1)     # fine bins where the seating curve bends
+    idx = np.clip(np.digitize(Fl, edges) - 1, 0, bins - 1)
+    cnt = np.bincount(idx, minlength=bins)
+    ok = cnt > 0
+    fb = (np.bincount(idx, Fl, bins)[ok] / cnt[ok])
+    db = (np.bincount(idx, d, bins)[ok] / cnt[ok])
+    db = np.maximum.accumulate(db)
+    # deflection is counted from the first loaded sample (force thr): extend the first bins
+    # linearly down to F = 0 so that δ(0) = 0
+    m = min(3, fb.size)
+    if m >= 2:
+        slope, icpt = np.polyfit(fb[:m], db[:m], 1)
+        db = db - min(icpt, db[0])
+    force = np.concatenate([[0.0], fb])
+    defl = np.concatenate([[0.0], np.maximum(db, 0.0)])
+    keep = np.concatenate([[True], np.diff(force) > 0])
+    return Compliance(force=force[keep], deflection=defl[keep], source=record.source)

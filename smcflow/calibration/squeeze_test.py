@@ -1,0 +1,191 @@
+"""From a raw squeeze-test record to the flow-phase stress and its fit (thesis §4.3.5).
+
+Steps: compressive sign; displacement channel → platen gap (a gap, a stroke from the open
+position, or a negative extension from it); compliance correction h += δ(F); film thickness
+subtracted; closing velocity recomputed from the gap; P0–P3; h0 = h(P2), R0 from mass and
+density (4.6); R (4.7), Σ = F/(πR²) (4.8), ε = ln(h0/h), ε̇ = −ḣ/h; fit of (4.13).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from smcflow.calibration.compliance import Compliance
+from smcflow.calibration.fit import FlowFit, fit_flow_phase
+from smcflow.calibration.records import Record
+from smcflow.calibration.segmentation import Segments, segment
+from smcflow.calibration.velocity import closing_velocity, initial_velocity, smoothed
+from smcflow.errors import InputError
+from smcflow.rheology.squeeze import R0 as _R0
+
+__all__ = ["SqueezeTest", "process_record", "platen_gap"]
+
+
+@dataclass(frozen=True)
+class SqueezeTest:
+    """A processed squeeze test: corrected channels, P0–P3, flow-phase quantities and the fit (SI).
+
+    Attributes
+    ----------
+    name, source : str
+        Specimen name and file.
+    time, gap, force, velocity : ndarray
+        Whole record: time (s), corrected sample thickness (m), compressive force (N),
+        closing velocity −ḣ (m/s).
+    segments : Segments
+        P0–P3 indices.
+    h0, R0 : float
+        Thickness at P2 and initial radius (4.6), m.
+    h0_se, R0_se : float
+        Their standard uncertainties, m (from the sampling step at P2, the gap noise and,
+        for R0, Eq. (4.6)).
+    eps_dot0, speed0 : float
+        Strain rate (1/s) and closing speed (m/s) at P2.
+    mass, density : float
+        Sample mass (kg) and density (kg/m³).
+    h, eps, eps_dot, R, stress : ndarray
+        Flow phase P2–P3: thickness, log strain, strain rate, radius, Σ (Pa).
+    fit : FlowFit
+        μ, μ0#, k0 with standard errors and correlations.
+    """
+
+    name: str
+    source: str
+    time: np.ndarray
+    gap: np.ndarray
+    force: np.ndarray
+    velocity: np.ndarray
+    segments: Segments
+    h0: float
+    R0: float
+    h0_se: float
+    R0_se: float
+    eps_dot0: float
+    speed0: float
+    mass: float
+    density: float
+    h: np.ndarray
+    eps: np.ndarray
+    eps_dot: np.ndarray
+    R: np.ndarray
+    stress: np.ndarray
+    fit: FlowFit
+
+
+def platen_gap(record: Record, force: np.ndarray, open_position: float | None = None,
+               kind: str = "auto") -> np.ndarray:
+    """Platen gap (m) from the record's displacement channel.
+
+    ``kind``: ``"gap"`` (distance from platen contact, the thesis protocol), ``"stroke"``
+    (travel from the open position, growing while closing), ``"extension"`` (Instron-style
+    negative extension from the open position) or ``"auto"``: a channel that grows while the
+    force builds is a stroke, one that falls below zero an extension, otherwise a gap.
+    """
+    d = np.asarray(record.displacement, float)
+    i3 = int(np.argmax(force))
+    if kind == "auto":
+        if d[i3] > d[0]:
+            kind = "stroke"
+        elif d[i3] < 0:
+            kind = "extension"
+        else:
+            kind = "gap"
+    if kind == "gap":
+        return d.copy()
+    if kind not in ("stroke", "extension"):
+        raise InputError(f"displacement kind must be auto, gap, stroke or extension, got {kind!r}")
+    if open_position is None:
+        raise InputError(f"{record.source}: the displacement column {record.columns[1]!r} is a {kind} "
+                         "from the open position, not a platen gap: give the open position "
+                         "(--open-position MM, the gap when the record starts)")
+    return open_position - d if kind == "stroke" else open_position + d
+
+
+def process_record(record: Record, mass: float, density: float, films: float = 0.0,
+                   compliance: Compliance | None = None, open_position: float | None = None,
+                   displacement: str = "auto", velocity_window: float = 0.5,
+                   rate_window: float = 0.3, initial_span: float = 1.0) -> SqueezeTest:
+    """Process one squeeze-test record and fit Eq. (4.13) on its flow phase.
+
+    Parameters
+    ----------
+    record : Record
+        Raw record (:func:`smcflow.calibration.read_records`).
+    mass : float
+        Sample mass, kg (> 0).
+    density : float
+        Compound density, kg/m³ (> 0).
+    films : float, default 0
+        Total thickness of the protective films between sample and platens, m.
+    compliance : Compliance, optional
+        Machine deflection δ(F) to add to the gap.
+    open_position : float, optional
+        Gap at the start of the record, m (needed for stroke/extension channels).
+    displacement : str, default "auto"
+        Kind of displacement channel (see :func:`platen_gap`).
+    velocity_window, rate_window : float
+        Smoothing lengths (s) of the velocity and of the force rate.
+    initial_span : float
+        Length (s) of the one-sided fit giving the velocity at P2 (ε̇0).
+
+    Returns
+    -------
+    SqueezeTest
+
+    Raises
+    ------
+    InputError
+        Non-positive mass/density, no flow phase, a non-positive gap.
+    """
+    where = f"{record.source}" + (f" [{record.name}]" if record.name not in record.source else "")
+    try:
+        mass = float(mass)
+        density = float(density)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}: mass and density must be numbers") from None
+    if not (np.isfinite(mass) and mass > 0):
+        raise InputError(f"{where}: the sample mass must be positive, got {mass!r} kg")
+    if not (np.isfinite(density) and density > 0):
+        raise InputError(f"{where}: the density must be positive, got {density!r} kg/m3")
+    if films < 0:
+        raise InputError(f"{where}: film thickness must be >= 0, got {films!r} m")
+    t = record.time
+    F = np.asarray(record.force, float)
+    if F[np.argmax(np.abs(F))] < 0:
+        F = -F
+    gap = platen_gap(record, F, open_position, displacement)
+    if compliance is not None:
+        gap = gap + compliance.deflection_at(np.maximum(F, 0.0))
+    gap = gap - films
+    seg = segment(t, F, window=rate_window, where=where)
+    v = closing_velocity(t, gap, velocity_window)
+    sl = slice(seg.i2, seg.i3 + 1)
+    h = gap[sl]
+    if np.any(h <= 0):
+        raise InputError(f"{where}: the corrected gap is not positive in the flow phase "
+                         f"(min {h.min() * 1e3:.3g} mm): check --films, --compliance and --open-position")
+    h0 = float(gap[seg.i2])
+    R0 = _R0(mass, density, h0)
+    eps = np.log(h0 / h)
+    # velocity of the flow phase from the flow phase alone: a window straddling P3, where the
+    # platen stops, would drag the fastest-straining (most viscous) end of the curve down
+    vf = closing_velocity(t[sl], h, velocity_window)
+    v = v.copy()
+    v[sl] = vf
+    eps_dot = vf / h
+    R = R0 * np.sqrt(h0 / h)
+    stress = F[sl] / (np.pi * R ** 2)
+    v0 = min(initial_velocity(t[sl], h, min(initial_span, 0.25 * (t[seg.i3] - t[seg.i2]))), np.inf)
+    v[seg.i2] = v0
+    eps_dot0 = float(v0 / h0)
+    if eps_dot0 <= 0:
+        raise InputError(f"{where}: no flow phase: the platens are not closing at P2")
+    fit = fit_flow_phase(h, eps_dot, stress, h0, R0, eps_dot0)
+    dt = float(np.median(np.diff(t)))
+    noise = float(np.std(h - smoothed(t[sl], h, velocity_window)))
+    h0_se = float(np.hypot(v[seg.i2] * dt / np.sqrt(12.0), noise))
+    return SqueezeTest(name=record.name, source=record.source, time=t, gap=gap, force=F, velocity=v,
+                       segments=seg, h0=h0, R0=R0, h0_se=h0_se, R0_se=0.5 * R0 * h0_se / h0,
+                       eps_dot0=eps_dot0, speed0=float(v0), mass=mass, density=density,
+                       h=h, eps=eps, eps_dot=eps_dot, R=R, stress=stress, fit=fit)

@@ -1,0 +1,34 @@
+"""``smcflow bootstrap``: locate/install OpenFOAM, make the build environment, build the solvers."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+__all__ = ["command"]
+
+
+@click.command("bootstrap")
+@click.option("--cache", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="Cache folder (default $SMCFLOW_CACHE or ~/.cache/smcflow).")
+@click.option("--solvers", "solvers_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=None, help="Folder with Allwmake (default the checkout's solvers/).")
+@click.option("--no-build", is_flag=True, help="Stop after the build environment; do not build the solvers.")
+@click.option("--force", is_flag=True, help="Rebuild the solvers even if their sources did not change.")
+@click.option("--quiet", is_flag=True, help="No progress output.")
+def command(cache: Path | None, solvers_dir: Path | None, no_build: bool, force: bool,
+            quiet: bool) -> None:
+    """Install/locate OpenFOAM and build smcflow's solvers (cached; a second run takes seconds).
+
+    With wmake on PATH the sourced OpenFOAM environment is used. Otherwise, on Debian/Ubuntu,
+    Debian's `openfoam` package is installed if missing (root), the same version's source
+    package provides headers and wmake (in the cache), and solvers/Allwmake is built against
+    Debian's libraries. See docs/openfoam.md.
+    """
+    from smcflow.foam.bootstrap import bootstrap
+
+    tc = bootstrap(progress=not quiet, cache=cache, solvers_dir=solvers_dir, build=not no_build,
+                   force=force)
+    click.echo(f"OpenFOAM {tc.version} ({tc.kind}) run dir {tc.project_dir}; "
+               f"build env: {tc.source_dir or 'none'}; solvers: {', '.join(tc.solvers) or 'none'} "
+               f"in {tc.user_appbin}")

@@ -1,0 +1,55 @@
+"""``smcflow run SCENE.toml --out DIR``: a scene end to end (issue 8)."""
+from __future__ import annotations
+
+import json
+
+import click
+
+from smcflow.scenes.fidelity import choose_fidelity
+
+
+@click.command("run")
+@click.argument("scene_file", type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Results folder (default: the scene's [outputs] dir, else results/<scene name>).")
+@click.option("--fidelity", type=click.Choice(["auto", "analytic", "hele-shaw", "resolved"]), default=None,
+              help="Override the scene's [fidelity] level.")
+@click.option("--resume", is_flag=True, help="Continue an interrupted run from its last write time.")
+@click.option("--post-only", is_flag=True, help="Re-make plots and summary of a finished run; no solver.")
+@click.option("--ensemble", "ensemble", is_flag=True,
+              help="Run the scene's [ensemble] (realizations/sweep) instead of one run.")
+@click.option("--scheduler", default=None, help="Dask scheduler address for --ensemble (default: local processes).")
+@click.option("--dry-run", is_flag=True, help="Validate, choose the model, say why, and stop.")
+@click.option("--quiet", is_flag=True, help="No progress output.")
+def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, scheduler, dry_run, quiet):
+    """Run SCENE_FILE: calibrate, describe the mesostructure, choose the model, solve, post-process."""
+    from pathlib import Path
+
+    from smcflow.scenes import load_scene, run_scene
+
+    scene = load_scene(scene_file)
+    if dry_run:
+        choice = choose_fidelity(scene, fidelity)
+        click.echo(json.dumps({"scene": scene.name, **choice.as_dict()}, indent=2, ensure_ascii=False))
+        return
+    out = Path(out_dir) if out_dir else (scene.outputs.dir or Path("results") / scene.name)
+    if ensemble:
+        import dataclasses
+
+        from smcflow.scenes.ensemble import make_executor, run_ensemble
+
+        if scene.ensemble is None:
+            raise click.UsageError(f"{scene_file}: --ensemble needs an [ensemble] table in the scene")
+        ex = make_executor(scheduler or scene.ensemble.scheduler, scene.ensemble.workers)
+        if fidelity:
+            scene = dataclasses.replace(scene, fidelity=fidelity)
+        try:
+            summary = run_ensemble(scene, out, executor=ex, progress=not quiet)
+        finally:
+            ex.close()
+        click.echo(json.dumps({k: summary[k] for k in ("scene", "executor", "members", "bands", "seconds")}, indent=2))
+        return
+    summary = run_scene(scene, out, resume=resume, post_only=post_only, progress=not quiet, level=fidelity)
+    click.echo(json.dumps({k: summary[k] for k in ("scene", "fidelity_used", "fidelity_reason", "max_force_N",
+                                                   "final_gap_m", "seconds")}, indent=2, ensure_ascii=False))
+    click.echo(f"results: {out}/summary.json", err=True)

@@ -1,0 +1,43 @@
+"""``smcflow scene new NAME`` / ``smcflow scene check FILE``: scene templates and validation."""
+from __future__ import annotations
+
+import json
+
+import click
+
+from smcflow.scenes.templates import TEMPLATES
+
+
+@click.group("scene")
+def command():
+    """Scene files: write a commented template, check a scene."""
+
+
+@command.command("new")
+@click.argument("name", type=click.Choice(sorted(TEMPLATES)))
+def new(name):
+    """Print the commented template NAME (redirect it: smcflow scene new squeeze > scene.toml)."""
+    from smcflow.scenes.templates import template_text
+
+    click.echo(template_text(name), nl=False)
+
+
+@command.command("list")
+def list_():
+    """List the templates."""
+    for k, v in TEMPLATES.items():
+        click.echo(f"{k:10s} {v}")
+
+
+@command.command("check")
+@click.argument("scene_file", type=click.Path(dir_okay=False))
+@click.option("--fidelity", type=click.Choice(["auto", "analytic", "hele-shaw", "resolved"]), default=None)
+def check(scene_file, fidelity):
+    """Validate SCENE_FILE and say which model would run and why (nothing runs)."""
+    from smcflow.scenes import choose_fidelity, load_scene
+
+    scene = load_scene(scene_file)
+    choice = choose_fidelity(scene, fidelity)
+    click.echo(json.dumps({"scene": scene.name, "valid": True, "charges": len(scene.charges),
+                           "h0_m": scene.h0, "final_gap_m": scene.press.final_gap,
+                           "charge_volume_m3": scene.charge_volume, **choice.as_dict()}, indent=2, ensure_ascii=False))

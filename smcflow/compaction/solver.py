@@ -1,0 +1,311 @@
+"""Event-driven compaction of a stack of beams with unilateral contacts (thesis §3.3.3).
+
+Between two contact events the problem is linear (Eqs. (3.20)–(3.22)): the rates dV/dτ, dλ/dτ
+solve the active system, gaps evolve as g + τ ġ (Eqs. (3.23)–(3.24)), and the platen travels to
+the next event, Eq. (3.25): an open row closes (gap → 0) **or an active row's force would turn
+tensile (λ → 0) and the contact is released**. The path is the exact piecewise-linear solution of
+the quasi-static frictionless problem min ½VᵀKV s.t. g(V, τ) ≥ 0 for every τ; the run stops at
+the platen travel of the target φ, Eq. (3.26).
+
+Design for speed (why this is not the thesis' algorithm)
+--------------------------------------------------------
+The listing re-extracts, renumbers (RCM) and refactorises the whole KKT system at every event.
+Here:
+
+* K is block-diagonal per bundle and its clamped inverse G has a closed form (exact for the
+  beam elements, :func:`smcflow.compaction.beam.cantilever_flexibility`), so the problem is posed
+  in **contact space**: unknowns are the force rates of the active rows plus the rigid-mode rates
+  of the bundles; the operator is C_A G C_Aᵀ bordered by the rigid modes. Nothing of size
+  "all DoFs" is factorised, and deflections follow from forces in O(n) by prefix sums.
+* An event changes this operator by one row/column. It is kept as a bordered extension of the
+  last factorised operator (one sparse triangular solve per event plus a small dense Schur
+  complement, :mod:`smcflow.compaction._contact_space`), and refactorised only when the border
+  has grown (every ``refactor_every`` events at most).
+* The gap rates of every row and the next event are found in one pass (numba).
+
+Rigid modes. A bundle is held only by its contacts, so K has rigid modes; the operator carries
+only the **controlled** ones: translation once the bundle has one active node, rotation (bending,
+Timoshenko) once it has two distinct active nodes. A bundle held at a single node carries no load
+(equilibrium forces its contact force rate to zero) and its rotation is free: its rotation rate is
+set to zero, i.e. it translates with its support. This is the unique choice that neither stores
+energy nor moves the bundle away from its support (the listing's tiny spring instead lets it pivot
+about a point far from the support). A bundle with no active contact does not move.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from smcflow.compaction import _kernels as kr
+from smcflow.compaction._contact_space import ContactSpace
+from smcflow.compaction.beam import BeamModel
+from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh
+from smcflow.errors import ConvergenceError, InputError
+from smcflow.mesostructure.stack import Stack
+
+__all__ = ["CompactionState", "CompactionResult", "compact"]
+
+
+@dataclass(frozen=True)
+class CompactionState:
+    """Equilibrium state at one platen position.
+
+    Attributes
+    ----------
+    phi, tau : float
+        Volume fraction and platen travel (m).
+    deflection : ndarray (nn,)
+        Upward deflection V of every node, m.
+    rotation : ndarray (nn,) or None
+        Section rotation θ (bending/Timoshenko), rad.
+    force : ndarray (nc,)
+        Compressive force λ of every constraint row, N (0 on open rows; ≥ 0 unless the run
+        was made with ``release=False``).
+    gap : ndarray (nc,)
+        Gap of every row, m.
+    """
+
+    phi: float
+    tau: float
+    deflection: np.ndarray
+    rotation: np.ndarray | None
+    force: np.ndarray
+    gap: np.ndarray
+    mesh: ContactMesh = field(repr=False)
+
+    @property
+    def contact_forces(self) -> np.ndarray:
+        """Forces of the loaded bundle-on-bundle contacts (λ > 0), N."""
+        m = (self.mesh.con_kind == CONTACT) & (self.force > 0)
+        return self.force[m]
+
+    @property
+    def platen_force(self) -> float:
+        """Resultant force on the top platen, N."""
+        return float(self.force[self.mesh.con_kind == TOP].sum())
+
+
+@dataclass(frozen=True)
+class CompactionResult:
+    """Path of a compaction run.
+
+    Attributes
+    ----------
+    tau, phi, platen_force : ndarray (n_events,)
+        Platen travel (m), volume fraction and top-platen force (N) after each event.
+    active : ndarray (n_events,)
+        Number of active rows (contacts with bundles or platens).
+    contacts : ndarray (n_events,)
+        Number of active bundle-on-bundle contacts.
+    kind : ndarray (n_events,)
+        1: a row closed, 2: a contact was released.
+    states : list of CompactionState
+        States at the requested φ values (the last one is the final state).
+    mesh : ContactMesh
+    model : BeamModel
+    seconds : float
+        Wall time of the solver (mesh included).
+    refactorizations : int
+    """
+
+    tau: np.ndarray
+    phi: np.ndarray
+    platen_force: np.ndarray
+    active: np.ndarray
+    contacts: np.ndarray
+    kind: np.ndarray
+    states: list
+    mesh: ContactMesh = field(repr=False)
+    model: BeamModel = field(repr=False)
+    seconds: float = 0.0
+    refactorizations: int = 0
+    factor_seconds: float = 0.0
+
+    @property
+    def final(self) -> CompactionState:
+        return self.states[-1]
+
+    @property
+    def events(self) -> int:
+        return int(self.tau.size)
+
+    @property
+    def releases(self) -> int:
+        return int(np.sum(self.kind == 2))
+
+
+def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
+            top_clearance: float = 0.0, max_events: int | None = None, refactor_every: int = 96,
+            progress: bool = False, mesh: ContactMesh | None = None, release: bool = True,
+            bond_touching: bool = False) -> CompactionResult:
+    """Compact a bulky stack between flat platens up to the volume fraction ``phi_target``.
+
+    Parameters
+    ----------
+    stack : Stack
+        Bulky stack; its crossings become nodes, Eqs. (3.15)–(3.17).
+    model : BeamModel
+        Beam kinematics and moduli, Eqs. (3.41)–(3.43).
+    phi_target : float
+        Final bundle volume fraction (above the bulky one, below 1).
+    record_phi : sequence of float
+        Volume fractions at which the full state is stored (plus the final one).
+    top_clearance : float
+        Initial gap over the stack, m (0 = bulky state, platen on the highest bundles).
+    max_events : int, optional
+        Stop with :class:`ConvergenceError` beyond this number of events (default 50 per row).
+    refactor_every : int
+        Largest border of the updated factorisation before refactorising.
+    progress : bool
+        Show a tqdm bar over φ.
+    mesh : ContactMesh, optional
+        A mesh already built from ``stack`` (``top_clearance`` is then ignored).
+    release : bool
+        Release a contact whose force would turn tensile (the exact path). ``False`` reproduces
+        the thesis listing, whose contacts never open (forces may become tensile).
+    bond_touching : bool
+        Make every touching row active (at the start and after each event), as the listing does
+        (``False``: a row enters the active set only when it is pressed).
+
+    Returns
+    -------
+    CompactionResult
+    """
+    t0 = time.perf_counter()
+    if not isinstance(model, BeamModel):
+        raise InputError(f"model: expected a BeamModel, got {type(model).__name__}")
+    if mesh is None:
+        mesh = build_mesh(stack, top_clearance)
+    phi0 = float(mesh.phi(0.0))
+    try:
+        phi_target = float(phi_target)
+    except (TypeError, ValueError):
+        raise InputError(f"phi_target: expected a volume fraction, got {phi_target!r}") from None
+    if not (phi0 < phi_target < 1.0):
+        raise InputError(f"phi_target: expected a volume fraction above the bulky one of the stack "
+                         f"(phi_initial = {phi0:.4g}) and below 1, got {phi_target!r}")
+    rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
+    rec_tau = [float(mesh.tau(p)) for p in rec]
+    rec_tau[0] = max(rec_tau[0], 0.0)
+    gs, ei = model.rigidities(stack.width, stack.thickness)
+    cs = ContactSpace(mesh, gs, ei, model.rigid_modes)
+    nc, nn, nb = mesh.n_constraints, mesh.n_nodes, mesh.n_bundles
+    if max_events is None:
+        max_events = 50 * nc + 1000
+    gap = mesh.con_g0.copy()
+    lam = np.zeros(nc)
+    v = np.zeros(nn)
+    modes = np.zeros((nb, 2))
+    du = np.zeros(nn)
+    gap_rate = np.zeros(nc)
+    lam_rate = np.zeros(nc)
+    mode_rate = np.zeros((nb, 2))
+    tau = 0.0
+    # rates are dg/dτ ~ 1 and dλ/dτ ~ GS/l (or EI/l³)
+    kscale = float(np.median(1.0 / cs.sigma))
+    tol_rate, tol_lam = 1e-11, 1e-11 * kscale
+    ev_tau, ev_phi, ev_force, ev_active, ev_contacts, ev_kind = [], [], [], [], [], []
+    states = []
+    is_contact = mesh.con_kind == CONTACT
+    is_top = mesh.con_kind == TOP
+    n_contacts = 0
+    ir = 0
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=round(100 * (phi_target - phi0), 2), unit="%φ", desc=f"compact {model.kind}")
+    zero_steps = 0
+    if bond_touching:
+        for c in np.flatnonzero(gap <= 0.0):
+            cs.activate(c)
+            n_contacts += int(is_contact[c])
+        cs.refactor()
+    while True:
+        if cs.border >= refactor_every:
+            cs.refactor()
+        keys, y = cs.solve()
+        lam_rate[:] = 0.0
+        ck = keys < nc
+        lam_rate[keys[ck]] = y[ck]
+        mode_rate[:] = 0.0
+        mk = keys[~ck] - nc
+        mb, mi = np.divmod(mk, 2)
+        mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
+        active_idx = np.flatnonzero(cs.is_active)
+        F = kr.scatter_forces(active_idx, lam_rate, mesh.con_node, mesh.con_coef, nn)
+        kr.node_rates(F, mesh.bundle_start, mesh.node_s, gs, ei, mode_rate, cs.blen, du)
+        step, row, kind = kr.next_event(gap, lam, lam_rate, cs.is_active, du, mesh.con_node, mesh.con_coef,
+                                        mesh.con_rate, gap_rate, tol_rate, tol_lam, release)
+        # stop/record points come first when reached before the event
+        while ir < len(rec_tau) and rec_tau[ir] <= tau + step:
+            d = rec_tau[ir] - tau
+            if d > 0:
+                gap += gap_rate * d
+                lam += lam_rate * d
+                v += du * d
+                modes += mode_rate * d
+                tau = rec_tau[ir]
+            states.append(_state(mesh, model, cs, gs, ei, tau, v, modes, lam, gap))
+            ir += 1
+        if ir == len(rec_tau):
+            break
+        if row < 0:
+            raise ConvergenceError("no further contact event and the target is not reached: the stack "
+                                   "offers no resistance (check the stack)")
+        d = step
+        if d > 0:
+            gap += gap_rate * d
+            lam += lam_rate * d
+            v += du * d
+            modes += mode_rate * d
+            tau += d
+            zero_steps = 0
+        else:
+            zero_steps += 1
+            if zero_steps > 20 * nc:
+                raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
+        if kind == 1:
+            gap[row] = 0.0
+            cs.activate(row)
+            n_contacts += int(is_contact[row])
+            if bond_touching:  # the listing's rule: every touching row is active
+                for c in np.flatnonzero((gap <= 1e-15) & ~cs.is_active):
+                    cs.activate(c)
+                    n_contacts += int(is_contact[c])
+        else:
+            lam[row] = 0.0
+            cs.deactivate(row)
+            n_contacts -= int(is_contact[row])
+        ev_tau.append(tau)
+        ev_phi.append(mesh.volume / (mesh.area * (mesh.height - tau)))
+        ev_force.append(float(lam[is_top & cs.is_active].sum()))
+        ev_active.append(int(cs.is_active.sum()) if bond_touching else active_idx.size + (1 if kind == 1 else -1))
+        ev_contacts.append(n_contacts)
+        ev_kind.append(kind)
+        if len(ev_tau) > max_events:
+            raise ConvergenceError(f"more than max_events = {max_events} events before phi_target; "
+                                   f"reached phi = {ev_phi[-1]:.4g}")
+        if bar is not None and len(ev_tau) % 50 == 0:
+            bar.n = round(100 * (ev_phi[-1] - phi0), 2)
+            bar.set_postfix(events=len(ev_tau), active=ev_active[-1], refresh=False)
+            bar.refresh()
+    if bar is not None:
+        bar.n = bar.total
+        bar.close()
+    return CompactionResult(tau=np.array(ev_tau), phi=np.array(ev_phi), platen_force=np.array(ev_force),
+                            active=np.array(ev_active, np.int64), contacts=np.array(ev_contacts, np.int64),
+                            kind=np.array(ev_kind, np.int8), states=states, mesh=mesh, model=model,
+                            seconds=time.perf_counter() - t0, refactorizations=cs.refactor_count,
+                            factor_seconds=cs.factor_seconds)
+
+
+def _state(mesh, model, cs, gs, ei, tau, v, modes, lam, gap) -> CompactionState:
+    f = np.where(cs.is_active, lam, 0.0)
+    rot = None
+    if model.kind != "shear":
+        F = kr.scatter_forces(np.flatnonzero(cs.is_active), f, mesh.con_node, mesh.con_coef, mesh.n_nodes)
+        rot = kr.node_rotations(F, mesh.bundle_start, mesh.node_s, ei, modes, cs.blen, np.zeros(mesh.n_nodes))
+    return CompactionState(phi=float(mesh.phi(tau)), tau=float(tau), deflection=v.copy(), rotation=rot,
+                           force=f, gap=mesh.gaps(v, tau), mesh=mesh)

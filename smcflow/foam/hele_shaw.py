@@ -1,0 +1,711 @@
+"""Planar mould filling with the gap-averaged (Hele-Shaw) visco-friction solver ``smcHeleShawFoam``.
+
+A scene is a mould outline, one or several charges (outline, ply count, ply thickness) and a
+press closing profile. :func:`write_case` meshes the mould plane (:mod:`smcflow.scenes.mesh2d`),
+writes the fill fraction of each cell, the material (a :class:`~smcflow.rheology.MaterialCard`)
+and the gap table h(t); :func:`run` runs the solver and :func:`post_process` writes
+``summary.json`` (flow length, charge volume and its conservation error, final gap, mould width,
+force, weld lines, wall time), ``force.csv``, plots and VTK. The reduced equations are derived in
+``docs/model_hele_shaw.md``; they give Eqs. (4.12)/(4.13) for a homogeneous disc and the
+plane-strain squeeze law for a long strip. SI units throughout; the CLI converts.
+"""
+from __future__ import annotations
+
+import json
+import math
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from smcflow.errors import InputError, OpenFOAMError
+from smcflow.rheology import MaterialCard, default_card
+from smcflow.scenes.mesh2d import PlaneMesh, plane_mesh, write_polymesh
+from smcflow.scenes.outline import Outline, cell_fractions, contains
+
+__all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
+           "write_case", "run", "post_process", "read_history", "read_field", "time_dirs",
+           "plate_mould_scene"]
+
+FRICTION_MODELS = ("evolving", "linearised", "none")
+SOLVER = "smcHeleShawFoam"
+
+
+@dataclass(frozen=True)
+class Charge:
+    """One SMC charge laid in the mould.
+
+    Attributes
+    ----------
+    outline : Outline
+        Its planar outline, m.
+    plies : int
+        Number of stacked plies (≥ 1).
+    ply_thickness : float
+        Thickness of one ply, m.
+    """
+
+    outline: Outline
+    plies: int = 1
+    ply_thickness: float = 2e-3
+
+    def __post_init__(self):
+        if isinstance(self.plies, bool) or not isinstance(self.plies, (int, np.integer)) or self.plies < 1:
+            raise InputError(f"charge {self.outline.name}: plies must be an integer ≥ 1, got {self.plies!r}")
+        if not (isinstance(self.ply_thickness, (int, float)) and math.isfinite(self.ply_thickness)
+                and self.ply_thickness > 0):
+            raise InputError(f"charge {self.outline.name}: ply_thickness must be a positive length in m, "
+                             f"got {self.ply_thickness!r}")
+
+    @property
+    def thickness(self) -> float:
+        """Charge thickness plies × ply_thickness, m."""
+        return self.plies * float(self.ply_thickness)
+
+    @property
+    def volume(self) -> float:
+        """Charge volume area × thickness, m³."""
+        return self.outline.area * self.thickness
+
+
+@dataclass(frozen=True)
+class Press:
+    """Closing profile of the press as a gap table h(t), piecewise linear, strictly decreasing.
+
+    Attributes
+    ----------
+    times : ndarray
+        Times from 0, s.
+    gaps : ndarray
+        Gap between the platens at those times, m; ``gaps[-1]`` is the final gap.
+    """
+
+    times: np.ndarray
+    gaps: np.ndarray
+
+    def __post_init__(self):
+        t = np.asarray(self.times, float)
+        h = np.asarray(self.gaps, float)
+        if t.ndim != 1 or t.shape != h.shape or len(t) < 2:
+            raise InputError("press: times and gaps must be 1-D arrays of the same length ≥ 2")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(h))):
+            raise InputError("press: times (s) and gaps (m) must be finite")
+        if t[0] != 0 or np.any(np.diff(t) <= 0):
+            raise InputError("press: times must start at 0 s and increase strictly")
+        if np.any(h <= 0) or np.any(np.diff(h) >= 0):
+            raise InputError("press: gaps must be positive (m) and decrease strictly (the press closes)")
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "gaps", h)
+
+    @classmethod
+    def constant_speed(cls, start_gap: float, final_gap: float, speed: float) -> "Press":
+        """Close from ``start_gap`` to ``final_gap`` at constant speed (m, m, m/s)."""
+        for k, v in (("start_gap", start_gap), ("final_gap", final_gap), ("speed", speed)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(f"press: {k} must be positive, got {v!r}")
+        if final_gap >= start_gap:
+            raise InputError(f"press: final_gap ({final_gap} m) must be smaller than start_gap ({start_gap} m)")
+        return cls(np.array([0.0, (start_gap - final_gap) / speed]), np.array([start_gap, final_gap]))
+
+    @classmethod
+    def speed_profile(cls, start_gap: float, final_gap: float, times, speeds, samples: int = 200) -> "Press":
+        """Close from ``start_gap`` with a piecewise-linear speed v(t) (s, m/s) until ``final_gap``.
+
+        The last speed is held beyond the last time until the final gap is reached.
+        """
+        t = np.asarray(times, float)
+        v = np.asarray(speeds, float)
+        if t.ndim != 1 or t.shape != v.shape or len(t) < 1 or t[0] != 0 or np.any(np.diff(t) <= 0):
+            raise InputError("press: speed profile times must start at 0 s and increase, one speed per time")
+        if np.any(~np.isfinite(v)) or np.any(v <= 0):
+            raise InputError("press: speed profile speeds must be positive (m/s)")
+        if not final_gap < start_gap:
+            raise InputError(f"press: final_gap ({final_gap} m) must be smaller than start_gap ({start_gap} m)")
+        stroke = start_gap - final_gap
+        # travel at the knots (trapezoidal, exact for piecewise-linear v)
+        s_knots = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+        if s_knots[-1] < stroke:
+            t_end = t[-1] + (stroke - s_knots[-1]) / v[-1]
+            t = np.append(t, t_end)
+            v = np.append(v, v[-1])
+        tt = np.unique(np.concatenate([t, np.linspace(0, t[-1], samples)]))
+        vv = np.interp(tt, t, v)
+        s = np.concatenate([[0.0], np.cumsum(0.5 * (vv[1:] + vv[:-1]) * np.diff(tt))])
+        k = int(np.searchsorted(s, stroke))
+        # end exactly at the final gap
+        t_end = tt[k - 1] + (stroke - s[k - 1]) / max(0.5 * (vv[k - 1] + vv[k]), 1e-300)
+        tt = np.append(tt[:k], t_end)
+        h = np.append(start_gap - s[:k], final_gap)
+        return cls(tt, h)
+
+    @property
+    def final_gap(self) -> float:
+        """Gap at the end of the stroke, m."""
+        return float(self.gaps[-1])
+
+    @property
+    def start_gap(self) -> float:
+        """Gap at t = 0, m."""
+        return float(self.gaps[0])
+
+    @property
+    def end_time(self) -> float:
+        """Time at which the final gap is reached, s."""
+        return float(self.times[-1])
+
+    def gap(self, t) -> np.ndarray:
+        """Gap at time(s) t, m."""
+        return np.interp(t, self.times, self.gaps)
+
+
+@dataclass(frozen=True)
+class MouldScene:
+    """A planar mould-filling scene for the gap-averaged solver.
+
+    Attributes
+    ----------
+    mould : Outline
+        Cavity outline, m.
+    charges : tuple of Charge
+        Charges; overlapping charges stack (their thicknesses add).
+    press : Press
+        Closing profile.
+    material : MaterialCard
+        The SMC (μ, H·K, C, bundles).
+    cell_size : float
+        Mesh cell side, m.
+    friction : str
+        ``"evolving"`` (Eqs. (4.11), (5.4)), ``"linearised"`` (Eq. (4.13)) or ``"none"`` (Newtonian).
+    stop_time : float or None
+        Stop before the end of the stroke (short shot), s.
+    n_writes : int
+        Number of field snapshots over the run (fill pattern).
+    flow_axis : str
+        ``"x"`` or ``"y"``: direction along which the flow length is measured from the mould's
+        lower bound.
+    """
+
+    mould: Outline
+    charges: tuple
+    press: Press
+    material: MaterialCard = field(default_factory=default_card)
+    cell_size: float = 5e-3
+    friction: str = "evolving"
+    stop_time: float | None = None
+    n_writes: int = 10
+    flow_axis: str = "x"
+
+    def __post_init__(self):
+        object.__setattr__(self, "charges", tuple(self.charges))
+        if not self.charges:
+            raise InputError("scene: at least one charge is needed")
+        if self.friction not in FRICTION_MODELS:
+            raise InputError(f"scene: friction must be one of {', '.join(FRICTION_MODELS)}, got {self.friction!r}")
+        if self.flow_axis not in ("x", "y"):
+            raise InputError(f"scene: flow_axis must be 'x' or 'y', got {self.flow_axis!r}")
+        if self.stop_time is not None and not (math.isfinite(self.stop_time) and self.stop_time > 0):
+            raise InputError(f"scene: stop_time must be a positive time in s, got {self.stop_time!r}")
+        if int(self.n_writes) < 1:
+            raise InputError(f"scene: n_writes must be ≥ 1, got {self.n_writes!r}")
+
+    @property
+    def end_time(self) -> float:
+        """Simulated end time: the stroke's end or the short-shot stop, s."""
+        if self.stop_time is None:
+            return self.press.end_time
+        return min(self.stop_time, self.press.end_time)
+
+    @property
+    def end_gap(self) -> float:
+        """Gap at the end of the run, m."""
+        return float(self.press.gap(self.end_time))
+
+    @property
+    def charge_volume(self) -> float:
+        """Geometric volume of all charges, m³."""
+        return float(sum(c.volume for c in self.charges))
+
+
+@dataclass(frozen=True)
+class HeleShawResult:
+    """What a run produced.
+
+    Attributes
+    ----------
+    case_dir : Path
+        The OpenFOAM case.
+    summary : dict
+        The content of ``summary.json``.
+    history : dict of ndarray
+        Per-step history (time, gap, force, ...), SI units.
+    """
+
+    case_dir: Path
+    summary: dict
+    history: dict
+
+
+def plate_mould_scene(final_gap: float = 5e-3, speed: float = 2e-3, cell_size: float = 5e-3,
+                      plies: int = 3, ply_thickness: float = 2e-3, notch: bool = True,
+                      material: MaterialCard | None = None, stop_time: float | None = None,
+                      friction: str = "evolving", n_writes: int = 10) -> MouldScene:
+    """The thesis's plate mould (§2.2.3, Fig. 2.1).
+
+    800 × 600 mm cavity with a semicircular notch of radius 75 mm at mid-height of the far short
+    side (the side opposite the charge; Fig. 2.1 is not in the text, so the side is our choice),
+    a 600 × 200 mm charge of ``plies`` plies at the left border (full width: a channel flow from
+    left to right), closing at constant ``speed`` from the charge thickness to ``final_gap``
+    (5, 4 or 3 mm in the thesis).
+    """
+    mould = _plate_outline(notch)
+    charge = Charge(_rect(0.0, 0.0, 0.2, 0.6, "charge"), plies=plies, ply_thickness=ply_thickness)
+    press = Press.constant_speed(charge.thickness, final_gap, speed)
+    return MouldScene(mould, (charge,), press, material or default_card(), cell_size, friction,
+                      stop_time, n_writes, "x")
+
+
+def _rect(x0, y0, w, h, name):
+    from smcflow.scenes.outline import rectangle
+    return rectangle(x0, y0, w, h, name)
+
+
+def _plate_outline(notch: bool) -> Outline:
+    from smcflow.scenes.outline import with_semicircular_notch
+    plate = _rect(0.0, 0.0, 0.8, 0.6, "plate mould")
+    return with_semicircular_notch(plate, (0.8, 0.3), 0.075, outward=True) if notch else plate
+
+
+# --------------------------------------------------------------------------- case writing
+
+def _check_scene(scene: MouldScene, mesh: PlaneMesh, fractions: list[np.ndarray]) -> None:
+    """Refuse scenes the solver cannot answer, with the reason and the fix."""
+    mould = scene.mould
+    for k, (c, f) in enumerate(zip(scene.charges, fractions), start=1):
+        name = f"charge {k} ({c.outline.name})"
+        v = c.outline.vertices
+        # vertices on the wall are fine: test points pulled slightly towards the charge centre
+        centre = v.mean(axis=0)
+        inside = contains(mould, v[:, 0] + 1e-9 * (centre[0] - v[:, 0]), v[:, 1] + 1e-9 * (centre[1] - v[:, 1]))
+        outside_area = float(f[~mesh.mask].sum()) * mesh.dx**2
+        if not inside.all() or outside_area > 1e-6 * c.outline.area:
+            bad = v[~inside][0] if (~inside).any() else None
+            where = f" (vertex ({bad[0]:.4g}, {bad[1]:.4g}) m)" if bad is not None else ""
+            raise InputError(f"{name} lies partly outside the mould {mould.name}{where}: "
+                             f"{outside_area * 1e6:.0f} mm² of it is off the cavity; move it inside")
+        if f.sum() == 0:
+            raise InputError(f"{name} covers no mesh cell at cell_size {scene.cell_size} m; refine the mesh")
+    thick = max(c.thickness for c in scene.charges)
+    grid_thickness = sum(f * c.thickness for c, f in zip(scene.charges, fractions))
+    h_contact = float(grid_thickness.max())
+    if scene.press.start_gap < h_contact * (1 - 1e-9):
+        raise InputError(f"press: start gap {scene.press.start_gap * 1e3:.3g} mm is smaller than the "
+                         f"stacked charge ({h_contact * 1e3:.3g} mm); start at or above the charge")
+    if scene.press.final_gap >= thick:
+        raise InputError(f"press: final gap {scene.press.final_gap * 1e3:.3g} mm is not smaller than the "
+                         f"thickest charge ({thick * 1e3:.3g} mm): the platen never squeezes the charge; "
+                         "choose a smaller final gap or a thicker charge")
+    volume = float(sum((f * c.thickness).sum() for c, f in zip(scene.charges, fractions))) * mesh.dx**2
+    capacity = mesh.area * scene.end_gap
+    if volume > capacity * (1 - 1e-9):
+        raise InputError(f"the charges ({volume * 1e6:.4g} cm³) overfill the cavity at the gap "
+                         f"{scene.end_gap * 1e3:.3g} mm ({capacity * 1e6:.4g} cm³): the mould is full at "
+                         f"h = {volume / mesh.area * 1e3:.3g} mm; use a final gap above that, a smaller charge "
+                         "or stop_time for a short shot")
+
+
+def _foam_header(cls: str, obj: str, location: str) -> str:
+    return ("FoamFile\n{\n    version     2.0;\n    format      ascii;\n"
+            f"    class       {cls};\n    location    \"{location}\";\n    object      {obj};\n}}\n\n")
+
+
+def _write_scalar_field(case: Path, name: str, dims: str, values: np.ndarray) -> None:
+    body = "\n".join(f"{v:.12g}" for v in values)
+    text = (_foam_header("volScalarField", name, "0") + f"dimensions      {dims};\n\n"
+            f"internalField   nonuniform List<scalar>\n{len(values)}\n(\n{body}\n)\n;\n\n"
+            "boundaryField\n{\n    walls\n    {\n        type            zeroGradient;\n    }\n"
+            "    frontAndBack\n    {\n        type            empty;\n    }\n}\n")
+    (case / "0" / name).write_text(text)
+
+
+def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, float]:
+    """Write the OpenFOAM case of a scene.
+
+    Parameters
+    ----------
+    scene : MouldScene
+        The scene.
+    case_dir : str or Path
+        Folder to create (its ``0``, ``constant``, ``system`` are overwritten).
+
+    Returns
+    -------
+    (PlaneMesh, float)
+        The mesh and the discrete charge volume Σ α h A at t = 0, m³.
+
+    Raises
+    ------
+    InputError
+        A charge outside the mould, a final gap not below the charge, an overfilled cavity,
+        a start gap below the charge.
+    """
+    case = Path(case_dir)
+    mesh = plane_mesh(scene.mould, scene.cell_size)
+    fractions = [cell_fractions(c.outline, mesh.x0, mesh.y0, mesh.dx, mesh.nx, mesh.ny) for c in scene.charges]
+    _check_scene(scene, mesh, fractions)
+
+    h0 = scene.press.start_gap
+    thickness = sum(f * c.thickness for c, f in zip(scene.charges, fractions))  # (ny, nx), m
+    # label of the charge that contributes most material to a cell
+    stack = np.stack([f * c.thickness for c, f in zip(scene.charges, fractions)])
+    label = np.where(thickness > 0, np.argmax(stack, axis=0) + 1, 0).astype(float)
+    alpha = (thickness / h0)[mesh.mask]
+    card = scene.material
+    phi = np.where(alpha > 0, card.phi, 0.0)
+
+    for sub in ("0", "constant", "system"):
+        (case / sub).mkdir(parents=True, exist_ok=True)
+    write_polymesh(mesh, case)
+    _write_scalar_field(case, "alpha", "[0 0 0 0 0 0 0]", alpha)
+    _write_scalar_field(case, "p", "[1 -1 -2 0 0 0 0]", np.zeros(mesh.n_cells))
+    _write_scalar_field(case, "phiB", "[0 0 0 0 0 0 0]", phi)
+    _write_scalar_field(case, "tag", "[0 0 0 0 0 0 0]", label[mesh.mask])
+
+    alpha_r = card.alpha * card.r
+    # strain rate when the thickest charge is touched, for the first-order model (4.13)
+    h_contact = float(thickness.max())
+    t_contact = float(np.interp(-h_contact, -scene.press.gaps, scene.press.times))
+    dt_probe = 1e-6 * scene.press.end_time
+    rate = float((scene.press.gap(t_contact) - scene.press.gap(t_contact + dt_probe)) / dt_probe)
+    eps_dot0 = rate / h_contact
+    eps0 = card.eps_hash
+    # k0 = eta0 K C - tau0# (Eq. (4.16)) with eta0 K = H K eps_dot0 alpha r, tau0# = H K eps0# eps_dot0
+    k0 = card.HK * eps_dot0 * (alpha_r * card.C - eps0)
+    (case / "constant" / "smcProperties").write_text(
+        _foam_header("dictionary", "smcProperties", "constant")
+        + f"// material card {card.name}; SI units\n"
+        f"mu              {card.mu:.12g};   // Pa s (Eq. (4.12))\n"
+        f"HK              {card.HK:.12g};   // Pa s (Eq. (4.11))\n"
+        f"C               {card.C:.12g};   // evolution coefficient (Eq. (4.16))\n"
+        f"alphaR          {alpha_r:.12g};   // alpha r (Eqs. (2.16), (4.33))\n"
+        f"frictionModel   {scene.friction};\n"
+        "linearisedCoeffs\n{\n"
+        f"    epsDot0     {eps_dot0:.12g};   // 1/s, strain rate at first contact\n"
+        f"    k0          {k0:.12g};   // Pa, k0 = eta0 K C - tau0# (Eq. (4.16))\n}}\n")
+    rows = "\n".join(f"    ({t:.12g} {h:.12g})" for t, h in zip(scene.press.times, scene.press.gaps))
+    (case / "constant" / "pressProperties").write_text(
+        _foam_header("dictionary", "pressProperties", "constant")
+        + f"// gap between the platens h(t), m; from {h0 * 1e3:.4g} mm to {scene.press.final_gap * 1e3:.4g} mm\n"
+        f"gap             table\n(\n{rows}\n);\n\nfullTolerance   1e-6;\n")
+
+    end = scene.end_time
+    (case / "system" / "controlDict").write_text(
+        _foam_header("dictionary", "controlDict", "system")
+        + f"application     {SOLVER};\nstartFrom       startTime;\nstartTime       0;\n"
+        f"stopAt          endTime;\nendTime         {end:.12g};\ndeltaT          {end * 1e-4:.12g};\n"
+        f"writeControl    adjustableRunTime;\nwriteInterval   {end / int(scene.n_writes):.12g};\n"
+        "purgeWrite      0;\nwriteFormat     ascii;\nwritePrecision  10;\nwriteCompression off;\n"
+        "timeFormat      general;\ntimePrecision   10;\nrunTimeModifiable false;\n"
+        f"maxDeltaT       {end / 50:.12g};\nmaxGapStep      0.005;\nmaxFillCo       0.25;\n")
+    (case / "system" / "fvSchemes").write_text(
+        _foam_header("dictionary", "fvSchemes", "system")
+        + "ddtSchemes { default Euler; }\ngradSchemes { default Gauss linear; }\n"
+        "divSchemes { default none; div(phi,state) Gauss upwind; }\n"
+        "laplacianSchemes { default Gauss linear corrected; }\n"
+        "interpolationSchemes { default linear; }\nsnGradSchemes { default corrected; }\n")
+    (case / "system" / "fvSolution").write_text(
+        _foam_header("dictionary", "fvSolution", "system")
+        + "solvers\n{\n    p\n    {\n        solver          PCG;\n        preconditioner  DIC;\n"
+        "        tolerance       1e-12;\n        relTol          0;\n        maxIter         5000;\n    }\n}\n")
+    volume0 = float((alpha * h0).sum()) * mesh.dx**2
+    return mesh, volume0
+
+
+# --------------------------------------------------------------------------- reading results
+
+_HISTORY_COLUMNS = ("time", "gap", "gap_rate", "eps_dot", "force", "force_viscous", "force_friction",
+                    "contact_area", "volume", "full_cells", "free_cells", "p_seg_mean", "tau_hash_mean")
+
+
+def read_history(case_dir: str | Path) -> dict[str, np.ndarray]:
+    """Per-step history written by the solver (``postProcessing/heleShaw/history.dat``), SI units."""
+    path = Path(case_dir) / "postProcessing" / "heleShaw" / "history.dat"
+    if not path.is_file():
+        raise OpenFOAMError(f"{SOLVER} wrote no history file {path}", case_dir=str(case_dir))
+    data = np.loadtxt(path, comments="#", ndmin=2)
+    if data.shape[0] == 0:
+        raise OpenFOAMError(f"{SOLVER} history {path} is empty: the run made no time step",
+                            case_dir=str(case_dir))
+    return {k: data[:, i] for i, k in enumerate(_HISTORY_COLUMNS)}
+
+
+def time_dirs(case_dir: str | Path) -> list[str]:
+    """Written time folders of a case, sorted by time (``0`` included)."""
+    out = []
+    for p in Path(case_dir).iterdir():
+        if p.is_dir():
+            try:
+                out.append((float(p.name), p.name))
+            except ValueError:
+                pass
+    return [n for _, n in sorted(out)]
+
+
+_NUM = re.compile(r"internalField\s+(uniform\s+([^;]+);|nonuniform\s+List<(\w+)>\s*(\d+)\s*\()", re.S)
+
+
+def read_field(case_dir: str | Path, time_name: str, name: str, n_cells: int) -> np.ndarray:
+    """Internal values of an ASCII volScalarField/volVectorField written by the solver.
+
+    Returns an (n_cells,) array for scalars and (n_cells, 3) for vectors.
+    """
+    path = Path(case_dir) / time_name / name
+    if not path.is_file():
+        raise OpenFOAMError(f"field {name} missing at time {time_name}", case_dir=str(case_dir))
+    text = path.read_text()
+    m = _NUM.search(text)
+    if m is None:
+        raise OpenFOAMError(f"cannot read internalField of {path}", case_dir=str(case_dir))
+    if m.group(2) is not None:
+        val = m.group(2).strip()
+        if val.startswith("("):
+            return np.tile(np.array(val.strip("()").split(), float), (n_cells, 1))
+        return np.full(n_cells, float(val))
+    kind, n = m.group(3), int(m.group(4))
+    start = m.end()
+    if kind == "scalar":
+        end = text.index(")", start)
+        arr = np.array(text[start:end].split(), float)
+    else:
+        end = text.index("\n)", start)
+        arr = np.array(text[start:end].replace("(", " ").replace(")", " ").split(), float).reshape(n, 3)
+    if arr.shape[0] != n:
+        raise OpenFOAMError(f"{path}: expected {n} values, read {arr.shape[0]}", case_dir=str(case_dir))
+    return arr
+
+
+# --------------------------------------------------------------------------- running
+
+def run(scene: MouldScene, out_dir: str | Path, progress: bool = True, vtk: bool = True,
+        plots: bool = True, toolchain=None) -> HeleShawResult:
+    """Write, run and post-process a scene.
+
+    Parameters
+    ----------
+    scene : MouldScene
+        The scene.
+    out_dir : str or Path
+        Output folder: ``case/`` (the OpenFOAM case), ``summary.json``, ``force.csv``, plots.
+    progress : bool
+        Show a progress bar in simulated time.
+    vtk : bool
+        Convert the case to VTK (``foamToVTK``) and write ``case.foam``.
+    plots : bool
+        Write the PNG plots.
+    toolchain : Toolchain, optional
+        OpenFOAM toolchain; found with :func:`smcflow.foam.toolchain.find_toolchain` by default.
+
+    Returns
+    -------
+    HeleShawResult
+
+    Raises
+    ------
+    InputError
+        The scene cannot be run (see :func:`write_case`).
+    OpenFOAMError
+        The solver failed or is not compiled.
+    """
+    from smcflow.foam.runner import run_solver
+
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    case = out / "case"
+    mesh, volume0 = write_case(scene, case)
+    t1 = time.perf_counter()
+    run_solver(case, SOLVER, parallel=1, progress=progress, end_time=scene.end_time, toolchain=toolchain)
+    t2 = time.perf_counter()
+    result = post_process(scene, case, mesh, volume0, out, solver_seconds=t2 - t1, vtk=vtk, plots=plots,
+                          toolchain=toolchain)
+    result.summary["seconds"] = time.perf_counter() - t0
+    (out / "summary.json").write_text(json.dumps(result.summary, indent=2))
+    return result
+
+
+def _front_position(mesh: PlaneMesh, alpha: np.ndarray, axis: str) -> tuple[float, np.ndarray]:
+    """Mean front position along ``axis`` from the mould's lower bound, and the per-line positions.
+
+    On each grid line along the axis that holds a full cell, the sharp front lies after the last
+    full cell (α ≥ 0.999) by the fill fraction of the next cell: position = (k + 1 + α_{k+1}) dx.
+    """
+    g = mesh.to_grid(alpha, fill=0.0)
+    if axis == "y":
+        g = g.T
+    n = g.shape[1]
+    pos = []
+    for row in g:
+        full = np.nonzero(row >= 0.999)[0]
+        if len(full) == 0:
+            continue
+        k = int(full[-1])
+        nxt = min(float(row[k + 1]), 1.0) if k + 1 < n else 0.0
+        pos.append((k + 1.0 + nxt) * mesh.dx)
+    pos = np.array(pos)
+    return (float(pos.mean()) if len(pos) else 0.0), pos
+
+
+def _weld_faces(mesh: PlaneMesh, alpha: np.ndarray, tag: np.ndarray) -> int:
+    """Number of cell faces between two filled cells carrying material of different charges."""
+    a = mesh.to_grid(alpha, fill=0.0)
+    t = np.rint(mesh.to_grid(tag, fill=0.0))
+    filled = a >= 0.5
+    n = 0
+    for sl0, sl1 in (((slice(None), slice(None, -1)), (slice(None), slice(1, None))),
+                     ((slice(None, -1), slice(None)), (slice(1, None), slice(None)))):
+        both = filled[sl0] & filled[sl1] & (t[sl0] > 0) & (t[sl1] > 0)
+        n += int((both & (t[sl0] != t[sl1])).sum())
+    return n
+
+
+def post_process(scene: MouldScene, case_dir: str | Path, mesh: PlaneMesh, volume0: float,
+                 out_dir: str | Path, solver_seconds: float = float("nan"), vtk: bool = True,
+                 plots: bool = True, toolchain=None) -> HeleShawResult:
+    """Summary, force CSV, plots and VTK of a finished run.
+
+    ``summary.json`` holds (SI units): ``flow_length_m`` (mean front position along the flow
+    axis at the end), ``flow_length_mass_conservation_m`` (charge volume / (mould width × final
+    gap)), ``charge_volume_m3`` (geometric), ``charge_volume_discrete_m3``, ``charge_volume_error``
+    (relative change of the material volume over the run), ``final_gap_m``, ``mould_width_m``
+    (mould extent across the flow axis), ``max_force_N``, ``final_force_N``, ``filled``,
+    ``short_shot``, ``weld_faces``/``weld_line_length_m``, ``p_seg_mean``, ``n_cells``,
+    ``cell_size_m``, ``solver_seconds`` and ``seconds``.
+    """
+    case = Path(case_dir)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    hist = read_history(case)
+    times = time_dirs(case)
+    last = times[-1]
+    n = mesh.n_cells
+    alpha = read_field(case, last, "alpha", n)
+    tag = read_field(case, last, "tag", n)
+    status = {}
+    sp = case / "postProcessing" / "heleShaw" / "status.dat"
+    if sp.is_file():
+        for line in sp.read_text().splitlines():
+            k, _, v = line.partition(" ")
+            status[k] = float(v)
+    final_gap = float(hist["gap"][-1])
+    flow_len, _ = _front_position(mesh, alpha, scene.flow_axis)
+    xmin, ymin, xmax, ymax = scene.mould.bounds
+    width = (ymax - ymin) if scene.flow_axis == "x" else (xmax - xmin)
+    vol_final = float(hist["volume"][-1])
+    weld = _weld_faces(mesh, alpha, tag)
+    summary = {
+        "flow_length_m": flow_len,
+        "flow_length_mass_conservation_m": scene.charge_volume / (width * final_gap),
+        "charge_volume_m3": scene.charge_volume,
+        "charge_volume_discrete_m3": volume0,
+        "charge_volume_error": (vol_final - volume0) / volume0,
+        "final_gap_m": final_gap,
+        "mould_width_m": width,
+        "mould_area_m2": mesh.area,
+        "max_force_N": float(hist["force"].max()),
+        "final_force_N": float(hist["force"][-1]),
+        "final_time_s": float(hist["time"][-1]),
+        "filled": bool(status.get("filled", 0.0)),
+        "short_shot": bool(scene.stop_time is not None and scene.stop_time < scene.press.end_time),
+        "fill_fraction_of_cavity": float(np.minimum(alpha, 1).sum() / n),
+        "weld_faces": weld,
+        "weld_line_length_m": weld * mesh.dx,
+        "p_seg_mean": float(hist["p_seg_mean"][-1]),
+        "friction": scene.friction,
+        "material": scene.material.name,
+        "n_cells": n,
+        "cell_size_m": mesh.dx,
+        "steps": int(len(hist["time"])),
+        "solver_seconds": solver_seconds,
+        "seconds": solver_seconds,
+    }
+    header = "time_s,gap_m,force_N,force_viscous_N,force_friction_N,contact_area_m2,volume_m3,p_seg_mean"
+    cols = np.column_stack([hist[k] for k in ("time", "gap", "force", "force_viscous", "force_friction",
+                                              "contact_area", "volume", "p_seg_mean")])
+    np.savetxt(out / "force.csv", cols, delimiter=",", header=header, comments="", fmt="%.10g")
+    if plots:
+        _plots(scene, case, mesh, times, hist, out)
+    if vtk:
+        from smcflow.foam.results import foam_to_vtk, write_case_foam
+        write_case_foam(case)
+        foam_to_vtk(case, toolchain=toolchain) if _accepts_toolchain(foam_to_vtk) else foam_to_vtk(case)
+        summary["vtk_dir"] = str(case / "VTK")
+        summary["case_foam"] = str(case / "case.foam")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return HeleShawResult(case, summary, hist)
+
+
+def _accepts_toolchain(fn) -> bool:
+    import inspect
+    try:
+        return "toolchain" in inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], hist: dict, out: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = mesh.n_cells
+    x = mesh.x0 + (np.arange(mesh.nx) + 0.5) * mesh.dx
+    y = mesh.y0 + (np.arange(mesh.ny) + 0.5) * mesh.dx
+    mv = np.vstack([scene.mould.vertices, scene.mould.vertices[:1]]) * 1e3
+
+    fig, ax = plt.subplots(figsize=(8, 6))
+    ax.plot(mv[:, 0], mv[:, 1], "k-", lw=1.5)
+    cmap = plt.get_cmap("viridis")
+    tv = [float(t) for t in times]
+    for k, tn in enumerate(times):
+        a = mesh.to_grid(read_field(case, tn, "alpha", n), fill=0.0)
+        h = float(np.interp(tv[k], hist["time"], hist["gap"])) if tv[k] > 0 else scene.press.start_gap
+        if a.max() >= 0.5 and a.min() < 0.5:
+            ax.contour(x * 1e3, y * 1e3, a, levels=[0.5], colors=[cmap(k / max(len(times) - 1, 1))])
+        ax.plot([], [], color=cmap(k / max(len(times) - 1, 1)), label=f"t = {tv[k]:.3g} s, h = {h * 1e3:.3g} mm")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title("Fill pattern: front (α = 1/2) over time")
+    ax.legend(fontsize=7, loc="upper right")
+    fig.savefig(out / "fill_pattern.png", dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    last = times[-1]
+    fig, axs = plt.subplots(1, 3, figsize=(16, 4.5))
+    alpha = read_field(case, last, "alpha", n)
+    material = mesh.to_grid(alpha, fill=np.nan) >= 0.5
+    for ax, name, label in zip(axs, ("pSeg", "phiB", "tauHash"),
+                               ("p_seg (Eq. 5.2)", "bundle fraction φ (Eq. 4.32)", "τ# (Pa)")):
+        g = mesh.to_grid(read_field(case, last, name, n))
+        g[~material] = np.nan
+        im = ax.pcolormesh(x * 1e3, y * 1e3, g, shading="auto")
+        ax.plot(mv[:, 0], mv[:, 1], "k-", lw=1)
+        ax.set_aspect("equal")
+        ax.set_title(f"{label} at t = {float(last):.3g} s")
+        fig.colorbar(im, ax=ax, shrink=0.8)
+    fig.savefig(out / "maps.png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    a1.plot(hist["time"], hist["force"] / 1e3, label="total")
+    a1.plot(hist["time"], hist["force_viscous"] / 1e3, "--", label="viscous")
+    a1.plot(hist["time"], hist["force_friction"] / 1e3, ":", label="friction")
+    a1.set_xlabel("t (s)")
+    a1.set_ylabel("press force (kN)")
+    a1.legend()
+    a2.plot(hist["gap"] * 1e3, hist["force"] / 1e3)
+    a2.invert_xaxis()
+    a2.set_xlabel("gap h (mm)")
+    a2.set_ylabel("press force (kN)")
+    fig.savefig(out / "force.png", dpi=110, bbox_inches="tight")
+    plt.close(fig)

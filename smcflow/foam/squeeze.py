@@ -1,0 +1,404 @@
+"""Gap-resolved squeeze flow between a fixed and a moving platen, as an OpenFOAM case.
+
+A :class:`SqueezeSetup` (the scene of one squeeze: charge, press, material, mesh) becomes a
+case of the project's solver ``smcSqueezeFoam`` (``solvers/smcSqueezeFoam``) from the
+template ``of_cases/squeeze``:
+
+* an axisymmetric wedge (OpenFOAM ``wedge`` patches, angle ``wedge_deg``) about the z axis,
+  with a Python-built ``blockMeshDict``: the bottom platen ``bottom`` at z = 0, the moving
+  platen ``top`` at z = h, the rim ``outlet`` at r = R_domain (pressure 0);
+* the moving platen squeezes the mesh (``dynamicMeshDict``: velocity Laplacian of the point
+  motion in z, i.e. a uniform compression of the cells);
+* either the charge fills the platens (R = R0 constant, the issue-2 Stefan verification, no
+  interface), or the charge is a disc of radius R0 < R_domain with a free front captured
+  with VoF/MULES (``freeSurface``);
+* the fibre-network friction of the visco-friction model (``constant/squeezeProperties``,
+  docs/model.md), switched off for a Newtonian charge;
+* a ``forces`` function object on ``top`` gives the platen force per time step.
+
+Closed forms are not repeated here: Stefan's law and (4.12)/(4.13) live in
+:mod:`smcflow.rheology`. SI units throughout.
+"""
+from __future__ import annotations
+
+import math
+import shutil
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from smcflow.errors import InputError
+from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, raw, uniform, update_foam_dict,
+                                     write_foam_dict)
+
+if TYPE_CHECKING:  # pragma: no cover
+    from smcflow.foam.toolchain import Toolchain
+    from smcflow.rheology import MaterialCard
+
+__all__ = ["FrictionSetup", "SqueezeSetup", "SqueezeResult", "SOLVER", "template_dir",
+           "write_squeeze_case", "run_squeeze", "read_squeeze_result"]
+
+#: The project's OpenFOAM application for squeeze flows (solvers/smcSqueezeFoam).
+SOLVER = "smcSqueezeFoam"
+
+
+def template_dir() -> Path:
+    """Folder of the case template ``of_cases/squeeze`` of the source tree."""
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        cand = parent / "of_cases" / "squeeze"
+        if (cand / "system" / "controlDict").is_file():
+            return cand
+    raise InputError("case template of_cases/squeeze not found next to the smcflow package; "
+                     "run smcflow from its source checkout (pip install -e .)")
+
+
+def _positive(name: str, value: float) -> float:
+    v = float(value)
+    if not math.isfinite(v) or v <= 0:
+        raise InputError(f"{name}: expected a finite positive number, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True)
+class FrictionSetup:
+    """Fibre-network friction of the visco-friction model (thesis Eqs. (4.1), (4.10)–(4.11)).
+
+    Parameters
+    ----------
+    HK : float
+        Friction parameter times mechanical parameter, H·K, Pa·s (μ# = H K ε#, Eq. (4.11)).
+    phi0 : float
+        Initial fibre-bundle volume fraction φ (Eq. (4.32)).
+    alpha_r : float
+        Angular factor times bundle aspect ratio α r (Eq. (4.33)); ε# = (φ α r − 1)⁺ (4.1).
+    C : float
+        Evolution coefficient of Eq. (4.16) (dε#/dε = −α r C while flowing, (5.4)).
+    evolution : bool
+        Evolve the mesostructure with C (off: μ# constant, the C = 0 limit of (4.12)).
+    segregation : bool
+        Transport the fibre fraction with the flowing fraction 1 − p_seg (5.2).
+    """
+
+    HK: float
+    phi0: float
+    alpha_r: float
+    C: float = 0.0
+    evolution: bool = True
+    segregation: bool = False
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.HK) and self.HK >= 0):
+            raise InputError(f"friction HK: expected H·K >= 0 in Pa·s, got {self.HK!r}")
+        _positive("friction phi0 (bundle volume fraction)", self.phi0)
+        _positive("friction alpha_r (α r)", self.alpha_r)
+        if not (math.isfinite(self.C) and self.C >= 0):
+            raise InputError(f"friction C: expected an evolution coefficient >= 0, got {self.C!r}")
+
+    @property
+    def eps_hash0(self) -> float:
+        """Initial mesostructure strain ε0# = (φ α r − 1)⁺, Eq. (4.1)."""
+        return max(self.phi0 * self.alpha_r - 1.0, 0.0)
+
+    @classmethod
+    def from_card(cls, card: "MaterialCard", *, evolution: bool = True,
+                  segregation: bool = False) -> "FrictionSetup":
+        """Friction parameters of a :class:`smcflow.rheology.MaterialCard`."""
+        return cls(HK=float(card.HK), phi0=float(card.phi), alpha_r=float(card.alpha * card.r),
+                   C=float(card.C), evolution=evolution, segregation=segregation)
+
+
+@dataclass(frozen=True)
+class SqueezeSetup:
+    """One squeeze at constant closing speed, and the mesh that resolves it.
+
+    Parameters
+    ----------
+    mu : float
+        Viscosity of the charge (matrix), Pa·s.
+    h0, h_end : float
+        Gap at the start and at the end of the stroke, m (h_end < h0).
+    R0 : float
+        Charge radius at h0, m.
+    speed : float
+        Closing speed −ḣ > 0, m/s.
+    density : float
+        Charge density, kg/m³ (only the negligible inertia uses it).
+    platen_radius : float or None
+        Radius of the computational domain (platens), m. ``None``: the charge fills the
+        platens, R = R0 during the whole stroke and no front is tracked. Otherwise the charge
+        spreads with a VoF free front; ``platen_radius`` must exceed the final radius
+        R0 √(h0/h_end) (Eq. (4.7)).
+    friction : FrictionSetup or None
+        Fibre-network friction; ``None`` is a Newtonian charge.
+    cells_gap : int
+        Cells across the gap.
+    cells_radial : int or None
+        Cells along the radius (default: keeps cells about as long as 4 gap cells at h0).
+    wedge_deg : float
+        Total wedge angle, degrees.
+    steps : int
+        Time steps of the stroke when no front is tracked (fixed Δt).
+    courant : float
+        Maximum Courant number with a free front (adaptive Δt).
+    writes : int
+        Number of field write times over the stroke.
+    air_mu, air_density : float
+        The second phase (with a free front).
+    """
+
+    mu: float
+    h0: float
+    h_end: float
+    R0: float
+    speed: float
+    density: float = 1900.0
+    platen_radius: float | None = None
+    friction: FrictionSetup | None = None
+    cells_gap: int = 10
+    cells_radial: int | None = None
+    wedge_deg: float = 2.0
+    steps: int = 100
+    courant: float = 0.5
+    writes: int = 8
+    air_mu: float = 1.8e-5
+    air_density: float = 1.2
+
+    def __post_init__(self) -> None:
+        _positive("mu (charge viscosity, Pa·s)", self.mu)
+        _positive("h0 (initial gap, m)", self.h0)
+        _positive("h_end (final gap, m)", self.h_end)
+        _positive("R0 (charge radius, m)", self.R0)
+        _positive("speed (closing speed, m/s)", self.speed)
+        _positive("density (kg/m3)", self.density)
+        _positive("air_mu (Pa·s)", self.air_mu)
+        _positive("air_density (kg/m3)", self.air_density)
+        if self.h_end >= self.h0:
+            raise InputError(f"h_end: expected a final gap smaller than h0 = {self.h0} m, got {self.h_end} m")
+        if self.platen_radius is not None:
+            R_end = self.R0 * math.sqrt(self.h0 / self.h_end)
+            if not float(self.platen_radius) > R_end:
+                raise InputError(f"platen_radius: the charge reaches R0·√(h0/h_end) = {R_end:.4g} m at "
+                                 f"the end of the stroke (Eq. (4.7)); expected a larger domain, got "
+                                 f"{self.platen_radius} m (or None for a charge filling the platens)")
+        if int(self.cells_gap) != self.cells_gap or self.cells_gap < 2:
+            raise InputError(f"cells_gap: expected an integer >= 2, got {self.cells_gap!r}")
+        if self.cells_radial is not None and (int(self.cells_radial) != self.cells_radial
+                                              or self.cells_radial < 2):
+            raise InputError(f"cells_radial: expected an integer >= 2, got {self.cells_radial!r}")
+        if not 0 < float(self.wedge_deg) <= 10:
+            raise InputError(f"wedge_deg: expected an angle in (0, 10] degrees, got {self.wedge_deg!r}")
+        if int(self.steps) != self.steps or self.steps < 2:
+            raise InputError(f"steps: expected an integer >= 2, got {self.steps!r}")
+        if int(self.writes) != self.writes or self.writes < 1:
+            raise InputError(f"writes: expected an integer >= 1, got {self.writes!r}")
+        _positive("courant", self.courant)
+
+    @property
+    def free_surface(self) -> bool:
+        """Whether a VoF front is tracked (charge smaller than the platens)."""
+        return self.platen_radius is not None
+
+    @property
+    def domain_radius(self) -> float:
+        """Radius of the computational domain, m."""
+        return float(self.platen_radius) if self.platen_radius is not None else self.R0
+
+    @property
+    def stroke_time(self) -> float:
+        """Duration of the stroke (h0 − h_end)/speed, s."""
+        return (self.h0 - self.h_end) / self.speed
+
+    @property
+    def n_radial(self) -> int:
+        """Cells along the radius."""
+        if self.cells_radial is not None:
+            return int(self.cells_radial)
+        dz = self.h0 / self.cells_gap
+        return max(4, int(round(self.domain_radius / (4.0 * dz))))
+
+    @property
+    def wedge_fraction(self) -> float:
+        """Fraction of the full disc that the wedge covers (force scaling)."""
+        return float(self.wedge_deg) / 360.0
+
+    def with_mesh(self, cells_gap: int, cells_radial: int | None = None) -> "SqueezeSetup":
+        """The same squeeze on another mesh."""
+        return replace(self, cells_gap=cells_gap, cells_radial=cells_radial)
+
+
+@dataclass(frozen=True)
+class SqueezeResult:
+    """Platen force history of a resolved squeeze.
+
+    Attributes
+    ----------
+    time : ndarray
+        Simulated time, s.
+    gap : ndarray
+        Gap h = h0 − speed·t, m.
+    force : ndarray
+        Compressive platen force on the full disc, N (pressure + viscous).
+    case_dir : Path
+        The OpenFOAM case (kept).
+    setup : SqueezeSetup
+        What was run.
+    """
+
+    time: np.ndarray
+    gap: np.ndarray
+    force: np.ndarray
+    case_dir: Path
+    setup: SqueezeSetup = field(repr=False)
+
+
+def _wedge_block_mesh(setup: SqueezeSetup) -> dict:
+    """blockMeshDict data of the axisymmetric wedge (axis along z, collapsed hex at r = 0)."""
+    R = setup.domain_radius
+    half = math.radians(setup.wedge_deg) / 2.0
+    c, s = math.cos(half), math.sin(half)
+    h = setup.h0
+    verts = np.array([
+        [0.0, 0.0, 0.0], [R * c, -R * s, 0.0], [R * c, R * s, 0.0],
+        [0.0, 0.0, h], [R * c, -R * s, h], [R * c, R * s, h],
+    ])
+    blocks = [{"vertices": (0, 1, 2, 0, 3, 4, 5, 3), "cells": (setup.n_radial, 1, setup.cells_gap)}]
+    patches = {
+        "top": ("wall", [(3, 4, 5, 3)]),
+        "bottom": ("wall", [(0, 0, 2, 1)]),
+        "outlet": ("patch", [(1, 2, 5, 4)]),
+        "front": ("wedge", [(0, 1, 4, 3)]),
+        "back": ("wedge", [(0, 3, 5, 2)]),
+        "axis": ("empty", [(0, 3, 3, 0)]),
+    }
+    return block_mesh_dict(verts, blocks, patches)
+
+
+def _initial_alpha(setup: SqueezeSetup) -> np.ndarray:
+    """Charge fraction per cell: the disc r < R0, exact area fraction in the straddling cells.
+
+    blockMesh numbers the cells radius first, then gap. In the wedge, a cell's area between
+    radii r_i, r_{i+1} is proportional to r_{i+1}² − r_i².
+    """
+    n_r, n_z = setup.n_radial, setup.cells_gap
+    r = np.linspace(0.0, setup.domain_radius, n_r + 1)
+    frac = np.clip((setup.R0 ** 2 - r[:-1] ** 2) / (r[1:] ** 2 - r[:-1] ** 2), 0.0, 1.0)
+    return np.tile(frac, n_z)
+
+
+def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: bool = True) -> Path:
+    """Write the OpenFOAM case of ``setup`` into ``case_dir`` (mesh not yet generated).
+
+    Parameters
+    ----------
+    setup : SqueezeSetup
+        The squeeze.
+    case_dir : path
+        Destination folder (replaced when ``overwrite``).
+    overwrite : bool
+        Replace an existing folder.
+
+    Returns
+    -------
+    Path
+        The case folder, with ``case.foam`` for ParaView.
+    """
+    from smcflow.foam.results import write_case_foam
+
+    case = Path(case_dir)
+    if case.exists():
+        if not overwrite:
+            raise InputError(f"case folder {case} exists; pass overwrite=True to replace it")
+        shutil.rmtree(case)
+    shutil.copytree(template_dir(), case)
+
+    write_foam_dict(case / "system" / "blockMeshDict", _wedge_block_mesh(setup))
+
+    T = setup.stroke_time
+    if setup.free_surface:
+        dt0 = T / (20.0 * setup.steps)
+        time_ctl = {"deltaT": dt0, "adjustTimeStep": True, "maxCo": float(setup.courant),
+                    "maxDeltaT": T / setup.steps}
+    else:
+        time_ctl = {"deltaT": T / setup.steps, "adjustTimeStep": False}
+    friction = setup.friction
+    update_foam_dict(case / "system" / "controlDict", {
+        "endTime": T, "writeInterval": T / setup.writes, **time_ctl,
+        "functions": {"forces": {"p": "pPlaten" if friction is not None else "p"}},
+    })
+
+    update_foam_dict(case / "constant" / "transportProperties", {
+        "charge": {"nu": setup.mu / setup.density, "rho": setup.density},
+        "air": {"nu": setup.air_mu / setup.air_density, "rho": setup.air_density},
+    })
+
+    fr: dict = {"active": friction is not None}
+    if friction is not None:
+        fr.update({"HK": friction.HK, "phi0": friction.phi0, "alphaR": friction.alpha_r,
+                   "evolution": bool(friction.evolution), "C": friction.C,
+                   "segregation": bool(friction.segregation)})
+    update_foam_dict(case / "constant" / "squeezeProperties",
+                     {"freeSurface": setup.free_surface, "friction": fr})
+
+    update_foam_dict(case / "0" / "pointMotionUz",
+                     {"boundaryField": {"top": {"value": uniform(-setup.speed)}}})
+    if setup.free_surface:
+        update_foam_dict(case / "0" / "alpha.charge", {"internalField": nonuniform(_initial_alpha(setup))})
+    write_case_foam(case)
+    return case
+
+
+def read_squeeze_result(setup: SqueezeSetup, case_dir: str | Path) -> SqueezeResult:
+    """Platen force history of a finished case (``forces`` function object on ``top``).
+
+    The wedge carries the fraction ``wedge_deg/360`` of the disc; the force is scaled to the
+    full disc. Compression is positive.
+    """
+    from smcflow.foam.results import read_forces
+
+    hist = read_forces(case_dir, "forces")
+    t = hist.time
+    force = hist.total[:, 2] / setup.wedge_fraction
+    gap = setup.h0 - setup.speed * t
+    return SqueezeResult(time=t, gap=gap, force=force, case_dir=Path(case_dir), setup=setup)
+
+
+def run_squeeze(setup: SqueezeSetup, case_dir: str | Path, *, parallel: int = 1,
+                progress: bool = True, toolchain: "Toolchain | None" = None,
+                timeout: float | None = None) -> SqueezeResult:
+    """Write, mesh and run the squeeze case; return its platen force history.
+
+    Parameters
+    ----------
+    setup : SqueezeSetup
+        The squeeze.
+    case_dir : path
+        Case folder (replaced). Kept after the run, also on failure.
+    parallel : int
+        MPI ranks (> 1: decomposePar, mpirun, reconstructPar).
+    progress : bool
+        Show a progress bar of simulated time.
+    toolchain : Toolchain, optional
+        Default: :func:`smcflow.foam.toolchain.find_toolchain`.
+    timeout : float, optional
+        Seconds after which a step is killed.
+
+    Returns
+    -------
+    SqueezeResult
+
+    Raises
+    ------
+    OpenFOAMError
+        When blockMesh or the solver fails (the message names the case and quotes OpenFOAM).
+    """
+    from smcflow.foam.runner import run_solver, run_utility
+    from smcflow.foam.toolchain import find_toolchain
+
+    tc = toolchain or find_toolchain()
+    case = write_squeeze_case(setup, case_dir)
+    run_utility(case, "blockMesh", [], tc, timeout=timeout)
+    run_solver(case, SOLVER, parallel=parallel, progress=progress, toolchain=tc, timeout=timeout)
+    return read_squeeze_result(setup, case)

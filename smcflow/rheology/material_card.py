@@ -1,0 +1,269 @@
+"""The material card: what the calibration produces and the OpenFOAM scenes consume.
+
+A card holds the visco-friction parameters of one SMC (μ, H·K, C) and the bundle geometry that
+sets its mesostructure (thesis §4.3.7.2, Eqs. (4.1), (4.11), (4.14), (4.16), (4.32), (4.33)).
+It is stored as TOML, SI units::
+
+    # smcflow material card (SI units)
+    [material]
+    name = "LF-SMC-30"
+    description = "..."
+    density = 1860.0            # kg/m3
+
+    [rheology]
+    mu = 1310.0                 # Pa s, matrix+fillers viscosity
+    HK = 1238000.0              # Pa s, H*K (friction parameter x mesostructure stiffness)
+    C = 0.79                    # -, evolution coefficient (4.16)
+
+    [bundles]
+    fiber_length = 0.05         # m
+    bundle_width = 0.001        # m
+    bundle_thickness = 0.0001   # m
+    fiber_fraction = 0.3        # -, fibre volume fraction phi_f
+    alpha = 1.0                 # -, angular factor (1 = planar isotropic)
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields
+from importlib import resources
+from pathlib import Path
+
+import tomli_w
+
+from smcflow.errors import InputError
+from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction
+from smcflow.rheology.descriptors import eps_hash as _eps_hash
+from smcflow.rheology.evolution import C0 as _C0
+from smcflow.rheology.friction import mu_hash as _mu_hash
+
+__all__ = ["MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME"]
+
+DEFAULT_CARD_NAME = "LF-SMC-30"
+
+_SECTIONS = {
+    "material": ("name", "description", "density"),
+    "rheology": ("mu", "HK", "C"),
+    "bundles": ("fiber_length", "bundle_width", "bundle_thickness", "fiber_fraction", "alpha"),
+}
+_UNITS = {"density": "kg/m3", "mu": "Pa s", "HK": "Pa s", "C": "-", "fiber_length": "m",
+          "bundle_width": "m", "bundle_thickness": "m", "fiber_fraction": "-", "alpha": "-"}
+_OPTIONAL = {"description", "alpha"}
+
+
+@dataclass(frozen=True)
+class MaterialCard:
+    """Visco-friction SMC material, SI units.
+
+    Attributes
+    ----------
+    name : str
+        Material reference, e.g. ``"LF-SMC-30"``.
+    mu : float
+        Viscosity μ of the compound, Pa·s (Eq. (4.12)).
+    HK : float
+        Product H·K of the friction parameter and the mesostructure stiffness, Pa·s
+        (μ# = H K ε#, Eq. (4.11)).
+    C : float
+        Evolution coefficient (Eq. (4.16)); 0 freezes the mesostructure, C > 0 relaxes it.
+    fiber_length, bundle_width, bundle_thickness : float
+        Bundle geometry l_f, w_b, e_b, m.
+    fiber_fraction : float
+        Fibre volume fraction φ_f, in (0, 2/π).
+    density : float
+        Compound density ρ, kg/m³.
+    alpha : float, default 1
+        Angular factor α in (0, 1] (1: planar isotropic).
+    description : str, default ""
+        Where the numbers come from.
+    """
+
+    name: str
+    mu: float
+    HK: float
+    C: float
+    fiber_length: float
+    bundle_width: float
+    bundle_thickness: float
+    fiber_fraction: float
+    density: float
+    alpha: float = 1.0
+    description: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise InputError(f"material card: name must be a non-empty string, got {self.name!r}")
+        for f in ("mu", "HK", "C", "fiber_length", "bundle_width", "bundle_thickness",
+                  "fiber_fraction", "density", "alpha"):
+            v = getattr(self, f)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InputError(f"material card {self.name!r}: {f} must be a finite number "
+                                 f"({_UNITS[f]}), got {v!r}")
+            object.__setattr__(self, f, float(v))
+        for f in ("fiber_length", "bundle_width", "bundle_thickness", "density"):
+            if getattr(self, f) <= 0:
+                raise InputError(f"material card {self.name!r}: {f} must be positive ({_UNITS[f]}), "
+                                 f"got {getattr(self, f)!r}")
+        for f in ("mu", "HK"):
+            if getattr(self, f) < 0:
+                raise InputError(f"material card {self.name!r}: {f} must be >= 0 (Pa s), got {getattr(self, f)!r}")
+        if not 0 < self.fiber_fraction < 2 / math.pi:
+            raise InputError(f"material card {self.name!r}: fiber_fraction must be in (0, 2/pi) so that the "
+                             f"bundle fraction (pi/2) phi_f stays below 1, got {self.fiber_fraction!r}")
+        if not 0 < self.alpha <= 1:
+            raise InputError(f"material card {self.name!r}: alpha must be in (0, 1], got {self.alpha!r}")
+        if not isinstance(self.description, str):
+            raise InputError(f"material card {self.name!r}: description must be a string")
+
+    # derived descriptors -------------------------------------------------------------
+    @property
+    def phi(self) -> float:
+        """Bundle volume fraction φ = (π/2) φ_f, Eq. (4.32)."""
+        return float(bundle_fraction(self.fiber_fraction))
+
+    @property
+    def r(self) -> float:
+        """Bundle aspect ratio r = (π/4) l_f / w_b, Eq. (4.33)."""
+        return aspect_ratio(self.fiber_length, self.bundle_width)
+
+    @property
+    def eps_hash(self) -> float:
+        """Initial mesostructure compaction strain ε# = (φ α r − 1)⁺, Eq. (4.1)."""
+        return float(_eps_hash(self.phi, self.r, self.alpha))
+
+    @property
+    def mu_hash(self) -> float:
+        """Initial friction viscosity μ# = H K ε#, Eq. (4.11), Pa·s."""
+        return float(_mu_hash(self.HK, self.eps_hash))
+
+    # TOML I/O ---------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        """The card as the nested dict written to TOML."""
+        d = asdict(self)
+        return {sec: {k: d[k] for k in keys} for sec, keys in _SECTIONS.items()}
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "material card") -> "MaterialCard":
+        """Build a card from the nested dict layout of :meth:`to_dict`; ``source`` names the file."""
+        if not isinstance(data, dict):
+            raise InputError(f"{source}: expected a TOML table")
+        kwargs = {}
+        for sec in data:
+            if sec not in _SECTIONS:
+                raise InputError(f"{source}: unknown table [{sec}]; expected "
+                                 + ", ".join(f"[{s}]" for s in _SECTIONS))
+        for sec, keys in _SECTIONS.items():
+            table = data.get(sec, {})
+            if not isinstance(table, dict):
+                raise InputError(f"{source}: [{sec}] must be a table")
+            for k in table:
+                if k not in keys:
+                    raise InputError(f"{source}: unknown key {k!r} in [{sec}]; expected one of {', '.join(keys)}")
+            for k in keys:
+                if k in table:
+                    kwargs[k] = table[k]
+                elif k not in _OPTIONAL:
+                    unit = f" ({_UNITS[k]})" if k in _UNITS else ""
+                    raise InputError(f"{source}: missing key {k!r}{unit} in [{sec}]")
+        try:
+            return cls(**kwargs)
+        except InputError as e:
+            raise InputError(f"{source}: {e}") from None
+
+    @classmethod
+    def read(cls, path: str | Path) -> "MaterialCard":
+        """Read a card from a TOML file (SI units).
+
+        Raises
+        ------
+        InputError
+            Missing file, invalid TOML (with its line), missing/unknown key, bad value.
+        """
+        p = Path(path)
+        if not p.is_file():
+            raise InputError(f"material card {p}: file not found")
+        try:
+            data = tomllib.loads(p.read_text(encoding="utf-8"))
+        except tomllib.TOMLDecodeError as e:
+            raise InputError(f"material card {p}: not valid TOML ({e})") from None
+        except UnicodeDecodeError:
+            raise InputError(f"material card {p}: not a UTF-8 text file") from None
+        return cls.from_dict(data, source=f"material card {p}")
+
+    def write(self, path: str | Path) -> Path:
+        """Write the card as TOML (SI units) and return the path."""
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        units = ", ".join(f"{k} [{u}]" for k, u in _UNITS.items())
+        text = ("# smcflow material card, SI units: " + units + "\n"
+                "# mu_hash = HK * eps_hash, eps_hash = (phi*alpha*r - 1)+, phi = pi/2 * fiber_fraction,"
+                " r = pi/4 * fiber_length / bundle_width (thesis Eqs. 4.1, 4.11, 4.32, 4.33)\n"
+                + tomli_w.dumps(self.to_dict()))
+        p.write_text(text, encoding="utf-8")
+        return p
+
+    def replace(self, **changes) -> "MaterialCard":
+        """A copy with some fields changed (validated again)."""
+        d = {f.name: getattr(self, f.name) for f in fields(self)}
+        d.update(changes)
+        return MaterialCard(**d)
+
+
+def card_from_fit(name: str, mu: float, mu0_hash: float, k0: float, h0: float, speed: float,
+                  fiber_length: float, bundle_width: float, bundle_thickness: float,
+                  fiber_fraction: float, density: float, alpha: float = 1.0,
+                  description: str = "") -> MaterialCard:
+    """Material card from fitted squeeze-flow parameters (thesis §4.3.7.2).
+
+    H·K = μ0# / ε0# (Eqs. (4.11), (4.14)), C = C0 = (τ0# + k0)/(η0 K) (Eq. (4.16)) with
+    ε̇0 = v / h0.
+
+    Parameters
+    ----------
+    name : str
+        Material reference.
+    mu, mu0_hash : float
+        Fitted viscosity and initial friction viscosity, Pa·s.
+    k0 : float
+        Fitted relaxation stiffness, Pa.
+    h0 : float
+        Thickness at the start of the flow, m.
+    speed : float
+        Closing speed at the start of the flow, m/s.
+    fiber_length, bundle_width, bundle_thickness : float
+        Bundle geometry, m.
+    fiber_fraction : float
+        Fibre volume fraction.
+    density : float
+        Compound density, kg/m³.
+    alpha : float, default 1
+        Angular factor.
+    description : str
+        Provenance.
+
+    Returns
+    -------
+    MaterialCard
+    """
+    from smcflow.rheology._checks import finite, positive
+    mu0_hash = positive("mu0", mu0_hash)
+    k0 = finite("k0", k0)
+    h0 = positive("h0", h0)
+    speed = positive("speed", speed)
+    probe = MaterialCard(name=name, mu=mu, HK=0.0, C=0.0, fiber_length=fiber_length,
+                         bundle_width=bundle_width, bundle_thickness=bundle_thickness,
+                         fiber_fraction=fiber_fraction, density=density, alpha=alpha)
+    if probe.eps_hash <= 0:
+        raise InputError(f"phi*alpha*r - 1 = {probe.phi * probe.alpha * probe.r - 1:.3g} <= 0: the bundles "
+                         "are not in contact (eps_hash = 0), so H*K cannot be derived from mu0")
+    HK = mu0_hash / probe.eps_hash
+    C = _C0(mu0_hash, k0, speed / h0, probe.phi, probe.r, alpha)
+    return probe.replace(HK=HK, C=C, description=description)
+
+
+def default_card() -> MaterialCard:
+    """The card shipped with smcflow (LF-SMC-30 from the means of thesis Table 4.2)."""
+    ref = resources.files("smcflow") / "data" / "materials" / f"{DEFAULT_CARD_NAME}.toml"
+    with resources.as_file(ref) as p:
+        return MaterialCard.read(p)

@@ -1,0 +1,200 @@
+// Fields and parameters of the gap-averaged (Hele-Shaw) visco-friction model.
+// SI units. See docs/model_hele_shaw.md for the equations and their thesis sources.
+
+Info<< "Reading constant/smcProperties\n" << endl;
+
+IOdictionary smcProperties
+(
+    IOobject
+    (
+        "smcProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ_IF_MODIFIED,
+        IOobject::NO_WRITE
+    )
+);
+
+// Viscosity mu of the compound, Pa s (Eq. (4.12))
+const scalar mu(readScalar(smcProperties.lookup("mu")));
+// Friction parameter times mesostructure stiffness H K, Pa s (Eq. (4.11))
+const scalar HK(readScalar(smcProperties.lookup("HK")));
+// Evolution coefficient C (Eq. (4.16)); d eps# = -alpha r C d eps (Eq. (5.4))
+const scalar Cevol(readScalar(smcProperties.lookup("C")));
+// Product alpha r of the angular factor and the bundle aspect ratio (Eqs. (2.16), (4.33))
+const scalar alphaR(readScalar(smcProperties.lookup("alphaR")));
+
+// frictionModel: none (Newtonian), evolving (Eqs. (4.11), (5.4)), linearised (Eq. (4.13))
+const word frictionModel(smcProperties.lookup("frictionModel"));
+if
+(
+    frictionModel != "none"
+ && frictionModel != "evolving"
+ && frictionModel != "linearised"
+)
+{
+    FatalIOErrorInFunction(smcProperties)
+        << "frictionModel " << frictionModel
+        << " unknown; expected none, evolving or linearised"
+        << exit(FatalIOError);
+}
+scalar epsDot0(0);
+scalar k0(0);
+if (frictionModel == "linearised")
+{
+    const dictionary& lin = smcProperties.subDict("linearisedCoeffs");
+    epsDot0 = readScalar(lin.lookup("epsDot0"));
+    k0 = readScalar(lin.lookup("k0"));
+}
+
+Info<< "Reading constant/pressProperties\n" << endl;
+
+IOdictionary pressProperties
+(
+    IOobject
+    (
+        "pressProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+
+// Gap between the platens h(t), m
+autoPtr<Function1<scalar>> gapFunction
+(
+    Function1<scalar>::New("gap", pressProperties)
+);
+// A cell becomes full (joins the pressure problem) when alpha >= 1 - fullTolerance
+const scalar fullTolerance
+(
+    pressProperties.lookupOrDefault<scalar>("fullTolerance", 1e-6)
+);
+
+// Time-step limits: gap change per step (fraction of h) and fill Courant number
+const scalar maxGapStep
+(
+    runTime.controlDict().lookupOrDefault<scalar>("maxGapStep", 0.005)
+);
+const scalar maxFillCo
+(
+    runTime.controlDict().lookupOrDefault<scalar>("maxFillCo", 0.25)
+);
+const scalar maxDeltaT
+(
+    runTime.controlDict().lookupOrDefault<scalar>("maxDeltaT", GREAT)
+);
+
+// Mesh depth (one cell thick, arbitrary): real in-plane area of a cell is V/depth
+const scalar depth(mesh.bounds().span().z());
+const scalarField cellArea(mesh.V().field()/depth);
+
+scalar h(gapFunction->value(runTime.value()));
+scalar hOld(h);
+scalar hDot(0);
+scalar epsDot(0);
+
+Info<< "Reading field alpha (fill fraction of the gap)\n" << endl;
+volScalarField alpha
+(
+    IOobject("alpha", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    mesh
+);
+
+Info<< "Reading field p (gap-averaged viscous pressure)\n" << endl;
+volScalarField p
+(
+    IOobject("p", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    mesh
+);
+
+
+
+// Bundle volume fraction phi of the material (Eq. (4.32)), transported
+volScalarField phiB
+(
+    IOobject("phiB", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    mesh
+);
+
+// Charge label (1, 2, ...) carried by the material: weld lines are where labels meet
+volScalarField tag
+(
+    IOobject("tag", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    mesh
+);
+
+// Logarithmic compression strain eps = ln(h_contact/h) of the material (Eq. (4.13))
+volScalarField eps
+(
+    IOobject("eps", runTime.timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar(dimless, Zero)
+);
+
+// 1 where the gap is full of material (pressure solved), sticky: full cells stay full
+volScalarField full
+(
+    IOobject("full", runTime.timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
+    pos0(alpha - (1 - fullTolerance))
+);
+
+// 1 where the material touches both platens (full cells and the advancing front)
+volScalarField contact
+(
+    IOobject("contact", runTime.timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
+    full
+);
+
+// Derived state, written for post-processing
+volScalarField epsHash
+(
+    IOobject("epsHash", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar(dimless, Zero)
+);
+volScalarField tauHash
+(
+    IOobject("tauHash", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar(dimPressure, Zero)
+);
+volScalarField M
+(
+    IOobject("M", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar(dimless, Zero)
+);
+volScalarField pSeg
+(
+    IOobject("pSeg", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar(dimless, Zero)
+);
+volVectorField U
+(
+    IOobject("U", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedVector(dimVelocity, Zero)
+);
+
+// Gap flux: phi_f = q.n |S_f| with q the gap-integrated flow rate per unit width, so that
+// fvc::div(phi) is the in-plane divergence of q (m/s) whatever the mesh depth.
+surfaceScalarField phi
+(
+    IOobject("phi", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+    mesh,
+    dimensionedScalar(dimVolume*dimLength/dimTime, Zero)
+);
+
+// Fill fraction at the start of the step (the volume balance is written on it)
+scalarField alphaOld(alpha.primitiveField());
+
+label nFullCells = 0;
+label nFreeCells = mesh.nCells();
+
+// Volume of material in the gap, m^3 (conserved)
+scalar chargeVolume0(gSum(alpha.primitiveField()*cellArea)*h);
+Info<< "Initial gap h = " << h << " m, material volume = " << chargeVolume0 << " m^3\n"
+    << endl;

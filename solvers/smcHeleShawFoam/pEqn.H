@@ -1,0 +1,83 @@
+// Gap-averaged pressure, Reynolds lubrication equation with a free front:
+//     div( h^3/(12 mu) grad p ) = (h - alpha^o h^o)/dt      in full cells,
+//     p = 0                                                  elsewhere,
+// whose source is -h_dot in a full cell and also expels any volume a cell received above its
+// capacity in the previous step, so that the volume balance is exact (docs/model_hele_shaw.md).
+// The front is placed inside the partially filled neighbour (ghost-fluid distance
+// (1/2 + alpha_N) of the centre spacing) so that p = 0 sits on the front, not on a cell centre.
+{
+    // Cells that reached the gap become full; a full cell stays full while the press closes.
+    forAll(full, celli)
+    {
+        if (alpha[celli] >= 1 - fullTolerance)
+        {
+            full[celli] = 1;
+        }
+    }
+    full.correctBoundaryConditions();
+
+    const scalar gapConductance = pow3(hOld)/(12*mu);
+
+    surfaceScalarField gammaf
+    (
+        IOobject("gammaf", runTime.timeName(), mesh),
+        mesh,
+        dimensionedScalar("gapConductance", dimVolume/(dimPressure*dimTime), gapConductance)
+    );
+
+    const labelUList& own = mesh.owner();
+    const labelUList& nei = mesh.neighbour();
+    forAll(own, facei)
+    {
+        const label P = own[facei];
+        const label N = nei[facei];
+        const bool fullP = full[P] > 0.5;
+        const bool fullN = full[N] > 0.5;
+        if (fullP != fullN)
+        {
+            const scalar aFront = min(max(fullP ? alpha[N] : alpha[P], scalar(0)), scalar(1));
+            gammaf[facei] = gapConductance/(0.5 + aFront);
+        }
+    }
+
+    volScalarField source
+    (
+        IOobject("source", runTime.timeName(), mesh),
+        mesh,
+        dimensionedScalar(dimVelocity, Zero)
+    );
+    DynamicList<label> freeCells(mesh.nCells());
+    label nFull = 0;
+    forAll(full, celli)
+    {
+        if (full[celli] > 0.5)
+        {
+            source[celli] = (h - alphaOld[celli]*hOld)/runTime.deltaTValue();
+            ++nFull;
+        }
+        else
+        {
+            freeCells.append(celli);
+        }
+    }
+    nFullCells = returnReduce(nFull, sumOp<label>());
+    nFreeCells = returnReduce(freeCells.size(), sumOp<label>());
+
+    if (nFullCells == 0)
+    {
+        p = dimensionedScalar(dimPressure, Zero);
+        phi = dimensionedScalar(phi.dimensions(), Zero);
+    }
+    else
+    {
+        fvScalarMatrix pEqn
+        (
+            fvm::laplacian(gammaf, p) == source
+        );
+        pEqn.setValues(freeCells, scalarList(freeCells.size(), Zero));
+        pEqn.solve();
+        // not pEqn.flux(): setValues removed the coefficients of the faces to the free cells,
+        // which are exactly the faces the material flows through into the front
+        phi = -gammaf*fvc::snGrad(p)*mesh.magSf();
+    }
+}

@@ -1,0 +1,74 @@
+// Matrix pressure [Pa] and velocity [m/s] of the charge/air mixture
+Info<< "Reading field p\n" << endl;
+volScalarField p
+(
+    IOobject("p", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    mesh
+);
+
+Info<< "Reading field U\n" << endl;
+volVectorField U
+(
+    IOobject("U", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    mesh
+);
+
+#include "createPhi.H"
+
+// Charge (phase 1) and air (phase 2): constant/transportProperties, run-time
+// selectable viscosity models as in interFoam.
+Info<< "Reading transportProperties\n" << endl;
+incompressibleTwoPhaseMixture mixture(U, phi);
+
+volScalarField& alpha1(mixture.alpha1());
+volScalarField& alpha2(mixture.alpha2());
+
+const dimensionedScalar& rho1 = mixture.rho1();
+const dimensionedScalar& rho2 = mixture.rho2();
+
+// A non-physical viscosity or density is an input error, not a divergence later
+{
+    const scalar muCharge = min(mixture.nuModel1().nu()).value()*rho1.value();
+    const scalar muAir = min(mixture.nuModel2().nu()).value()*rho2.value();
+
+    if (muCharge <= 0 || muAir <= 0 || rho1.value() <= 0 || rho2.value() <= 0)
+    {
+        FatalIOErrorInFunction(mixture)
+            << "Viscosities and densities must be positive: got mu("
+            << mixture.phase1Name() << ") = " << muCharge << " Pa s, mu("
+            << mixture.phase2Name() << ") = " << muAir << " Pa s, rho = "
+            << rho1.value() << ", " << rho2.value() << " kg/m3."
+            << nl << "Fix constant/transportProperties." << exit(FatalIOError);
+    }
+}
+
+// Mixture density, registered as "rho" for the forces function object
+volScalarField rho
+(
+    IOobject("rho", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+    alpha1*rho1 + alpha2*rho2
+);
+rho.oldTime();
+
+label pRefCell = 0;
+scalar pRefValue = 0.0;
+setRefCell(p, pimple.dict(), pRefCell, pRefValue);
+
+mesh.setFluxRequired(p.name());
+mesh.setFluxRequired(alpha1.name());
+
+// Scene switches and platen identification: constant/squeezeProperties
+IOdictionary squeezeProperties
+(
+    IOobject
+    (
+        "squeezeProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+
+// Free front of a charge smaller than the platens (VoF); off: the charge fills the gap
+const Switch freeSurface(squeezeProperties.get<Switch>("freeSurface"));

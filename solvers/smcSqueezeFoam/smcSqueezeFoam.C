@@ -1,0 +1,112 @@
+/*---------------------------------------------------------------------------*\
+  smcflow -- smcSqueezeFoam
+
+Application
+    smcSqueezeFoam
+
+Description
+    Gap-resolved squeeze flow of a Sheet Molding Compound charge between a
+    fixed and a moving platen, with the statistical-mechanics visco-friction
+    model of the smcflow thesis (Eqs. (4.10)-(4.13), (5.1)-(5.4)).
+
+    Structure follows v1912 interFoam: an incompressible two-phase mixture
+    (charge / air) whose interface is captured with VoF + MULES, on a
+    dynamic mesh squeezed by the moving platen.  Differences, all on purpose:
+
+    - creeping flow (Re << 1): the convective inertia is dropped, the unsteady
+      term rho dU/dt is kept (negligible, it conditions the PIMPLE iteration);
+    - no gravity, no surface tension;
+    - the fibre network friction tau# = H K eps# epsDot acts as a scalar
+      stress field (thesis Eq. (4.39)); it is carried by the mixture stress
+      p = pMatrix + tau#, which is what the platens feel;
+    - optional mesostructure evolution (5.3)-(5.4) and segregation transport of
+      the fibre fraction with the flowing fraction (1 - pSeg) of local states
+      (5.1)-(5.2).
+
+    Every mechanism is switched in constant/squeezeProperties; a switched-off
+    mechanism costs nothing.  The field equations are derived in
+    docs/model.md of smcflow.
+
+\*---------------------------------------------------------------------------*/
+
+#include "fvCFD.H"
+#include "dynamicFvMesh.H"
+#include "CMULES.H"
+#include "incompressibleTwoPhaseMixture.H"
+#include "pimpleControl.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
+
+int main(int argc, char *argv[])
+{
+    argList::addNote
+    (
+        "Squeeze flow of an SMC charge between platens (smcflow):"
+        " creeping VoF flow with the visco-friction model of the fibre network."
+    );
+
+    #include "postProcess.H"
+
+    #include "setRootCaseLists.H"
+    #include "createTime.H"
+    #include "createDynamicFvMesh.H"
+    #include "initContinuityErrs.H"
+    #include "createDyMControls.H"
+    #include "createFields.H"
+    #include "createPlaten.H"
+    #include "createFriction.H"
+
+    Info<< "\nStarting time loop\n" << endl;
+
+    while (runTime.run())
+    {
+        #include "readDyMControls.H"
+
+        if (freeSurface)
+        {
+            #include "CourantNo.H"
+            #include "setDeltaT.H"
+        }
+
+        ++runTime;
+
+        Info<< "Time = " << runTime.timeName() << nl << endl;
+
+        // The moving platen squeezes the mesh (dynamicMeshDict)
+        mesh.update();
+
+        #include "platenKinematics.H"
+
+        // --- Creeping-flow PIMPLE loop
+        while (pimple.loop())
+        {
+            if (freeSurface && pimple.firstIter())
+            {
+                #include "alphaEqn.H"
+            }
+
+            #include "UEqn.H"
+
+            while (pimple.correct())
+            {
+                #include "pEqn.H"
+            }
+        }
+
+        if (friction)
+        {
+            #include "frictionModel.H"
+        }
+
+        runTime.write();
+
+        runTime.printExecutionTime(Info);
+    }
+
+    Info<< "End\n" << endl;
+
+    return 0;
+}
+
+
+// ************************************************************************* //
