@@ -70,6 +70,22 @@ def test_write_read_update_round_trip(tmp_path):
     assert pf["coeffs"]["k"] == 4 and pf["coeffs"]["n"] == 0.5
 
 
+def test_update_keeps_every_digit_of_untouched_template_entries(tmp_path):
+    # PyFoam alone rewrites parsed vectors with %g (6 digits): -0.00123457
+    p = tmp_path / "U"
+    p.write_text("FoamFile { version 2.0; format ascii; class volVectorField; object U; }\n"
+                 "internalField uniform (0 0 -0.001234567891);\n"
+                 "pts nonuniform List<vector> 2((1.23456789 2 3) (0.1 0.2 0.30000000000000004));\n"
+                 "boundaryField { top { type fixedValue; value uniform (0 0 -1.234567891e-3); } }\n"
+                 "x 1;\n")
+    update_foam_dict(p, {"x": 2})
+    update_foam_dict(p, {"x": 3})
+    txt = p.read_text()
+    assert txt.count("(0 0 -0.001234567891)") == 2
+    assert "(1.23456789 2 3)" in txt and "(0.1 0.2 0.30000000000000004)" in txt
+    assert read_foam_dict(p)["x"] == 3
+
+
 def test_bad_inputs_raise_input_error(tmp_path):
     with pytest.raises(InputError, match="patches"):
         box_block_mesh((0, 0, 0), (1, 1, 1), (2, 2, 2), {"xmin": "a"})

@@ -111,12 +111,22 @@ def test_auto_thick_charge_goes_resolved(tmp_path):
     assert c.level == "resolved" and "through-thickness" in c.reason
 
 
-def test_auto_plate_mould_is_gap_averaged_and_thick_plate_resolved(tmp_path):
+def test_auto_plate_mould_is_gap_averaged_and_thick_strip_is_refused(tmp_path):
     (tmp_path / "p.toml").write_text(PLATE.format(w=0.2))
     assert choose_fidelity(load_scene(tmp_path / "p.toml")).level == "hele-shaw"
-    # a 20 mm wide strip 6 mm thick: ℓ = 2A/P ≈ 0.039 m... still thin; 10 mm wide: ℓ/h ≈ 3.3 → resolved
+    # a 10 mm wide strip 6 mm thick: ℓ = 2A/P ≈ 0.0098 m, ℓ/h ≈ 1.6 < 5: through-thickness flow, but
+    # not axisymmetric, so no resolved case exists: refused unless hele-shaw is asked for
     (tmp_path / "q.toml").write_text(PLATE.format(w=0.01))
-    assert choose_fidelity(load_scene(tmp_path / "q.toml")).level == "resolved"
+    with pytest.raises(InputError, match=r"q\.toml.*through-thickness.*hele-shaw"):
+        choose_fidelity(load_scene(tmp_path / "q.toml"))
+    assert choose_fidelity(load_scene(tmp_path / "q.toml"), "hele-shaw").level == "hele-shaw"
+
+
+def test_explicit_resolved_needs_an_axisymmetric_scene(tmp_path):
+    (tmp_path / "p.toml").write_text(PLATE.format(w=0.2))
+    with pytest.raises(InputError, match="axisymmetric"):
+        choose_fidelity(load_scene(tmp_path / "p.toml"), "resolved")
+    assert choose_fidelity(load_scene(squeeze_scene(tmp_path)), "resolved").level == "resolved"
 
 
 def test_explicit_analytic_on_a_plate_is_refused_with_the_reason(tmp_path):

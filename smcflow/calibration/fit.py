@@ -3,7 +3,12 @@
 Σ = (3/2)(R/h)² μ ε̇ + μ0# ε̇0 − k0 ε is linear in (μ, μ0#, k0): the non-linear least-squares
 problem of the thesis converges in one Gauss–Newton step, which is solved here directly (QR of
 the column-scaled Jacobian). Standard errors and correlations come from the Jacobian:
-cov = s² (JᵀJ)⁻¹ with s² = RSS/(n − 3).
+cov = (JᵀJ)⁻¹ M (JᵀJ)⁻¹ with M = Σ_ij w_|i−j| r_i r_j J_i J_jᵀ (White's heteroscedasticity-robust
+form for lag 0, Newey–West with Bartlett weights otherwise), times n/(n − 3): the force noise
+grows with the force, so residuals do not share one variance. The uncertainty of ε̇0 (measured,
+not fitted) is added to that of μ0#, which enters only as μ0# ε̇0; the effect of the gap noise
+on the recomputed strain rate is added by :func:`smcflow.calibration.process_record`
+(:meth:`FlowFit.with_covariance`).
 """
 from __future__ import annotations
 
@@ -47,6 +52,15 @@ class FlowFit:
     rms: float
     r2: float
     n: int
+    cov: np.ndarray | None = None
+
+    def with_covariance(self, extra: np.ndarray) -> "FlowFit":
+        """A copy whose covariance has ``extra`` (3×3) added; standard errors and correlations follow."""
+        cov = (self.cov if self.cov is not None else np.diag(self.se ** 2)) + np.asarray(extra, float)
+        se = np.sqrt(np.diag(cov))
+        corr = _corr(cov, se)
+        return FlowFit(mu=self.mu, mu0=self.mu0, k0=self.k0, se=se, corr=corr, rms=self.rms, r2=self.r2,
+                       n=self.n, cov=cov)
 
     @property
     def values(self) -> np.ndarray:
@@ -60,8 +74,26 @@ def jacobian(h: np.ndarray, eps_dot: np.ndarray, h0: float, R0: float, eps_dot0:
     return np.column_stack([1.5 * (R / h) ** 2 * eps_dot, np.full_like(h, eps_dot0), -np.log(h0 / h)])
 
 
+def _corr(cov: np.ndarray, se: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(se, se)
+    corr = np.where(np.isfinite(corr), corr, 0.0)
+    np.fill_diagonal(corr, 1.0)
+    return corr
+
+
+def _hac_meat(Js: np.ndarray, res: np.ndarray, lag: int) -> np.ndarray:
+    """Newey–West estimate of Σ_ij w_|i−j| r_i r_j J_i J_jᵀ with Bartlett weights (lag L)."""
+    g = Js * res[:, None]
+    meat = g.T @ g
+    for k in range(1, lag + 1):
+        c = g[:-k].T @ g[k:]
+        meat += (1.0 - k / (lag + 1.0)) * (c + c.T)
+    return meat
+
+
 def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,
-                   eps_dot0: float) -> FlowFit:
+                   eps_dot0: float, eps_dot0_se: float = 0.0, lag: int | None = None) -> FlowFit:
     """Fit Eq. (4.13) to the measured compression stress of the flow phase.
 
     Parameters
@@ -76,6 +108,12 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
         Thickness and radius at P2, m.
     eps_dot0 : float
         Strain rate at P2, 1/s.
+    eps_dot0_se : float, default 0
+        Standard error of ε̇0, 1/s (propagated to μ0#).
+    lag : int, optional
+        Largest residual lag of the Newey–West covariance (default 0: the heteroscedasticity-
+        robust covariance of independent residuals; long lags bias it low, because the residuals
+        are orthogonal to the slowly varying Jacobian columns).
 
     Returns
     -------
@@ -106,16 +144,16 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
     rss = float(res @ res)
     dof = max(n - 3, 1)
     rinv = np.linalg.inv(r)
-    cov = (rss / dof) * (rinv @ rinv.T) / np.outer(scale, scale)
+    L = 0 if lag is None else max(0, min(int(lag), n // 2))
+    bread = rinv @ rinv.T
+    cov = (n / dof) * (bread @ _hac_meat(Js, res, L) @ bread) / np.outer(scale, scale)
+    cov[1, 1] += (p[1] * eps_dot0_se / eps_dot0) ** 2
     se = np.sqrt(np.diag(cov))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov / np.outer(se, se)
-    corr = np.where(np.isfinite(corr), corr, 0.0)
-    np.fill_diagonal(corr, 1.0)
+    corr = _corr(cov, se)
     sst = float(np.sum((s - s.mean()) ** 2))
     r2 = 1.0 - rss / sst if sst > 0 else 1.0
     return FlowFit(mu=float(p[0]), mu0=float(p[1]), k0=float(p[2]), se=se, corr=corr,
-                   rms=float(np.sqrt(rss / n)), r2=r2, n=n)
+                   rms=float(np.sqrt(rss / n)), r2=r2, n=n, cov=cov)
 
 
 def model_stress(fit: FlowFit, h: np.ndarray, eps_dot: np.ndarray, h0: float, R0: float,

@@ -30,7 +30,11 @@ from smcflow.calibration import _sniff
 from smcflow.calibration.units import normalize_unit, split_name_unit, to_si_factor
 from smcflow.errors import InputError
 
-__all__ = ["Record", "read_records", "parse_column_mapping", "COLUMN_NAMES"]
+__all__ = ["Record", "read_records", "parse_column_mapping", "COLUMN_NAMES", "SPECIMEN_KEYS"]
+
+#: metadata keys that name the specimen (Bluehill, localized exports)
+SPECIMEN_KEYS = ("Specimen label", "Specimen", "Specimen #", "Sample ID", "Probe", "Probennummer",
+                 "Vzorek", "Próbka")
 
 #: header words recognised for each quantity (lower case, accents kept)
 COLUMN_NAMES = {
@@ -195,8 +199,9 @@ def read_records(path: str | Path, columns: str | dict | None = None) -> list[Re
     path : str or Path
         The exported file.
     columns : str or dict, optional
-        Column mapping for plain CSV files (see :func:`parse_column_mapping`); without it the
-        header is recognised from the names in :data:`COLUMN_NAMES`.
+        Column mapping for plain CSV files (see :func:`parse_column_mapping`); without it, or
+        when the mapped columns are not in the file, the header is recognised from the names in
+        :data:`COLUMN_NAMES`.
 
     Returns
     -------
@@ -222,7 +227,16 @@ def read_records(path: str | Path, columns: str | dict | None = None) -> list[Re
     rows = _sniff.split_rows("\n".join(lines), delimiter)
     mapping = parse_column_mapping(columns)
     hi, groups = _find_header(rows, mapping)
+    if hi is None and mapping:
+        # a mapping is for plain files; files whose layout is recognised are read as such, so
+        # one command line serves a mixed batch
+        hi, groups = _find_header(rows, None)
+        if hi is not None:
+            mapping = None
+        else:
+            hi = None
     if hi is None:
+        mapping = parse_column_mapping(columns)
         if mapping:
             want = ", ".join(f"{q}={c}" for q, (c, _) in mapping.items())
             raise InputError(f"{where}: no header row holds the mapped columns ({want})")
@@ -264,12 +278,12 @@ def read_records(path: str | Path, columns: str | dict | None = None) -> list[Re
                                       else "bluehill-2/3")
     # specimen names of a batch: the row above the header, a name at or after each group start
     names = []
-    if len(groups) > 1 and hi > 0:
+    if (len(groups) > 1 or layout == "shimadzu-trapezium") and hi > 0:
         above = rows[hi - 1]
         for g, (tj, dj, fj) in enumerate(groups):
             span = range(tj, max(tj, dj, fj) + 1)
             label = next((above[j].strip() for j in span if j < len(above) and above[j].strip()), "")
-            names.append(label or f"{p.stem}#{g + 1}")
+            names.append(label or (f"{p.stem}#{g + 1}" if len(groups) > 1 else p.stem))
     else:
         names = [p.stem]
     body = rows[data_start:]

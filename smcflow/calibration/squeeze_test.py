@@ -10,16 +10,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import savgol_coeffs
 
 from smcflow.calibration.compliance import Compliance
 from smcflow.calibration.fit import FlowFit, fit_flow_phase
 from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
-from smcflow.calibration.velocity import closing_velocity, initial_velocity, smoothed
+from smcflow.calibration.velocity import _window, closing_velocity, initial_velocity, smoothed
 from smcflow.errors import InputError
 from smcflow.rheology.squeeze import R0 as _R0
 
-__all__ = ["SqueezeTest", "process_record", "platen_gap"]
+__all__ = ["SqueezeTest", "FlowPhase", "process_record", "platen_gap", "fit_flow"]
 
 
 @dataclass(frozen=True)
@@ -102,10 +103,91 @@ def platen_gap(record: Record, force: np.ndarray, open_position: float | None = 
     return open_position - d if kind == "stroke" else open_position + d
 
 
+@dataclass(frozen=True)
+class FlowPhase:
+    """Strain-rate quantities of a flow phase and the fit of Eq. (4.13) on it (SI).
+
+    Attributes
+    ----------
+    velocity : ndarray
+        −ḣ recomputed from the gap, m/s.
+    eps_dot : ndarray
+        ε̇ = −ḣ/h, 1/s.
+    v0, eps_dot0 : float
+        Velocity (m/s) and strain rate (1/s) at the start of the flow.
+    gap_noise : float
+        Estimated standard deviation of the gap noise, m.
+    fit : FlowFit
+        Fitted μ, μ0#, k0; their covariance includes the gap noise propagated through the
+        recomputed strain rate.
+    """
+
+    velocity: np.ndarray
+    eps_dot: np.ndarray
+    v0: float
+    eps_dot0: float
+    gap_noise: float
+    fit: FlowFit
+
+
+def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: float,
+             velocity_window: float = 0.5, initial_span: float = 1.0,
+             rng: np.random.Generator | None = None, replicates: int = 32) -> FlowPhase:
+    """Recompute the strain rate of a flow phase and fit Eq. (4.13) with honest uncertainties.
+
+    The stress is Σ = F/(πR²) with R = R0 √(h0/h) (4.7)–(4.8), ε̇ = −ḣ/h with ḣ from a local
+    quadratic fit over ``velocity_window`` and ε̇0 from a one-sided cubic fit over
+    ``initial_span``. The gap noise σ_h (from the residual of the smoothed gap) perturbs ε̇ in a
+    correlated way that the Jacobian covariance cannot see; it is propagated by refitting
+    ``replicates`` copies of the gap with N(0, σ_h²) noise added (explicit ``rng``), and the
+    sample covariance of those fits is added to the fit's.
+
+    Parameters
+    ----------
+    t, h, force : ndarray
+        Time (s), thickness (m) and compressive force (N) from P2 to P3.
+    h0, R0 : float
+        Thickness and radius at P2, m.
+    velocity_window, initial_span : float
+        Smoothing lengths, s.
+    rng : numpy.random.Generator, optional
+        Source of the propagation noise (default: ``default_rng(0)``, reproducible).
+    replicates : int, default 32
+        Number of noise replicates (0: no propagation).
+
+    Returns
+    -------
+    FlowPhase
+    """
+    t = np.asarray(t, float)
+    h = np.asarray(h, float)
+    F = np.asarray(force, float)
+    rng = np.random.default_rng(0) if rng is None else rng
+    span = min(initial_span, 0.25 * (t[-1] - t[0]))
+
+    def one(hh):
+        v = closing_velocity(t, hh, velocity_window)
+        v0, v0_se = initial_velocity(t, hh, span)
+        R = R0 * np.sqrt(h0 / hh)
+        return v, v0, v0_se, fit_flow_phase(hh, v / hh, F / (np.pi * R ** 2), h0, R0, v0 / h0)
+
+    v, v0, v0_se, fit = one(h)
+    w = _window(t, velocity_window)
+    centre = float(savgol_coeffs(w, 2)[w // 2]) if w <= len(h) else 0.0
+    sigma = float(np.std(h - smoothed(t, h, velocity_window))) / np.sqrt(max(1.0 - centre, 1e-6))
+    if replicates and sigma > 0:
+        est = np.array([one(h + sigma * rng.standard_normal(h.size))[3].values for _ in range(int(replicates))])
+        fit = fit.with_covariance(np.cov(est.T))
+    else:
+        fit = fit.with_covariance(np.diag([0.0, (fit.mu0 * v0_se / v0) ** 2, 0.0]))
+    return FlowPhase(velocity=v, eps_dot=v / h, v0=v0, eps_dot0=v0 / h0, gap_noise=sigma, fit=fit)
+
+
 def process_record(record: Record, mass: float, density: float, films: float = 0.0,
                    compliance: Compliance | None = None, open_position: float | None = None,
                    displacement: str = "auto", velocity_window: float = 0.5,
-                   rate_window: float = 0.3, initial_span: float = 1.0) -> SqueezeTest:
+                   rate_window: float = 0.3, initial_span: float = 1.0,
+                   rng: np.random.Generator | None = None) -> SqueezeTest:
     """Process one squeeze-test record and fit Eq. (4.13) on its flow phase.
 
     Parameters
@@ -128,6 +210,8 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
         Smoothing lengths (s) of the velocity and of the force rate.
     initial_span : float
         Length (s) of the one-sided fit giving the velocity at P2 (ε̇0).
+    rng : numpy.random.Generator, optional
+        Noise source of the uncertainty propagation (see :func:`fit_flow`).
 
     Returns
     -------
@@ -168,23 +252,19 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     h0 = float(gap[seg.i2])
     R0 = _R0(mass, density, h0)
     eps = np.log(h0 / h)
-    # velocity of the flow phase from the flow phase alone: a window straddling P3, where the
+    # the flow phase's velocity from the flow phase alone: a window straddling P3, where the
     # platen stops, would drag the fastest-straining (most viscous) end of the curve down
-    vf = closing_velocity(t[sl], h, velocity_window)
+    fp = fit_flow(t[sl], h, F[sl], h0, R0, velocity_window, initial_span, rng=rng)
+    if fp.eps_dot0 <= 0:
+        raise InputError(f"{where}: no flow phase: the platens are not closing at P2")
     v = v.copy()
-    v[sl] = vf
-    eps_dot = vf / h
+    v[sl] = fp.velocity
+    eps_dot = fp.eps_dot
     R = R0 * np.sqrt(h0 / h)
     stress = F[sl] / (np.pi * R ** 2)
-    v0 = min(initial_velocity(t[sl], h, min(initial_span, 0.25 * (t[seg.i3] - t[seg.i2]))), np.inf)
-    v[seg.i2] = v0
-    eps_dot0 = float(v0 / h0)
-    if eps_dot0 <= 0:
-        raise InputError(f"{where}: no flow phase: the platens are not closing at P2")
-    fit = fit_flow_phase(h, eps_dot, stress, h0, R0, eps_dot0)
+    eps_dot0, v0, fit = fp.eps_dot0, fp.v0, fp.fit
     dt = float(np.median(np.diff(t)))
-    noise = float(np.std(h - smoothed(t[sl], h, velocity_window)))
-    h0_se = float(np.hypot(v[seg.i2] * dt / np.sqrt(12.0), noise))
+    h0_se = float(np.hypot(v0 * dt / np.sqrt(12.0), fp.gap_noise))
     return SqueezeTest(name=record.name, source=record.source, time=t, gap=gap, force=F, velocity=v,
                        segments=seg, h0=h0, R0=R0, h0_se=h0_se, R0_se=0.5 * R0 * h0_se / h0,
                        eps_dot0=eps_dot0, speed0=float(v0), mass=mass, density=density,

@@ -74,13 +74,16 @@ SERIES = {s.key: s for s in (
              (36, 1065, 24.0, 1362, 6.46, 51.07), (37, 989, 19.5, 1305, 6.21, 51.66),
              (38, 1581, 21.1, 1359, 6.42, 51.33)],
             (1310, 21.7, 1300, 6.4, 51.3), (0.20, 0.11, 0.05, 0.03, 0.005)),
-    _series("CF-SMC-50_0.5mm_s", "CF-SMC-50", "4.3", 0.5, 1350.0, 25, 5, 0.5, 0.50,
+    # CF-SMC-50: §4.3.2 suggests 25 mm fibres (a 100 mm sample = four fibre lengths), but Tables
+    # 4.8-4.9 are reproduced only with l_f = 50 mm: C0 − k0/(η0K) = φ − 1/(αr) is 0.62-0.70 there,
+    # i.e. r ≈ 7.9 = (π/4)·50/5. We follow the tables.
+    _series("CF-SMC-50_0.5mm_s", "CF-SMC-50", "4.3", 0.5, 1350.0, 50, 5, 0.5, 0.50,
             [(39, 178, 1.48, 101, 4.45, 51.44), (40, 163, 1.24, 55, 4.43, 52.08),
              (41, 186, 1.55, 97, 4.63, 50.73), (42, 257, 1.83, 165, 4.25, 52.38),
              (43, 166, 1.11, 62, 4.42, 51.46), (44, 175, 1.46, 95, 4.25, 52.4),
              (45, 147, 1.60, 74, 4.68, 50.19)],
             (182, 1.5, 93, 4.4, 51.5), (0.19, 0.13, 0.40, 0.05, 0.02)),
-    _series("CF-SMC-50_1mm_s", "CF-SMC-50", "4.4", 1.0, 1350.0, 25, 5, 0.5, 0.50,
+    _series("CF-SMC-50_1mm_s", "CF-SMC-50", "4.4", 1.0, 1350.0, 50, 5, 0.5, 0.50,
             [(46, 120, 1.16, -147, 4.30, 52.16), (47, 96, 1.45, -150, 4.14, 52.87),
              (48, 124, 1.46, -113, 4.41, 51.79), (49, 98, 0.99, -102, 4.25, 52.34)],
             (110, 1.3, -130, 4.3, 52.3), (0.13, 0.15, 0.15, 0.02, 0.01)),
@@ -333,6 +336,8 @@ def write_example_records(out: str | Path, seed: int = 20261213, machine: Machin
     d.mkdir(parents=True, exist_ok=True)
     for layout in _writers.LAYOUTS:
         written.append(_writers.write(layout, d / f"35_{layout}.csv", [("35", r, info)], m.open_position))
+        if layout == "plain":          # a plain file carries no specimen name: list it by file stem
+            sheet.append((f"35_{layout}", sample_mass(p, s.density) * 1e3, s.density))
         written.append(_writers.write(layout, d / f"compliance_{layout}.csv", [("compliance", comp, cinfo)],
                                       m.open_position))
     sheet_path = out / "samples.csv"

@@ -54,16 +54,28 @@ def closing_velocity(t: np.ndarray, gap: np.ndarray, window: float = 0.2) -> np.
     return -dh / dt
 
 
-def initial_velocity(t: np.ndarray, gap: np.ndarray, span: float = 1.0) -> float:
-    """Closing velocity −ḣ at ``t[0]`` from a quadratic fit of the gap over the first ``span`` s.
+def initial_velocity(t: np.ndarray, gap: np.ndarray, span: float = 1.0) -> tuple[float, float]:
+    """Closing velocity −ḣ at ``t[0]`` from a cubic fit of the gap over the first ``span`` s.
 
     A longer, one-sided fit than :func:`closing_velocity`: the start of the flow sits at the edge
     of the flow phase, where a short window would pass the encoder noise into ε̇0.
+
+    Returns
+    -------
+    v0 : float
+        −ḣ(t[0]), m/s.
+    se : float
+        Its standard error from the fit residuals, m/s.
     """
     t = np.asarray(t, float)
     h = np.asarray(gap, float)
     n = int(np.searchsorted(t, t[0] + span))
     n = max(min(n, len(t)), min(len(t), 5))
     tau = t[:n] - t[0]
-    c = np.polyfit(tau, h[:n], 2 if n >= 8 else 1)
-    return float(-c[-2])
+    deg = 3 if n >= 12 else 1
+    A = np.vander(tau, deg + 1)
+    c, res, *_ = np.linalg.lstsq(A, h[:n], rcond=None)
+    dof = max(n - deg - 1, 1)
+    s2 = float(res[0]) / dof if res.size else 0.0
+    cov = s2 * np.linalg.inv(A.T @ A)
+    return float(-c[-2]), float(np.sqrt(max(cov[-2, -2], 0.0)))

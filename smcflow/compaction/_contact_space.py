@@ -30,6 +30,12 @@ from scipy.sparse.linalg import splu
 from smcflow.compaction import _kernels as kr
 from smcflow.errors import ConvergenceError
 
+#: vanishing regularisation of the rigid-mode rates, relative to the bundle's flexibility scale:
+#: it only decides the zero-energy motions of unloaded bundles and chains (mechanisms), preferring
+#: translation to rotation, and changes loaded states by ~1e-12 relative.
+ETA_TRANSLATION = 1e-13
+ETA_ROTATION = 1e-10
+
 
 class ContactSpace:
     """Active set, controlled modes and the updated factorisation of the contact-space matrix."""
@@ -66,7 +72,14 @@ class ContactSpace:
         self.max_border = max_border
         self.refactor_count = 0
         self.factor_seconds = 0.0
+        self.eta = np.array([ETA_TRANSLATION, ETA_ROTATION])
         self._reset_empty()
+        # every rigid mode is an unknown from the start (a free bundle gets zero rates)
+        for b in range(nb):
+            for k in range(n_modes):
+                self.added[nc + 2 * b + k] = True
+                self.bkeys.append(nc + 2 * b + k)
+        self.refactor()
 
     # ------------------------------------------------------------------ bookkeeping
     def _reset_empty(self):
@@ -87,6 +100,7 @@ class ContactSpace:
         self.Ez0 = np.zeros(cap)
         self.bb = np.zeros(cap)
         self.Ecols = []          # (base idx array, values) per slot
+        self._cat_idx, self._cat_val, self._cat_slot = [], [], []  # all E columns, concatenated
         self.added = np.zeros(self.nkeys, np.bool_)
         self.removed = np.zeros(self.base_keys.size, np.bool_)
 
@@ -150,6 +164,10 @@ class ContactSpace:
                     if self.base_pos[mk] >= 0 or self.added[mk]:
                         out_k.append(np.array([mk]))
                         out_v.append(np.array([coef * self.sigma[b] * (1.0 if k == 0 else s / self.blen[b])]))
+        if key >= self.nc:
+            b, k = divmod(key - self.nc, 2)
+            out_k.append(np.array([key]))
+            out_v.append(np.array([-self.eta[k] * self.sigma[b]]))
         if not out_k:
             return np.zeros(0, np.int64), np.zeros(0)
         keys = np.concatenate(out_k)
@@ -191,7 +209,7 @@ class ContactSpace:
         ek, eb, es, ec, em = ek[order], eb[order], es[order], ec[order], em[order].astype(np.int64)
         gstart = np.flatnonzero(np.r_[True, eb[1:] != eb[:-1], True]).astype(np.int64)
         r, c, v = kr.assemble_entries(ek.astype(np.int64), eb.astype(np.int64), es, ec, em, gstart,
-                                      self.gs, self.ei, self.sigma, self.blen)
+                                      self.gs, self.ei, self.sigma, self.blen, self.eta)
         M = sp.csc_matrix((v, (r, c)), shape=(n0, n0))
         try:
             self.lu = splu(M, permc_spec="COLAMD", diag_pivot_thresh=0.1,
@@ -228,12 +246,15 @@ class ContactSpace:
         else:
             z = np.zeros(self.base_keys.size)
         self.Z[:, k] = z
-        # Σ[:, k] = D[:, k] − Eᵀ z ; E_l ᵀ z for each slot l
-        col = d_col.copy()
-        for l in range(k + 1):
-            idx, val = self.Ecols[l]
-            if idx.size:
-                col[l] -= val @ z[idx]
+        # Σ[:, k] = D[:, k] − Eᵀ z ; E_l ᵀ z for each slot l (one vectorised pass over all slots)
+        self._cat_idx.append(e_idx)
+        self._cat_val.append(e_val)
+        self._cat_slot.append(np.full(e_idx.size, k, np.int64))
+        idx = np.concatenate(self._cat_idx)
+        val = np.concatenate(self._cat_val)
+        slot = np.concatenate(self._cat_slot)
+        self._cat_idx, self._cat_val, self._cat_slot = [idx], [val], [slot]
+        col = d_col - np.bincount(slot, weights=val * z[idx], minlength=k + 1)[:k + 1]
         self.S[:k + 1, k] = col
         self.S[k, :k + 1] = col
         self.Ez0[k] = (e_val @ self.z0[e_idx]) if e_idx.size else 0.0
@@ -259,6 +280,12 @@ class ContactSpace:
                 self.brem[-1 - key] = k
         self.bkeys.pop()
         self.Ecols.pop()
+        if self.Ecols:
+            self._cat_idx = [np.concatenate([e[0] for e in self.Ecols])]
+            self._cat_val = [np.concatenate([e[1] for e in self.Ecols])]
+            self._cat_slot = [np.concatenate([np.full(e[0].size, i, np.int64) for i, e in enumerate(self.Ecols)])]
+        else:
+            self._cat_idx, self._cat_val, self._cat_slot = [], [], []
 
     def add(self, key):
         """Make ``key`` a current unknown."""
@@ -340,9 +367,7 @@ class ContactSpace:
                 continue
             self.node_count[n] += 1
             if self.node_count[n] == 1:
-                b = self.mesh.node_bundle[n]
-                self.bundle_nodes[b] += 1
-                self._update_modes(b)
+                self.bundle_nodes[self.mesh.node_bundle[n]] += 1
 
     def deactivate(self, c):
         self.is_active[c] = False
@@ -353,17 +378,4 @@ class ContactSpace:
                 continue
             self.node_count[n] -= 1
             if self.node_count[n] == 0:
-                b = self.mesh.node_bundle[n]
-                self.bundle_nodes[b] -= 1
-                self._update_modes(b)
-
-    def _update_modes(self, b):
-        want = min(int(self.bundle_nodes[b]), self.n_modes)
-        for k in range(self.n_modes):
-            on = k < want
-            if on and not self.mode_on[b, k]:
-                self.mode_on[b, k] = True
-                self.add(self.nc + 2 * b + k)
-            elif not on and self.mode_on[b, k]:
-                self.mode_on[b, k] = False
-                self.remove(self.nc + 2 * b + k)
+                self.bundle_nodes[self.mesh.node_bundle[n]] -= 1

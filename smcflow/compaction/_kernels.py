@@ -129,11 +129,12 @@ def next_event(gap, lam, lam_rate, is_active, du, con_node, con_coef, con_rate, 
 
 
 @njit(cache=True)
-def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, ei, sigma, blen):
+def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, ei, sigma, blen, eta):
     """COO triplets of the contact-space matrix from per-bundle groups of entries.
 
     An entry is (unknown u, bundle b, abscissa s, coefficient, mode k or −1 for a constraint).
-    constraint–constraint: c c' G(s, s'); constraint–mode k: c N_k(s) σ_b; mode–mode: 0.
+    constraint–constraint: c c' G(s, s'); constraint–mode k: c N_k(s) σ_b; mode–mode: −η_k σ_b on the
+    diagonal (vanishing regularisation of the rigid modes), 0 otherwise.
     """
     total = 0
     ng = group_start.size - 1
@@ -156,6 +157,8 @@ def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, e
                     v = ent_coef[e1] * sigma[b] * (1.0 if k2 == 0 else ent_s[e1] / blen[b])
                 elif k2 < 0:
                     v = ent_coef[e2] * sigma[b] * (1.0 if k1 == 0 else ent_s[e2] / blen[b])
+                elif e1 == e2:
+                    v = -eta[k1] * sigma[b]
                 else:
                     continue
                 rows[t] = ent_u[e1]
@@ -163,3 +166,60 @@ def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, e
                 vals[t] = v
                 t += 1
     return rows[:t], cols[:t], vals[:t]
+
+
+@njit(cache=True)
+def max_abs(a):
+    m = 0.0
+    for k in range(a.size):
+        x = abs(a[k])
+        if x > m:
+            m = x
+    return m
+
+
+@njit(cache=True)
+def scan_rows(cand, gap, lam, lam_rate, is_active, du, con_node, con_coef, con_rate, gap_rate, tol_rate,
+              tol_lam, release):
+    """:func:`next_event` restricted to the candidate rows ``cand`` (all active rows included)."""
+    best = np.inf
+    best_rate = 0.0
+    row = -1
+    kind = 0
+    for t in range(cand.size):
+        c = cand[t]
+        r = con_rate[c] + con_coef[c, 0] * du[con_node[c, 0]]
+        n1 = con_node[c, 1]
+        if n1 >= 0:
+            r += con_coef[c, 1] * du[n1]
+        gap_rate[c] = r
+        if is_active[c]:
+            if not release:
+                continue
+            lr = lam_rate[c]
+            if lr < -tol_lam:
+                st = max(lam[c], 0.0) / (-lr)
+                if st < best or (st == best and -lr > best_rate):
+                    best = st
+                    best_rate = -lr
+                    row = c
+                    kind = 2
+        elif r < -tol_rate:
+            st = max(gap[c], 0.0) / (-r)
+            if st < best or (st == best and -r > best_rate):
+                best = st
+                best_rate = -r
+                row = c
+                kind = 1
+    return best, row, kind
+
+
+@njit(cache=True)
+def advance(cand, gap, gap_rate, act, lam, lam_rate, d):
+    """Move the candidate gaps and the active forces along their rates by a platen step d."""
+    for t in range(cand.size):
+        c = cand[t]
+        gap[c] += gap_rate[c] * d
+    for t in range(act.size):
+        c = act[t]
+        lam[c] += lam_rate[c] * d

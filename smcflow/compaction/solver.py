@@ -196,7 +196,6 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
         max_events = 50 * nc + 1000
     gap = mesh.con_g0.copy()
     lam = np.zeros(nc)
-    v = np.zeros(nn)
     modes = np.zeros((nb, 2))
     du = np.zeros(nn)
     gap_rate = np.zeros(nc)
@@ -222,32 +221,55 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             cs.activate(c)
             n_contacts += int(is_contact[c])
         cs.refactor()
+    # Candidate rows: only rows whose gap is below a band are scanned; a row outside cannot close
+    # before the platen has travelled band/(2 max|dV/dτ| + 1), which is tracked ("budget").
+    band = mesh.height / 16.0
+    cand = np.flatnonzero(gap <= band)
+    budget = band
+    passes_at = 0
+    act = np.zeros(0, np.int64)
     while True:
         if cs.border >= refactor_every:
             cs.refactor()
         keys, y = cs.solve()
-        lam_rate[:] = 0.0
+        lam_rate[act] = 0.0
         ck = keys < nc
-        lam_rate[keys[ck]] = y[ck]
+        act = keys[ck]
+        lam_rate[act] = y[ck]
         mode_rate[:] = 0.0
         mk = keys[~ck] - nc
         mb, mi = np.divmod(mk, 2)
         mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
-        active_idx = np.flatnonzero(cs.is_active)
-        F = kr.scatter_forces(active_idx, lam_rate, mesh.con_node, mesh.con_coef, nn)
+        F = kr.scatter_forces(act, lam_rate, mesh.con_node, mesh.con_coef, nn)
         kr.node_rates(F, mesh.bundle_start, mesh.node_s, gs, ei, mode_rate, cs.blen, du)
-        step, row, kind = kr.next_event(gap, lam, lam_rate, cs.is_active, du, mesh.con_node, mesh.con_coef,
-                                        mesh.con_rate, gap_rate, tol_rate, tol_lam, release)
+        bound = 2.0 * kr.max_abs(du) + 1.0
+        while True:
+            step, row, kind = kr.scan_rows(cand, gap, lam, lam_rate, cs.is_active, du, mesh.con_node,
+                                           mesh.con_coef, mesh.con_rate, gap_rate, tol_rate, tol_lam, release)
+            reach = min(step, rec_tau[ir] - tau) if ir < len(rec_tau) else step
+            if reach * bound <= budget:
+                break
+            # the step may pass an excluded row: refresh every gap from the deflections, new band
+            n_ev = len(ev_tau)
+            if n_ev - passes_at < 32:
+                band *= 2.0
+            elif n_ev - passes_at > 256 and cand.size > 4096:
+                band *= 0.5
+            passes_at = n_ev
+            v = _deflection(mesh, cs, gs, ei, act, lam, modes)
+            gap = mesh.gaps(v, tau)
+            gap[act] = np.maximum(gap[act], 0.0)
+            cand = np.flatnonzero((gap <= band) | cs.is_active)
+            budget = band
         # stop/record points come first when reached before the event
         while ir < len(rec_tau) and rec_tau[ir] <= tau + step:
             d = rec_tau[ir] - tau
             if d > 0:
-                gap += gap_rate * d
-                lam += lam_rate * d
-                v += du * d
+                kr.advance(cand, gap, gap_rate, act, lam, lam_rate, d)
                 modes += mode_rate * d
                 tau = rec_tau[ir]
-            states.append(_state(mesh, model, cs, gs, ei, tau, v, modes, lam, gap))
+                budget -= d * bound
+            states.append(_state(mesh, model, cs, gs, ei, tau, act, lam, modes))
             ir += 1
         if ir == len(rec_tau):
             break
@@ -256,11 +278,10 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
                                    "offers no resistance (check the stack)")
         d = step
         if d > 0:
-            gap += gap_rate * d
-            lam += lam_rate * d
-            v += du * d
+            kr.advance(cand, gap, gap_rate, act, lam, lam_rate, d)
             modes += mode_rate * d
             tau += d
+            budget -= d * bound
             zero_steps = 0
         else:
             zero_steps += 1
@@ -271,7 +292,7 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             cs.activate(row)
             n_contacts += int(is_contact[row])
             if bond_touching:  # the listing's rule: every touching row is active
-                for c in np.flatnonzero((gap <= 1e-15) & ~cs.is_active):
+                for c in cand[(gap[cand] <= 1e-15) & ~cs.is_active[cand]]:
                     cs.activate(c)
                     n_contacts += int(is_contact[c])
         else:
@@ -280,8 +301,8 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             n_contacts -= int(is_contact[row])
         ev_tau.append(tau)
         ev_phi.append(mesh.volume / (mesh.area * (mesh.height - tau)))
-        ev_force.append(float(lam[is_top & cs.is_active].sum()))
-        ev_active.append(int(cs.is_active.sum()) if bond_touching else active_idx.size + (1 if kind == 1 else -1))
+        ev_force.append(float(lam[act[is_top[act]]].sum()))
+        ev_active.append(act.size + (1 if kind == 1 else -1) if not bond_touching else int(cs.is_active.sum()))
         ev_contacts.append(n_contacts)
         ev_kind.append(kind)
         if len(ev_tau) > max_events:
@@ -301,11 +322,19 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
                             factor_seconds=cs.factor_seconds)
 
 
-def _state(mesh, model, cs, gs, ei, tau, v, modes, lam, gap) -> CompactionState:
-    f = np.where(cs.is_active, lam, 0.0)
+def _deflection(mesh, cs, gs, ei, act, lam, modes):
+    """Node deflections V = G Cᵀλ + N a (linear in the current forces and rigid-mode amplitudes)."""
+    F = kr.scatter_forces(act, lam, mesh.con_node, mesh.con_coef, mesh.n_nodes)
+    return kr.node_rates(F, mesh.bundle_start, mesh.node_s, gs, ei, modes, cs.blen, np.zeros(mesh.n_nodes))
+
+
+def _state(mesh, model, cs, gs, ei, tau, act, lam, modes) -> CompactionState:
+    f = np.zeros(mesh.n_constraints)
+    f[act] = lam[act]
+    v = _deflection(mesh, cs, gs, ei, act, f, modes)
     rot = None
     if model.kind != "shear":
-        F = kr.scatter_forces(np.flatnonzero(cs.is_active), f, mesh.con_node, mesh.con_coef, mesh.n_nodes)
+        F = kr.scatter_forces(act, f, mesh.con_node, mesh.con_coef, mesh.n_nodes)
         rot = kr.node_rotations(F, mesh.bundle_start, mesh.node_s, ei, modes, cs.blen, np.zeros(mesh.n_nodes))
-    return CompactionState(phi=float(mesh.phi(tau)), tau=float(tau), deflection=v.copy(), rotation=rot,
+    return CompactionState(phi=float(mesh.phi(tau)), tau=float(tau), deflection=v, rotation=rot,
                            force=f, gap=mesh.gaps(v, tau), mesh=mesh)

@@ -29,6 +29,7 @@ from smcflow.foam.results import (
     open_foam_reader,
     read_fields,
     read_forces,
+    time_dirs,
     vtk_times,
     write_case_foam,
 )
@@ -42,6 +43,6 @@ __all__ = [
     "vector", "dimensions", "uniform", "nonuniform", "raw",
     "block_mesh_dict", "box_block_mesh", "decompose_par_dict",
     "RunResult", "run_utility", "run_solver", "fatal_message",
-    "ForceHistory", "read_forces", "foam_to_vtk", "vtk_times", "read_fields", "write_case_foam",
+    "ForceHistory", "read_forces", "foam_to_vtk", "vtk_times", "read_fields", "write_case_foam", "time_dirs",
     "open_foam_reader",
 ]

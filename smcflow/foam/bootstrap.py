@@ -19,8 +19,9 @@ What :func:`bootstrap` does (DESIGN.md §4):
 7. ``solvers/Allwmake`` is run in the build environment; executables go to
    ``FOAM_USER_APPBIN`` (``<cache>/bin`` with Debian's package).
 
-Each step leaves a stamp in ``<cache>/openfoam-<version>/.smcflow-stamps``; step 7 is redone
-only when the SHA-256 of the sources under ``solvers/`` (or the toolchain) changed, or an
+Each step leaves a stamp in ``<cache>/openfoam-<version>/.smcflow-stamps``. Step 7 (stamp in
+``<cache>/stamps``, log in ``<cache>/logs/solvers-Allwmake.log``) is redone only when the
+SHA-256 of the sources under ``solvers/`` (or the toolchain) changed, or an
 expected executable is missing. A second run therefore takes about a second.
 """
 from __future__ import annotations
@@ -382,12 +383,15 @@ def solvers_hash(solvers_dir: Path, toolchain_id: str = "") -> str:
     return h.hexdigest()
 
 
-def _solver_stamp(appbin: Path) -> Path:
-    return appbin.parent / _STAMPS / "solvers.sha256"
+def _solver_stamp(appbin: Path, cache: Path | None = None) -> Path:
+    # in the smcflow cache, not next to FOAM_USER_APPBIN (a user's OpenFOAM tree), one per appbin
+    key = hashlib.sha1(str(appbin.resolve()).encode()).hexdigest()[:12]
+    return (cache or cache_dir()) / "stamps" / f"solvers-{key}.sha256"
 
 
 def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
-                  progress: bool = True, force: bool = False) -> tuple[str, ...]:
+                  progress: bool = True, force: bool = False,
+                  cache: Path | None = None) -> tuple[str, ...]:
     """Run ``solvers/Allwmake`` in the build environment unless the sources are unchanged.
 
     Parameters
@@ -400,6 +404,9 @@ def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
         Report what happens.
     force : bool
         Rebuild even if the hash matches.
+    cache : Path, optional
+        Cache folder holding the stamp and the build log (default
+        :func:`smcflow.foam.toolchain.cache_dir`).
 
     Returns
     -------
@@ -421,7 +428,8 @@ def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
         raise OpenFOAMError("no build environment (wmake + headers); run `smcflow bootstrap`")
     expected = expected_solvers(sdir)
     digest = solvers_hash(sdir, f"{toolchain.kind}:{toolchain.version}:{toolchain.source_dir}")
-    stamp = _solver_stamp(toolchain.user_appbin)
+    cache = Path(cache) if cache is not None else cache_dir()
+    stamp = _solver_stamp(toolchain.user_appbin, cache)
     up_to_date = (stamp.is_file() and stamp.read_text().strip() == digest
                   and all((toolchain.user_appbin / e).is_file() for e in expected))
     if up_to_date and not force:
@@ -429,7 +437,7 @@ def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
         return expected
     toolchain.user_appbin.mkdir(parents=True, exist_ok=True)
     toolchain.user_libbin.mkdir(parents=True, exist_ok=True)
-    log = toolchain.user_appbin.parent / "logs" / "solvers-Allwmake.log"
+    log = cache / "logs" / "solvers-Allwmake.log"
     log.parent.mkdir(parents=True, exist_ok=True)
     log.write_text("")
     _say(progress, f"building solvers ({allwmake}); log: {log}")
@@ -481,7 +489,7 @@ def pending_steps(cache: Path | None = None, solvers_dir: Path | None = None) ->
             steps.append("solvers")
         else:
             digest = solvers_hash(sdir, f"{tc.kind}:{tc.version}:{tc.source_dir}")
-            stamp = _solver_stamp(tc.user_appbin)
+            stamp = _solver_stamp(tc.user_appbin, cache)
             if not (stamp.is_file() and stamp.read_text().strip() == digest
                     and all(tc.has_solver(e) for e in expected_solvers(sdir))):
                 steps.append("solvers")
@@ -490,7 +498,7 @@ def pending_steps(cache: Path | None = None, solvers_dir: Path | None = None) ->
 
 def bootstrap(progress: bool = True, *, cache: Path | None = None,
               solvers_dir: Path | None = None, build: bool = True,
-              force: bool = False) -> Toolchain:
+              force: bool = False, libraries: Sequence[str] | None = None) -> Toolchain:
     """Locate or install OpenFOAM, make a build environment, build the project's solvers.
 
     See the module docstring for the steps. Idempotent: every step is cached.
@@ -507,6 +515,9 @@ def bootstrap(progress: bool = True, *, cache: Path | None = None,
         Build the solvers (step 7). False stops after the build environment.
     force : bool
         Rebuild the solvers even when their sources are unchanged.
+    libraries : sequence of str, optional
+        ``src/`` libraries to make ``lnInclude`` for (e.g. ``["OpenFOAM", "OSspecific/POSIX",
+        "finiteVolume", "meshTools"]``); default all of them, so any solver compiles.
 
     Returns
     -------
@@ -552,12 +563,13 @@ def bootstrap(progress: bool = True, *, cache: Path | None = None,
                 env = debian_build_env(tree, os.environ, libbin, tc.user_appbin, tc.user_libbin,
                                        tc.version)
                 prepare_source_tree(cache / "downloads" / tarball.name if not tarball.is_absolute()
-                                    else tarball, tree, env, progress=progress)
+                                    else tarball, tree, env, progress=progress,
+                                    libraries=libraries)
                 tc = find_toolchain(cache)
         else:
             _say(progress, f"using the sourced OpenFOAM {tc.version} at {tc.project_dir}")
         if build:
-            build_solvers(tc, solvers_dir, progress=progress, force=force)
+            build_solvers(tc, solvers_dir, progress=progress, force=force, cache=cache)
             tc = find_toolchain(cache)
         _say(progress, f"OpenFOAM {tc.version} ({tc.kind}); solvers in {tc.user_appbin}: "
                        f"{', '.join(tc.solvers) or 'none'}")

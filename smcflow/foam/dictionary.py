@@ -28,7 +28,15 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
-from PyFoam.Basics.DataStructures import DictProxy, Dimension, Field, TupleProxy, Unparsed, Vector
+from PyFoam.Basics.DataStructures import (
+    DictProxy,
+    Dimension,
+    Field,
+    FixedLength,
+    TupleProxy,
+    Unparsed,
+    Vector,
+)
 from PyFoam.Basics.FoamFileGenerator import FoamFileGenerator
 
 from smcflow.errors import InputError
@@ -185,6 +193,29 @@ def read_foam_dict(path: str | Path) -> Any:
         raise InputError(f"cannot parse OpenFOAM dictionary {path}: {e}") from e
 
 
+def _full_precision(obj: Any) -> Any:
+    """Replace PyFoam vectors/tensors (written with ``%g``: 6 digits) by exact text, in place.
+
+    Applied to everything PyFoam parsed, so that a template entry nobody changed keeps all
+    its digits when :func:`update_foam_dict` writes the file back.
+    """
+    if isinstance(obj, FixedLength):
+        return Unparsed("(" + " ".join(_num(v) if isinstance(v, float) else str(v)
+                                       for v in obj.vals) + ")")
+    if isinstance(obj, Field):
+        obj.val = _full_precision(obj.val)
+        return obj
+    if isinstance(obj, dict):
+        for k in list(obj.keys()):
+            obj[k] = _full_precision(obj[k])
+        return obj
+    if isinstance(obj, list):
+        for i, v in enumerate(obj):
+            obj[i] = _full_precision(v)
+        return obj
+    return obj
+
+
 def _merge(target: Any, changes: Mapping[str, Any], where: str) -> None:
     for key, val in changes.items():
         if isinstance(val, Mapping) and not isinstance(val, DictProxy) and key in target \
@@ -208,6 +239,7 @@ def update_foam_dict(path: str | Path, changes: Mapping[str, Any]) -> Path:
         ``{"endTime": 2.0, "functions": {"forces": {"patches": ["top"]}}}``.
     """
     pf = read_foam_dict(path)
+    _full_precision(pf.content)
     _merge(pf.content, changes, str(path))
     pf.writeFile()
     return Path(path)

@@ -133,7 +133,8 @@ class Press:
         tt = np.unique(np.concatenate([t, np.linspace(0, t[-1], samples)]))
         vv = np.interp(tt, t, v)
         s = np.concatenate([[0.0], np.cumsum(0.5 * (vv[1:] + vv[:-1]) * np.diff(tt))])
-        k = int(np.searchsorted(s, stroke))
+        # first sample at or past the stroke (the last one when round-off leaves it short)
+        k = min(max(int(np.searchsorted(s, stroke)), 1), len(s) - 1)
         # end exactly at the final gap
         t_end = tt[k - 1] + (stroke - s[k - 1]) / max(0.5 * (vv[k - 1] + vv[k]), 1e-300)
         tt = np.append(tt[:k], t_end)
@@ -361,6 +362,10 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     stack = np.stack([f * c.thickness for c, f in zip(scene.charges, fractions)])
     label = np.where(thickness > 0, np.argmax(stack, axis=0) + 1, 0).astype(float)
     alpha = (thickness / h0)[mesh.mask]
+    # the material already touches both platens where the stack of the charges covering the cell
+    # reaches the start gap (a partly covered edge cell of such a charge is a front cell)
+    top = sum(np.where(f > 0, c.thickness, 0.0) for c, f in zip(scene.charges, fractions))
+    contact = (top >= h0 * (1 - 1e-9))[mesh.mask].astype(float)
     card = scene.material
     phi = np.where(alpha > 0, card.phi, 0.0)
 
@@ -371,6 +376,7 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     _write_scalar_field(case, "p", "[1 -1 -2 0 0 0 0]", np.zeros(mesh.n_cells))
     _write_scalar_field(case, "phiB", "[0 0 0 0 0 0 0]", phi)
     _write_scalar_field(case, "tag", "[0 0 0 0 0 0 0]", label[mesh.mask])
+    _write_scalar_field(case, "contact", "[0 0 0 0 0 0 0]", contact)
 
     alpha_r = card.alpha * card.r
     # strain rate when the thickest charge is touched, for the first-order model (4.13)
@@ -596,11 +602,12 @@ def post_process(scene: MouldScene, case_dir: str | Path, mesh: PlaneMesh, volum
         for line in sp.read_text().splitlines():
             k, _, v = line.partition(" ")
             status[k] = float(v)
-    final_gap = float(hist["gap"][-1])
+    # the history holds the state at the start of each step; the end state is the last fields
+    final_gap = float(status.get("gap", scene.end_gap))
     flow_len, _ = _front_position(mesh, alpha, scene.flow_axis)
     xmin, ymin, xmax, ymax = scene.mould.bounds
     width = (ymax - ymin) if scene.flow_axis == "x" else (xmax - xmin)
-    vol_final = float(hist["volume"][-1])
+    vol_final = float(np.sum(alpha)) * mesh.dx**2 * final_gap
     weld = _weld_faces(mesh, alpha, tag)
     summary = {
         "flow_length_m": flow_len,
@@ -613,7 +620,7 @@ def post_process(scene: MouldScene, case_dir: str | Path, mesh: PlaneMesh, volum
         "mould_area_m2": mesh.area,
         "max_force_N": float(hist["force"].max()),
         "final_force_N": float(hist["force"][-1]),
-        "final_time_s": float(hist["time"][-1]),
+        "final_time_s": float(status.get("endTime", hist["time"][-1])),
         "filled": bool(status.get("filled", 0.0)),
         "short_shot": bool(scene.stop_time is not None and scene.stop_time < scene.press.end_time),
         "fill_fraction_of_cavity": float(np.minimum(alpha, 1).sum() / n),
@@ -668,7 +675,7 @@ def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], his
     tv = [float(t) for t in times]
     for k, tn in enumerate(times):
         a = mesh.to_grid(read_field(case, tn, "alpha", n), fill=0.0)
-        h = float(np.interp(tv[k], hist["time"], hist["gap"])) if tv[k] > 0 else scene.press.start_gap
+        h = float(scene.press.gap(tv[k]))
         if a.max() >= 0.5 and a.min() < 0.5:
             ax.contour(x * 1e3, y * 1e3, a, levels=[0.5], colors=[cmap(k / max(len(times) - 1, 1))])
         ax.plot([], [], color=cmap(k / max(len(times) - 1, 1)), label=f"t = {tv[k]:.3g} s, h = {h * 1e3:.3g} mm")

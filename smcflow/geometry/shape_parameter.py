@@ -73,5 +73,9 @@ def shape_parameter_from_crossings(pairs) -> float:
         raise InputError(f"pairs: expected an (m, 2) integer array, got shape {p.shape}")
     if p.shape[0] == 0:
         return 0.0
-    distinct = np.unique(p, axis=0).shape[0]
+    p = p.astype(np.int64)
+    key = p[:, 0] * (int(p.max()) + 1) + p[:, 1]
+    if key.size > 1 and not np.all(key[1:] >= key[:-1]):
+        key = np.sort(key)
+    distinct = 1 + int(np.count_nonzero(key[1:] != key[:-1]))
     return float(p.shape[0] / distinct)

@@ -106,7 +106,8 @@ def stack_bundles(x: np.ndarray, y: np.ndarray, theta: np.ndarray, length: np.nd
         desc["alpha_sin_gamma"] = float(np.sin(gamma))  # the thesis's Eq. (2.35)
     a_th = desc["alpha"] if alpha_theory is None else float(alpha_theory)
     desc["alpha_theory"] = a_th
-    desc["phi_bulky_theory"] = float(1.0 / (a_th * desc["aspect_ratio"]))  # c = 1, Eq. (2.18)
+    # c = 1, Eq. (2.18); undefined for perfectly aligned bundles (α = 0)
+    desc["phi_bulky_theory"] = float(1.0 / (a_th * desc["aspect_ratio"])) if a_th > 0 else None
     desc["seconds"] = time.perf_counter() - t0
     return Stack(**{**stack.__dict__, "descriptors": desc})
 

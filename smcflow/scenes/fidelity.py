@@ -14,8 +14,10 @@ Three levels share one material model (thesis §4.3.5.2, §5.2) and all reduce t
     segregation; valid while the charge is thin, ℓ/h ≥ :data:`THIN_RATIO` with the in-plane
     length ℓ = 2A/P (= R for a disc, the half-side for a square).
 ``resolved``
-    The gap-resolved solver (axisymmetric wedge or 3D): when the through-thickness flow
-    matters, ℓ/h < :data:`THIN_RATIO`.
+    The gap-resolved solver (an axisymmetric wedge: one disc charge centred between larger disc
+    platens, constant speed): when the through-thickness flow matters, ℓ/h < :data:`THIN_RATIO`.
+    A thick scene that is not axisymmetric is refused in ``auto`` (no 3D resolved case yet)
+    unless ``hele-shaw`` is asked for explicitly.
 
 In ``auto`` the cheapest valid level is used, and :func:`choose_fidelity` says why.
 """
@@ -129,7 +131,13 @@ def choose_fidelity(scene: Scene, level: str | None = None) -> FidelityChoice:
         if not rules["thin"][0]:
             reason += f" (warning: {rules['thin'][1]}: the gap-averaged model is approximate here)"
         return FidelityChoice("hele-shaw", reason, table)
+    resolved_ok = all(rules[k][0] for k in ("radial", "constant speed", "free front"))
+    resolved_why = [f"{k}: {rules[k][1]}" for k in ("radial", "constant speed", "free front") if not rules[k][0]]
     if level == "resolved":
+        if not resolved_ok:
+            raise InputError(f"{where}[fidelity] level = 'resolved': the gap-resolved solver runs the axisymmetric "
+                             "squeeze (a wedge: one disc charge centred between larger disc platens, constant speed); "
+                             "this scene fails " + "; ".join(resolved_why) + ". Use 'hele-shaw'.")
         return FidelityChoice("resolved", "requested", table)
     if analytic_ok:
         return FidelityChoice("analytic", "homogeneous radial squeeze at constant speed with a free front "
@@ -137,5 +145,9 @@ def choose_fidelity(scene: Scene, level: str | None = None) -> FidelityChoice:
     if rules["thin"][0]:
         return FidelityChoice("hele-shaw", "thin in-plane scene (" + rules["thin"][1] + ") that is not the "
                               "homogeneous radial squeeze (" + "; ".join(failed) + "): gap-averaged solver", table)
+    if not resolved_ok:
+        raise InputError(f"{where}the through-thickness flow matters ({rules['thin'][1]}) but the gap-resolved "
+                         "solver runs only the axisymmetric squeeze (" + "; ".join(resolved_why) + "); set "
+                         "[fidelity] level = 'hele-shaw' to accept the gap-averaged approximation")
     return FidelityChoice("resolved", "the through-thickness flow matters (" + rules["thin"][1]
                           + "): gap-resolved solver", table)

@@ -14,7 +14,7 @@ import numpy as np
 
 from smcflow.errors import InputError
 
-__all__ = ["Outline", "rectangle", "polygon", "disc", "with_semicircular_notch",
+__all__ = ["Outline", "rectangle", "polygon", "disc", "sector", "with_semicircular_notch",
            "contains", "cell_fractions"]
 
 _ARC_SEGMENTS = 256
@@ -85,6 +85,8 @@ def polygon(points, name: str = "polygon") -> Outline:
         v = v[:-1]
     if len(v) < 3:
         raise InputError(f"{name}: a polygon needs at least 3 distinct vertices, got {len(v)}")
+    if _self_intersects(v):
+        raise InputError(f"{name}: the polygon's edges cross each other; give a simple polygon")
     out = Outline(v.copy(), name)
     a = out.area
     scale = max(np.ptp(v[:, 0]), np.ptp(v[:, 1])) ** 2
@@ -92,8 +94,6 @@ def polygon(points, name: str = "polygon") -> Outline:
         raise InputError(f"{name}: the polygon has zero area")
     if a < 0:
         out = Outline(v[::-1].copy(), name)
-    if _self_intersects(out.vertices):
-        raise InputError(f"{name}: the polygon's edges cross each other; give a simple polygon")
     return out
 
 
@@ -135,6 +135,39 @@ def disc(cx: float, cy: float, radius: float, name: str = "disc", segments: int 
     # polygon of the same area as the circle: R_poly^2 * n/2 sin(2 pi/n) = pi R^2
     rp = radius * np.sqrt(2 * np.pi / (segments * np.sin(2 * np.pi / segments)))
     return polygon(np.column_stack([cx + rp * np.cos(t), cy + rp * np.sin(t)]), name)
+
+
+def sector(cx: float, cy: float, radius: float, theta0: float, theta1: float, name: str = "sector",
+           segments: int = _ARC_SEGMENTS) -> Outline:
+    """Circular sector (e.g. the quarter disc of a symmetric model), area equal to the curve's.
+
+    Parameters
+    ----------
+    cx, cy : float
+        Centre, m.
+    radius : float
+        Radius, m (> 0).
+    theta0, theta1 : float
+        Start and end angles, rad, 0 < theta1 − theta0 < 2π.
+    name : str
+        Label used in messages.
+    segments : int
+        Number of edges of the full circle the arc is cut from.
+    """
+    if not np.isfinite(radius) or radius <= 0:
+        raise InputError(f"{name}: radius must be a positive length in m, got {radius!r}")
+    span = theta1 - theta0
+    if not 0 < span < 2 * np.pi:
+        raise InputError(f"{name}: need 0 < theta1 - theta0 < 2π rad, got {span!r}")
+    k = max(int(np.ceil(segments * span / (2 * np.pi))), 2)
+    dth = span / k
+    # chord polygon of the same area as the arc segment it replaces
+    rp = radius * np.sqrt(dth / np.sin(dth))
+    t = theta0 + dth * np.arange(k + 1)
+    r = np.full(k + 1, rp)
+    r[0] = r[-1] = radius  # the straight edges keep their length (area error ~ 1e-6)
+    pts = np.column_stack([cx + r * np.cos(t), cy + r * np.sin(t)])
+    return polygon(np.vstack([[cx, cy], pts]), name)
 
 
 def with_semicircular_notch(outline: Outline, centre: tuple[float, float], radius: float,

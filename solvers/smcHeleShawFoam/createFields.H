@@ -81,6 +81,10 @@ const scalar maxFillCo
 (
     runTime.controlDict().lookupOrDefault<scalar>("maxFillCo", 0.25)
 );
+const scalar fillRelaxation
+(
+    max(runTime.controlDict().lookupOrDefault<scalar>("fillRelaxation", 8), scalar(1))
+);
 const scalar maxDeltaT
 (
     runTime.controlDict().lookupOrDefault<scalar>("maxDeltaT", GREAT)

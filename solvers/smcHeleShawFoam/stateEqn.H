@@ -25,7 +25,8 @@
         scalarField& sf = s.primitiveFieldRef();
         forAll(sf, celli)
         {
-            if (volNew[celli] > VSMALL)
+            // a cell with a round-off volume keeps its state: its content is meaningless
+            if (volNew[celli] > 1e-9*h)
             {
                 sf[celli] = content[celli]/volNew[celli];
             }

@@ -12,9 +12,4 @@ fvVectorMatrix UEqn
   - fvc::div(mixture.mu()*dev2(T(fvc::grad(U))))
 );
 
-UEqn.relax();
-
-if (pimple.momentumPredictor())
-{
-    solve(UEqn == fvc::reconstruct(-fvc::snGrad(p)*mesh.magSf()));
-}
+solve(UEqn == fvc::reconstruct(-fvc::snGrad(p)*mesh.magSf()));

@@ -50,9 +50,55 @@ volScalarField rho
 );
 rho.oldTime();
 
+// Outer iteration of the creeping flow: system/fvSolution, dictionary creepingFlow
+const dictionary& creepingDict = mesh.solutionDict().subDict("creepingFlow");
+const label nOuterCorrectors
+(
+    creepingDict.lookupOrDefault<label>("nOuterCorrectors", 100)
+);
+const scalar pressureTolerance
+(
+    creepingDict.lookupOrDefault<scalar>("pressureTolerance", 1e-6)
+);
+scalar dpRel = GREAT;
+// relative mobility of across-gap pressure modes (convergence rate only)
+const scalar gapMobility
+(
+    creepingDict.lookupOrDefault<scalar>("gapMobility", 1.0)
+);
+const scalar mobilityFactor
+(
+    creepingDict.lookupOrDefault<scalar>("mobilityFactor", 1.0)
+);
+
 label pRefCell = 0;
 scalar pRefValue = 0.0;
-setRefCell(p, pimple.dict(), pRefCell, pRefValue);
+setRefCell(p, creepingDict, pRefCell, pRefValue);
+
+// Pressure increment of the outer iteration: homogeneous version of p's conditions
+wordList dpTypes(p.boundaryField().types());
+forAll(dpTypes, patchi)
+{
+    if (!polyPatch::constraintType(mesh.boundary()[patchi].type()))
+    {
+        dpTypes[patchi] =
+            p.boundaryField()[patchi].fixesValue() ? "fixedValue" : "zeroGradient";
+    }
+}
+volScalarField dp
+(
+    IOobject("pIncrement", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+    mesh,
+    dimensionedScalar("zero", p.dimensions(), Zero),
+    dpTypes
+);
+mesh.setFluxRequired(dp.name());
+
+// Pressure and velocity of the previous time step: linear extrapolation in time
+// gives the outer iteration a start an order of Delta t closer to the solution.
+volScalarField pPrev("pPrev", p);
+volVectorField UPrev("UPrev", U);
+scalar deltaTPrev = -1;
 
 mesh.setFluxRequired(p.name());
 mesh.setFluxRequired(alpha1.name());

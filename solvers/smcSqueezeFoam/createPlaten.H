@@ -32,7 +32,8 @@ auto patchLevel = [&](const label patchi) -> scalar
 scalar gap = patchLevel(movingPlatenID) - patchLevel(fixedPlatenID);
 scalar gapDot = 0;
 scalar epsDot = 0;
-scalar dEps = 0;   // increment of ln(h0/h) over the time step
+scalar dEps = 0;      // increment of ln(h0/h) over the time step
+dimensionedScalar gapLength("gap", dimLength, gap);
 
 if (gap <= 0)
 {

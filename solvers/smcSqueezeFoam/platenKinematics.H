@@ -14,6 +14,7 @@
     gapDot = (gapNew - gap)/runTime.deltaTValue();
     gap = gapNew;
     epsDot = -gapDot/gap;
+    gapLength.value() = gap;
 
     Info<< "Platen gap = " << gap << " m, compression rate = " << epsDot
         << " 1/s" << endl;

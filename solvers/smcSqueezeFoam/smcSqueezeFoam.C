@@ -14,7 +14,7 @@ Description
     dynamic mesh squeezed by the moving platen.  Differences, all on purpose:
 
     - creeping flow (Re << 1): the convective inertia is dropped, the unsteady
-      term rho dU/dt is kept (negligible, it conditions the PIMPLE iteration);
+      term rho dU/dt is kept (negligible, it conditions the momentum matrix);
     - no gravity, no surface tension;
     - the fibre network friction tau# = H K eps# epsDot acts as a scalar
       stress field (thesis Eq. (4.39)); it is carried by the mixture stress
@@ -33,7 +33,6 @@ Description
 #include "dynamicFvMesh.H"
 #include "CMULES.H"
 #include "incompressibleTwoPhaseMixture.H"
-#include "pimpleControl.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -51,7 +50,7 @@ int main(int argc, char *argv[])
     #include "createTime.H"
     #include "createDynamicFvMesh.H"
     #include "initContinuityErrs.H"
-    #include "createDyMControls.H"
+    #include "createTimeControls.H"
     #include "createFields.H"
     #include "createPlaten.H"
     #include "createFriction.H"
@@ -60,7 +59,7 @@ int main(int argc, char *argv[])
 
     while (runTime.run())
     {
-        #include "readDyMControls.H"
+        #include "readTimeControls.H"
 
         if (freeSurface)
         {
@@ -77,19 +76,30 @@ int main(int argc, char *argv[])
 
         #include "platenKinematics.H"
 
-        // --- Creeping-flow PIMPLE loop
-        while (pimple.loop())
+        #include "extrapolateStart.H"
+
+        // --- Creeping-flow outer loop: momentum, then pressure (pEqn.H)
+        for (label outer = 0; outer < nOuterCorrectors; ++outer)
         {
-            if (freeSurface && pimple.firstIter())
+            if (freeSurface && outer == 0)
             {
                 #include "alphaEqn.H"
             }
 
             #include "UEqn.H"
+            #include "pEqn.H"
 
-            while (pimple.correct())
+            if (dpRel < pressureTolerance)
             {
-                #include "pEqn.H"
+                Info<< "Creeping flow converged in " << outer + 1
+                    << " iterations, |dp|/|p| = " << dpRel << endl;
+                break;
+            }
+            if (outer == nOuterCorrectors - 1)
+            {
+                Warning
+                    << "Creeping flow not converged in " << nOuterCorrectors
+                    << " iterations: |dp|/|p| = " << dpRel << endl;
             }
         }
 

@@ -1,0 +1,87 @@
+"""``smcflow compact``: generate a stack and compact it with beam elements and unilateral contacts.
+
+Lengths in m, moduli in Pa, forces in N (SI at the command line too).
+"""
+from __future__ import annotations
+
+import json
+import time
+
+import click
+import numpy as np
+
+from smcflow.errors import InputError
+
+
+def _theory(model, phi, phi0, length, width, thickness):
+    from smcflow.statmech import mean_contact_force
+    g = model.shear_modulus if model.kind != "bending" else np.inf
+    e = model.young_modulus if model.kind != "shear" else np.inf
+    return float(mean_contact_force(phi, phi0, length, width, thickness, g, e, model.section))
+
+
+def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
+        section="rectangle", vtk=None, progress=False) -> dict:
+    """Generate, compact and summarise; returns the JSON-able summary."""
+    from smcflow.compaction import BeamModel, compact
+    from smcflow.mesostructure import generate_stack
+    from smcflow.statmech import fit_forces
+    if model_kind in ("bending", "timoshenko") and young is None:
+        raise InputError(f"--young: the {model_kind} model needs Young's modulus E in Pa")
+    if young is not None and young <= 0:
+        raise InputError(f"--young: expected a strictly positive Young's modulus in Pa, got {young!r}")
+    if shear_modulus <= 0:
+        raise InputError(f"--shear-modulus: expected a strictly positive shear modulus in Pa, got {shear_modulus!r}")
+    model = BeamModel(model_kind, shear_modulus, young if model_kind != "shear" else None, section)
+    t0 = time.perf_counter()
+    stack = generate_stack(n, length, width, thickness, size, seed=seed)
+    res = compact(stack, model, phi_target, progress=progress)
+    seconds = time.perf_counter() - t0
+    st = res.final
+    fc = st.contact_forces
+    fit = fit_forces(fc) if fc.size >= 2 else None
+    phi0 = float(res.mesh.phi(0.0))
+    d = model.dofs_per_node
+    out = dict(model=model.kind, n=int(n), crossings=int(stack.pairs.shape[0]), layers=int(stack.layer.max() + 1),
+               events=res.events, releases=res.releases, phi_initial=phi0, phi_final=float(st.phi),
+               active_contacts=int(fc.size), active_rows=int(res.active[-1]) if res.events else 0,
+               platen_force_N=st.platen_force,
+               mean_contact_force_N=float(fc.mean()) if fc.size else 0.0,
+               mean_contact_force_theory_N=_theory(model, st.phi, phi0, float(np.mean(stack.length)),
+                                                   float(np.mean(stack.width)), float(np.mean(stack.thickness))),
+               ks_exponential=fit.ks if fit else None, dofs=int(d * res.mesh.n_nodes),
+               seconds=round(seconds, 3), solver_seconds=round(res.seconds, 3))
+    if model.kind == "timoshenko":
+        from smcflow.compaction import psi
+        out["psi"] = float(psi(np.mean(stack.length), np.mean(stack.thickness), young, shear_modulus))
+    if vtk:
+        from smcflow.compaction.vtk import write_vtk
+        out["vtk"] = str(write_vtk(vtk, stack, st))
+    return out
+
+
+@click.command("compact")
+@click.option("--model", "model_kind", type=click.Choice(["shear", "bending", "timoshenko"]), default="shear",
+              show_default=True, help="Beam kinematics, Eqs. (3.43), (3.42), (3.41).")
+@click.option("--n", type=int, default=600, show_default=True, help="Number of bundles.")
+@click.option("--length", type=float, default=25e-3, show_default=True, help="Bundle length, m.")
+@click.option("--width", type=float, default=1e-3, show_default=True, help="Bundle width, m.")
+@click.option("--thickness", type=float, default=0.1e-3, show_default=True, help="Bundle thickness, m.")
+@click.option("--size", type=float, default=50e-3, show_default=True, help="Side of the periodic domain, m.")
+@click.option("--shear-modulus", type=float, default=1e9, show_default=True, help="G, Pa.")
+@click.option("--young", type=float, default=None, help="E, Pa (bending, timoshenko).")
+@click.option("--section", type=click.Choice(["rectangle", "ellipse"]), default="rectangle", show_default=True)
+@click.option("--phi-target", type=float, default=0.30, show_default=True, help="Final volume fraction.")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--vtk", type=click.Path(dir_okay=False), default=None, help="Write the compacted stack (.vtu).")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+def command(model_kind, n, length, width, thickness, size, shear_modulus, young, section, phi_target, seed, vtk,
+            as_json):
+    """Compact a random stack between platens (exact event-driven path with contact release)."""
+    out = run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
+              section=section, vtk=vtk, progress=not as_json)
+    if as_json:
+        click.echo(json.dumps(out))
+    else:
+        for k, v in out.items():
+            click.echo(f"{k:30s} {v}")

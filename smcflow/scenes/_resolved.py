@@ -1,0 +1,146 @@
+"""The ``resolved`` level: the gap-resolved solver ``smcSqueezeFoam`` on an axisymmetric wedge (internal).
+
+The scene becomes a :class:`smcflow.foam.squeeze.SqueezeSetup` (charge R0, h0; platens; press;
+material card; mesh from ``[numerics]``) and runs through :func:`smcflow.foam.squeeze.run_squeeze`
+(serial or ``[numerics] parallel`` MPI ranks). Resume: the case's ``controlDict`` is switched to
+``startFrom latestTime`` and the solver continues; the ``forces`` history of both parts is merged
+by :func:`smcflow.foam.results.read_forces`.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from smcflow.errors import InputError
+from smcflow.scenes._level import LevelResult
+from smcflow.scenes.front import front_position
+
+FILL_NAMES = ("alpha.charge", "alpha")
+
+
+def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | None = None):
+    """The :class:`SqueezeSetup` of a radial-squeeze scene (constant speed)."""
+    from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup
+
+    where = f"{scene.source}: " if scene.source else ""
+    if not scene.is_radial_squeeze:
+        raise InputError(f"{where}[fidelity] resolved: the gap-resolved solver runs axisymmetric squeezes "
+                         "(one disc charge centred between disc platens); use hele-shaw for this scene")
+    if scene.press.speed is None:
+        raise InputError(f"{where}[press] speed_profile: the gap-resolved solver needs a constant speed")
+    charge = scene.charges[0]
+    R0, h0, h_end = charge.shape.radius, charge.thickness, scene.press.final_gap
+    Rm = scene.mould.shape.radius
+    R_end = R0 * math.sqrt(h0 / h_end)
+    if Rm <= R_end:
+        raise InputError(f"{where}[mould] radius: the charge reaches R0·√(h0/h_end) = {R_end:.4g} m before the "
+                         f"final gap (Eq. (4.7)); the resolved solver needs platens larger than that, got {Rm:g} m")
+    friction = None
+    if card.HK > 0:
+        friction = FrictionSetup.from_card(card, evolution=scene.material.evolution and card.C > 0,
+                                           segregation=scene.material.segregation)
+    n = scene.numerics
+    T = (h0 - h_end) / scene.press.speed
+    if cells_radial is None and n.cell_size is not None:
+        cells_radial = max(4, int(round(Rm / n.cell_size)))
+    writes = max(1, int(round(T / n.write_interval))) if n.write_interval else 8
+    return SqueezeSetup(mu=card.mu, h0=h0, h_end=h_end, R0=R0, speed=scene.press.speed, density=card.density,
+                        platen_radius=Rm, friction=friction, cells_gap=cells_gap or n.cells_gap,
+                        cells_radial=cells_radial, courant=n.courant, writes=writes)
+
+
+def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True, log=print,
+          cells_gap: int | None = None, cells_radial: int | None = None) -> LevelResult:
+    """Run (or continue) the resolved squeeze of a scene; fields converted to VTK."""
+    from smcflow.foam import squeeze as sq
+    from smcflow.foam.results import foam_to_vtk, time_dirs
+    from smcflow.foam.runner import run_solver
+    from smcflow.foam.toolchain import find_toolchain
+
+    setup = setup_for(scene, card, cells_gap, cells_radial)
+    case = out / "case"
+    tc = find_toolchain()
+    log(f"resolved: {sq.SOLVER} on a {setup.wedge_deg:g}° wedge, {setup.n_radial} x {setup.cells_gap} cells, "
+        f"{'friction ' + ('with evolution' if setup.friction.evolution else 'frozen') if setup.friction else 'Newtonian'}"
+        f"{', segregation transport' if setup.friction and setup.friction.segregation else ''}, "
+        f"{scene.numerics.parallel} rank(s), case {case}")
+    done = [t for t, _ in time_dirs(case)] if (case / "system" / "controlDict").is_file() else []
+    if resume and done and done[-1] > 0:
+        from smcflow.foam.dictionary import update_foam_dict
+
+        log(f"resolved: resuming from the last write time t = {done[-1]:g} s")
+        update_foam_dict(case / "system" / "controlDict", {"startFrom": "latestTime"})
+        run_solver(case, sq.SOLVER, parallel=scene.numerics.parallel, progress=progress, toolchain=tc)
+        res = sq.read_squeeze_result(setup, case)
+    else:
+        res = sq.run_squeeze(setup, case, parallel=scene.numerics.parallel, progress=progress, toolchain=tc)
+    t, gap, force = np.asarray(res.time), np.asarray(res.gap), np.asarray(res.force)
+    keep = np.concatenate([[True], np.diff(t) > 0])        # a restart may repeat its start time
+    t, gap, force = t[keep], gap[keep], force[keep]
+    vtks = foam_to_vtk(case, toolchain=tc) if scene.outputs.vtk else {}
+    fronts, vol = _fronts(vtks, setup)
+    scalars = {"cells": setup.n_radial * setup.cells_gap, "cells_gap": setup.cells_gap,
+               "cells_radial": setup.n_radial, "wedge_deg": setup.wedge_deg,
+               "friction": setup.friction is not None, "parallel": scene.numerics.parallel}
+    if vol:
+        v0 = vol[0]
+        scalars["charge_volume_error"] = float(max(abs(v - v0) for v in vol) / v0)
+    front = None
+    if fronts:
+        ft, fr = zip(*fronts)
+        front = np.interp(t, ft, fr)
+        scalars["front_radius_final_m"] = float(fr[-1])
+    scalars.update(_field_stats(vtks))
+    lim = scene.press.force_limit
+    if lim is not None and np.any(force > lim):
+        k = max(int(np.argmax(force > lim)), 1)
+        t, gap, force = t[:k + 1], gap[:k + 1], force[:k + 1]
+        front = front[:k + 1] if front is not None else None
+        scalars["stopped"] = f"force limit {lim:g} N exceeded at gap {gap[-1]:.4g} m (the solver ran the full stroke)"
+    return LevelResult(t, gap, force, front, scalars, case, tuple(vtks.values()))
+
+
+def _fronts(vtks: dict, setup) -> tuple[list, list]:
+    """Gap-averaged front radius and charge volume at each VTK time."""
+    import meshio
+
+    fronts, vols = [], []
+    for tt, path in vtks.items():
+        m = meshio.read(path)
+        fill = next((np.concatenate([np.asarray(b) for b in m.cell_data[k]]) for k in FILL_NAMES
+                     if k in m.cell_data), None)
+        if fill is None:
+            continue
+        cen = np.concatenate([m.points[b.data].mean(axis=1) for b in m.cells])
+        r = np.hypot(cen[:, 0], cen[:, 1])
+        vol = np.concatenate([_cell_volumes(m.points, b) for b in m.cells])
+        fronts.append((tt, front_position(r, fill, vol)))
+        vols.append(float((np.clip(fill, 0, 1) * vol).sum()))
+    return fronts, vols
+
+
+def _cell_volumes(points: np.ndarray, block) -> np.ndarray:
+    """Approximate cell volumes (bounding-box volume of each cell: exact for the wedge's hexes
+    up to the small wedge angle, enough to weight a front average)."""
+    p = points[block.data]
+    ext = p.max(axis=1) - p.min(axis=1)
+    return np.prod(np.maximum(ext, 1e-300), axis=1)
+
+
+def _field_stats(vtks: dict) -> dict:
+    import meshio
+
+    if not vtks:
+        return {}
+    m = meshio.read(list(vtks.values())[-1])
+    out = {}
+    for k in ("pSeg", "epsHash", "phi", "M"):
+        if k in m.cell_data:
+            v = np.concatenate([np.asarray(b, float) for b in m.cell_data[k]])
+            v = v[np.isfinite(v)] if k == "M" else v
+            if v.size:
+                out[f"{k}_min_final"] = float(v.min())
+                out[f"{k}_max_final"] = float(v.max())
+    return out

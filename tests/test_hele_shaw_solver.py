@@ -1,0 +1,138 @@
+"""Verification of the gap-averaged solver smcHeleShawFoam against closed forms (docs/model_hele_shaw.md).
+
+* quarter disc (the two mould walls through the centre are symmetry planes in the gap-averaged
+  model): platen force vs Eq. (4.12) with the evolving mesostructure, Eq. (4.13) with the
+  linearised one, and Stefan's law when H K = 0 — within 2 % over the stroke;
+* long strip in a channel: the plane-strain squeeze law F/W = 8 μ (−ḣ) a³/h³ within 2 %;
+* mesh convergence of the Newtonian disc (RMS error over the stroke falls with refinement);
+* the thesis's plate mould at 5 mm cells: volume conserved to 0.1 %, flow length = V/(W h) to 2 %;
+* two charges that meet (weld line), a short shot, a charge touching the walls.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from smcflow.foam.hele_shaw import Charge, MouldScene, Press, plate_mould_scene, run
+from smcflow.rheology import default_card, squeeze_force_analytic, squeeze_stress_first_order
+from smcflow.scenes.outline import disc, rectangle, sector
+
+pytestmark = pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+
+H0, H_END, SPEED, R0 = 6e-3, 3e-3, 1e-3, 0.05
+
+
+def _quarter_disc(card, friction, dx):
+    return MouldScene(rectangle(0, 0, 0.1, 0.1, "quarter mould"),
+                      (Charge(sector(0, 0, R0, 0, math.pi / 2, "quarter disc"), plies=3, ply_thickness=2e-3),),
+                      Press.constant_speed(H0, H_END, SPEED), card, cell_size=dx, friction=friction, n_writes=2)
+
+
+def _relative_error(result, reference):
+    """Relative force error after the first 5 % of the stroke (start-up of the front)."""
+    h = result.history
+    sel = h["time"] > 0.05 * h["time"][-1]
+    return 4 * h["force"][sel] / reference(h["time"][sel], h["gap"][sel]) - 1
+
+
+@pytest.mark.parametrize("friction", ["none", "evolving", "linearised"])
+def test_quarter_disc_matches_4_12_and_4_13(friction, tmp_path):
+    card = default_card() if friction != "none" else dataclasses.replace(default_card(), HK=0.0)
+    res = run(_quarter_disc(card, friction, 2.5e-3), tmp_path, progress=False, vtk=False, plots=False)
+    if friction == "linearised":
+        eps_dot0 = SPEED / H0
+        k0 = card.HK * eps_dot0 * (card.alpha * card.r * card.C - card.eps_hash)  # Eq. (4.16)
+
+        def reference(t, h):
+            R = R0 * np.sqrt(H0 / h)
+            return np.pi * R**2 * squeeze_stress_first_order(card.mu, card.mu_hash, k0, R, h, SPEED / h,
+                                                             np.log(H0 / h), eps_dot0)
+    else:
+        te, _, Fe = squeeze_force_analytic(card, H0, R0, H_END, SPEED, evolution=(friction == "evolving"))
+
+        def reference(t, h):
+            return np.interp(t, te, Fe)
+    err = _relative_error(res, reference)
+    assert np.abs(err).max() < 0.02, f"{friction}: max force error {np.abs(err).max():.4f}"
+    assert abs(res.summary["charge_volume_error"]) < 1e-6
+    # the front radius follows R = R0 sqrt(h0/h) (Eq. (4.7)) through the contact area
+    h = res.history
+    R_num = np.sqrt(4 * h["contact_area"] / np.pi)
+    assert np.abs(R_num / (R0 * np.sqrt(H0 / h["gap"])) - 1).max() < 0.01
+
+
+def test_disc_mesh_convergence(tmp_path):
+    """RMS force error of the Newtonian disc vs Stefan's law on 5, 2.5, 1.25 mm cells.
+
+    Measured: 0.81 %, 0.14 %, 0.09 % (order ≈ 2.5, then the time-step error floor of the
+    maxGapStep = 0.5 % and fill-Courant 0.25 limits); the test asks for a monotone decrease and
+    < 1 %, < 0.3 %, < 0.3 %.
+    """
+    card = dataclasses.replace(default_card(), HK=0.0)
+    te, _, Fe = squeeze_force_analytic(card, H0, R0, H_END, SPEED, evolution=False)
+    rms = []
+    for dx in (5e-3, 2.5e-3, 1.25e-3):
+        res = run(_quarter_disc(card, "none", dx), tmp_path / f"dx{dx}", progress=False, vtk=False, plots=False)
+        err = _relative_error(res, lambda t, h: np.interp(t, te, Fe))
+        rms.append(float(np.sqrt(np.mean(err**2))))
+    assert rms[0] > rms[1] > rms[2], rms
+    assert rms[0] < 0.01 and rms[1] < 0.003 and rms[2] < 0.003, rms
+
+
+def test_long_strip_matches_the_plane_strain_law(tmp_path):
+    """Half strip a0 = 50 mm at the channel's end wall (a symmetry plane), W = 20 mm."""
+    card = dataclasses.replace(default_card(), HK=0.0)
+    W, a0 = 0.02, 0.05
+    sc = MouldScene(rectangle(0, 0, 0.3, W, "channel"), (Charge(rectangle(0, 0, a0, W, "strip"), plies=3),),
+                    Press.constant_speed(H0, H_END, SPEED), card, cell_size=2.5e-3, friction="none", n_writes=2)
+    res = run(sc, tmp_path, progress=False, vtk=False, plots=False)
+    h = res.history
+    a = a0 * H0 / h["gap"]
+    F_exact = 0.5 * 8 * card.mu * SPEED * a**3 / h["gap"] ** 3 * W  # half of the symmetric strip
+    sel = h["time"] > 0.05 * h["time"][-1]
+    err = h["force"][sel] / F_exact[sel] - 1
+    assert np.abs(err).max() < 0.02, np.abs(err).max()
+    assert res.summary["flow_length_m"] == pytest.approx(a0 * H0 / H_END, rel=0.01)
+
+
+def test_plate_mould_at_5mm_cells(tmp_path):
+    """Thesis plate mould (§2.2.3): 600 × 200 mm, 3 plies of 2 mm, closing to 3 mm."""
+    sc = plate_mould_scene(final_gap=3e-3, speed=2e-3, cell_size=5e-3)
+    res = run(sc, tmp_path, progress=False, vtk=True, plots=True)
+    s = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("flow_length_m", "charge_volume_m3", "final_gap_m", "mould_width_m",
+                "charge_volume_error", "seconds"):
+        assert key in s
+    assert abs(s["charge_volume_error"]) < 1e-3
+    assert s["final_gap_m"] == pytest.approx(3e-3)
+    assert s["mould_width_m"] == pytest.approx(0.6)
+    expected = s["charge_volume_m3"] / (s["mould_width_m"] * s["final_gap_m"])  # 0.4 m
+    assert s["flow_length_m"] == pytest.approx(expected, rel=0.02)
+    assert (tmp_path / "force.csv").is_file() and (tmp_path / "fill_pattern.png").is_file()
+    assert (tmp_path / "case" / "case.foam").is_file() and (tmp_path / "case" / "VTK").is_dir()
+    assert not s["filled"] and res.history["force"][-1] > 0
+
+
+def test_weld_line_short_shot_and_wall_contact(tmp_path):
+    """Two discs meet on x = 0.15 (weld line) while a strip squeezed against the walls fills;
+    the run stops before the end of the stroke (short shot)."""
+    mould = rectangle(0, 0, 0.3, 0.2, "box")
+    charges = (Charge(disc(0.1, 0.1, 0.03, "disc A"), plies=3), Charge(disc(0.2, 0.1, 0.03, "disc B"), plies=3),
+               Charge(rectangle(0.0, 0.0, 0.3, 0.02, "wall strip"), plies=2))
+    press = Press.constant_speed(6e-3, 1.8e-3, 2e-3)
+    # the discs meet when R0 sqrt(h0/h) = 50 mm, h = 2.16 mm, i.e. t = 1.92 s; stop at h = 2.0 mm
+    sc = MouldScene(mould, charges, press, cell_size=2.5e-3, stop_time=2.0, n_writes=4)
+    res = run(sc, tmp_path, progress=False, vtk=False, plots=True)
+    s = res.summary
+    assert s["short_shot"] and s["final_gap_m"] == pytest.approx(2e-3, rel=1e-6)
+    assert abs(s["charge_volume_error"]) < 1e-6
+    # weld: two circles of R = 30 mm sqrt(6/2) = 52 mm, 100 mm apart, would overlap over a chord
+    # of 2 sqrt(R² − 50²) = 28 mm; the merged front fills the cusp, so the weld line is longer,
+    # but it stays well below the discs' diameter (measured: 40 mm at 2.5 mm cells)
+    chord = 2 * math.sqrt(0.03**2 * 3 - 0.05**2)
+    assert chord <= s["weld_line_length_m"] <= 2 * chord
+    assert s["p_seg_mean"] >= 0 and s["max_force_N"] > 0

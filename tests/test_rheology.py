@@ -1,0 +1,213 @@
+"""Rheology (thesis Ch. 4–5): closed forms, identities, the thesis's Tables 4.8–4.9, the card."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+
+from smcflow.errors import InputError
+from smcflow.rheology import (C0, M, MaterialCard, R0, aspect_ratio, bundle_fraction, card_from_fit,
+                              default_card, eps_hash, eta0_K, evolved_eps_hash, friction_coefficient,
+                              mu_hash, p_seg, radius, relaxation_ratio, shear_modulus_from_K, sigma_hash,
+                              squeeze_force_analytic, squeeze_stress, squeeze_stress_first_order,
+                              state_rates, stiffness_K, tau_hash)
+from smcflow.calibration.synthetic import SERIES
+
+LF = dict(fiber_length=0.05, bundle_width=1e-3, bundle_thickness=1e-4, fiber_fraction=0.30)
+
+# Tables 4.8 (C0) and 4.9 (k0/(η0K)) of the thesis
+TABLE_4_8 = {"LF-SMC-30_0.5mm_s": 0.80, "CF-SMC-50_0.5mm_s": 1.0, "CF-SMC-50_1mm_s": 0.4,
+             "HP-SMC-26_0.5mm_s": 0.7, "HP-SMC-26_1mm_s": 0.5}
+TABLE_4_9 = {"LF-SMC-30_0.5mm_s": 0.35, "CF-SMC-50_0.5mm_s": 0.38, "CF-SMC-50_1mm_s": -0.30,
+             "HP-SMC-26_0.5mm_s": 0.32, "HP-SMC-26_1mm_s": 0.14}
+
+
+def lf_card(**kw):
+    d = dict(name="LF", mu=1310.0, HK=1.2396e6, C=0.788, density=1860.0, **LF)
+    d.update(kw)
+    return MaterialCard(**d)
+
+
+def test_descriptors_closed_form():
+    # Eq. (4.32), (4.33), (4.1) for LF-SMC-30 (30 %vol, 50 mm x 1 mm bundles): exact to 1e-12
+    phi = bundle_fraction(0.30)
+    r = aspect_ratio(0.05, 1e-3)
+    assert phi == pytest.approx(math.pi / 2 * 0.30, rel=1e-12)
+    assert r == pytest.approx(math.pi / 4 * 50, rel=1e-12)
+    assert eps_hash(phi, r) == pytest.approx(phi * r - 1, rel=1e-12)
+    assert eps_hash(0.01, 10.0) == 0.0                       # positive part
+    np.testing.assert_array_equal(eps_hash(np.array([0.01, 0.5]), 10.0), [0.0, 4.0])
+    # (4.14) and its inverse
+    K = stiffness_K(20e9, 1e-4, 1e-3)
+    assert K == pytest.approx(20e9 * 1e-3, rel=1e-12)
+    assert shear_modulus_from_K(K, 1e-4, 1e-3) == pytest.approx(20e9, rel=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(K=st.floats(1e5, 1e9), eh=st.floats(0, 30), alpha=st.floats(0.1, 1), r=st.floats(1, 100),
+       H=st.floats(1e-3, 1), ed=st.floats(1e-3, 10))
+def test_friction_identities(K, eh, alpha, r, H, ed):
+    # τ# = η σ# (4.10) = H K ε# ε̇ (4.5) = μ# ε̇ (4.11): α r cancels, to 1e-12
+    tau = friction_coefficient(H, ed, alpha, r) * sigma_hash(K, eh, alpha, r)
+    assert tau == pytest.approx(tau_hash(H * K, eh, ed), rel=1e-12, abs=1e-300)
+    assert tau == pytest.approx(mu_hash(H * K, eh) * ed, rel=1e-12, abs=1e-300)
+    # M (5.1) with these σ#, η: μ ε̇ / τ#
+    if eh > 0:
+        assert M(2.0, ed, friction_coefficient(H, ed, alpha, r), sigma_hash(K, eh, alpha, r)) == \
+            pytest.approx(2.0 * ed / tau, rel=1e-12)
+
+
+def test_regimes():
+    # p_seg = (M+1) e^-M (5.2): 1 at M = 0, 2/e at the flow limit M = 1, -> 0 for a suspension
+    assert p_seg(0.0) == 1.0
+    assert p_seg(1.0) == pytest.approx(2 / math.e, rel=1e-15)
+    assert p_seg(np.inf) == 0.0
+    m = np.linspace(0, 20, 201)
+    assert np.all(np.diff(p_seg(m)) < 0)
+    assert M(1.0, 1.0, 0.0, 0.0) == np.inf                  # no contact stress: suspension
+
+
+def test_radius_and_R0():
+    # (4.6)/(4.7): volume conservation, π R² h = m / ρ, exact
+    m, rho, h0 = 0.0957, 1860.0, 6.19e-3
+    r0 = R0(m, rho, h0)
+    assert math.pi * r0 ** 2 * h0 * rho == pytest.approx(m, rel=1e-14)
+    h = np.linspace(h0, 1.8e-3, 7)
+    assert np.allclose(math.pi * radius(h, h0, r0) ** 2 * h * rho, m, rtol=1e-14)
+    # Table 4.2, sample 30: R0 = 51.42 mm for h0 = 6.19 mm and LF-SMC-30's 1860 kg/m3 -> m = 95.7 g
+    assert R0(1860 * math.pi * 0.05142 ** 2 * 6.19e-3, 1860, 6.19e-3) == pytest.approx(0.05142, rel=1e-12)
+    with pytest.raises(InputError, match="mass"):
+        R0(-1.0, rho, h0)
+
+
+def test_newtonian_limit_is_stefan():
+    # H K = 0: F = 3 π μ R⁴ v / (2 h³) (Stefan's law, constant volume), to 1e-12
+    card = lf_card(HK=0.0)
+    h0, r0, v = 6.4e-3, 51.3e-3, 0.5e-3
+    for evo in (False, True):
+        t, h, F = squeeze_force_analytic(card, h0, r0, 1.8e-3, v, evolution=evo, n=101)
+        R = r0 * np.sqrt(h0 / h)
+        np.testing.assert_allclose(F, 3 * np.pi * card.mu * R ** 4 * v / (2 * h ** 3), rtol=1e-12)
+        np.testing.assert_allclose(h, h0 - v * t, rtol=1e-12)
+
+
+def test_frozen_mesostructure_is_eq_4_12():
+    card = lf_card()
+    h0, r0, v = 6.4e-3, 51.3e-3, 0.5e-3
+    t, h, F = squeeze_force_analytic(card, h0, r0, 1.8e-3, v, evolution=False, n=51)
+    R = r0 * np.sqrt(h0 / h)
+    sig = squeeze_stress(card.mu, card.mu_hash, R, h, v / h)
+    np.testing.assert_allclose(F, sig * np.pi * R ** 2, rtol=1e-12)
+    assert F[0] == pytest.approx((1.5 * (r0 / h0) ** 2 * card.mu + card.mu_hash) * v / h0 * np.pi * r0 ** 2,
+                                 rel=1e-12)
+
+
+def test_evolution_first_order_is_eq_4_13():
+    # the evolved model's first order in ε is (4.13) with k0 = η0 K C − τ0# (Eq. 4.16):
+    # the difference is O(ε²) (ratio of errors at ε and ε/2 is 4 within 5 %)
+    card = lf_card()
+    h0, r0, v = 6.4e-3, 51.3e-3, 0.5e-3
+    ed0 = v / h0
+    k0 = eta0_K(card.mu_hash, ed0, card.phi, card.r) * card.C - card.mu_hash * ed0
+    assert C0(card.mu_hash, k0, ed0, card.phi, card.r) == pytest.approx(card.C, rel=1e-12)
+    errs = []
+    for eps_end in (0.02, 0.01):
+        t, h, F = squeeze_force_analytic(card, h0, r0, h0 * math.exp(-eps_end), v, evolution=True, n=3)
+        R = r0 * np.sqrt(h0 / h)
+        s1 = squeeze_stress_first_order(card.mu, card.mu_hash, k0, R, h, v / h, np.log(h0 / h), ed0)
+        errs.append(abs(F[-1] / (np.pi * R[-1] ** 2) - s1[-1]))
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.05)
+
+
+def test_state_evolution_integrates_to_closed_form():
+    # (5.3)–(5.4) integrated numerically (rtol 1e-10) = closed form ε# = (ε0# − αrCε)⁺, τ# = HK ε# ε̇
+    card = lf_card()
+    ar, ed0 = card.alpha * card.r, 0.5 / 6.4
+
+    def rhs(e, y):
+        return state_rates(y[0], y[1], card.HK, card.C, ar)
+
+    e_end = 0.5                                    # before the contacts are released (ε ≈ 0.566)
+    sol = solve_ivp(rhs, (0, e_end), [ed0, card.eps_hash, card.HK * card.eps_hash * ed0],
+                    rtol=1e-11, atol=1e-12, dense_output=True)
+    e = np.linspace(0, e_end, 11)
+    ed, eh, tau = sol.sol(e)
+    np.testing.assert_allclose(ed, ed0 * np.exp(e), rtol=1e-8)
+    np.testing.assert_allclose(eh, evolved_eps_hash(card.eps_hash, card.C, e, ar), rtol=1e-8)
+    np.testing.assert_allclose(tau, tau_hash(card.HK, eh, ed), rtol=1e-8)
+    assert evolved_eps_hash(card.eps_hash, card.C, 1.0, ar) == 0.0
+
+
+@settings(max_examples=30, deadline=None)
+@given(phif=st.floats(0.05, 0.6), lf=st.floats(5e-3, 0.1), wb=st.floats(5e-4, 5e-3),
+       mu0=st.floats(1e5, 5e7), k0=st.floats(-2e6, 2e6), ed0=st.floats(0.01, 1.0))
+def test_C0_minus_ratio_is_geometric(phif, lf, wb, mu0, k0, ed0):
+    # (4.16): C0 − k0/(η0K) = τ0#/(η0K) = ε0#/(αr) = φ − 1/(αr), whatever the fitted values
+    phi, r = bundle_fraction(phif), aspect_ratio(lf, wb)
+    if phi * r - 1 <= 1e-3:
+        return
+    diff = C0(mu0, k0, ed0, phi, r) - relaxation_ratio(mu0, k0, ed0, phi, r)
+    assert diff == pytest.approx(phi - 1 / r, rel=1e-9)
+
+
+@pytest.mark.parametrize("key", sorted(TABLE_4_8))
+def test_tables_4_8_and_4_9_from_table_means(key):
+    # From the means of Tables 4.2–4.6, C0 and k0/(η0K) match Tables 4.8 and 4.9 within the
+    # spread the tables imply: |k0/(η0K)| · sqrt(rel(k0)² + rel(μ0#)² + rel(h0)²)
+    s = SERIES[key]
+    mu, mu0, k0, h0, _ = s.means
+    phi, r = bundle_fraction(s.fiber_fraction), aspect_ratio(s.fiber_length, s.bundle_width)
+    ratio = relaxation_ratio(mu0, k0, s.speed / h0, phi, r)
+    c0 = C0(mu0, k0, s.speed / h0, phi, r)
+    spread = abs(ratio) * math.sqrt(s.rel_spread[2] ** 2 + s.rel_spread[1] ** 2 + s.rel_spread[3] ** 2)
+    assert abs(ratio - TABLE_4_9[key]) <= spread
+    assert abs(c0 - TABLE_4_8[key]) <= spread
+
+
+def test_lf_smc_30_check_values():
+    # DESIGN §3: Table 4.2 means give C0 ≈ 0.79 and k0/(η0K) ≈ 0.34 (Tables 4.8/4.9: 0.80, 0.35)
+    card = card_from_fit("LF-SMC-30", 1310, 21.7e6, 1300e3, 6.4e-3, 0.5e-3, density=1860, **LF)
+    assert card.C == pytest.approx(0.79, abs=0.005)
+    assert relaxation_ratio(21.7e6, 1300e3, 0.5 / 6.4, card.phi, card.r) == pytest.approx(0.34, abs=0.005)
+    assert card.HK == pytest.approx(21.7e6 / card.eps_hash, rel=1e-12)
+    assert card.mu_hash == pytest.approx(21.7e6, rel=1e-12)
+
+
+def test_card_round_trip_and_default(tmp_path):
+    card = lf_card(description="unit test", alpha=0.9)
+    p = card.write(tmp_path / "c.toml")
+    assert MaterialCard.read(p) == card
+    d = default_card()
+    assert d.name == "LF-SMC-30" and d.C == pytest.approx(0.788, abs=1e-3)
+    assert d.mu_hash == pytest.approx(21.7e6, rel=1e-4)
+
+
+@pytest.mark.parametrize("text,match", [
+    ("[material]\nname='x'\n", "missing key 'density'"),
+    ("[material]\nname='x'\ndensity=1.0\n[rheology]\nmu=1\nHK=1\nC=0\nfoo=2\n", "unknown key 'foo'"),
+    ("[materials]\n", r"unknown table \[materials\]"),
+    ("[material\n", "not valid TOML"),
+])
+def test_card_bad_files(tmp_path, text, match):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(InputError, match=match) as e:
+        MaterialCard.read(p)
+    assert str(p) in str(e.value)
+
+
+def test_card_bad_values():
+    with pytest.raises(InputError, match="fiber_fraction"):
+        lf_card(fiber_fraction=0.7)
+    with pytest.raises(InputError, match="density"):
+        lf_card(density=-1.0)
+    with pytest.raises(InputError, match="mu"):
+        lf_card(mu=float("nan"))
+    with pytest.raises(InputError, match="file not found"):
+        MaterialCard.read("/nonexistent/card.toml")
+    with pytest.raises(InputError, match="not in contact"):
+        card_from_fit("x", 1, 1e6, 1e5, 5e-3, 5e-4, 0.01, 1e-2, 1e-3, 0.1, 1800)
