@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+pytest_plugins = ["pytester"]      # tests of this file's skip-or-fail rule run an inner pytest
+
 
 def _in_ci() -> bool:
     return os.environ.get("CI", "").strip().lower() == "true"

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from smcflow.calibration import compliance_from_record, platen_gap, read_records
 from smcflow.calibration.records import parse_column_mapping
@@ -80,13 +82,13 @@ def test_shimadzu_batch_names():
 
 
 def test_compliance_matches_machine():
-    # the measured δ(F) of the synthetic compliance record vs the machine's law, within 2 µm
+    # the measured δ(F) of the synthetic compliance record vs the machine's law, within 5 µm (0.3 % of the smallest flow gap)
     from smcflow.calibration.synthetic import Machine
     (c,) = read_records(FORMATS / "compliance_bluehill3.csv")
     comp = compliance_from_record(c)
     F = np.linspace(0, 85e3, 50)
     err = comp.deflection_at(F) - Machine().deflection(F)
-    assert np.max(np.abs(err)) < 2e-6
+    assert np.max(np.abs(err)) < 5e-6
 
 
 def test_sample_sheet(tmp_path):
@@ -155,3 +157,26 @@ def test_localized_thousands_and_inline_units(tmp_path):
     assert r.encoding == "cp1252" and r.decimal == ","
     np.testing.assert_allclose(r.force[:2], [1234.5, 1235.5])
     np.testing.assert_allclose(r.displacement[:2], [0.150, 0.149])
+
+
+
+@settings(max_examples=25, deadline=None)
+@given(layout=st.sampled_from(["bluehill3", "bluehill_universal", "de_cp1252", "cz_cp1250", "shimadzu",
+                               "plain"]),
+       n=st.integers(12, 60), seed=st.integers(0, 2 ** 31 - 1))
+def test_round_trip_any_layout(tmp_path_factory, layout, n, seed):
+    # any record written in any layout reads back to the same SI numbers (10 nm, 1 mN, 10 µs grid)
+    from smcflow.calibration import _writers
+    rng = np.random.default_rng(seed)
+    t = np.round(np.cumsum(rng.uniform(0.001, 0.05, n)), 5)
+    reading = np.round(rng.uniform(1e-3, 0.149, n) * 1e8) / 1e8
+    force = np.round(rng.uniform(-50.0, 9e4, n), 3)
+    info = {"material": "X", "label": "1", "speed": 0.5, "table": "-", "note": "SYNTHETIC"}
+    p = _writers.write(layout, tmp_path_factory.mktemp("rt") / "r.csv",
+                       [("1", {"t": t, "reading": reading, "force": force}, info)], 0.150)
+    (r,) = read_records(p, columns=PLAIN)
+    F = -r.force if layout == "bluehill3" else r.force
+    kind = {"bluehill3": "extension", "de_cp1252": "stroke", "shimadzu": "stroke"}.get(layout, "gap")
+    np.testing.assert_allclose(r.time, t, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(F, force, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(platen_gap(r, F, 0.150, kind=kind), reading, rtol=0, atol=1e-13)

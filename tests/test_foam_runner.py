@@ -45,8 +45,11 @@ def test_fatal_message_quotes_serial_and_parallel_blocks():
     msg = fatal_message(log)
     assert msg.startswith("--> FOAM FATAL IO ERROR") and "keyword nu is undefined" in msg
     assert msg.endswith("FOAM exiting") and "more text" not in msg
-    par = "[1] \n[1] --> FOAM FATAL ERROR: \n[1] cannot find file \"p\"\n[1] \n[1] FOAM parallel run exiting\n"
-    assert "cannot find file" in fatal_message(par)
+    par = ("[1] \n[1] --> FOAM FATAL ERROR: \n[1] cannot find file \"p\"\n[1] \nFOAM parallel run exiting\n"
+           "[0] --> FOAM FATAL ERROR: \n[0] cannot find file \"p\"\n/*---- banner of rank 0 ----*/\n")
+    msg = fatal_message(par)
+    assert "cannot find file" in msg and msg.endswith("FOAM parallel run exiting")
+    assert "[0]" not in msg and "banner" not in msg         # one block, not the rest of the log
     assert fatal_message("Time = 1\nEnd\n") is None
 
 
@@ -138,6 +141,9 @@ def test_couette_serial_force_profile_vtk_and_progress(couette, capsys):
     ux = mesh.cell_data["U"][0][:, 0]
     assert np.allclose(ux, U_LID * y / H, rtol=0, atol=2e-6)
     assert set(vtk_times(case)) == {0.1}
+    with pytest.raises(InputError, match="not a time folder"):
+        read_fields(case, 0.07)
+    assert set(foam_to_vtk(case, [0.05])) == {0.05}
     assert set(foam_to_vtk(case)) == {0.0, 0.05, 0.1}
     # case.foam + pyvista reader see the same fields
     assert write_case_foam(case).name == "case.foam"

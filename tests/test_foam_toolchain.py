@@ -10,7 +10,6 @@ cell count and volume. A second ``bootstrap`` must do nothing.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -130,17 +129,8 @@ def test_find_toolchain_run_environment(openfoam):
     assert out.returncode == 0 and out.stdout.strip() == "uncollated", out.stdout + out.stderr
 
 
-@pytest.mark.openfoam(build=True)
-def test_fresh_cache_bootstrap_builds_and_runs_our_application(openfoam, tmp_path):
-    """The Debian path from an empty cache; closed form: a 6×4×2 box of 0.3×0.2×0.1 m."""
-    if openfoam.kind != "debian":
-        pytest.skip("a sourced OpenFOAM environment is used as it is; no Debian build path")
-    tarballs = sorted((cache_dir() / "downloads").glob("openfoam_*.orig.tar.*"))
-    assert tarballs, "the CI's `smcflow bootstrap` should have downloaded the source tarball"
-    cache = tmp_path / "cache"
-    (cache / "downloads").mkdir(parents=True)
-    os.symlink(tarballs[0], cache / "downloads" / tarballs[0].name)
-    solvers = tmp_path / "solvers"
+def _write_mesh_info_app(solvers: Path) -> Path:
+    """A small application of ours: prints the global cell count and mesh volume."""
     app = solvers / "smcflowMeshInfo"
     (app / "Make").mkdir(parents=True)
     (app / "smcflowMeshInfo.C").write_text(
@@ -154,12 +144,46 @@ def test_fresh_cache_bootstrap_builds_and_runs_our_application(openfoam, tmp_pat
         "EXE_INC = -I$(LIB_SRC)/finiteVolume/lnInclude -I$(LIB_SRC)/meshTools/lnInclude\n"
         "EXE_LIBS = -lfiniteVolume -lmeshTools\n")
     (solvers / "Allwmake").write_text('#!/bin/sh\ncd "${0%/*}" || exit 1\nwmake smcflowMeshInfo\n')
+    return app
 
+
+def _mesh_info(case: Path, tc) -> tuple[int, float]:
+    """Run smcflowMeshInfo on a 6×4×2 box of 0.3×0.2×0.1 m written with blockMesh."""
+    from smcflow.foam.dictionary import box_block_mesh, write_foam_dict
+    from smcflow.foam.runner import run_utility
+
+    case = write_cavity_case(case)
+    write_foam_dict(case / "system" / "blockMeshDict", box_block_mesh(
+        (0, 0, 0), (0.3, 0.2, 0.1), (6, 4, 2),
+        {s: "walls" for s in ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")}))
+    run_utility(case, "blockMesh", toolchain=tc)
+    res = run_utility(case, "smcflowMeshInfo", toolchain=tc)
+    assert res.command[0] == str(tc.user_appbin / "smcflowMeshInfo")     # ours, not a stock one
+    line = next(ln for ln in res.log.read_text().splitlines() if ln.startswith("nCells"))
+    return int(line.split()[1]), float(line.split()[3])
+
+
+@pytest.mark.openfoam(build=True)
+def test_fresh_cache_bootstrap_builds_and_runs_our_application(openfoam, tmp_path):
+    """The Debian path from an empty cache; closed form: a 6×4×2 box of 0.3×0.2×0.1 m."""
+    if openfoam.kind != "debian":
+        pytest.skip("a sourced OpenFOAM environment is used as it is; no Debian build path")
+    tarballs = sorted((cache_dir() / "downloads").glob("openfoam_*.orig.tar.*"))
+    assert tarballs, "the CI's `smcflow bootstrap` should have downloaded the source tarball"
+    cache = tmp_path / "cache"
+    (cache / "downloads").mkdir(parents=True)
+    os.symlink(tarballs[0], cache / "downloads" / tarballs[0].name)
+    solvers = tmp_path / "solvers"
+    app = _write_mesh_info_app(solvers)
     try:
         _fresh_bootstrap_checks(cache, solvers, app, tmp_path)
     finally:
-        # ~5000 files: removed here rather than by pytest's tmp_path rotation in a later session
-        shutil.rmtree(cache, ignore_errors=True)
+        # ~10 000 files and links: deleting them takes longer than the test on a slow disk, so
+        # they go in the background now instead of in some later pytest session's tmp rotation
+        trash = tmp_path / "trash"
+        cache.rename(trash)
+        subprocess.Popen(["rm", "-rf", str(trash)], start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def _fresh_bootstrap_checks(cache: Path, solvers: Path, app: Path, tmp_path: Path) -> None:
@@ -173,17 +197,7 @@ def _fresh_bootstrap_checks(cache: Path, solvers: Path, app: Path, tmp_path: Pat
             / "alphaEqnSubCycle.H").is_file()
     assert not (cache / "openfoam-v1912" / "tutorials").exists()    # selective extraction
 
-    case = write_cavity_case(tmp_path / "box")
-    from smcflow.foam.dictionary import box_block_mesh, write_foam_dict
-    from smcflow.foam.runner import run_utility
-    write_foam_dict(case / "system" / "blockMeshDict", box_block_mesh(
-        (0, 0, 0), (0.3, 0.2, 0.1), (6, 4, 2), {s: "walls" for s in
-                                                ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")}))
-    run_utility(case, "blockMesh", toolchain=tc)
-    res = run_utility(case, "smcflowMeshInfo", toolchain=tc)
-    assert res.command[0] == str(cache / "bin" / "smcflowMeshInfo")     # ours, not a stock one
-    line = next(ln for ln in res.log.read_text().splitlines() if ln.startswith("nCells"))
-    n, vol = int(line.split()[1]), float(line.split()[3])
+    n, vol = _mesh_info(tmp_path / "box", tc)
     assert n == 48 and vol == pytest.approx(0.3 * 0.2 * 0.1, rel=1e-12)
 
     # cached: a second bootstrap does no work (the build log is not rewritten)
@@ -234,3 +248,49 @@ def test_doctor_reports_and_exits_nonzero_with_the_fix(tmp_path, monkeypatch):
     bad = CliRunner().invoke(command, ["--no-mpi-run"])
     assert bad.exit_code == 1
     assert "[FAIL] smcflowNoSuchFoam" in bad.output and "fix: smcflow bootstrap" in bad.output
+
+
+@pytest.mark.openfoam(build=True)
+def test_sourced_environment_is_used_as_it_is(openfoam, tmp_path, monkeypatch):
+    """A workstation that sourced OpenFOAM's bashrc: wmake on PATH, WM_PROJECT_DIR set.
+
+    Emulated with the bootstrap's own build environment exported into the process; the
+    bootstrap must then not touch apt or the cache tree, and build into $FOAM_USER_APPBIN.
+    """
+    env = dict(openfoam.build_env)
+    env["FOAM_USER_APPBIN"] = str(tmp_path / "user" / "bin")
+    env["FOAM_USER_LIBBIN"] = str(tmp_path / "user" / "lib")
+    for k, v in env.items():
+        monkeypatch.setenv(k, v)
+    solvers = tmp_path / "solvers"
+    _write_mesh_info_app(solvers)
+    tc = bootstrap(progress=False, cache=tmp_path / "cache", solvers_dir=solvers)
+    assert tc.kind == "sourced" and tc.project_dir == Path(env["WM_PROJECT_DIR"])
+    assert tc.user_appbin == tmp_path / "user" / "bin" and tc.solvers == ("smcflowMeshInfo",)
+    assert not (tmp_path / "cache" / "openfoam-v1912").exists()
+    n, vol = _mesh_info(tmp_path / "box", tc)
+    assert n == 48 and vol == pytest.approx(0.006, rel=1e-12)
+
+
+@pytest.mark.parametrize("ci, outcome", [("", {"skipped": 1, "passed": 1}),
+                                          ("true", {"errors": 1, "passed": 1})])
+def test_openfoam_marker_skips_without_openfoam_but_fails_in_ci(pytester, monkeypatch, ci, outcome):
+    import sys
+
+    pytester.makeconftest((Path(__file__).parent / "conftest.py").read_text())
+    pytester.makepyfile(test_inner="""
+        import pytest
+
+        @pytest.mark.openfoam
+        def test_needs_openfoam():
+            pass
+
+        def test_plain():
+            pass
+    """)
+    monkeypatch.setenv("PATH", str(Path(sys.executable).parent))   # hides blockMesh, wmake
+    monkeypatch.delenv("WM_PROJECT_DIR", raising=False)
+    monkeypatch.setenv("CI", ci)
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-rs")
+    result.assert_outcomes(**outcome)
+    result.stdout.fnmatch_lines(["*OpenFOAM not available*smcflow bootstrap*"])

@@ -136,3 +136,25 @@ def test_weld_line_short_shot_and_wall_contact(tmp_path):
     chord = 2 * math.sqrt(0.03**2 * 3 - 0.05**2)
     assert chord <= s["weld_line_length_m"] <= 2 * chord
     assert s["p_seg_mean"] >= 0 and s["max_force_N"] > 0
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam", "smcSqueezeFoam"])
+def test_gap_averaged_force_matches_the_resolved_solver(tmp_path):
+    """Common radial squeeze (R0 = 50 mm filling the platens, 6 → 3 mm at 1 mm/s, Newtonian):
+    the gap-averaged force at the states (R0, h, ḣ) vs the resolved solver's, within 5 %
+    (measured 0.7–2.2 %, benchmarks/hele_shaw_vs_resolved.py)."""
+    from smcflow.foam.squeeze import SqueezeSetup, run_squeeze
+
+    card = dataclasses.replace(default_card(), HK=0.0)
+    rs = run_squeeze(SqueezeSetup(mu=card.mu, h0=H0, h_end=H_END, R0=R0, speed=SPEED, platen_radius=None,
+                                  cells_gap=10, writes=1), tmp_path / "resolved", progress=False)
+    for k, g in enumerate((5.5e-3, 4e-3, 3.2e-3)):
+        L = 1.3 * R0
+        sc = MouldScene(rectangle(0, 0, L, L, "quarter"),
+                        (Charge(sector(0, 0, R0, 0, math.pi / 2, "quarter disc"), plies=1, ply_thickness=g),),
+                        Press.constant_speed(g, 0.99 * g, SPEED), card, cell_size=2.5e-3, friction="none",
+                        n_writes=1)
+        res = run(sc, tmp_path / f"hs{k}", progress=False, vtk=False, plots=False)
+        F_hs = 4 * res.history["force"][0]
+        F_res = float(np.interp((H0 - g) / SPEED, rs.time, rs.force))
+        assert F_hs == pytest.approx(F_res, rel=0.05), (g, F_hs, F_res)

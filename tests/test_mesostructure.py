@@ -10,31 +10,30 @@ from smcflow.mesostructure import Stack, generate_stack, stack_bundles
 
 
 def brute_crossings(x, y, theta, length, size):
-    """All-pairs reference, every periodic image (independent of the cell list)."""
+    """All-pairs reference over every periodic image (independent of the cell list)."""
     n = len(x)
     u = np.c_[np.cos(theta), np.sin(theta)]
     start = np.c_[x, y] - 0.5 * length[:, None] * u
     reach = int(np.ceil(length.max() / size)) + 1
+    i, j = np.triu_indices(n, 1)
+    den = u[i, 0] * u[j, 1] - u[i, 1] * u[j, 0]
+    ok = np.abs(den) > 1e-12
+    i, j, den = i[ok], j[ok], den[ok]
     out = []
-    for i in range(n):
-        for j in range(i + 1, n):
-            den = u[i, 0] * u[j, 1] - u[i, 1] * u[j, 0]
-            if abs(den) < 1e-12:
-                continue
-            for a in range(-reach, reach + 1):
-                for b in range(-reach, reach + 1):
-                    r = start[j] + np.array([a, b]) * size - start[i]
-                    t = (r[0] * u[j, 1] - r[1] * u[j, 0]) / den
-                    s = (r[0] * u[i, 1] - r[1] * u[i, 0]) / den
-                    if 0 <= t <= length[i] and 0 <= s <= length[j]:
-                        out.append((i, j, t, s))
-    out = np.array(out).reshape(-1, 4)
+    for a in range(-reach, reach + 1):
+        for b in range(-reach, reach + 1):
+            r = start[j] + np.array([a, b]) * size - start[i]
+            t = (r[:, 0] * u[j, 1] - r[:, 1] * u[j, 0]) / den
+            s = (r[:, 0] * u[i, 1] - r[:, 1] * u[i, 0]) / den
+            hit = (t >= 0) & (t <= length[i]) & (s >= 0) & (s <= length[j])
+            out.append(np.c_[i[hit], j[hit], t[hit], s[hit]])
+    out = np.concatenate(out)
     return out[np.lexsort((out[:, 2], out[:, 1], out[:, 0]))]
 
 
 @pytest.mark.parametrize("size", [30e-3, 50e-3, 80e-3])  # 30 mm < 2 l: pairs cross through several images
 def test_crossings_match_all_pairs_brute_force(size):
-    s = generate_stack(150, 25e-3, 1e-3, 0.1e-3, size, seed=11)
+    s = generate_stack(300, 25e-3, 1e-3, 0.1e-3, size, seed=11)
     ref = brute_crossings(s.x, s.y, s.theta, s.length, s.size)
     assert s.pairs.shape[0] == ref.shape[0] > 0
     assert np.array_equal(s.pairs, ref[:, :2].astype(int))

@@ -237,7 +237,7 @@ def format_table(tests, title: str = "") -> str:
                      f"{v['h0'] * 1e3:>10.3f}{v['R0'] * 1e3:>10.2f}")
     if tests:
         s = summarize(tests)
-        cells = "".join(f"{_pm(s[k]['mean'] * scale[k], s[k]['std'] * scale[k]):>{w}}"
+        cells = "".join(" " + f"{_pm(s[k]['mean'] * scale[k], s[k]['std'] * scale[k]):>{w - 1}}"
                         for k, w in zip(SUMMARY_KEYS, (12, 14, 11, 10, 10)))
         lines.append(f"{'Mean':<14}" + cells)
         lines.append(f"{'Rel. error':<14}" + "".join(f"{s[k]['rel']:>{w}.0%}" for k, w in

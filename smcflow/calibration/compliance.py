@@ -95,11 +95,11 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
     fb = (np.bincount(idx, Fl, bins)[ok] / cnt[ok])
     db = (np.bincount(idx, d, bins)[ok] / cnt[ok])
     db = np.maximum.accumulate(db)
-    # deflection is counted from the first loaded sample (force thr): extend the first bins
-    # linearly down to F = 0 so that δ(0) = 0
-    m = min(3, fb.size)
-    if m >= 2:
-        slope, icpt = np.polyfit(fb[:m], db[:m], 1)
+    # deflection is counted from the first loaded sample, already past contact: a quadratic
+    # through the first loaded samples, extrapolated to F = 0, gives the deflection at contact
+    m = min(4, Fl.size)
+    if m >= 3:
+        icpt = float(np.polyval(np.polyfit(Fl[:m], d[:m], 2), 0.0))
         db = db - min(icpt, db[0])
     force = np.concatenate([[0.0], fb])
     defl = np.concatenate([[0.0], np.maximum(db, 0.0)])

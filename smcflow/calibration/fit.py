@@ -19,7 +19,7 @@ import numpy as np
 from smcflow.errors import InputError
 from smcflow.rheology.squeeze import squeeze_stress_first_order
 
-__all__ = ["FlowFit", "fit_flow_phase", "model_stress", "jacobian", "PARAMETERS"]
+__all__ = ["FlowFit", "fit_flow_phase", "solve_flow_phase", "model_stress", "jacobian", "PARAMETERS"]
 
 PARAMETERS = ("mu", "mu0", "k0")
 
@@ -90,6 +90,15 @@ def _hac_meat(Js: np.ndarray, res: np.ndarray, lag: int) -> np.ndarray:
         c = g[:-k].T @ g[k:]
         meat += (1.0 - k / (lag + 1.0)) * (c + c.T)
     return meat
+
+
+def solve_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,
+                     eps_dot0: float) -> np.ndarray:
+    """(μ, μ0#, k0) of Eq. (4.13) by least squares, without uncertainties (for resampling)."""
+    J = jacobian(h, eps_dot, h0, R0, eps_dot0)
+    scale = np.linalg.norm(J, axis=0)
+    p, *_ = np.linalg.lstsq(J / scale, stress, rcond=None)
+    return p / scale
 
 
 def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,

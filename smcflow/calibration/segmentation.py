@@ -3,7 +3,9 @@
 - P1: first peak of the time derivative of the force, smoothed by a rolling average;
 - P0: last point before P1 where the smoothed derivative is below 10 % of its P1 value;
 - P2 = P1 + (P1 − P0) (the peak is taken symmetric about the inflection at P1);
-- P3: the force maximum, at the end of the compression.
+- P3: the force maximum at the end of the compression: the largest force within 0.1 s of the
+  sample where the platen stops (its smoothed closing velocity falls below half the speed it had
+  when the force first reached 10 % of its maximum). Without a gap channel, the force maximum.
 
 Before P0 the platen does not touch the charge, P0–P2 compacts it, P2–P3 is the flow.
 """
@@ -39,8 +41,22 @@ class Segments:
     force_rate: np.ndarray
 
 
+def _end_of_compression(t: np.ndarray, F: np.ndarray, gap: np.ndarray, window: float) -> int:
+    from smcflow.calibration.velocity import closing_velocity
+    v = closing_velocity(t, gap, 0.2)
+    ic = int(np.argmax(F > 0.1 * F.max()))
+    vref = float(np.median(v[ic:ic + max(5, int(0.5 / np.median(np.diff(t))))]))
+    if vref <= 0:
+        return int(np.argmax(F))
+    stop = np.nonzero(v[ic:] < 0.5 * vref)[0]      # half-speed crossing of the smoothed velocity
+    istop = ic + int(stop[0]) if stop.size else len(F) - 1
+    k = max(1, int(round(0.1 / np.median(np.diff(t)))))
+    lo, hi = max(ic, istop - k), min(len(F), istop + k + 1)
+    return lo + int(np.argmax(F[lo:hi]))
+
+
 def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float = 0.1,
-            min_flow_points: int = 20, where: str = "record") -> Segments:
+            min_flow_points: int = 20, where: str = "record", gap: np.ndarray | None = None) -> Segments:
     """Find P0–P3 in a compressive force record.
 
     Parameters
@@ -57,6 +73,8 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
         Fewest samples between P2 and P3 accepted as a flow phase.
     where : str
         Record description for error messages.
+    gap : ndarray, optional
+        Platen gap, m: locates the end of the compression for P3.
 
     Returns
     -------
@@ -69,9 +87,9 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     """
     t = np.asarray(t, float)
     F = np.asarray(force, float)
-    i3 = int(np.argmax(F))
-    if F[i3] <= 0 or i3 < 10:
+    if F.max() <= 0 or int(np.argmax(F)) < 10:
         raise InputError(f"{where}: no compression: the force never rises before the end of the record")
+    i3 = _end_of_compression(t, F, np.asarray(gap, float), window) if gap is not None else int(np.argmax(F))
     dt = float(np.median(np.diff(t)))
     nwin = max(3, int(round(window / dt)))
     rate = uniform_filter1d(np.gradient(F, t), nwin, mode="nearest")
@@ -84,7 +102,8 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     if peaks.size:
         prom = peak_prominences(seg, peaks)[0]
         for p, pr in zip(peaks, prom):
-            if pr >= 0.2 * seg[p] and p < i3 - 2:
+            # a real peak stands out of the noise, not just a wiggle on the rising flank
+            if pr >= max(0.2 * seg[p], 10.0 * noise) and p < i3 - 2:
                 i1 = int(p)
                 break
     if i1 is None:

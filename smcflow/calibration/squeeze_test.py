@@ -13,7 +13,7 @@ import numpy as np
 from scipy.signal import savgol_coeffs
 
 from smcflow.calibration.compliance import Compliance
-from smcflow.calibration.fit import FlowFit, fit_flow_phase
+from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phase
 from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
 from smcflow.calibration.velocity import _window, closing_velocity, initial_velocity, smoothed
@@ -97,7 +97,8 @@ def platen_gap(record: Record, force: np.ndarray, open_position: float | None = 
     if kind not in ("stroke", "extension"):
         raise InputError(f"displacement kind must be auto, gap, stroke or extension, got {kind!r}")
     if open_position is None:
-        raise InputError(f"{record.source}: the displacement column {record.columns[1]!r} is a {kind} "
+        article = "an" if kind == "extension" else "a"
+        raise InputError(f"{record.source}: the displacement column {record.columns[1]!r} is {article} {kind} "
                          "from the open position, not a platen gap: give the open position "
                          "(--open-position MM, the gap when the record starts)")
     return open_position - d if kind == "stroke" else open_position + d
@@ -165,18 +166,21 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
     rng = np.random.default_rng(0) if rng is None else rng
     span = min(initial_span, 0.25 * (t[-1] - t[0]))
 
-    def one(hh):
-        v = closing_velocity(t, hh, velocity_window)
-        v0, v0_se = initial_velocity(t, hh, span)
-        R = R0 * np.sqrt(h0 / hh)
-        return v, v0, v0_se, fit_flow_phase(hh, v / hh, F / (np.pi * R ** 2), h0, R0, v0 / h0)
-
-    v, v0, v0_se, fit = one(h)
+    v = closing_velocity(t, h, velocity_window)
+    v0, v0_se = initial_velocity(t, h, span)
+    R = R0 * np.sqrt(h0 / h)
+    fit = fit_flow_phase(h, v / h, F / (np.pi * R ** 2), h0, R0, v0 / h0)
     w = _window(t, velocity_window)
     centre = float(savgol_coeffs(w, 2)[w // 2]) if w <= len(h) else 0.0
     sigma = float(np.std(h - smoothed(t, h, velocity_window))) / np.sqrt(max(1.0 - centre, 1e-6))
     if replicates and sigma > 0:
-        est = np.array([one(h + sigma * rng.standard_normal(h.size))[3].values for _ in range(int(replicates))])
+        # the smoothing and the fits of v0 are linear in the gap: all replicates at once
+        H = h[:, None] + sigma * rng.standard_normal((h.size, int(replicates)))
+        V = closing_velocity(t, H, velocity_window)
+        V0, _ = initial_velocity(t, H, span)
+        est = np.array([solve_flow_phase(H[:, k], V[:, k] / H[:, k],
+                                         F / (np.pi * R0 ** 2 * h0 / H[:, k]), h0, R0, V0[k] / h0)
+                        for k in range(H.shape[1])])
         fit = fit.with_covariance(np.cov(est.T))
     else:
         fit = fit.with_covariance(np.diag([0.0, (fit.mu0 * v0_se / v0) ** 2, 0.0]))
@@ -242,7 +246,7 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     if compliance is not None:
         gap = gap + compliance.deflection_at(np.maximum(F, 0.0))
     gap = gap - films
-    seg = segment(t, F, window=rate_window, where=where)
+    seg = segment(t, F, window=rate_window, where=where, gap=gap)
     v = closing_velocity(t, gap, velocity_window)
     sl = slice(seg.i2, seg.i3 + 1)
     h = gap[sl]

@@ -233,9 +233,10 @@ def raw_record(series: Series, p: SampleParams, rng: np.random.Generator,
     # hold (creep, cure drop), slow opening to 2 mm, return
     t3, F3, h3 = t[-1], F[-1], h[-1]
     dt = 1.0 / m.rate
-    th = t3 + dt * np.arange(1, int(m.hold * m.rate) + 1)
+    hold = m.hold * (1.0 + 0.15 * rng.random())          # operators do not open at the same second
+    th = t3 + dt * np.arange(1, int(hold * m.rate) + 1)
     tau = th - t3
-    Fh = F3 * (0.35 + 0.65 * np.exp(-tau / 2.0)) * (1.0 - 0.45 / (1.0 + np.exp(-(tau - 0.6 * m.hold) / 0.8)))
+    Fh = F3 * (0.35 + 0.65 * np.exp(-tau / 2.0)) * (1.0 - 0.45 / (1.0 + np.exp(-(tau - 0.6 * hold) / 0.8)))
     hh = np.full_like(th, h3)
     topen = th[-1] + dt * np.arange(1, int((2e-3 - h3) / 0.02e-3 * m.rate) + 1)
     ho = h3 + 0.02e-3 * (topen - th[-1])

@@ -34,8 +34,8 @@ def closing_velocity(t: np.ndarray, gap: np.ndarray, window: float = 0.2) -> np.
     t : ndarray
         Time, s, increasing (uneven steps allowed: the derivative is taken per sample and divided
         by the smoothed dt/di).
-    gap : ndarray
-        Platen gap h, m.
+    gap : ndarray (n,) or (n, k)
+        Platen gap h, m (columns: several gaps on the same time base).
     window : float, default 0.2
         Length of the local quadratic fit, s.
 
@@ -48,10 +48,10 @@ def closing_velocity(t: np.ndarray, gap: np.ndarray, window: float = 0.2) -> np.
     h = np.asarray(gap, float)
     n = _window(t, window)
     if n > len(h) or len(h) < 5:
-        return -np.gradient(h, t)
-    dh = savgol_filter(h, n, 2, deriv=1)
+        return -np.gradient(h, t, axis=0)
+    dh = savgol_filter(h, n, 2, deriv=1, axis=0)
     dt = savgol_filter(t, n, 2, deriv=1)
-    return -dh / dt
+    return -dh / (dt if h.ndim == 1 else dt[:, None])
 
 
 def initial_velocity(t: np.ndarray, gap: np.ndarray, span: float = 1.0) -> tuple[float, float]:
@@ -62,9 +62,9 @@ def initial_velocity(t: np.ndarray, gap: np.ndarray, span: float = 1.0) -> tuple
 
     Returns
     -------
-    v0 : float
+    v0 : float (or ndarray for a 2-D ``gap``)
         −ḣ(t[0]), m/s.
-    se : float
+    se : float (None for a 2-D ``gap``)
         Its standard error from the fit residuals, m/s.
     """
     t = np.asarray(t, float)
@@ -73,9 +73,11 @@ def initial_velocity(t: np.ndarray, gap: np.ndarray, span: float = 1.0) -> tuple
     n = max(min(n, len(t)), min(len(t), 5))
     tau = t[:n] - t[0]
     deg = 3 if n >= 12 else 1
-    A = np.vander(tau, deg + 1)
+    A = np.vander(tau / tau[-1], deg + 1)            # scaled abscissa: a well-conditioned fit
     c, res, *_ = np.linalg.lstsq(A, h[:n], rcond=None)
+    if h.ndim > 1:
+        return -c[-2] / tau[-1], None
     dof = max(n - deg - 1, 1)
     s2 = float(res[0]) / dof if res.size else 0.0
     cov = s2 * np.linalg.inv(A.T @ A)
-    return float(-c[-2]), float(np.sqrt(max(cov[-2, -2], 0.0)))
+    return float(-c[-2] / tau[-1]), float(np.sqrt(max(cov[-2, -2], 0.0)) / tau[-1])

@@ -33,8 +33,8 @@ from smcflow.errors import ConvergenceError
 #: vanishing regularisation of the rigid-mode rates, relative to the bundle's flexibility scale:
 #: it only decides the zero-energy motions of unloaded bundles and chains (mechanisms), preferring
 #: translation to rotation, and changes loaded states by ~1e-12 relative.
-ETA_TRANSLATION = 1e-13
-ETA_ROTATION = 1e-10
+ETA_TRANSLATION = 1e-9
+ETA_ROTATION = 1e-7
 
 
 class ContactSpace:

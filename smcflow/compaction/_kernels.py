@@ -180,8 +180,12 @@ def max_abs(a):
 
 @njit(cache=True)
 def scan_rows(cand, gap, lam, lam_rate, is_active, du, con_node, con_coef, con_rate, gap_rate, tol_rate,
-              tol_lam, release):
-    """:func:`next_event` restricted to the candidate rows ``cand`` (all active rows included)."""
+              tol_lam, release, frozen):
+    """:func:`next_event` restricted to the candidate rows ``cand`` (sorted; all active rows included).
+
+    Zero steps (degenerate points, where several rows touch without load) go to the smallest row
+    index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.
+    """
     best = np.inf
     best_rate = 0.0
     row = -1
@@ -199,14 +203,14 @@ def scan_rows(cand, gap, lam, lam_rate, is_active, du, con_node, con_coef, con_r
             lr = lam_rate[c]
             if lr < -tol_lam:
                 st = max(lam[c], 0.0) / (-lr)
-                if st < best or (st == best and -lr > best_rate):
+                if st < best or (st == best and st > 0 and -lr > best_rate):
                     best = st
                     best_rate = -lr
                     row = c
                     kind = 2
-        elif r < -tol_rate:
+        elif r < -tol_rate and not frozen[c]:
             st = max(gap[c], 0.0) / (-r)
-            if st < best or (st == best and -r > best_rate):
+            if st < best or (st == best and st > 0 and -r > best_rate):
                 best = st
                 best_rate = -r
                 row = c

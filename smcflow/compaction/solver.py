@@ -228,6 +228,10 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     budget = band
     passes_at = 0
     act = np.zeros(0, np.int64)
+    # anti-cycling at degenerate points: a row toggled twice by zero steps is a touching, unloaded
+    # contact (its rates vanish to round-off); it may not close again before the platen moves
+    frozen = np.zeros(nc, np.bool_)
+    toggles: dict[int, int] = {}
     while True:
         if cs.border >= refactor_every:
             cs.refactor()
@@ -245,7 +249,8 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
         bound = 2.0 * kr.max_abs(du) + 1.0
         while True:
             step, row, kind = kr.scan_rows(cand, gap, lam, lam_rate, cs.is_active, du, mesh.con_node,
-                                           mesh.con_coef, mesh.con_rate, gap_rate, tol_rate, tol_lam, release)
+                                           mesh.con_coef, mesh.con_rate, gap_rate, tol_rate, tol_lam, release,
+                                           frozen)
             reach = min(step, rec_tau[ir] - tau) if ir < len(rec_tau) else step
             if reach * bound <= budget:
                 break
@@ -283,8 +288,15 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             tau += d
             budget -= d * bound
             zero_steps = 0
+            if toggles:
+                frozen[list(toggles)] = False
+                toggles.clear()
         else:
             zero_steps += 1
+            t_ = toggles.get(row, 0) + 1
+            toggles[row] = t_
+            if t_ >= 4 and kind == 2:
+                frozen[row] = True
             if zero_steps > 20 * nc:
                 raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
         if kind == 1:

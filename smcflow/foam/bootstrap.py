@@ -37,7 +37,7 @@ import tarfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Callable, Iterator, Sequence
+from typing import Iterator, Sequence
 
 from smcflow.errors import OpenFOAMError
 from smcflow.foam.toolchain import (
@@ -389,6 +389,47 @@ def _solver_stamp(appbin: Path, cache: Path | None = None) -> Path:
     return (cache or cache_dir()) / "stamps" / f"solvers-{key}.sha256"
 
 
+def _count_sources(solvers_dir: Path) -> int:
+    """Number of compile steps ahead: the ``.C`` entries of every ``Make/files``."""
+    n = 0
+    for files in solvers_dir.rglob("Make/files"):
+        if "lnInclude" not in files.parts:
+            n += sum(1 for ln in files.read_text(errors="replace").splitlines()
+                     if ln.strip().endswith((".C", ".cpp", ".cxx")))
+    return n
+
+
+_COMPILE_RE = re.compile(r"^\S*(g\+\+|clang\+\+|c\+\+|icpx?)\s.*\s-c\s", re.MULTILINE)
+
+
+def _run_with_compile_bar(cmd: Sequence[str], cwd: Path, env: dict[str, str], log: Path,
+                          total: int, progress: bool) -> subprocess.CompletedProcess:
+    """Run the build with output to ``log``; a tqdm bar counts the compiler calls."""
+    from tqdm import tqdm
+
+    with open(log, "w") as out:
+        p = subprocess.Popen(list(cmd), cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT)
+    with tqdm(total=total or None, desc="compiling solvers", unit="file",
+              disable=not progress, leave=False) as bar, open(log, errors="replace") as follow:
+        buf = ""
+        while True:
+            rc = p.poll()
+            chunk = follow.read()
+            if chunk:
+                buf += chunk
+                cut = buf.rfind("\n") + 1
+                n = len(_COMPILE_RE.findall(buf[:cut]))
+                buf = buf[cut:]
+                if n:
+                    if bar.total is not None and bar.n + n > bar.total:
+                        bar.total = bar.n + n      # more sources than Make/files listed
+                    bar.update(n)
+            if rc is not None:
+                break
+            time.sleep(0.2)
+    return subprocess.CompletedProcess(cmd, p.returncode, log.read_text(errors="replace"), None)
+
+
 def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
                   progress: bool = True, force: bool = False,
                   cache: Path | None = None) -> tuple[str, ...]:
@@ -443,9 +484,8 @@ def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
     _say(progress, f"building solvers ({allwmake}); log: {log}")
     env = dict(toolchain.build_env or {})
     t0 = time.time()
-    proc = subprocess.run(["bash", str(allwmake)], cwd=sdir, env=env, stdout=subprocess.PIPE,
-                          stderr=subprocess.STDOUT, text=True, errors="replace")
-    log.write_text(proc.stdout)
+    proc = _run_with_compile_bar(["bash", str(allwmake)], sdir, env, log,
+                                 _count_sources(sdir), progress)
     # wmake-based Allwmake scripts often exit 0 after a failed compile, and a stale executable
     # from an earlier build may still be there: compiler/linker errors count as failure too
     errors = [ln for ln in proc.stdout.splitlines()
@@ -546,6 +586,15 @@ def bootstrap(progress: bool = True, *, cache: Path | None = None,
             tree_ready = tc is not None and all(
                 _stamp(debian_source_tree(tc.version, cache), s).is_file()
                 for s in ("source", "wmake", "lninclude"))
+            if tree_ready and tc is not None:
+                # a Debian point release (new upstream patch level) needs its own headers
+                _, _, src_now = _dpkg_status(["openfoam"])["openfoam"]
+                upstream = src_now.split(":")[-1].rsplit("-", 1)[0]
+                tree = debian_source_tree(tc.version, cache)
+                if upstream and f"openfoam_{upstream}.orig" not in _stamp(tree, "source").read_text():
+                    _say(progress, f"openfoam {src_now} differs from the cached headers: re-extracting")
+                    shutil.rmtree(tree / _STAMPS)
+                    tree_ready = False
             if not tree_ready:
                 _ensure_packages(log, progress)
                 installed, _, src_version = _dpkg_status(["openfoam"])["openfoam"]

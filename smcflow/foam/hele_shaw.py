@@ -262,6 +262,10 @@ def plate_mould_scene(final_gap: float = 5e-3, speed: float = 2e-3, cell_size: f
     """
     mould = _plate_outline(notch)
     charge = Charge(_rect(0.0, 0.0, 0.2, 0.6, "charge"), plies=plies, ply_thickness=ply_thickness)
+    if not final_gap < charge.thickness:
+        raise InputError(f"plate mould: final gap {final_gap * 1e3:.3g} mm is not smaller than the charge "
+                         f"({plies} × {ply_thickness * 1e3:.3g} mm): the platen never squeezes it; "
+                         "choose a smaller final gap or more plies")
     press = Press.constant_speed(charge.thickness, final_gap, speed)
     return MouldScene(mould, (charge,), press, material or default_card(), cell_size, friction,
                       stop_time, n_writes, "x")

@@ -214,10 +214,18 @@ def foam_to_vtk(case: str | Path, times: str | Sequence[float] | None = None, *,
         Also write the patches (``boundary/*.vtp``).
     """
     args: list[str] = []
+    names: dict[float, str] = {}
     if times == "latest":
         args.append("-latestTime")
     elif times is not None:
-        args += ["-time", ",".join(f"{float(t):g}" for t in times)]
+        folders = time_dirs(Path(case))
+        for t in times:
+            hit = [(v, d.name) for v, d in folders if _same_time(v, float(t))]
+            if not hit:
+                raise InputError(f"foam_to_vtk(times): {float(t):g} is not a time folder of {case}; "
+                                 f"available: {', '.join(d.name for _, d in folders)}")
+            names[hit[0][0]] = hit[0][1]
+        args += ["-time", ",".join(names.values())]
     if fields:
         args += ["-fields", "(" + " ".join(fields) + ")"]
     if not boundary:
@@ -226,8 +234,12 @@ def foam_to_vtk(case: str | Path, times: str | Sequence[float] | None = None, *,
     found = vtk_times(case)
     if times is None or times == "latest":
         return found if times is None else dict(list(found.items())[-1:])
-    want = {float(f"{float(t):g}") for t in times}
-    return {t: p for t, p in found.items() if any(abs(t - w) <= 1e-9 * max(1.0, abs(w)) for w in want)}
+    return {t: p for t, p in found.items() if any(_same_time(t, w) for w in names)}
+
+
+def _same_time(a: float, b: float) -> bool:
+    # time folder names carry timePrecision digits (6 by default); VTK headers ~6 too
+    return abs(a - b) <= 1e-6 * max(abs(a), abs(b), 1e-12)
 
 
 def read_fields(case: str | Path, time: float | str = "latest", *,
@@ -249,13 +261,13 @@ def read_fields(case: str | Path, time: float | str = "latest", *,
     if not available:
         raise InputError(f"case {case} has no time folders")
     t = available[-1] if time == "latest" else float(time)
-    match = [a for a in available if abs(a - t) <= 1e-9 * max(1.0, abs(t))]
+    match = [a for a in available if _same_time(a, t)]
     if not match:
         raise InputError(f"read_fields(time): {t:g} is not a time folder of {case}; "
                          f"available: {', '.join(f'{a:g}' for a in available)}")
     t = match[0]
     have = vtk_times(case)
-    vtu = next((p for tt, p in have.items() if abs(tt - t) <= 1e-6 * max(1.0, abs(t))), None)
+    vtu = next((p for tt, p in have.items() if _same_time(tt, t)), None)
     if vtu is None:
         got = foam_to_vtk(case, [t], toolchain=toolchain)
         if not got:

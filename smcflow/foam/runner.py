@@ -57,15 +57,15 @@ class RunResult:
 
 
 _FATAL_START = re.compile(r"^\s*(\[\d+\]\s*)?-->\s*FOAM FATAL (IO )?ERROR", re.MULTILINE)
-_FATAL_END = re.compile(r"^\s*(\[\d+\]\s*)?FOAM (exiting|aborting)", re.MULTILINE)
+_FATAL_END = re.compile(r"^\s*(\[\d+\]\s*)?FOAM (parallel run )?(exiting|aborting)", re.MULTILINE)
 _TIME_RE = re.compile(r"^Time = ([-+0-9.eE]+)\s*$", re.MULTILINE)
 
 
 def fatal_message(text: str) -> str | None:
     """The first ``FOAM FATAL (IO) ERROR`` block of an OpenFOAM log, or None.
 
-    The block runs from the ``--> FOAM FATAL ...`` line to ``FOAM exiting``/``FOAM aborting``
-    (included), at most 60 lines; rank prefixes ``[n]`` of parallel runs are kept.
+    The block runs from the ``--> FOAM FATAL ...`` line to ``FOAM [parallel run] exiting`` or
+    ``aborting`` (included), at most 60 lines; rank prefixes ``[n]`` of parallel runs are kept.
     """
     m = _FATAL_START.search(text)
     if not m:
@@ -96,6 +96,15 @@ def _crash_message(text: str, returncode: int) -> str:
         if "Foam::error::printStack" in ln or "Foam::sigFpe" in ln or "Foam::sigSegv" in ln:
             return sig + "\n".join(lines[max(0, i - 5): i + 15])
     return sig + "\n".join(lines[-25:])
+
+
+def _log_tail(log: Path, nbytes: int = 2_000_000) -> str:
+    """The end of a log (a fatal message is always near the end; logs can be very long)."""
+    with open(log, "rb") as fh:
+        fh.seek(0, os.SEEK_END)
+        size = fh.tell()
+        fh.seek(max(0, size - nbytes))
+        return fh.read().decode(errors="replace")
 
 
 def _check_case(case: str | Path) -> Path:
@@ -178,7 +187,7 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
     finally:
         if bar is not None:
             bar.close()
-    text = log.read_text(errors="replace")
+    text = _log_tail(log)
     fatal = fatal_message(text)
     if proc.returncode != 0 or fatal:
         raise OpenFOAMError(f"{what} failed (exit code {proc.returncode}): {' '.join(cmd)}",

@@ -38,7 +38,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from smcflow.rheology import MaterialCard
 
 __all__ = ["FrictionSetup", "SqueezeSetup", "SqueezeResult", "SOLVER", "template_dir",
-           "write_squeeze_case", "run_squeeze", "read_squeeze_result"]
+           "write_squeeze_case", "run_squeeze", "read_squeeze_result", "read_squeeze_log",
+           "squeeze_diagnostics"]
 
 #: The project's OpenFOAM application for squeeze flows (solvers/smcSqueezeFoam).
 SOLVER = "smcSqueezeFoam"
@@ -402,3 +403,80 @@ def run_squeeze(setup: SqueezeSetup, case_dir: str | Path, *, parallel: int = 1,
     run_utility(case, "blockMesh", [], tc, timeout=timeout)
     run_solver(case, SOLVER, parallel=parallel, progress=progress, toolchain=tc, timeout=timeout)
     return read_squeeze_result(setup, case)
+
+
+_LOG_COLUMNS = ("time", "gap", "eps_dot", "charge_volume", "wetted_platen_area", "fibre_volume",
+                "mean_p_seg", "max_p_seg", "segregated_fraction", "platen_mean_M",
+                "max_tau_hash", "min_phi_fibre", "max_phi_fibre")
+
+
+def read_squeeze_log(case_dir: str | Path) -> dict[str, np.ndarray]:
+    """Per-step diagnostics written by smcSqueezeFoam (``postProcessing/squeeze/*/squeeze.dat``).
+
+    Returns
+    -------
+    dict of ndarray
+        Columns ``time, gap, eps_dot, charge_volume, wetted_platen_area, fibre_volume,
+        mean_p_seg, max_p_seg, segregated_fraction, platen_mean_M, max_tau_hash,
+        min_phi_fibre, max_phi_fibre`` (wedge volumes and areas, SI units).
+    """
+    from smcflow.foam.results import time_dirs
+
+    base = Path(case_dir) / "postProcessing" / "squeeze"
+    starts = time_dirs(base)
+    if not starts:
+        raise InputError(f"no solver diagnostics in {base}: did smcSqueezeFoam run in {case_dir}?")
+    rows: list[list[float]] = []
+    for _, folder in starts:
+        f = folder / "squeeze.dat"
+        if not f.is_file():
+            continue
+        for line in f.read_text().splitlines():
+            if line.strip() and not line.startswith("#"):
+                vals = [float(x) for x in line.split()]
+                if len(vals) == len(_LOG_COLUMNS):
+                    rows.append(vals)
+    if not rows:
+        raise InputError(f"solver diagnostics in {base} hold no rows")
+    a = np.asarray(rows)
+    a = a[np.argsort(a[:, 0], kind="stable")]
+    return {name: a[:, i] for i, name in enumerate(_LOG_COLUMNS)}
+
+
+def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
+    """Charge-level results of a resolved squeeze, as JSON-ready lists (SI units).
+
+    * ``front_radius_m``: radius of the wetted area of the moving platen, √(A_wet/π) of the
+      full disc (cell-resolved front);
+    * ``volume_radius_m``: radius of the equal-volume cylinder √(V/(π h)), i.e. Eq. (4.7) when
+      the charge volume is conserved;
+    * ``charge_volume_drift``, ``fibre_volume_drift``: relative change since the first step;
+    * ``mean_p_seg``, ``max_p_seg``: charge-averaged and maximum p_seg (5.2);
+    * ``segregated_fraction``: volume fraction of the charge with M < 1 (5.1);
+    * ``platen_mean_M``: M averaged over the wetted moving platen.
+    """
+    log = read_squeeze_log(case_dir)
+    wf = setup.wedge_fraction
+    V = log["charge_volume"] / wf
+    A = log["wetted_platen_area"] / wf
+    Vf = log["fibre_volume"] / wf
+    V0 = math.pi * setup.R0 ** 2 * setup.h0
+    out = {
+        "time_s": log["time"].tolist(),
+        "gap_m": log["gap"].tolist(),
+        "front_radius_m": np.sqrt(A / math.pi).tolist(),
+        "volume_radius_m": np.sqrt(V / (math.pi * log["gap"])).tolist(),
+        "charge_volume_m3": V.tolist(),
+        "charge_volume_initial_m3": V0 if setup.free_surface else math.pi * setup.R0 ** 2 * setup.h0,
+        "charge_volume_drift": float(V[-1] / V[0] - 1.0),
+        "mean_p_seg": log["mean_p_seg"].tolist(),
+        "max_p_seg": log["max_p_seg"].tolist(),
+        "segregated_fraction": log["segregated_fraction"].tolist(),
+        "platen_mean_M": log["platen_mean_M"].tolist(),
+        "max_tau_hash_Pa": log["max_tau_hash"].tolist(),
+    }
+    if setup.friction is not None:
+        out["fibre_volume_m3"] = Vf.tolist()
+        out["fibre_volume_drift"] = float(Vf[-1] / Vf[0] - 1.0) if Vf[0] > 0 else 0.0
+        out["phi_fibre_range"] = [float(log["min_phi_fibre"].min()), float(log["max_phi_fibre"].max())]
+    return out

@@ -14,12 +14,15 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 # |sin(θ_j − θ_i)| below which two bundles are treated as parallel: Cramer's rule would then
 # place the crossing (if any) further than ~1e-2·size from the bundles, far outside them.
 _PARALLEL = 1e-14
+# below this many segments the kernel runs on one thread
+_PARALLEL_MIN = 20000
 
 
 @njit(cache=True, inline="always")
@@ -199,7 +202,16 @@ def periodic_crossings(x, y, theta, length, size):
         m = 1
         reach = int(math.ceil(lmax / size)) if lmax > 0 else 0
     tol = 1e-12 * size
-    return _crossings_kernel(x, y, theta, length, size, m, reach, tol)
+    if x.size >= _PARALLEL_MIN:
+        return _crossings_kernel(x, y, theta, length, size, m, reach, tol)
+    # small stacks: the threads' start-up and barriers cost more than they save (and stall on a
+    # loaded machine), so run the same kernel on the calling thread only
+    saved = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return _crossings_kernel(x, y, theta, length, size, m, reach, tol)
+    finally:
+        numba.set_num_threads(saved)
 
 
 @njit(cache=True)

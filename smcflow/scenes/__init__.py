@@ -6,11 +6,15 @@ whole pipeline into a results folder. Ensembles and sweeps run through one execu
 (:func:`make_executor`: local processes, or a Dask cluster). See DESIGN.md §2.
 """
 from smcflow.scenes.descriptors import Descriptors, scene_descriptors
+from smcflow.scenes.ensemble import (Bands, DaskExecutor, Executor, LocalExecutor, Member, ensemble_members,
+                                     force_bands, make_executor, run_ensemble, run_member)
 from smcflow.scenes.fidelity import THIN_RATIO, FidelityChoice, choose_fidelity, in_plane_length
 from smcflow.scenes.material import ResolvedMaterial, perturbed_card, resolve_material
 from smcflow.scenes.pipeline import LEVELS, run_scene, solve_level
 from smcflow.scenes.scene import (FIDELITIES, Charge, Ensemble, MaterialSource, Mesostructure, Mould, Numerics,
                                   Outputs, Press, Scene, Shape, load_scene, parse_scene, shipped_data)
+from smcflow.scenes.front import front_position
+from smcflow.scenes.outline import Outline
 from smcflow.scenes.templates import TEMPLATES, default_scene_path, template_text
 
 __all__ = [
@@ -21,4 +25,7 @@ __all__ = [
     "Descriptors", "scene_descriptors",
     "run_scene", "solve_level", "LEVELS",
     "TEMPLATES", "template_text", "default_scene_path",
+    "Outline", "front_position",
+    "Executor", "LocalExecutor", "DaskExecutor", "make_executor", "Member", "ensemble_members", "run_member",
+    "run_ensemble", "force_bands", "Bands",
 ]

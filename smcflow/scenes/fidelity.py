@@ -144,7 +144,8 @@ def choose_fidelity(scene: Scene, level: str | None = None) -> FidelityChoice:
                               f"and {rules['thin'][1]}: the closed form Eq. (4.12)/(4.13) is exact", table)
     if rules["thin"][0]:
         return FidelityChoice("hele-shaw", "thin in-plane scene (" + rules["thin"][1] + ") that is not the "
-                              "homogeneous radial squeeze (" + "; ".join(failed) + "): gap-averaged solver", table)
+                              "homogeneous radial squeeze (" + failed[0].split(": ", 1)[1] + "): gap-averaged solver",
+                              table)
     if not resolved_ok:
         raise InputError(f"{where}the through-thickness flow matters ({rules['thin'][1]}) but the gap-resolved "
                          "solver runs only the axisymmetric squeeze (" + "; ".join(resolved_why) + "); set "

@@ -79,15 +79,44 @@ def resolve_material(source: MaterialSource, *, speed: float | None = None, log=
     return ResolvedMaterial(card, origin, se, calib)
 
 
+_CALIB_KEYS = ("samples", "mass", "density", "films", "compliance", "open_position")
+
+
 def _calibrate(source: MaterialSource, log):
-    try:
-        from smcflow.calibration import calibrate_records
-    except ImportError:  # pragma: no cover - depends on the calibration package being present
-        raise InputError("[material] records: this smcflow has no calibration (smcflow.calibration."
-                         "calibrate_records is missing); give a material card instead") from None
-    opts = dict(source.options)
-    log(f"calibration: {len(source.records)} record(s): " + ", ".join(p.name for p in source.records))
-    return calibrate_records(source.records, **opts)
+    """Calibrate the records (:func:`smcflow.calibration.batch.calibrate_files`) and build the
+    card from the batch means (:func:`card_from_batch`); the scatter of μ, H·K and C between the
+    specimens (their sample standard deviations) is what ensembles draw from."""
+    from smcflow.calibration.batch import BundleGeometry, batch_to_json, calibrate_files, card_from_batch
+
+    o = source.options
+    geo = BundleGeometry(o["fiber_length"], o["bundle_width"], o["bundle_thickness"], o["fiber_fraction"],
+                         float(o.get("alpha", 1.0)))
+    kw = {k: o[k] for k in _CALIB_KEYS if k in o}
+    log(f"calibration: {len(source.records)} record file(s): " + ", ".join(p.name for p in source.records))
+    batch = calibrate_files(source.records, progress=False, **kw)
+    for f, n, why in batch.failed:
+        log(f"calibration: skipped {n} ({f}): {why}")
+    if not batch.tests:
+        raise InputError("[material] records: no record could be calibrated: "
+                         + "; ".join(f"{n}: {why}" for _, n, why in batch.failed[:3]))
+    doc = batch_to_json(batch, geo)
+    card = card_from_batch(batch, geo, density=o.get("density"), name=str(o.get("name", "calibrated")),
+                           description=f"calibrated by smcflow run from {len(batch.tests)} squeeze tests")
+    se = {}
+    per = [d.get("derived", {}) for d in doc["samples"]]
+    if len(doc["samples"]) >= 2:
+        se["mu"] = float(np.std([d["mu"] for d in doc["samples"]], ddof=1))
+        hk = [d["HK"] for d in per if d.get("HK") is not None]
+        cc = [d["C0"] for d in per if d.get("C0") is not None]
+        if len(hk) >= 2:
+            se["HK"] = float(np.std(hk, ddof=1))
+        if len(cc) >= 2:
+            se["C"] = float(np.std(cc, ddof=1))
+    else:
+        se["mu"] = float(doc["samples"][0]["mu_se"])
+    log(f"calibration: {len(batch.tests)} test(s), {len(batch.failed)} failed: mu = {card.mu:.4g} Pa s, "
+        f"HK = {card.HK:.4g} Pa s, C = {card.C:.4g}; scatter " + ", ".join(f"{k} ± {v:.3g}" for k, v in se.items()))
+    return card, se, doc
 
 
 def perturbed_card(card: MaterialCard, standard_errors: dict, rng: np.random.Generator) -> MaterialCard:

@@ -63,12 +63,24 @@ def write_plots(out: Path, res: LevelResult, scene, level: str) -> list[Path]:
     plt.close(fig)
 
     maps = field_maps(res)
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    _outline(ax, scene.mould.outline.vertices, "k-", "mould")
-    for c in scene.charges:
-        _outline(ax, c.outline.vertices, "k--", None)
-    if maps is not None and "alpha.charge" in maps["fields"]:
-        _tri(ax, maps, "alpha.charge", "fill fraction (last write)", plt, vmin=0, vmax=1)
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    planar = maps is None or maps["planar"]
+    if planar:
+        _outline(ax, scene.mould.outline.vertices, "k-", "mould")
+        for c in scene.charges:
+            _outline(ax, c.outline.vertices, "k--", None)
+    frames = [f for f in (field_maps(res, k) for k in range(len(_vtks(res)))) if f is not None] if maps else []
+    frames = [f for f in frames if "alpha.charge" in f["fields"]]
+    if len(frames) > 1 or (frames and not scene.is_radial_squeeze):
+        cmap = plt.get_cmap("viridis")
+        for k, f in enumerate(frames):
+            a = np.clip(np.asarray(f["fields"]["alpha.charge"], float), 0, 1)
+            col = cmap(k / max(len(frames) - 1, 1))
+            if a.min() < 0.5 < a.max():
+                ax.tricontour(f["x"], f["y"], a, levels=[0.5], colors=[col], linewidths=1)
+            ax.plot([], [], color=col, label=f"write {k}")
+        ax.legend(fontsize=7, loc="upper right")
+        ax.set_title(f"{scene.name}: fill pattern (front, fill = 1/2, at each write)")
     elif res.front is not None and scene.is_radial_squeeze:
         o = scene.charges[0].shape.center
         k = np.unique(np.linspace(0, len(res.front) - 1, 8).astype(int))
@@ -77,23 +89,27 @@ def write_plots(out: Path, res: LevelResult, scene, level: str) -> list[Path]:
             ax.plot(o[0] + res.front[i] * np.cos(th), o[1] + res.front[i] * np.sin(th), lw=1,
                     label=f"h = {res.gap[i] * 1e3:.2f} mm")
         ax.legend(fontsize=7, loc="upper right")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"{scene.name}: fill pattern")
+        ax.set_title(f"{scene.name}: fill pattern (front radius)")
+    if planar:
+        ax.set_aspect("equal")
+    ax.set_xlabel(maps["axes"][0] if maps else "x (m)")
+    ax.set_ylabel(maps["axes"][1] if maps else "y (m)")
     fig.tight_layout()
     files.append(pdir / "fill_pattern.png")
     fig.savefig(files[-1], dpi=110)
     plt.close(fig)
 
     for name, label, fname in (("pSeg", "p_seg = (M+1) exp(-M)", "pseg_map.png"), ("phi", "bundle fraction phi", "phi_map.png")):
-        fig, ax = plt.subplots(figsize=(6, 4.5))
+        fig, ax = plt.subplots(figsize=(6.5, 4.8))
         if maps is not None and name in maps["fields"]:
             _tri(ax, maps, name, label, plt)
-            ax.set_aspect("equal")
+            if maps["planar"]:
+                ax.set_aspect("equal")
+            ax.set_xlabel(maps["axes"][0])
+            ax.set_ylabel(maps["axes"][1])
         else:
             ax.text(0.5, 0.5, f"no {name} field written", ha="center", va="center", transform=ax.transAxes)
-        ax.set_title(f"{scene.name}: {label} (last write)")
+        ax.set_title(f"{scene.name}: {label} in the charge (last write)")
         fig.tight_layout()
         files.append(pdir / fname)
         fig.savefig(files[-1], dpi=110)
@@ -107,41 +123,59 @@ def _outline(ax, pts, style, label):
 
 
 def _tri(ax, maps, name, label, plt, vmin=None, vmax=None):
-    x, y, v = maps["x"], maps["y"], maps["fields"][name]
-    v = np.asarray(v, float)
+    """Cell-centre values on a Delaunay triangulation, blanked outside the charge (fill < 1/2)."""
+    import matplotlib.tri as mtri
+
+    x, y, v = maps["x"], maps["y"], np.asarray(maps["fields"][name], float)
     if v.ndim > 1:
         v = np.linalg.norm(v, axis=1)
-    sc = ax.scatter(x, y, c=v, s=max(2.0, 4000.0 / max(len(x), 1)), marker="s", vmin=vmin, vmax=vmax,
-                    cmap="viridis", linewidths=0)
-    plt.colorbar(sc, ax=ax, label=label)
+    v = np.where(np.isfinite(v), v, np.nan)
+    fill = maps["fields"].get("alpha.charge")
+    tri = mtri.Triangulation(x, y)
+    if fill is not None:
+        f = np.asarray(fill, float)
+        tri.set_mask(f[tri.triangles].mean(axis=1) < 0.5)
+    vv = np.nan_to_num(v, nan=np.nanmin(v) if np.isfinite(v).any() else 0.0)
+    im = ax.tripcolor(tri, vv, shading="gouraud", vmin=vmin, vmax=vmax, cmap="viridis")
+    plt.colorbar(im, ax=ax, label=label)
 
 
-def field_maps(res: LevelResult) -> dict | None:
-    """Fields of the last VTK file as points in the plane (x, y, value per field); None if none.
+def _vtks(res: LevelResult) -> list[Path]:
+    return [Path(p) for p in res.fields if Path(p).suffix in (".vtu", ".vtk") and Path(p).is_file()]
 
-    For a 3D or wedge mesh the two widest coordinate directions are used.
+
+def field_maps(res: LevelResult, index: int = -1) -> dict | None:
+    """Fields of one VTK file of a run (default the last) as points in a plane: ``x``, ``y``
+    (cell centres, or points when only point data exist), ``fields`` (name → values), the axis
+    labels and whether the plane is the mould plane; None when the run wrote no VTK.
+
+    For a 3D or wedge mesh the two widest coordinate directions are used (r–z for a wedge).
     """
-    vtks = [p for p in res.fields if Path(p).suffix in (".vtu", ".vtk") and Path(p).is_file()]
+    vtks = _vtks(res)
     if not vtks:
         return None
     import meshio
 
-    m = meshio.read(vtks[-1])
+    m = meshio.read(vtks[index])
     pts = np.asarray(m.points, float)
     span = pts.max(axis=0) - pts.min(axis=0)
-    ax = np.argsort(span)[::-1][:2]
-    ax.sort()
+    ax = np.sort(np.argsort(span)[::-1][:2])
     fields = {}
     if m.cell_data:
-        centres = []
-        for block in m.cells:
-            centres.append(pts[block.data].mean(axis=1))
-        xy = np.concatenate(centres)[:, ax]
+        xyz = np.concatenate([pts[block.data].mean(axis=1) for block in m.cells])
         for k, blocks in m.cell_data.items():
             fields[k] = np.concatenate([np.asarray(b) for b in blocks])
     else:
-        xy = pts[:, ax]
-    for k, v in m.point_data.items():
-        if k not in fields and len(v) == len(pts) and not m.cell_data:
-            fields[k] = np.asarray(v)
-    return {"x": xy[:, 0], "y": xy[:, 1], "fields": fields, "file": str(vtks[-1])}
+        xyz = pts
+        for k, v in m.point_data.items():
+            if len(v) == len(pts):
+                fields[k] = np.asarray(v)
+    xy = xyz[:, ax]
+    # one name per quantity whatever the level wrote: fill fraction, bundle fraction
+    for alias, name in (("alpha", "alpha.charge"), ("phiB", "phi")):
+        if alias in fields and name not in fields:
+            fields[name] = fields[alias]
+    names = "xyz"
+    planar = tuple(ax) == (0, 1)
+    return {"x": xy[:, 0], "y": xy[:, 1], "fields": fields, "file": str(vtks[index]), "planar": planar,
+            "axes": (f"{names[ax[0]]} (m)", f"{names[ax[1]]} (m)")}

@@ -67,8 +67,8 @@ int main(int argc, char *argv[])
     {
         #include "setDeltaT.H"
         runTime++;
-        Info<< "Time = " << runTime.timeName() << "  deltaT = "
-            << runTime.deltaTValue() << endl;
+        Info<< "deltaT = " << runTime.deltaTValue() << nl
+            << "Time = " << runTime.timeName() << nl << endl;
 
         alphaOld = alpha.primitiveField();
 

@@ -33,6 +33,7 @@ Description
 #include "dynamicFvMesh.H"
 #include "CMULES.H"
 #include "incompressibleTwoPhaseMixture.H"
+#include "OFstream.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -54,6 +55,7 @@ int main(int argc, char *argv[])
     #include "createFields.H"
     #include "createPlaten.H"
     #include "createFriction.H"
+    #include "createDiagnostics.H"
 
     Info<< "\nStarting time loop\n" << endl;
 
@@ -107,6 +109,8 @@ int main(int argc, char *argv[])
         {
             #include "frictionModel.H"
         }
+
+        #include "writeDiagnostics.H"
 
         runTime.write();
 

@@ -1,0 +1,92 @@
+"""``smcflow demo``: the embedded default job, end to end.
+
+For now: the Newtonian radial squeeze verification of issue 2. A charge of viscosity
+1000 Pa·s fills circular platens of radius 50 mm; the top platen closes at 1 mm/s from a
+6 mm to a 2 mm gap. The project's solver ``smcSqueezeFoam`` runs the gap-resolved
+axisymmetric case; the platen force from the ``forces`` function object is compared with
+Stefan's law F = 3πμR⁴(−ḣ)/(2h³) (thesis Eq. (4.30)).
+
+Outputs in ``--out DIR``: ``force_vs_gap.png``, ``squeeze.json`` (``gap_m``, ``force_N``,
+``reference_force_N``...), the OpenFOAM case ``case/`` with ``case.foam`` (open it in
+ParaView) and its VTK conversion ``case/VTK/``.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+__all__ = ["command", "run_stefan_demo"]
+
+#: The verification case of issue 2 (SI units).
+STEFAN_CASE = dict(mu=1000.0, h0=6e-3, h_end=2e-3, R0=0.05, speed=1e-3)
+
+
+def run_stefan_demo(out: str | Path, *, cells_gap: int = 20, parallel: int = 1,
+                    progress: bool = True) -> dict:
+    """Run the Stefan squeeze verification into ``out`` and return its summary.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    cells_gap : int
+        Cells across the gap.
+    parallel : int
+        MPI ranks.
+    progress : bool
+        Show the solver's progress bar.
+
+    Returns
+    -------
+    dict
+        ``max_abs_deviation_R_over_h_ge_10`` and the paths written.
+    """
+    from smcflow.cli.squeeze import plot_force_gap, reference_force
+    from smcflow.foam.results import foam_to_vtk, write_case_foam
+    from smcflow.foam.squeeze import SqueezeSetup, run_squeeze
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    setup = SqueezeSetup(**STEFAN_CASE, cells_gap=cells_gap, steps=40)
+    res = run_squeeze(setup, out / "case", parallel=parallel, progress=progress)
+    ref = reference_force(res.gap, mu=setup.mu, h0=setup.h0, R0=setup.R0, speed=setup.speed, fill=True)
+    dev = res.force / ref - 1.0
+    sel = setup.R0 / res.gap >= 10
+    g = np.linspace(setup.h0, setup.h_end, 201)
+    png = plot_force_gap(out / "force_vs_gap.png", res.gap, res.force, g,
+                         reference_force(g, mu=setup.mu, h0=setup.h0, R0=setup.R0,
+                                         speed=setup.speed, fill=True),
+                         title="Newtonian squeeze, R = 50 mm, μ = 1000 Pa·s, 1 mm/s")
+    vtk = foam_to_vtk(res.case_dir)
+    case_foam = write_case_foam(res.case_dir)
+    summary = {
+        "case": "Stefan squeeze verification (issue 2): charge filling the platens, R constant",
+        **{f"{k}": v for k, v in STEFAN_CASE.items()},
+        "cells": setup.n_radial * setup.cells_gap,
+        "time_s": res.time.tolist(), "gap_m": res.gap.tolist(), "force_N": res.force.tolist(),
+        "reference_force_N": ref.tolist(), "relative_deviation": dev.tolist(),
+        "max_abs_deviation_R_over_h_ge_10": float(np.max(np.abs(dev[sel]))),
+        "plot": str(png), "case_foam": str(case_foam),
+        "vtk": [str(p) for p in vtk.values()],
+    }
+    (out / "squeeze.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+@click.command("demo")
+@click.option("--out", "out", type=click.Path(file_okay=False), default="results/demo",
+              show_default=True, help="Output folder.")
+@click.option("--cells-gap", type=int, default=20, show_default=True, help="Cells across the gap.")
+@click.option("--parallel", type=int, default=1, show_default=True, help="MPI ranks.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def command(out, cells_gap, parallel, quiet):
+    """Run the embedded default job (Stefan squeeze verification) end to end."""
+    s = run_stefan_demo(out, cells_gap=cells_gap, parallel=parallel, progress=not quiet)
+    click.echo(f"Stefan squeeze: max |F/F_Stefan - 1| = {100 * s['max_abs_deviation_R_over_h_ge_10']:.3f} % "
+               f"for R/h >= 10 ({s['cells']} cells)")
+    click.echo(f"plot: {s['plot']}\nParaView: {s['case_foam']}\nVTK: {len(s['vtk'])} times in "
+               f"{Path(s['case_foam']).parent / 'VTK'}\nsummary: {Path(out) / 'squeeze.json'}")
+    return 0

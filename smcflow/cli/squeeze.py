@@ -1,0 +1,218 @@
+"""``smcflow squeeze``: squeeze flow of a charge between platens, analytic or OpenFOAM.
+
+Examples
+--------
+Newtonian verification against Stefan's law (charge filling the platens, R constant)::
+
+    smcflow squeeze --fidelity resolved --mu 1000 --h0 6e-3 --h-end 2e-3 --R0 0.05 \\
+        --speed 1e-3 --json out.json --plot force.png
+
+Visco-friction charge spreading with a free front (material card)::
+
+    smcflow squeeze --fidelity resolved --material smcflow:LF-SMC-30 --h0 6.4e-3 \\
+        --h-end 1.8e-3 --R0 0.05 --speed 5e-4 --no-segregation --json out.json
+
+All values in SI units (m, m/s, Pa·s). ``OUT.json`` holds ``gap_m``, ``force_N`` and
+``time_s`` arrays, the reference curve (``reference_force_N``: Stefan's law or Eq. (4.12)
+integrated) and its relative deviation.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import click
+import numpy as np
+
+from smcflow.errors import InputError
+
+__all__ = ["command", "reference_force", "plot_force_gap"]
+
+
+def _load_card(ref: str):
+    from smcflow.rheology import MaterialCard
+
+    if ref.startswith("smcflow:"):
+        from smcflow.scenes.scene import shipped_data
+        path = shipped_data(ref)
+    else:
+        path = Path(ref)
+    if not Path(path).is_file():
+        raise InputError(f"--material: material card {ref} not found (expected a TOML file or smcflow:NAME)")
+    return MaterialCard.read(path)
+
+
+def reference_force(gap: np.ndarray, *, mu: float, h0: float, R0: float, speed: float,
+                    fill: bool, card=None, evolution: bool = True) -> np.ndarray:
+    """Closed-form platen force at the gaps ``gap`` (N), from :mod:`smcflow.rheology`.
+
+    Newtonian (``card`` None): Stefan's law F = 3πμR⁴v/(2h³) (Eq. (4.30)) with R = R0 if the
+    charge fills the platens, R = R0 √(h0/h) (Eq. (4.7)) if it spreads. With a card: Eq. (4.12)
+    with μ# constant (``evolution=False``) or evolving by (5.3)–(5.4).
+    """
+    from smcflow.rheology import radius, squeeze_force_analytic, squeeze_stress
+
+    gap = np.asarray(gap, float)
+    if card is None:
+        R = np.full_like(gap, R0) if fill else radius(gap, h0, R0)
+        return np.pi * R ** 2 * squeeze_stress(mu, 0.0, R, gap, speed / gap)
+    if fill:
+        raise InputError("reference_force: the visco-friction closed form (4.12) is for a spreading "
+                         "charge (R = R0 √(h0/h)); use fill=False with a material card")
+    h_end = float(np.min(gap))
+    t, g, F = squeeze_force_analytic(card, h0, R0, min(h_end, h0 * (1 - 1e-9)), speed,
+                                     evolution=evolution, n=4001)
+    return np.interp(gap, g[::-1], F[::-1])
+
+
+def plot_force_gap(path: str | Path, gap: np.ndarray, force: np.ndarray, ref_gap: np.ndarray,
+                   ref_force: np.ndarray, *, label: str = "smcSqueezeFoam",
+                   ref_label: str = "Stefan's law", title: str = "") -> Path:
+    """Force-vs-gap plot of a resolved run against its closed form, with the deviation."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    gap, force = np.asarray(gap), np.asarray(force)
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6.4, 6.4), sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 1]})
+    ax.plot(np.asarray(ref_gap) * 1e3, np.asarray(ref_force) / 1e3, "k-", lw=1.2, label=ref_label)
+    ax.plot(gap * 1e3, force / 1e3, "o", ms=3.5, label=label)
+    ax.set_ylabel("platen force [kN]")
+    ax.set_yscale("log")
+    ax.legend()
+    ax.grid(True, which="both", alpha=0.3)
+    if title:
+        ax.set_title(title)
+    ref_at = np.interp(gap, np.asarray(ref_gap)[::-1] if ref_gap[0] > ref_gap[-1] else ref_gap,
+                       np.asarray(ref_force)[::-1] if ref_gap[0] > ref_gap[-1] else ref_force)
+    ax2.plot(gap * 1e3, 100 * (force / ref_at - 1), "o-", ms=3)
+    ax2.axhline(0, color="k", lw=0.8)
+    ax2.set_xlabel("gap h [mm]")
+    ax2.set_ylabel("deviation [%]")
+    ax2.grid(True, alpha=0.3)
+    ax2.invert_xaxis()
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+@click.command("squeeze")
+@click.option("--fidelity", type=click.Choice(["resolved", "analytic"]), default="resolved",
+              show_default=True, help="resolved: OpenFOAM (smcSqueezeFoam); analytic: closed form.")
+@click.option("--mu", type=float, default=None, help="Newtonian viscosity, Pa·s (without --material).")
+@click.option("--material", "material", default=None,
+              help="Material card TOML (or smcflow:NAME): visco-friction charge.")
+@click.option("--h0", type=float, required=True, help="Initial gap, m.")
+@click.option("--h-end", "h_end", type=float, required=True, help="Final gap, m.")
+@click.option("--R0", "R0", type=float, required=True, help="Charge radius at h0, m.")
+@click.option("--speed", type=float, required=True, help="Closing speed, m/s.")
+@click.option("--charge", type=click.Choice(["fill", "spread"]), default=None,
+              help="fill: the charge fills the platens (R = R0); spread: free front (VoF). "
+                   "Default: fill for a Newtonian run, spread with --material.")
+@click.option("--platen-radius", type=float, default=None,
+              help="Domain radius for a spreading charge, m (default 1.15 R0 √(h0/h_end)).")
+@click.option("--density", type=float, default=None, help="Charge density, kg/m³ (default card or 1900).")
+@click.option("--no-friction", is_flag=True, help="Switch the fibre-network friction off.")
+@click.option("--no-evolution", is_flag=True, help="Freeze the mesostructure (C = 0).")
+@click.option("--no-segregation", is_flag=True, help="No fibre transport with 1 − p_seg.")
+@click.option("--cells-gap", type=int, default=20, show_default=True, help="Cells across the gap.")
+@click.option("--cells-radial", type=int, default=None, help="Cells along the radius.")
+@click.option("--steps", type=int, default=40, show_default=True,
+              help="Time steps over the stroke (charge filling the platens).")
+@click.option("--parallel", type=int, default=1, show_default=True, help="MPI ranks.")
+@click.option("--case", "case_dir", type=click.Path(file_okay=False), default="squeeze_case",
+              show_default=True, help="OpenFOAM case folder (kept).")
+@click.option("--json", "json_out", type=click.Path(dir_okay=False), default=None,
+              help="Write gap_m, force_N, time_s and the reference curve here.")
+@click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
+              help="Force-vs-gap plot (PNG).")
+@click.option("--vtk/--no-vtk", default=False, show_default=True,
+              help="Convert the written times to VTK (foamToVTK).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius, density,
+            no_friction, no_evolution, no_segregation, cells_gap, cells_radial, steps, parallel,
+            case_dir, json_out, plot_out, vtk, quiet):
+    """Squeeze flow of a charge between a fixed and a moving platen (SI units)."""
+    from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup
+
+    card = _load_card(material) if material else None
+    if card is None and mu is None:
+        raise InputError("give --mu (Newtonian charge, Pa·s) or --material CARD.toml")
+    if card is not None and mu is not None:
+        card = card.replace(mu=mu)
+    visc = float(card.mu) if card is not None else float(mu)
+    charge = charge or ("spread" if card is not None else "fill")
+    fill = charge == "fill"
+    friction = None
+    if card is not None and not no_friction:
+        friction = FrictionSetup.from_card(card, evolution=not no_evolution,
+                                           segregation=not no_segregation)
+    if friction is not None and fill:
+        raise InputError("--charge fill: the visco-friction model needs a spreading charge; "
+                         "use --charge spread (default with --material) or --no-friction")
+    rho = density if density is not None else (float(card.density) if card is not None else 1900.0)
+    if not fill and platen_radius is None:
+        platen_radius = 1.15 * R0 * math.sqrt(h0 / h_end) if h_end > 0 and h0 > 0 else None
+    setup = SqueezeSetup(mu=visc, h0=h0, h_end=h_end, R0=R0, speed=speed, density=rho,
+                         platen_radius=None if fill else platen_radius, friction=friction,
+                         cells_gap=cells_gap, cells_radial=cells_radial, steps=steps)
+    ref_card = card if friction is not None else None
+    evolution = friction.evolution if friction is not None else False
+
+    out: dict = {"fidelity": fidelity, "charge": charge,
+                 "parameters": {"mu_Pa_s": visc, "h0_m": h0, "h_end_m": h_end, "R0_m": R0,
+                                "speed_m_s": speed, "density_kg_m3": rho,
+                                "material": material, "friction": friction is not None,
+                                "evolution": bool(friction and friction.evolution),
+                                "segregation": bool(friction and friction.segregation)}}
+    if fidelity == "analytic":
+        gap = np.linspace(h0, h_end, 201)
+        force = reference_force(gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
+                                card=ref_card, evolution=evolution)
+        out.update({"time_s": ((h0 - gap) / speed).tolist(), "gap_m": gap.tolist(),
+                    "force_N": force.tolist()})
+        ref_gap, ref_force = gap, force
+    else:
+        from smcflow.foam.squeeze import run_squeeze, squeeze_diagnostics
+
+        res = run_squeeze(setup, case_dir, parallel=parallel, progress=not quiet)
+        ref = reference_force(res.gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
+                              card=ref_card, evolution=evolution)
+        dev = res.force / ref - 1.0
+        R_of_h = R0 if fill else R0 * np.sqrt(h0 / res.gap)
+        sel = (R_of_h / res.gap) >= 10
+        out.update({"time_s": res.time.tolist(), "gap_m": res.gap.tolist(),
+                    "force_N": res.force.tolist(), "reference_force_N": ref.tolist(),
+                    "reference": "Stefan's law (4.30)" if ref_card is None else "Eq. (4.12)",
+                    "relative_deviation": dev.tolist(),
+                    "max_abs_deviation_R_over_h_ge_10": float(np.max(np.abs(dev[sel]))) if sel.any() else None,
+                    "case_dir": str(Path(case_dir).resolve()),
+                    "case_foam": str((Path(case_dir) / "case.foam").resolve()),
+                    "cells": setup.n_radial * setup.cells_gap, "parallel": parallel})
+        if setup.free_surface or friction is not None:
+            out["diagnostics"] = squeeze_diagnostics(setup, case_dir)
+        if vtk:
+            from smcflow.foam.results import foam_to_vtk
+            vt = foam_to_vtk(case_dir)
+            out["vtk"] = {str(k): str(v) for k, v in vt.items()} if isinstance(vt, dict) else str(vt)
+        ref_gap = np.linspace(h0, h_end, 201)
+        ref_force = reference_force(ref_gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
+                                    card=ref_card, evolution=evolution)
+        msg = out["max_abs_deviation_R_over_h_ge_10"]
+        click.echo(f"resolved squeeze: {len(res.gap)} samples, final force {res.force[-1]:.6g} N; "
+                   + (f"max |F/F_ref - 1| for R/h >= 10: {100 * msg:.3f} %" if msg is not None else ""))
+    if json_out:
+        Path(json_out).parent.mkdir(parents=True, exist_ok=True)
+        Path(json_out).write_text(json.dumps(out, indent=1))
+        click.echo(f"wrote {json_out}")
+    if plot_out:
+        plot_force_gap(plot_out, np.asarray(out["gap_m"]), np.asarray(out["force_N"]), ref_gap,
+                       ref_force, label="closed form" if fidelity == "analytic" else "smcSqueezeFoam",
+                       ref_label="Stefan's law" if ref_card is None else "Eq. (4.12)")
+        click.echo(f"wrote {plot_out}")
+    return 0

@@ -1,0 +1,139 @@
+"""The ``hele-shaw`` level: the gap-averaged solver ``smcHeleShawFoam`` on the mould plane (internal).
+
+The scene becomes a :class:`smcflow.foam.hele_shaw.MouldScene` (the outlines are already
+:class:`smcflow.scenes.outline.Outline` polygons; the press a gap table h(t), integrated from a
+speed profile given against the gap) and runs through :func:`smcflow.foam.hele_shaw.run` into
+``out/hele-shaw``. Resume: ``startFrom latestTime``, the solver's per-step history of the first
+part is kept and merged, then :func:`smcflow.foam.hele_shaw.post_process` runs as usual.
+"""
+from __future__ import annotations
+
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from smcflow.errors import InputError
+from smcflow.scenes._level import LevelResult
+from smcflow.scenes.front import front_position
+
+
+def press_table(scene, samples: int = 400):
+    """The press of a scene as a gap table h(t): constant speed, or t(h) = ∫ dh / v(h) for a
+    speed profile given as (gap, speed) pairs."""
+    from smcflow.foam.hele_shaw import Press
+
+    h0, h_end = scene.h0, scene.press.final_gap
+    if scene.press.speed is not None:
+        return Press.constant_speed(h0, h_end, scene.press.speed)
+    g = np.linspace(h0, h_end, samples)
+    inv = 1.0 / np.array([scene.press.speed_at(x) for x in g])
+    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * -np.diff(g))])
+    return Press(t, g)
+
+
+def mould_scene(scene, card, cell_size: float | None = None):
+    """The :class:`MouldScene` of a scene, with its cell size (m)."""
+    from smcflow.foam import hele_shaw as hs
+
+    xmin, ymin, xmax, ymax = scene.mould.bounds
+    dx = cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0
+    charges = tuple(hs.Charge(c.outline, c.plies, c.ply_thickness) for c in scene.charges)
+    press = press_table(scene)
+    T = press.end_time
+    n_writes = max(1, int(round(T / scene.numerics.write_interval))) if scene.numerics.write_interval else 10
+    friction = "none" if card.HK == 0 else "evolving"
+    return hs.MouldScene(mould=scene.mould.outline, charges=charges, press=press, material=card, cell_size=dx,
+                         friction=friction, n_writes=n_writes)
+
+
+def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True, log=print,
+          cell_size: float | None = None) -> LevelResult:
+    """Run (or continue) the gap-averaged solver on a scene."""
+    from smcflow.foam import hele_shaw as hs
+    from smcflow.foam.runner import run_solver
+    from smcflow.foam.toolchain import find_toolchain
+
+    if scene.numerics.parallel > 1:
+        log("hele-shaw: the gap-averaged solver runs serially; [numerics] parallel is ignored for it")
+    ms = mould_scene(scene, card, cell_size)
+    hdir = out / "hele-shaw"
+    case = hdir / "case"
+    tc = find_toolchain()
+    log(f"hele-shaw: {hs.SOLVER}, cells {ms.cell_size:g} m, friction {ms.friction}, "
+        f"{len(ms.charges)} charge(s), end time {ms.end_time:.4g} s, case {case}")
+    done = hs.time_dirs(case) if (case / "system" / "controlDict").is_file() else []
+    if resume and len(done) > 1:
+        from smcflow.foam.dictionary import update_foam_dict
+        from smcflow.scenes.mesh2d import plane_mesh
+
+        log(f"hele-shaw: resuming from the last write time t = {done[-1]} s")
+        mesh = plane_mesh(ms.mould, ms.cell_size)
+        volume0 = float(hs.read_field(case, "0", "alpha", mesh.n_cells).sum()) * ms.press.start_gap * mesh.dx ** 2
+        hist = case / "postProcessing" / "heleShaw" / "history.dat"
+        first = None
+        if hist.is_file():
+            first = case / "postProcessing" / "heleShaw" / f"history_until_{done[-1]}.dat"
+            shutil.copyfile(hist, first)
+        update_foam_dict(case / "system" / "controlDict", {"startFrom": "latestTime"})
+        run_solver(case, hs.SOLVER, parallel=1, progress=progress, end_time=ms.end_time, toolchain=tc)
+        if first is not None:
+            _merge_history(first, hist, float(done[-1]))
+        res = hs.post_process(ms, case, mesh, volume0, hdir, vtk=scene.outputs.vtk, plots=False, toolchain=tc)
+    else:
+        res = hs.run(ms, hdir, progress=progress, vtk=scene.outputs.vtk, plots=False, toolchain=tc)
+        mesh = plane_mesh_of(ms)
+    h = res.history
+    t, gap, force = h["time"], h["gap"], h["force"]
+    fronts = _front_history(scene, ms, case, mesh)
+    front = np.interp(t, *zip(*fronts)) if len(fronts) > 1 else None
+    scalars = dict(res.summary)
+    scalars["cell_size_m"] = ms.cell_size
+    vtks = ()
+    if scene.outputs.vtk:
+        from smcflow.foam.results import vtk_times
+        vtks = tuple(vtk_times(case).values())
+    lim = scene.press.force_limit
+    if lim is not None and np.any(force > lim):
+        k = max(int(np.argmax(force > lim)), 1)
+        t, gap, force = t[:k + 1], gap[:k + 1], force[:k + 1]
+        front = front[:k + 1] if front is not None else None
+        scalars["stopped"] = f"force limit {lim:g} N exceeded at gap {gap[-1]:.4g} m (the solver ran the full stroke)"
+    return LevelResult(np.asarray(t), np.asarray(gap), np.asarray(force), front, scalars, case, vtks,
+                       columns={"p_seg_mean": h["p_seg_mean"][:len(t)], "volume_m3": h["volume"][:len(t)]})
+
+
+def plane_mesh_of(ms):
+    from smcflow.scenes.mesh2d import plane_mesh
+
+    return plane_mesh(ms.mould, ms.cell_size)
+
+
+def _merge_history(first: Path, hist: Path, t_restart: float) -> None:
+    a = np.loadtxt(first, comments="#", ndmin=2)
+    b = np.loadtxt(hist, comments="#", ndmin=2)
+    header = "".join(ln for ln in first.read_text().splitlines(keepends=True) if ln.startswith("#"))
+    merged = np.vstack([a[a[:, 0] <= t_restart * (1 + 1e-12)], b[b[:, 0] > t_restart * (1 + 1e-12)]])
+    hist.write_text(header + "\n".join(" ".join(f"{v:.12g}" for v in row) for row in merged) + "\n")
+
+
+def _front_history(scene, ms, case: Path, mesh) -> list[tuple[float, float]]:
+    """Front position at each written time: radius from the charge centre for a radial squeeze,
+    else the distance along x from the mould's lower x bound (:func:`front_position`)."""
+    from smcflow.foam import hele_shaw as hs
+
+    cen = mesh.centres
+    if scene.is_radial_squeeze:
+        c = scene.charges[0].shape.center
+        coord = np.hypot(cen[:, 0] - c[0], cen[:, 1] - c[1])
+    else:
+        coord = cen[:, 0] - scene.mould.bounds[0]
+    out = []
+    for tn in hs.time_dirs(case):
+        try:
+            a = hs.read_field(case, tn, "alpha", mesh.n_cells)
+        except Exception:  # a time folder without alpha (e.g. being written): skip it
+            continue
+        out.append((float(tn), front_position(coord, a, bin_width=1.5 * mesh.dx)))
+    return out

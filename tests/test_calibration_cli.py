@@ -1,0 +1,113 @@
+"""``smcflow calibrate`` and ``smcflow material``: the commands a user runs, end to end."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from importlib import resources
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from smcflow.cli.calibrate import command as calibrate
+from smcflow.cli.material import command as material
+from smcflow.rheology import MaterialCard
+
+RECORDS = Path(str(resources.files("smcflow") / "data" / "records"))
+FORMATS = RECORDS / "formats"
+PLAIN = "time=t_s:s,displacement=gap_mm:mm,force=F_kN:kN"
+LF_GEOMETRY = ["--fiber-length", "0.05", "--bundle-width", "0.001", "--bundle-thickness", "0.0001",
+               "--fiber-fraction", "0.30"]
+
+
+def run(args):
+    res = CliRunner().invoke(calibrate, [str(a) for a in args], catch_exceptions=False)
+    assert res.exit_code == 0, res.output
+    return res
+
+
+def test_same_parameters_whatever_the_format(tmp_path):
+    # specimen 35 as exported by six instruments/locales, with its compliance record, films,
+    # approach, compaction and hold: one command line, identical parameters (rel. 1e-6)
+    files = sorted(FORMATS.glob("35_*.csv"))
+    assert len(files) == 6
+    out = tmp_path / "out.json"
+    run([*files, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+         "--compliance", FORMATS / "compliance_de_cp1252.csv", "--columns", PLAIN, "--json", out, "--quiet"])
+    doc = json.loads(out.read_text())
+    assert doc["failed"] == [] and len(doc["samples"]) == 6
+    ref = doc["samples"][0]
+    for s in doc["samples"]:
+        for k in ("mu", "mu0", "k0", "h0", "R0", "mu_se", "mu0_se", "k0_se"):
+            assert s[k] == pytest.approx(ref[k], rel=1e-6), (s["file"], k)
+    # and with each layout's own compliance record
+    for f in files:
+        lay = f.stem[3:]
+        o = tmp_path / f"{lay}.json"
+        run([f, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+             "--compliance", FORMATS / f"compliance_{lay}.csv", "--columns", PLAIN, "--json", o, "--quiet"])
+        s = json.loads(o.read_text())["samples"][0]
+        for k in ("mu", "mu0", "k0", "h0", "R0"):
+            assert s[k] == pytest.approx(ref[k], rel=1e-6), (lay, k)
+
+
+def test_batch_json_card_and_plots(tmp_path):
+    d = RECORDS / "LF-SMC-30_0.5mm_s"
+    files = [f for f in sorted(d.glob("*.csv")) if f.name != "compliance.csv"]
+    bad = tmp_path / "bad.csv"
+    bad.write_text('"Time","Extension","Load"\n"(sec)","(mm)","(kN)"\n' + "\n".join(f"{i},{-i},x" for i in range(20)))
+    out, card = tmp_path / "lf.json", tmp_path / "lf.toml"
+    res = run([*files, bad, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+               "--compliance", d / "compliance.csv", *LF_GEOMETRY, "--eta-fm", "0.05", "--json", out,
+               "--card", card, "--name", "LF-SMC-30", "--plots", tmp_path / "plots", "--quiet"])
+    doc = json.loads(out.read_text())
+    assert [s["name"] for s in doc["samples"]] == ["30", "35", "36", "37", "38"]
+    assert len(doc["failed"]) == 1 and "bad.csv" in doc["failed"][0]["reason"] \
+        and "line 3, column 'Load'" in doc["failed"][0]["reason"]
+    s = doc["samples"][0]
+    for k in ("mu", "mu0", "k0", "h0", "R0"):
+        assert s[k] > 0 and s[k + "_se"] > 0
+    assert 1e3 < s["mu"] < 2e3 and 1e7 < s["mu0"] < 3e7 and 0.005 < s["h0"] < 0.008   # SI
+    summ = doc["summary"]
+    assert summ["n"] == 5 and summ["mu0"]["std"] > 0
+    assert summ["derived"]["C0"] == pytest.approx(0.80, abs=0.04)
+    assert summ["derived"]["k0_over_eta0K"] == pytest.approx(0.35, abs=0.04)
+    c = MaterialCard.read(card)
+    assert c.name == "LF-SMC-30" and c.C == pytest.approx(summ["derived"]["C0"], rel=1e-12)
+    assert c.HK == pytest.approx(summ["derived"]["HK"], rel=1e-12)
+    assert len(list((tmp_path / "plots").glob("*.png"))) == 6
+    assert "failed:" in res.output
+
+
+def test_nothing_processed_exits_non_zero(tmp_path):
+    # through the real entry point: smcflow's errors are one clear message, exit code 2
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    p = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", str(empty), "--mass", "95",
+                        "--density", "1860", "--json", str(tmp_path / "o.json"), "--quiet"],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 2
+    assert "empty.csv: the file is empty" in p.stderr and "no record could be processed" in p.stderr
+    assert not (tmp_path / "o.json").exists()
+    p = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", str(FORMATS / "35_bluehill3.csv"),
+                        "--mass", "0", "--density", "1860", "--json", str(tmp_path / "o.json")],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 2 and "--mass must be positive" in p.stderr
+
+
+def test_material_from_fit(tmp_path):
+    out = tmp_path / "card.toml"
+    res = CliRunner().invoke(material, ["from-fit", "--mu", "1310", "--mu0", "21.7e6", "--k0", "1300e3",
+                                        "--h0", "6.4e-3", "--speed", "0.5e-3", "--fiber-length", "0.05",
+                                        "--bundle-width", "0.001", "--bundle-thickness", "0.0001",
+                                        "--fiber-fraction", "0.30", "--density", "1860", "--name", "LF",
+                                        "--out", str(out)], catch_exceptions=False)
+    assert res.exit_code == 0, res.output
+    c = MaterialCard.read(out)
+    assert c.C == pytest.approx(0.7876, abs=1e-4)                       # Eq. (4.16), Table 4.8: 0.80
+    assert c.HK * c.eps_hash == pytest.approx(21.7e6, rel=1e-12)       # μ0# = H K ε0# (4.14)
+    res = CliRunner().invoke(material, ["show", str(out)])
+    assert res.exit_code == 0 and "eps_hash = 17.51" in res.output
