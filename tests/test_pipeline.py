@@ -279,3 +279,95 @@ def test_cli_run_and_post_only(tmp_path):
     assert r2.returncode == 0 and json.loads(r2.stdout)["max_force_N"] == pytest.approx(js["max_force_N"])
     r3 = _smcflow("scene", "check", str(p), cwd=tmp_path)
     assert r3.returncode == 0 and json.loads(r3.stdout)["level"] == "analytic"
+
+
+# --- OpenFOAM levels through the pipeline -----------------------------------------------------------------
+
+HS_SCENE = """
+[mould]
+shape = "disc"
+radius = 0.12
+
+[[charge]]
+shape = "disc"
+radius = 0.05
+plies = 3
+ply_thickness = 2.1333e-3
+
+[press]
+speed = 0.5e-3
+final_gap = 1.8e-3
+
+[material]
+card = "smcflow:LF-SMC-30"
+segregation = false
+
+[fidelity]
+level = "hele-shaw"
+
+[numerics]
+cell_size = {cell}
+write_interval = {wi}
+"""
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+def test_gap_averaged_level_results_folder_and_closed_form(tmp_path):
+    """The gap-averaged level through the pipeline: ParaView outputs, and its force within 2 % of the
+    closed form (4.12) with evolution (5.3)-(5.4) on 5 mm cells (the issue-7 tolerance)."""
+    p = tmp_path / "hs.toml"
+    p.write_text(HS_SCENE.format(cell=5e-3, wi=1.0))
+    s = run_scene(p, tmp_path / "hs", progress=False)
+    out = tmp_path / "hs"
+    assert s["fidelity_used"] == "hele-shaw" and s["fidelity_reason"] == "requested"
+    assert Path(s["files"]["case_foam"]).is_file() and len(s["files"]["vtk"]) >= 2
+    for f in ("force_gap.png", "fill_pattern.png", "pseg_map.png", "phi_map.png"):
+        assert (out / "plots" / f).stat().st_size > 10_000, f      # real plots, not empty frames
+    a = run_scene(p, tmp_path / "an", progress=False, level="analytic")
+    d, r = _read_force(out), _read_force(tmp_path / "an")
+    Fa = np.interp(d["gap_m"][::-1], r["gap_m"][::-1], r["force_N"][::-1])[::-1]
+    assert np.max(np.abs(d["force_N"] / Fa - 1)) < 0.02
+    Ra = np.interp(d["gap_m"][::-1], r["gap_m"][::-1], r["front_m"][::-1])[::-1]
+    assert np.max(np.abs(d["front_m"] / Ra - 1)) < 0.05          # front within one 5 mm cell of R0√(h0/h)
+    assert a["fidelity_used"] == "analytic"
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
+    """Kill a gap-averaged run after a few write times, resume it: the restart is from the last
+    write, the history covers the whole stroke and matches an uninterrupted run within 0.5 %."""
+    import signal
+    import time
+
+    p = tmp_path / "hs.toml"
+    p.write_text(HS_SCENE.format(cell=2.5e-3, wi=0.25))
+    out = tmp_path / "run"
+    code = f"from smcflow.scenes import run_scene; run_scene({str(p)!r}, {str(out)!r}, progress=False)"
+    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    case = out / "hele-shaw" / "case"
+    t0 = time.time()
+    try:
+        while time.time() - t0 < 120:
+            times = [d for d in case.glob("[0-9]*") if d.is_dir() and float(d.name) > 0] if case.is_dir() else []
+            if len(times) >= 3:
+                break
+            if proc.poll() is not None:
+                pytest.fail("the run finished before it could be interrupted; make it longer")
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    state = json.loads((out / "state.json").read_text())
+    assert state["status"] == "running"
+    last = max(float(d.name) for d in case.glob("[0-9]*") if d.is_dir())
+    assert last < 9.0
+    s = run_scene(p, out, progress=False, resume=True)
+    assert f"resuming from the last write time t = " in (out / "run.log").read_text()
+    d = _read_force(out)
+    assert d["t_s"][0] == 0.0 and d["gap_m"][-1] == pytest.approx(1.8e-3, rel=0.01)
+    assert np.all(np.diff(d["t_s"]) > 0)
+    ref = run_scene(p, tmp_path / "ref", progress=False)
+    r = _read_force(tmp_path / "ref")
+    F = np.interp(r["t_s"], d["t_s"], d["force_N"])
+    assert np.max(np.abs(F / r["force_N"] - 1)) < 0.005
+    assert s["max_force_N"] == pytest.approx(ref["max_force_N"], rel=0.005)

@@ -17,7 +17,7 @@ __all__ = ["InitialStressFit", "initial_stress_regression"]
 
 @dataclass(frozen=True)
 class InitialStressFit:
-    """Slope through the origin (Pa·s), its standard error, R², and the regressed points."""
+    """Slope through the origin (Pa·s), its standard error, uncentred R², and the regressed points."""
 
     slope: float
     se: float
@@ -60,6 +60,7 @@ def initial_stress_regression(sigma0, eps_hash, eps_dot, phi_m) -> InitialStress
     res = y - slope * x
     dof = max(x.size - 1, 1)
     se = float(np.sqrt(res @ res / dof / sxx))
-    sst = float(np.sum((y - y.mean()) ** 2))
-    r2 = 1.0 - float(res @ res) / sst if sst > 0 else 1.0
+    # uncentred R², the one that belongs to a line through the origin
+    syy = float(y @ y)
+    r2 = 1.0 - float(res @ res) / syy if syy > 0 else 1.0
     return InitialStressFit(slope=slope, se=se, r2=r2, x=x, y=y)

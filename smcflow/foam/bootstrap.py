@@ -300,9 +300,23 @@ def _extract(tarball: Path, tree: Path, members: Sequence[str], progress: bool) 
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     _say(progress, f"extracting {' '.join(members)} from {tarball.name}")
-    cmd = ["tar", "xf", str(tarball), "-C", str(tmp), "--strip-components=1",
+    cmd = ["tar", "xvf", str(tarball), "-C", str(tmp), "--strip-components=1",
            *[f"{top}/{m}" for m in members]]
-    _run(cmd, log=tree.parent / "logs" / "bootstrap.log", what="tar extraction")
+    from tqdm import tqdm
+
+    # tar -v names each member as it is written: a counter of files (the total is not known
+    # before the whole bzip2 stream is read)
+    with tqdm(desc="extracting", unit="file", disable=not progress, leave=False) as bar:
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             errors="replace")
+        assert p.stdout is not None
+        for _ in p.stdout:
+            bar.update()
+        err = p.stderr.read() if p.stderr else ""
+        p.wait()
+    if p.returncode != 0:
+        raise OpenFOAMError(f"tar extraction failed (exit {p.returncode}): {' '.join(cmd)}",
+                            fatal=err[-2000:])
     if tree.exists():
         shutil.rmtree(tree)
     tmp.rename(tree)

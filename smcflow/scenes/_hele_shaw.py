@@ -110,9 +110,23 @@ def plane_mesh_of(ms):
     return plane_mesh(ms.mould, ms.cell_size)
 
 
+def _rows(path: Path) -> np.ndarray:
+    """Complete numeric rows of a history file (a killed run may leave a truncated last line)."""
+    rows = [ln.split() for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    n = max((len(r) for r in rows), default=0)
+    good = []
+    for r in rows:
+        if len(r) == n:
+            try:
+                good.append([float(v) for v in r])
+            except ValueError:
+                continue
+    return np.array(good, float).reshape(-1, n)
+
+
 def _merge_history(first: Path, hist: Path, t_restart: float) -> None:
-    a = np.loadtxt(first, comments="#", ndmin=2)
-    b = np.loadtxt(hist, comments="#", ndmin=2)
+    """History of the first part up to the restart time, then the resumed part."""
+    a, b = _rows(first), _rows(hist)
     header = "".join(ln for ln in first.read_text().splitlines(keepends=True) if ln.startswith("#"))
     merged = np.vstack([a[a[:, 0] <= t_restart * (1 + 1e-12)], b[b[:, 0] > t_restart * (1 + 1e-12)]])
     hist.write_text(header + "\n".join(" ".join(f"{v:.12g}" for v in row) for row in merged) + "\n")
