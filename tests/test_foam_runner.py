@@ -24,6 +24,8 @@ from smcflow.foam.dictionary import (
     write_foam_dict,
 )
 from smcflow.foam.results import (
+    cell_centres,
+    cell_values,
     foam_to_vtk,
     open_foam_reader,
     read_fields,
@@ -137,8 +139,9 @@ def test_couette_serial_force_profile_vtk_and_progress(couette, capsys):
     assert np.allclose(f.total, f.pressure + f.viscous + f.porous, rtol=0, atol=1e-15)
     # fields through foamToVTK -> meshio: linear profile, float32 accuracy
     mesh = read_fields(case, 0.1)
-    y = np.array([c.mean(axis=0)[1] for c in mesh.points[mesh.cells[0].data]])
-    ux = mesh.cell_data["U"][0][:, 0]
+    y = cell_centres(mesh)[:, 1]
+    ux = cell_values(mesh, "U")[:, 0]
+    assert ux.shape == (8,)
     assert np.allclose(ux, U_LID * y / H, rtol=0, atol=2e-6)
     assert set(vtk_times(case)) == {0.1}
     with pytest.raises(InputError, match="not a time folder"):

@@ -158,3 +158,33 @@ def test_gap_averaged_force_matches_the_resolved_solver(tmp_path):
         F_hs = 4 * res.history["force"][0]
         F_res = float(np.interp((H0 - g) / SPEED, rs.time, rs.force))
         assert F_hs == pytest.approx(F_res, rel=0.05), (g, F_hs, F_res)
+
+
+def test_mirror_symmetry_and_conservation_with_random_charges(tmp_path):
+    """Invariants: mirroring the scene (x → L − x) leaves the force history unchanged (to the
+    linear solver's tolerance), and the material volume is conserved, for random discs and a
+    polygon charge of random ply counts placed by an explicit numpy Generator."""
+    from smcflow.scenes.outline import polygon
+
+    rng = np.random.default_rng(7)
+    L, W = 0.24, 0.16
+    outs = []
+    for mirrored in (False, True):
+        rng = np.random.default_rng(7)
+        charges = []
+        for k in range(3):
+            cx, cy = rng.uniform(0.04, L - 0.04), rng.uniform(0.04, W - 0.04)
+            cx = L - cx if mirrored else cx
+            charges.append(Charge(disc(cx, cy, rng.uniform(0.01, 0.025), f"disc {k}"), plies=int(rng.integers(1, 4))))
+        tri = np.array([[0.0, 0.0], [0.05, 0.0], [0.0, 0.05]])
+        if mirrored:
+            tri[:, 0] = L - tri[:, 0]
+        charges.append(Charge(polygon(tri, "corner triangle"), plies=3))
+        sc = MouldScene(rectangle(0, 0, L, W, "box"), tuple(charges), Press.constant_speed(13e-3, 2.5e-3, 4e-3),
+                        cell_size=4e-3, n_writes=1)  # overlapping charges stack: start above 12 mm
+        outs.append(run(sc, tmp_path / str(mirrored), progress=False, vtk=False, plots=False))
+    a, b = outs
+    assert len(a.history["time"]) == len(b.history["time"])
+    assert np.allclose(a.history["force"], b.history["force"], rtol=1e-6)
+    for r in outs:
+        assert abs(r.summary["charge_volume_error"]) < 1e-6

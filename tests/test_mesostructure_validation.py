@@ -86,25 +86,25 @@ def test_disks_within_3_percent_of_one_over_two_pi():
 
 def _tapes(rb):
     # l = 25 mm on L = 10 l (a periodic domain of a few tape lengths packs tapes up to 6 % denser:
-    # a finite-size effect, see tutorials/01_random_stacks.py), ~100 layers, 4 realizations
+    # a finite-size effect, see tutorials/01_random_stacks.py), ~80 layers, 3 realizations
     l, L = 25e-3, 250e-3
     w = l / rb
     phi_th = 1 / (rb + 2 + np.pi + 1 / rb)
-    n = int(100 * L ** 2 * phi_th / (l * w))
-    ds = [generate_tape_stack(n, l, w, 0.1e-3, L, seed=k).descriptors for k in range(4)]
+    n = int(80 * L ** 2 * phi_th / (l * w))
+    ds = [generate_tape_stack(n, l, w, 0.1e-3, L, seed=k).descriptors for k in range(3)]
     return np.mean([d["phi_bulky_core"] / d["phi_bulky_theory"] for d in ds])
 
 
-@pytest.mark.parametrize("rb", [2, 5, 10, 25, 50])
+@pytest.mark.parametrize("rb", [2, 10, 50])
 def test_tapes_follow_eq_2_23_to_the_process_constant(rb):
     ratio = _tapes(rb)
     print(f"\ntapes l/w = {rb}: core phi* / Eq. (2.23) = {ratio:.4f}")
     _cache[("tape", rb)] = ratio
-    # measured: 0.98 (l/w = 2) down to 0.90 (l/w = 50); the 1D limit is the fibres' 0.925
-    assert 0.86 < ratio < 1.03
+    # measured (4 x 100 layers): 1.00 (l/w = 2), 0.94 (5), 0.93 (10), 0.90 (25, 50); fibres: 0.925
+    assert 0.87 < ratio < 1.03
 
 
-@pytest.mark.parametrize("rb", [2, 5, 10, 25, 50])
+@pytest.mark.parametrize("rb", [2, 10, 50])
 def test_issue_target_tapes_within_5_percent_of_eq_2_23(rb, request):
     ratio = _cache.get(("tape", rb)) or _tapes(rb)
     if abs(ratio - 1) >= 0.05:

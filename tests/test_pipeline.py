@@ -334,8 +334,8 @@ def test_gap_averaged_level_results_folder_and_closed_form(tmp_path):
 
 @pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
 def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
-    """Kill a gap-averaged run after a few write times, resume it: the restart is from the last
-    write, the history covers the whole stroke and matches an uninterrupted run within 0.5 %."""
+    """Interrupt a gap-averaged run (Ctrl-C) after a few write times, resume it: the restart is from
+    the last write, the history covers the whole stroke and matches an uninterrupted run within 0.5 %."""
     import signal
     import time
 
@@ -343,7 +343,7 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
     p.write_text(HS_SCENE.format(cell=2.5e-3, wi=0.25))
     out = tmp_path / "run"
     code = f"from smcflow.scenes import run_scene; run_scene({str(p)!r}, {str(out)!r}, progress=False)"
-    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)
     case = out / "hele-shaw" / "case"
     t0 = time.time()
     try:
@@ -354,9 +354,9 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
             if proc.poll() is not None:
                 pytest.fail("the run finished before it could be interrupted; make it longer")
             time.sleep(0.05)
-        os.killpg(proc.pid, signal.SIGKILL)
+        proc.send_signal(signal.SIGINT)         # what Ctrl-C does: the runner stops the solver
     finally:
-        proc.wait()
+        proc.wait(timeout=60)
     state = json.loads((out / "state.json").read_text())
     assert state["status"] == "running"
     last = max(float(d.name) for d in case.glob("[0-9]*") if d.is_dir())

@@ -30,11 +30,12 @@ from scipy.sparse.linalg import splu
 from smcflow.compaction import _kernels as kr
 from smcflow.errors import ConvergenceError
 
-#: vanishing regularisation of the rigid-mode rates, relative to the bundle's flexibility scale:
-#: it only decides the zero-energy motions of unloaded bundles and chains (mechanisms), preferring
-#: translation to rotation, and changes loaded states by ~1e-12 relative.
-ETA_TRANSLATION = 1e-9
-ETA_ROTATION = 1e-7
+#: vanishing regularisation of the rigid *rotation* rates (bending, Timoshenko), relative to the
+#: bundle's flexibility scale. It only decides the zero-energy pivoting of bundles held at one node
+#: or by unloaded chains (mechanisms): they translate with their support instead of pivoting.
+#: Loaded states change by ~1e-10 relative. Translations are exact: controlled once the bundle
+#: has an active node, absent (zero rate) before.
+ETA_ROTATION = 1e-10
 
 
 class ContactSpace:
@@ -72,14 +73,16 @@ class ContactSpace:
         self.max_border = max_border
         self.refactor_count = 0
         self.factor_seconds = 0.0
-        self.eta = np.array([ETA_TRANSLATION, ETA_ROTATION])
+        self.eta = np.array([0.0, ETA_ROTATION])
         self._reset_empty()
-        # every rigid mode is an unknown from the start (a free bundle gets zero rates)
-        for b in range(nb):
-            for k in range(n_modes):
-                self.added[nc + 2 * b + k] = True
-                self.bkeys.append(nc + 2 * b + k)
-        self.refactor()
+        # rotations are unknowns from the start (regularised); translations enter with the first
+        # active node of their bundle
+        if n_modes == 2:
+            for b in range(nb):
+                self.added[nc + 2 * b + 1] = True
+                self.bkeys.append(nc + 2 * b + 1)
+                self.mode_on[b, 1] = True
+            self.refactor()
 
     # ------------------------------------------------------------------ bookkeeping
     def _reset_empty(self):
@@ -367,7 +370,11 @@ class ContactSpace:
                 continue
             self.node_count[n] += 1
             if self.node_count[n] == 1:
-                self.bundle_nodes[self.mesh.node_bundle[n]] += 1
+                b = self.mesh.node_bundle[n]
+                self.bundle_nodes[b] += 1
+                if self.bundle_nodes[b] == 1:
+                    self.mode_on[b, 0] = True
+                    self.add(self.nc + 2 * b)
 
     def deactivate(self, c):
         self.is_active[c] = False
@@ -378,4 +385,8 @@ class ContactSpace:
                 continue
             self.node_count[n] -= 1
             if self.node_count[n] == 0:
-                self.bundle_nodes[self.mesh.node_bundle[n]] -= 1
+                b = self.mesh.node_bundle[n]
+                self.bundle_nodes[b] -= 1
+                if self.bundle_nodes[b] == 0:
+                    self.mode_on[b, 0] = False
+                    self.remove(self.nc + 2 * b)

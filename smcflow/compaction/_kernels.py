@@ -157,7 +157,7 @@ def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, e
                     v = ent_coef[e1] * sigma[b] * (1.0 if k2 == 0 else ent_s[e1] / blen[b])
                 elif k2 < 0:
                     v = ent_coef[e2] * sigma[b] * (1.0 if k1 == 0 else ent_s[e2] / blen[b])
-                elif e1 == e2:
+                elif e1 == e2 and eta[k1] > 0:
                     v = -eta[k1] * sigma[b]
                 else:
                     continue

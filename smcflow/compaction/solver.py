@@ -204,7 +204,7 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     tau = 0.0
     # rates are dg/dτ ~ 1 and dλ/dτ ~ GS/l (or EI/l³)
     kscale = float(np.median(1.0 / cs.sigma))
-    tol_rate, tol_lam = 1e-11, 1e-11 * kscale
+    tol_rate, tol_lam = 1e-10, 1e-9 * kscale
     ev_tau, ev_phi, ev_force, ev_active, ev_contacts, ev_kind = [], [], [], [], [], []
     states = []
     is_contact = mesh.con_kind == CONTACT

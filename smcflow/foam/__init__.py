@@ -26,6 +26,8 @@ from smcflow.foam.dictionary import (
 )
 from smcflow.foam.results import (
     ForceHistory,
+    cell_centres,
+    cell_values,
     foam_to_vtk,
     open_foam_reader,
     read_fields,
@@ -44,6 +46,6 @@ __all__ = [
     "vector", "dimensions", "uniform", "nonuniform", "raw",
     "block_mesh_dict", "box_block_mesh", "decompose_par_dict",
     "RunResult", "run_utility", "run_solver", "fatal_message",
-    "ForceHistory", "read_forces", "foam_to_vtk", "vtk_times", "read_fields", "write_case_foam", "time_dirs",
+    "ForceHistory", "read_forces", "foam_to_vtk", "vtk_times", "read_fields", "write_case_foam", "time_dirs", "cell_values", "cell_centres",
     "open_foam_reader",
 ]

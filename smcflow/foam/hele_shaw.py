@@ -426,7 +426,7 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
         "interpolationSchemes { default linear; }\nsnGradSchemes { default corrected; }\n")
     (case / "system" / "fvSolution").write_text(
         _foam_header("dictionary", "fvSolution", "system")
-        + "solvers\n{\n    p\n    {\n        solver          PCG;\n        preconditioner  DIC;\n"
+        + "solvers\n{\n    p\n    {\n        solver          GAMG;\n        smoother        GaussSeidel;\n"
         "        tolerance       1e-12;\n        relTol          0;\n        maxIter         5000;\n    }\n}\n")
     volume0 = float((alpha * h0).sum()) * mesh.dx**2
     return mesh, volume0

@@ -37,6 +37,8 @@ __all__ = [
     "write_case_foam",
     "open_foam_reader",
     "time_dirs",
+    "cell_values",
+    "cell_centres",
 ]
 
 _NUM = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?nan|[-+]?inf", re.IGNORECASE)
@@ -105,9 +107,10 @@ def _to_components(values: np.ndarray, legacy: bool, path: Path) -> tuple[np.nda
     return pres + visc + por, pres, visc, por
 
 
-def time_dirs(folder: Path) -> list[tuple[float, Path]]:
+def time_dirs(folder: str | Path) -> list[tuple[float, Path]]:
     """Sub-folders of ``folder`` whose names are numbers, sorted by that number."""
     out = []
+    folder = Path(folder)
     if folder.is_dir():
         for d in folder.iterdir():
             try:
@@ -274,6 +277,36 @@ def read_fields(case: str | Path, time: float | str = "latest", *,
             raise InputError(f"foamToVTK wrote no internal.vtu for time {t:g} in {case / 'VTK'}")
         vtu = next(iter(got.values()))
     return meshio.read(vtu)
+
+
+def cell_values(mesh: "meshio.Mesh", name: str) -> np.ndarray:
+    """Cell field ``name`` of a :func:`read_fields` mesh as one array, in VTK cell order.
+
+    meshio splits the cells into one block per run of equal cell type (an axisymmetric wedge
+    alternates ``wedge`` and ``hexahedron`` blocks), and ``mesh.cell_data[name]`` is a list
+    with one array per block; this joins them. foamToVTK keeps OpenFOAM's cell order (cells
+    it decomposes, i.e. polyhedra, come last).
+
+    Raises
+    ------
+    InputError
+        When the mesh has no cell field ``name``.
+    """
+    if name not in mesh.cell_data:
+        raise InputError(f"cell_values(name): no cell field {name!r}; "
+                         f"available: {', '.join(sorted(mesh.cell_data))}")
+    return np.concatenate([np.asarray(a) for a in mesh.cell_data[name]], axis=0)
+
+
+def cell_centres(mesh: "meshio.Mesh") -> np.ndarray:
+    """Vertex-average centre of every cell of a meshio mesh, shape (n_cells, 3), in metres.
+
+    Exact centroid for parallelepipeds and for triangular prisms (the ``wedge`` cells that
+    foamToVTK writes on the axis of an axisymmetric mesh); for distorted hexahedra it is the
+    usual vertex average (OpenFOAM's own centres weight by volume).
+    """
+    pts = np.asarray(mesh.points, dtype=float)
+    return np.concatenate([pts[blk.data].mean(axis=1) for blk in mesh.cells], axis=0)
 
 
 def write_case_foam(case: str | Path) -> Path:

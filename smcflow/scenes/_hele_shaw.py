@@ -63,8 +63,12 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     tc = find_toolchain()
     log(f"hele-shaw: {hs.SOLVER}, cells {ms.cell_size:g} m, friction {ms.friction}, "
         f"{len(ms.charges)} charge(s), end time {ms.end_time:.4g} s, case {case}")
-    done = hs.time_dirs(case) if (case / "system" / "controlDict").is_file() else []
-    if resume and len(done) > 1:
+    last = 0.0
+    if resume and (case / "system" / "controlDict").is_file():
+        from smcflow.scenes._restart import last_complete_time
+        last = last_complete_time(case, log=log)
+    done = hs.time_dirs(case) if last > 0 else []
+    if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
         from smcflow.scenes.mesh2d import plane_mesh
 

@@ -66,8 +66,12 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         f"{'friction ' + ('with evolution' if setup.friction.evolution else 'frozen') if setup.friction else 'Newtonian'}"
         f"{', segregation transport' if setup.friction and setup.friction.segregation else ''}, "
         f"{scene.numerics.parallel} rank(s), case {case}")
-    done = [t for t, _ in time_dirs(case)] if (case / "system" / "controlDict").is_file() else []
-    if resume and done and done[-1] > 0:
+    last = 0.0
+    if resume and (case / "system" / "controlDict").is_file():
+        from smcflow.scenes._restart import last_complete_time
+        last = last_complete_time(case, log=log)
+    done = [t for t, _ in time_dirs(case)] if last > 0 else []
+    if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
 
         log(f"resolved: resuming from the last write time t = {done[-1]:g} s")

@@ -167,13 +167,20 @@ def ensemble_members(scene: Scene, out_dir: str | Path, ensemble: Ensemble | Non
     per_speed = max(1, ens.realizations // len(speeds)) if "speed" in ens.vary else ens.realizations
     rng = np.random.default_rng(ens.seed)
     base_card: MaterialCard | None = None
-    if "material" in ens.vary:
-        rm = resolve_material(scene.material, log=lambda m: None)
-        base_card = rm.card
-        se = dict(standard_errors if standard_errors is not None else rm.standard_errors)
-        if not se:
-            raise InputError("ensemble: vary = ['material'] needs standard errors: calibrate from records, "
-                             "or pass standard_errors = {'mu': ..., 'HK': ..., 'C': ...}")
+    if "material" in ens.vary or scene.material.records:
+        # calibrate once for the whole ensemble: members start from the batch's card
+        rm = resolve_material(dataclasses.replace(scene.material, friction=True, evolution=True),
+                              log=lambda m: None)
+        out.mkdir(parents=True, exist_ok=True)
+        card_path = rm.card.write(out / "material.toml")
+        scene = dataclasses.replace(scene, material=dataclasses.replace(
+            scene.material, card=card_path, records=(), options={}))
+        if "material" in ens.vary:
+            base_card = rm.card
+            se = dict(standard_errors if standard_errors is not None else rm.standard_errors)
+            if not se:
+                raise InputError("ensemble: vary = ['material'] needs standard errors: calibrate from records, "
+                                 "or pass standard_errors = {'mu': ..., 'HK': ..., 'C': ...}")
     members = []
     k = 0
     for v in (speeds if "speed" in ens.vary else speeds[:1]):

@@ -13,6 +13,7 @@ TEMPLATES = {
     "squeeze": "radial squeeze of a disc charge between disc platens (thesis Table 4.2 press test)",
     "plate": "the thesis's 800 x 600 mm plate mould with a 600 x 200 mm three-ply charge (Fig. 2.1)",
     "demo": "the embedded default job: example records calibrated, then the plate mould",
+    "ensemble": "12 squeezes with the calibrated material scatter and random mesostructures (--ensemble)",
 }
 DEFAULT_SCENE = "demo"
 

@@ -10,9 +10,10 @@
     alpha.correctBoundaryConditions();
 
     // the advancing front touches both platens: it is in contact from its first inflow
+    // (more than round-off: 1e-9 of the gap in one step)
     forAll(contact, celli)
     {
-        if (full[celli] > 0.5 || divPhi[celli] < -SMALL*h)
+        if (full[celli] > 0.5 || -runTime.deltaTValue()*divPhi[celli] > 1e-9*h)
         {
             contact[celli] = 1;
         }

@@ -83,6 +83,13 @@
         );
         pEqn.setValues(freeCells, scalarList(freeCells.size(), Zero));
         pEqn.solve();
+        // the iterative solver leaves round-off in the eliminated cells: make them exactly 0,
+        // so that no flux appears between free cells
+        forAll(freeCells, i)
+        {
+            p[freeCells[i]] = 0;
+        }
+        p.correctBoundaryConditions();
         // not pEqn.flux(): setValues removed the coefficients of the faces to the free cells,
         // which are exactly the faces the material flows through into the front
         phi = -gammaf*fvc::snGrad(p)*mesh.magSf();

@@ -1,0 +1,66 @@
+"""`auto` picks the closed form for the homogeneous radial squeeze, and its answer equals the
+gap-resolved solver's within 3 % (issue 8). One resolved case, on a coarse wedge mesh.
+
+Scene: LF-SMC-30 card (Table 4.2 means), disc R0 = 50 mm, h0 = 6.4 mm → 3.2 mm at 0.5 mm/s,
+platens 90 mm (beyond the final front R0√2 = 70.7 mm), friction and evolution on, segregation off.
+"""
+from __future__ import annotations
+
+import csv
+import textwrap
+
+import numpy as np
+import pytest
+
+from smcflow.scenes import choose_fidelity, load_scene, run_scene
+
+SCENE = """
+[mould]
+shape = "disc"
+radius = 0.09
+
+[[charge]]
+shape = "disc"
+radius = 0.05
+plies = 3
+ply_thickness = 2.1333333e-3
+
+[press]
+speed = 0.5e-3
+final_gap = 3.2e-3
+
+[material]
+card = "smcflow:LF-SMC-30"
+segregation = false
+
+[numerics]
+cells_gap = 6
+cell_size = 3e-3
+
+[outputs]
+plots = false
+"""
+
+
+def _force(out):
+    with open(out / "force.csv") as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+@pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
+def test_auto_closed_form_equals_resolved_within_3_percent(tmp_path):
+    p = tmp_path / "squeeze.toml"
+    p.write_text(textwrap.dedent(SCENE))
+    scene = load_scene(p)
+    assert choose_fidelity(scene).level == "analytic"
+    auto = run_scene(scene, tmp_path / "auto", progress=False)
+    assert auto["fidelity_used"] == "analytic"
+    res = run_scene(scene, tmp_path / "resolved", progress=False, level="resolved")
+    assert res["fidelity_used"] == "resolved" and res["files"]["case_foam"]
+    a, r = _force(tmp_path / "auto"), _force(tmp_path / "resolved")
+    sel = r["t_s"] > 0
+    Fa = np.interp(r["gap_m"][sel][::-1], a["gap_m"][::-1], a["force_N"][::-1])[::-1]
+    dev = r["force_N"][sel] / Fa - 1
+    assert np.max(np.abs(dev)) < 0.03, dev
+    assert res["max_force_N"] == pytest.approx(auto["max_force_N"], rel=0.03)
