@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from smcflow.foam.hele_shaw import Charge, MouldScene, Press, run
-from smcflow.rheology import default_card, squeeze_force_analytic
+from smcflow.rheology import default_card
 from smcflow.scenes.outline import rectangle, sector
 
 R0, H0, SPEED = 0.05, 6e-3, 1e-3

@@ -32,14 +32,20 @@ ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
 OUT = ROOT / "benchmarks" / "results"
 
+# the unmodified baseline source, executed up to its mesh step in two pieces (imports and
+# arguments, then the timed stacking) so that its CPU time can be read around the second piece
 _BASELINE_STACKING = r'''
-import sys, json, numpy as np
+import sys, json, time as _t, numpy as np
 src = open(sys.argv[1]).read()
 head = src.split("# ~~~ I.5 Mesh ~~~")[0]
+setup, _, timed = head.partition("t_start = time.perf_counter()")
 sys.argv = [sys.argv[1]] + sys.argv[2:]
 g = {"__name__": "thesis_appendix_I"}
-exec(compile(head, sys.argv[0], "exec"), g)
-print(json.dumps(dict(t_stack_s=g["t_stack"] - g["t_start"], crossings=int(len(g["intersection_ids"])),
+exec(compile(setup, sys.argv[0], "exec"), g)
+c0 = _t.process_time()
+exec(compile("t_start = time.perf_counter()" + timed, sys.argv[0], "exec"), g)
+cpu = _t.process_time() - c0
+print(json.dumps(dict(t_stack_s=g["t_stack"] - g["t_start"], cpu_s=cpu, crossings=int(len(g["intersection_ids"])),
                       layers=int(g["layer"].max() + 1))))
 '''
 
@@ -50,9 +56,10 @@ n, L = int(sys.argv[1]), float(sys.argv[2])
 generate_stack(1000, 25e-3, 1e-3, 0.1e-3, 125e-3, seed=1)  # load the JIT cache first
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 t = time.perf_counter()
+c = time.process_time()
 s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0)
 dt = time.perf_counter() - t
-print(json.dumps(dict(seconds=dt, peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+print(json.dumps(dict(seconds=dt, cpu_s=time.process_time() - c, peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                       rss_before_mb=base / 1024, crossings=s.descriptors["crossings"], layers=s.descriptors["layers"])))
 '''
 
@@ -70,9 +77,9 @@ def bundles(n: int, seed: int):
 def run_ours(n, seed):
     from smcflow.mesostructure import stack_bundles
     x, y, th, l, L = bundles(n, seed)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     s = stack_bundles(x, y, th, l, 1e-3, 0.1e-3, L)
-    return time.perf_counter() - t, s.descriptors["crossings"], s.descriptors["layers"]
+    return time.perf_counter() - t, s.descriptors["crossings"], s.descriptors["layers"], time.process_time() - c
 
 
 def run_baseline(n, seed, tmp):
@@ -84,7 +91,7 @@ def run_baseline(n, seed, tmp):
     if r.returncode:
         raise RuntimeError(r.stderr[-2000:])
     d = json.loads(r.stdout.strip().splitlines()[-1])
-    return d["t_stack_s"], d["crossings"], d["layers"]
+    return d["t_stack_s"], d["crossings"], d["layers"], d["cpu_s"]
 
 
 def main():
@@ -95,6 +102,7 @@ def main():
     base_ns = [1000, 2000, 4000, 8000] if args.quick else [1000, 2000, 4000, 8000, 16000]
     reps = 3
     OUT.mkdir(parents=True, exist_ok=True)
+    load_before = f"{__import__('os').getloadavg()[0]:.1f}"
     t = time.perf_counter()
     from smcflow.mesostructure import generate_stack
     generate_stack(100, seed=0)
@@ -104,12 +112,15 @@ def main():
         for n in tqdm(ns, desc="N"):
             ours = [run_ours(n, k) for k in range(reps)]
             row = dict(n=n, size_mm=size_for(n) * 1e3, ours_s=float(np.median([o[0] for o in ours])),
+                       ours_cpu_s=float(np.median([o[3] for o in ours])),
                        ours_all_s=[o[0] for o in ours], crossings=ours[0][1], layers=ours[0][2])
             if n in base_ns:
                 b = [run_baseline(n, k, tmp) for k in range(reps if n <= 8000 else 1)]
                 row.update(baseline_s=float(np.median([x[0] for x in b])), baseline_all_s=[x[0] for x in b],
+                           baseline_cpu_s=float(np.median([x[3] for x in b])),
                            baseline_crossings=b[0][1], baseline_layers=b[0][2])
                 row["speedup"] = row["baseline_s"] / row["ours_s"]
+                row["speedup_cpu"] = row["baseline_cpu_s"] / row["ours_cpu_s"]
                 row["same_layers"] = bool(b[0][2] == ours[0][2])
             rows.append(row)
             tqdm.write(json.dumps({k: (round(v, 4) if isinstance(v, float) else v) for k, v in row.items()
@@ -147,14 +158,20 @@ def main():
              f"Machine: {result['machine']}. Same bundles for both codes (25 x 1 x 0.1 mm, isotropic, "
              "L = 450 mm sqrt(N/100 000)); medians of 3 runs (1 for the baseline at N = 16 000). "
              f"smcflow's first call in a process (JIT cache load/compile): {jit_first_call:.1f} s, not included.", "",
-             "| N | L (mm) | crossings | layers | smcflow (s) | baseline (s) | speed-up | same layers |",
-             "|---:|---:|---:|---:|---:|---:|---:|:--:|"]
+             f"Machine load during the run (other jobs share the 2 cores): load average {load_before} before, "
+             f"{__import__('os').getloadavg()[0]:.1f} after; wall and CPU times are both given.", "",
+             "| N | L (mm) | crossings | layers | smcflow wall (s) | smcflow CPU (s) | baseline wall (s) | baseline CPU (s) "
+             "| speed-up wall | speed-up CPU | same layers |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:--:|"]
     for r in rows:
         lines.append(f"| {r['n']} | {r['size_mm']:.0f} | {r['crossings']} | {r['layers']} | {r['ours_s']:.3f} | "
-                     + (f"{r['baseline_s']:.2f} | {r['speedup']:.0f}x | {'yes' if r['same_layers'] else 'NO'} |"
-                        if "baseline_s" in r else "– | – | – |"))
-    lines += ["", f"- N = 8000: speed-up **{r8['speedup']:.0f}x** (target >= 20x).",
-              f"- N = 100 000 (L = 450 mm), fresh process: **{mem['seconds']:.2f} s**, peak RSS "
+                     f"{r['ours_cpu_s']:.3f} | "
+                     + (f"{r['baseline_s']:.2f} | {r['baseline_cpu_s']:.2f} | {r['speedup']:.0f}x | {r['speedup_cpu']:.0f}x | "
+                        f"{'yes' if r['same_layers'] else 'NO'} |"
+                        if "baseline_s" in r else "– | – | – | – | – |"))
+    lines += ["", f"- N = 8000: speed-up **{r8['speedup']:.0f}x** wall, {r8['speedup_cpu']:.0f}x CPU (target >= 20x).",
+              f"- N = 100 000 (L = 450 mm), fresh process: **{mem['seconds']:.2f} s** wall ({mem['cpu_s']:.2f} s CPU on "
+              f"2 threads), peak RSS "
               f"**{mem['peak_rss_mb']:.0f} MB** (of which {mem['rss_before_mb']:.0f} MB before stacking: interpreter, numba, "
               f"numpy); {mem['crossings']} crossings, {mem['layers']} layers (targets: < 10 s, < 2 GB).",
               f"- Fitted exponent t ~ N^k (N >= 4000): smcflow k = **{k_ours:.2f}**, baseline k = {k_base:.2f} (N >= 2000).",

@@ -166,7 +166,6 @@ def test_mirror_symmetry_and_conservation_with_random_charges(tmp_path):
     polygon charge of random ply counts placed by an explicit numpy Generator."""
     from smcflow.scenes.outline import polygon
 
-    rng = np.random.default_rng(7)
     L, W = 0.24, 0.16
     outs = []
     for mirrored in (False, True):
@@ -176,7 +175,9 @@ def test_mirror_symmetry_and_conservation_with_random_charges(tmp_path):
             cx, cy = rng.uniform(0.04, L - 0.04), rng.uniform(0.04, W - 0.04)
             cx = L - cx if mirrored else cx
             charges.append(Charge(disc(cx, cy, rng.uniform(0.01, 0.025), f"disc {k}"), plies=int(rng.integers(1, 4))))
-        tri = np.array([[0.0, 0.0], [0.05, 0.0], [0.0, 0.05]])
+        # a corner triangle with generic vertices (no sub-sample of cell_fractions on its edges:
+        # mirrored floating-point coordinates would decide such ties differently)
+        tri = np.array([[0.0, 0.0], [rng.uniform(0.04, 0.06), 0.0], [0.0, rng.uniform(0.04, 0.06)]])
         if mirrored:
             tri[:, 0] = L - tri[:, 0]
         charges.append(Charge(polygon(tri, "corner triangle"), plies=3))

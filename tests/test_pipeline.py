@@ -218,6 +218,17 @@ def test_force_limit_stops_the_press(tmp_path):
     assert d["force_N"][-2] <= lim < d["force_N"][-1]
 
 
+def test_charge_mass_must_match_outline_and_density(tmp_path):
+    p = squeeze_scene(tmp_path)
+    good = math.pi * 0.05 ** 2 * 6e-3 * default_card().density          # 0.0876 kg
+    p.write_text(p.read_text().replace("plies = 3", f"plies = 3\nmass = {1.02 * good!r}"))
+    assert run_scene(p, tmp_path / "ok", progress=False)["fidelity_used"] == "analytic"
+    p.write_text(p.read_text().replace(f"mass = {1.02 * good!r}", f"mass = {1.5 * good!r}"))
+    with pytest.raises(InputError, match=r"\[charge\]\[0\] mass.*density"):
+        run_scene(p, tmp_path / "bad", progress=False)
+    assert not (tmp_path / "bad" / "force.csv").exists()
+
+
 def test_mesostructure_descriptors_are_computed(tmp_path):
     """φ* and α measured on a random stack of the scene's bundles (2.18), (2.16): within 15 % / 2 %
     of 1/(αr) and α on this small stack (boundary layers included)."""
@@ -371,3 +382,19 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
     F = np.interp(r["t_s"], d["t_s"], d["force_N"])
     assert np.max(np.abs(F / r["force_N"] - 1)) < 0.005
     assert s["max_force_N"] == pytest.approx(ref["max_force_N"], rel=0.005)
+
+
+def test_speed_profile_becomes_the_gap_table_of_the_gap_averaged_solver(tmp_path):
+    """v(h) linear in the gap between (6 mm, 1 mm/s) and (2 mm, 0.2 mm/s): the closing time to h is
+    t(h) = ∫ dh / v(h) = ln(v(h0)/v(h)) / b with b = dv/dh, to 1e-5 relative (trapezoid on 400 points)."""
+    from smcflow.scenes._hele_shaw import press_table
+
+    s = load_scene(squeeze_scene(tmp_path, seg="true", press="speed_profile = [[6e-3, 1e-3], [2e-3, 0.2e-3]]"))
+    tab = press_table(s)
+    b = (1e-3 - 0.2e-3) / (6e-3 - 2e-3)
+    v = lambda h: 0.2e-3 + b * (h - 2e-3)
+    t_exact = np.log(v(6e-3) / v(tab.gaps)) / b
+    np.testing.assert_allclose(tab.times[1:], t_exact[1:], rtol=1e-5)
+    assert tab.gaps[0] == pytest.approx(6e-3) and tab.gaps[-1] == pytest.approx(2e-3)
+    c = press_table(load_scene(squeeze_scene(tmp_path, seg="true", name="c.toml")))
+    assert c.end_time == pytest.approx((6e-3 - 2e-3) / 1e-3)

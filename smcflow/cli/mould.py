@@ -168,7 +168,11 @@ def scene_from_toml(path: str | Path):
                       stop if stop > 0 else None, int(rt.get("writes", 10)), str(rt.get("flow_axis", "x")))
 
 
-@click.command(name="mould", help=__doc__.split("\n\n")[0])
+@click.command(name="mould", help=(
+    "Fill a planar mould with the gap-averaged (Hele-Shaw) visco-friction solver smcHeleShawFoam. "
+    "Give a scene TOML (--scene, SI units; layout in docs/model_hele_shaw.md and smcflow/cli/mould.py) "
+    "or use the options (mm, mm/s) of the thesis's plate mould (800 x 600 mm, 600 x 200 mm charge). "
+    "--out DIR receives summary.json, force.csv, PNG plots and the OpenFOAM case with VTK/case.foam."))
 @click.option("--scene", "scene_file", type=click.Path(dir_okay=False), default=None,
               help="Mould scene TOML (SI units); overrides the plate-mould options below.")
 @click.option("--final-gap", type=float, default=3.0, show_default=True, help="Final gap, mm.")

@@ -30,11 +30,13 @@ from scipy.sparse.linalg import splu
 from smcflow.compaction import _kernels as kr
 from smcflow.errors import ConvergenceError
 
-#: vanishing regularisation of the rigid *rotation* rates (bending, Timoshenko), relative to the
-#: bundle's flexibility scale. It only decides the zero-energy pivoting of bundles held at one node
-#: or by unloaded chains (mechanisms): they translate with their support instead of pivoting.
-#: Loaded states change by ~1e-10 relative. Translations are exact: controlled once the bundle
-#: has an active node, absent (zero rate) before.
+#: Rigid modes enter the operator only when controlled: translation from the bundle's first active
+#: node on, rotation (bending, Timoshenko) from its second distinct active node on; before, their
+#: rates are zero (a bundle held at one node translates with its support). A bundle whose two
+#: nodes rest on bundles that are themselves held only by it forms a zero-energy chain (a
+#: mechanism); a vanishing regularisation of the rotation rates, relative to the bundle's
+#: flexibility scale, makes such a chain translate with its support instead of pivoting, and
+#: changes determined states by ~1e-10 relative.
 ETA_ROTATION = 1e-10
 
 
@@ -75,14 +77,7 @@ class ContactSpace:
         self.factor_seconds = 0.0
         self.eta = np.array([0.0, ETA_ROTATION])
         self._reset_empty()
-        # rotations are unknowns from the start (regularised); translations enter with the first
-        # active node of their bundle
-        if n_modes == 2:
-            for b in range(nb):
-                self.added[nc + 2 * b + 1] = True
-                self.bkeys.append(nc + 2 * b + 1)
-                self.mode_on[b, 1] = True
-            self.refactor()
+
 
     # ------------------------------------------------------------------ bookkeeping
     def _reset_empty(self):
@@ -372,9 +367,7 @@ class ContactSpace:
             if self.node_count[n] == 1:
                 b = self.mesh.node_bundle[n]
                 self.bundle_nodes[b] += 1
-                if self.bundle_nodes[b] == 1:
-                    self.mode_on[b, 0] = True
-                    self.add(self.nc + 2 * b)
+                self._update_modes(b)
 
     def deactivate(self, c):
         self.is_active[c] = False
@@ -387,6 +380,16 @@ class ContactSpace:
             if self.node_count[n] == 0:
                 b = self.mesh.node_bundle[n]
                 self.bundle_nodes[b] -= 1
-                if self.bundle_nodes[b] == 0:
-                    self.mode_on[b, 0] = False
-                    self.remove(self.nc + 2 * b)
+                self._update_modes(b)
+
+    def _update_modes(self, b):
+        """Translation is controlled from one active node on, rotation from two distinct ones."""
+        want = min(int(self.bundle_nodes[b]), self.n_modes)
+        for k in range(self.n_modes):
+            on = k < want
+            if on and not self.mode_on[b, k]:
+                self.mode_on[b, k] = True
+                self.add(self.nc + 2 * b + k)
+            elif not on and self.mode_on[b, k]:
+                self.mode_on[b, k] = False
+                self.remove(self.nc + 2 * b + k)

@@ -23,7 +23,7 @@ import numpy as np
 from smcflow.errors import InputError, OpenFOAMError
 from smcflow.rheology import MaterialCard, default_card
 from smcflow.scenes.mesh2d import PlaneMesh, plane_mesh, write_polymesh
-from smcflow.scenes.outline import Outline, cell_fractions, contains
+from smcflow.scenes.outline import Outline, cell_fractions, contains, rectangle, with_semicircular_notch
 
 __all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
            "write_case", "run", "post_process", "read_history", "read_field", "time_dirs",
@@ -261,7 +261,7 @@ def plate_mould_scene(final_gap: float = 5e-3, speed: float = 2e-3, cell_size: f
     (5, 4 or 3 mm in the thesis).
     """
     mould = _plate_outline(notch)
-    charge = Charge(_rect(0.0, 0.0, 0.2, 0.6, "charge"), plies=plies, ply_thickness=ply_thickness)
+    charge = Charge(rectangle(0.0, 0.0, 0.2, 0.6, "charge"), plies=plies, ply_thickness=ply_thickness)
     if not final_gap < charge.thickness:
         raise InputError(f"plate mould: final gap {final_gap * 1e3:.3g} mm is not smaller than the charge "
                          f"({plies} × {ply_thickness * 1e3:.3g} mm): the platen never squeezes it; "
@@ -271,14 +271,8 @@ def plate_mould_scene(final_gap: float = 5e-3, speed: float = 2e-3, cell_size: f
                       stop_time, n_writes, "x")
 
 
-def _rect(x0, y0, w, h, name):
-    from smcflow.scenes.outline import rectangle
-    return rectangle(x0, y0, w, h, name)
-
-
 def _plate_outline(notch: bool) -> Outline:
-    from smcflow.scenes.outline import with_semicircular_notch
-    plate = _rect(0.0, 0.0, 0.8, 0.6, "plate mould")
+    plate = rectangle(0.0, 0.0, 0.8, 0.6, "plate mould")
     return with_semicircular_notch(plate, (0.8, 0.3), 0.075, outward=True) if notch else plate
 
 

@@ -63,8 +63,8 @@ def _cell_index(x, y, size, m):
     n = x.shape[0]
     cell = np.empty(n, np.int64)
     for k in range(n):
-        cx = int(math.floor(x[k] / size * m)) % m
-        cy = int(math.floor(y[k] / size * m)) % m
+        cx = min(int(math.floor(x[k] / size * m)), m - 1)  # x in [0, size): clamp rounding
+        cy = min(int(math.floor(y[k] / size * m)), m - 1)
         cell[k] = cx * m + cy
     return cell
 
@@ -72,52 +72,54 @@ def _cell_index(x, y, size, m):
 @njit(cache=True)
 def _visit(i, x, y, ux, uy, length, size, m, reach, start, order, write, offset,
            pairs, points, absc, tol):
-    """Count (write=False) or store (write=True) the crossings of bundle i with bundles j > i."""
+    """Count (write=False) or store (write=True) the crossings of bundle i with bundles j > i.
+
+    Scans the (2 reach + 1)² cells around bundle i's cell *unwrapped*: a cell beyond the edge is
+    the periodic image of a wrapped cell, shifted by a multiple of ``size``. When 2 reach + 1 > m
+    a wrapped cell is visited under several shifts: those are distinct images, hence distinct
+    crossings (possible only for bundles longer than about size/2).
+    """
     n_found = 0
     xi = x[i]
     yi = y[i]
     li = length[i]
     pxi = xi - 0.5 * li * ux[i]
     pyi = yi - 0.5 * li * uy[i]
-    cxi = int(math.floor(xi / size * m)) % m
-    cyi = int(math.floor(yi / size * m)) % m
-    nb = 3 if m >= 3 else 1
-    for dcx in range(nb):
-        for dcy in range(nb):
-            if m >= 3:
-                c = ((cxi + dcx - 1) % m) * m + (cyi + dcy - 1) % m
-            else:
-                c = 0
+    cxi = min(int(math.floor(xi / size * m)), m - 1)
+    cyi = min(int(math.floor(yi / size * m)), m - 1)
+    for dcx in range(-reach, reach + 1):
+        gx = cxi + dcx
+        wx = gx % m
+        sx = ((gx - wx) // m) * size
+        for dcy in range(-reach, reach + 1):
+            gy = cyi + dcy
+            wy = gy % m
+            sy = ((gy - wy) // m) * size
+            c = wx * m + wy
             for q in range(start[c], start[c + 1]):
                 j = order[q]
                 if j <= i:
                     continue
                 lj = length[j]
-                dx = x[j] - xi
-                dy = y[j] - yi
-                dx -= size * math.floor(dx / size + 0.5)  # minimum image
-                dy -= size * math.floor(dy / size + 0.5)
-                for a in range(-reach, reach + 1):
-                    for b in range(-reach, reach + 1):
-                        ddx = dx + a * size
-                        ddy = dy + b * size
-                        rr = 0.5 * (li + lj)
-                        if ddx * ddx + ddy * ddy > rr * rr:
-                            continue
-                        qx = xi + ddx - 0.5 * lj * ux[j]
-                        qy = yi + ddy - 0.5 * lj * uy[j]
-                        found, t, s = _segment_crossing(pxi, pyi, ux[i], uy[i], li,
-                                                        qx, qy, ux[j], uy[j], lj, tol)
-                        if found:
-                            if write:
-                                k = offset + n_found
-                                pairs[k, 0] = i
-                                pairs[k, 1] = j
-                                points[k, 0] = (pxi + t * ux[i]) % size
-                                points[k, 1] = (pyi + t * uy[i]) % size
-                                absc[k, 0] = t
-                                absc[k, 1] = s
-                            n_found += 1
+                ddx = x[j] + sx - xi
+                ddy = y[j] + sy - yi
+                rr = 0.5 * (li + lj)
+                if ddx * ddx + ddy * ddy > rr * rr:
+                    continue
+                qx = xi + ddx - 0.5 * lj * ux[j]
+                qy = yi + ddy - 0.5 * lj * uy[j]
+                found, t, s = _segment_crossing(pxi, pyi, ux[i], uy[i], li,
+                                                qx, qy, ux[j], uy[j], lj, tol)
+                if found:
+                    if write:
+                        k = offset + n_found
+                        pairs[k, 0] = i
+                        pairs[k, 1] = j
+                        points[k, 0] = (pxi + t * ux[i]) % size
+                        points[k, 1] = (pyi + t * uy[i]) % size
+                        absc[k, 0] = t
+                        absc[k, 1] = s
+                    n_found += 1
     return n_found
 
 
@@ -126,8 +128,8 @@ def _crossings_kernel(x, y, theta, length, size, m, reach, tol):
     n = x.shape[0]
     ux = np.cos(theta)
     uy = np.sin(theta)
-    mm = m if m >= 3 else 1
-    cell = _cell_index(x, y, size, mm)
+    mm = m
+    cell = _cell_index(x, y, size, mm)  # x, y in [0, size)
     # counting sort of bundles by cell
     count = np.zeros(mm * mm + 1, np.int64)
     for k in range(n):
@@ -192,15 +194,17 @@ def periodic_crossings(x, y, theta, length, size):
     length = np.ascontiguousarray(length, np.float64)
     lmax = float(length.max()) if length.size else 0.0
     size = float(size)
-    # cells of side >= lmax: two crossing bundles have centres closer than lmax, hence in
-    # neighbouring cells, and with >= 3 cells the minimum image is the only candidate image.
-    m = int(size // lmax) if lmax > 0 else 1
-    m = min(m, max(1, int(math.sqrt(max(x.size, 1)))))  # no more cells than bundles
-    if m >= 3:
-        reach = 0
-    else:
-        m = 1
-        reach = int(math.ceil(lmax / size)) if lmax > 0 else 0
+    # the domain is wrapped once more so that a coordinate rounded up to `size` sits in cell 0
+    x = np.where(x >= size, x - size, x)
+    y = np.where(y >= size, y - size, y)
+    # cells of side h ~ lmax/2 (at most ~one bundle per cell on average), scanned `reach` cells
+    # around: two crossing bundles have centres closer than (li + lj)/2 <= lmax <= reach h.
+    m = int(size // (0.5 * lmax)) if lmax > 0 else 1
+    m = max(1, min(m, int(math.sqrt(max(x.size, 1)))))
+    h = size / m
+    reach = int(math.ceil(lmax / h)) if lmax > 0 else 0
+    while reach > 1 and (reach - 1) * h >= lmax:  # ceil of a ratio rounded up by one ulp
+        reach -= 1
     tol = 1e-12 * size
     if x.size >= _PARALLEL_MIN:
         return _crossings_kernel(x, y, theta, length, size, m, reach, tol)

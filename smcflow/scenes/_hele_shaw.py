@@ -57,6 +57,9 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
 
     if scene.numerics.parallel > 1:
         log("hele-shaw: the gap-averaged solver runs serially; [numerics] parallel is ignored for it")
+    if scene.numerics.courant != 0.5:
+        log("hele-shaw: the gap-averaged solver limits its time step by the fill Courant number 0.25 "
+            "of its case; [numerics] courant is ignored for it")
     ms = mould_scene(scene, card, cell_size)
     hdir = out / "hele-shaw"
     case = hdir / "case"

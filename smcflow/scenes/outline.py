@@ -238,6 +238,11 @@ def contains(outline: Outline, x, y) -> np.ndarray:
     ndarray of bool
         True inside (points exactly on an edge may fall either way).
     """
+    return _crossing_parity(outline, x, y, +1)
+
+
+def _crossing_parity(outline: Outline, x, y, direction: int) -> np.ndarray:
+    """Even–odd rule with the ray cast towards +x (direction = +1) or −x (−1)."""
     x = np.asarray(x, float)
     y = np.asarray(y, float)
     inside = np.zeros(np.broadcast(x, y).shape, bool)
@@ -247,7 +252,7 @@ def contains(outline: Outline, x, y) -> np.ndarray:
         if yi != yj:
             cond = (yi > y) != (yj > y)
             xcross = (xj - xi) * (y - yi) / (yj - yi) + xi
-            inside ^= cond & (x < xcross)
+            inside ^= cond & ((x < xcross) if direction > 0 else (x > xcross))
         xj, yj = xi, yi
     return inside
 
@@ -285,7 +290,9 @@ def cell_fractions(outline: Outline, x0: float, y0: float, dx: float, nx: int, n
     if len(ix) == 0 or len(iy) == 0:
         return frac
     X, Y = np.meshgrid(xs[ix], ys[iy])
-    hit = contains(outline, X, Y).astype(float)
+    # rays towards +x and −x: a sub-sample exactly on an edge counts 1/2 whichever way the
+    # outline is oriented, so mirrored outlines get mirrored fractions
+    hit = 0.5 * (_crossing_parity(outline, X, Y, +1).astype(float) + _crossing_parity(outline, X, Y, -1))
     full = np.zeros((ny * sub, nx * sub))
     full[np.ix_(iy, ix)] = hit
     return full.reshape(ny, sub, nx, sub).mean(axis=(1, 3))

@@ -161,12 +161,14 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
         mat = {"origin": rm.origin, "standard_errors": rm.standard_errors}
         if rm.calibration is not None:
             (out / "calibration.json").write_text(json.dumps(rm.calibration, indent=2, default=_json_default))
+    _check_masses(scene, card)
     # 2. descriptors
     desc = scene_descriptors(card, scene.mesostructure, log=log)
     # 3. model choice (explicit levels that do not fit the scene fail here, before any solver)
     choice = choose_fidelity(scene, level)
     log(f"fidelity: {choice.level}: {choice.reason}")
-    state = {"status": "running", "level": choice.level, "choice": choice.as_dict(), "material": mat,
+    state = {"status": "running", "level": choice.level, "requested": level or scene.fidelity,
+             "choice": choice.as_dict(), "material": mat,
              "descriptors": desc.as_dict(), "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
     state_path.write_text(json.dumps(state, indent=2, default=_json_default))
     # 4. solve
@@ -180,6 +182,19 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     return _finish(out, scene, state, res, log, seconds, t_start)
 
 
+def _check_masses(scene: Scene, card: MaterialCard, tol: float = 0.05) -> None:
+    """A charge's given mass must match its outline × thickness × the material density (5 %)."""
+    for i, c in enumerate(scene.charges):
+        if c.mass is None:
+            continue
+        m = c.volume * card.density
+        if abs(m - c.mass) > tol * c.mass:
+            where = f"{scene.source}: " if scene.source else ""
+            raise InputError(f"{where}[charge][{i}] mass: {c.mass:g} kg given, but its outline area "
+                             f"{c.outline.area:.4g} m² × thickness {c.thickness:.4g} m × density {card.density:g} "
+                             f"kg/m³ = {m:.4g} kg (more than {tol:.0%} apart); fix the mass, the outline or the plies")
+
+
 def _finish(out: Path, scene: Scene, state: dict, res: LevelResult, log, seconds: float, t_start: float) -> dict:
     files = write_plots(out, res, scene, state["level"]) if scene.outputs.plots else []
     case_foam = None
@@ -191,7 +206,7 @@ def _finish(out: Path, scene: Scene, state: dict, res: LevelResult, log, seconds
     summary = {
         "scene": scene.name,
         "scene_file": str(scene.source) if scene.source else None,
-        "fidelity_requested": scene.fidelity,
+        "fidelity_requested": state.get("requested", scene.fidelity),
         "fidelity_used": state["level"],
         "fidelity_reason": state["choice"]["reason"],
         "fidelity_rules": state["choice"]["rules"],

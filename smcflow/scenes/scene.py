@@ -11,6 +11,32 @@ file before anything runs: an unknown key (with the closest known one suggested)
 wrong type, a length that is plausible only in millimetres, a charge outside the mould or a
 missing record file raise :class:`~smcflow.errors.InputError` naming the file, the key, its line
 and what was expected.
+
+Keys (``smcflow scene new squeeze|plate|demo|ensemble`` prints commented examples):
+
+``[scene]``         ``name``, ``description``
+``[mould]``         ``shape`` = disc | rectangle | polygon; disc: ``radius``, ``center``;
+                    rectangle: ``width``, ``height``, ``origin`` (lower left) or ``center``;
+                    polygon: ``vertices``; ``notches = [{center, radius, outward}]`` semicircles
+                    centred on an edge (``outward = true`` adds a tab, false cuts an insert)
+``[[charge]]``      the same outline keys, ``plies``, ``ply_thickness`` (or ``thickness``),
+                    ``mass`` (kg, checked against outline × thickness × density), ``name``
+``[press]``         ``speed`` or ``speed_profile = [[gap, speed], ...]``, ``final_gap``,
+                    ``force_limit`` (N: the run stops where the force exceeds it)
+``[material]``      ``card`` (a material card) or ``records`` (CSV files to calibrate) with
+                    ``fiber_length``, ``bundle_width``, ``bundle_thickness``, ``fiber_fraction``,
+                    ``density`` and the calibration settings ``samples``, ``mass``, ``films``,
+                    ``compliance``, ``open_position``; card values set by the scene: ``mu``,
+                    ``HK``, ``C``, ``alpha``, ``fiber_fraction``, bundle sizes, ``density``;
+                    mechanism switches ``friction``, ``evolution``, ``segregation``
+``[fidelity]``      ``level`` = auto | analytic | hele-shaw | resolved
+``[numerics]``      ``cell_size`` (m: in-plane cells; radial cells of the resolved wedge),
+                    ``cells_gap`` and ``courant`` (resolved), ``parallel`` (MPI ranks, resolved),
+                    ``write_interval`` (s, field writes)
+``[outputs]``       ``dir``, ``vtk``, ``plots``
+``[mesostructure]`` ``bundles``, ``size`` (m), ``seed``, ``realizations``
+``[ensemble]``      ``realizations``, ``seed``, ``vary`` ⊆ {mesostructure, material, speed},
+                    ``speeds`` (m/s), ``scheduler`` (Dask address), ``workers``
 """
 from __future__ import annotations
 
@@ -51,8 +77,8 @@ _KEYS = {
                  "fiber_fraction", "alpha", "friction", "evolution", "segregation",
                  "mu", "HK", "C", "name"},
     "fidelity": {"level"},
-    "numerics": {"cell_size", "cells_gap", "courant", "parallel", "max_delta_t", "write_interval"},
-    "outputs": {"dir", "vtk", "plots", "write_times"},
+    "numerics": {"cell_size", "cells_gap", "courant", "parallel", "write_interval"},
+    "outputs": {"dir", "vtk", "plots"},
     "mesostructure": {"bundles", "size", "seed", "realizations"},
     "ensemble": {"realizations", "seed", "vary", "speeds", "scheduler", "workers"},
 }
@@ -220,13 +246,13 @@ class Ensemble:
 
 @dataclass(frozen=True)
 class Numerics:
-    """Mesh size (m), cells across the gap, Courant number, MPI ranks, write interval (s)."""
+    """In-plane cell size (m), cells across the gap and Courant number (resolved), MPI ranks
+    (resolved), field write interval (s)."""
 
     cell_size: float | None = None
     cells_gap: int = 10
     courant: float = 0.5
     parallel: int = 1
-    max_delta_t: float | None = None
     write_interval: float | None = None
 
 
@@ -371,12 +397,16 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
         cells_gap=_int(w, "numerics", "cells_gap", n, 10, 2),
         courant=_positive(w, "numerics", "courant", n, None, "") if "courant" in n else 0.5,
         parallel=_int(w, "numerics", "parallel", n, 1, 1),
-        max_delta_t=_positive(w, "numerics", "max_delta_t", n, None, "s") if "max_delta_t" in n else None,
         write_interval=_positive(w, "numerics", "write_interval", n, None, "s") if "write_interval" in n else None,
     )
     o = data.get("outputs", {})
-    outputs = Outputs(dir=(base / o["dir"]) if "dir" in o else None, vtk=bool(o.get("vtk", True)),
-                      plots=bool(o.get("plots", True)))
+    for k in ("vtk", "plots"):
+        if not isinstance(o.get(k, True), bool):
+            raise w.error("outputs", k, f"expected true or false, got {o[k]!r}")
+    if "dir" in o and not isinstance(o["dir"], str):
+        raise w.error("outputs", "dir", f"expected a folder name, got {o['dir']!r}")
+    outputs = Outputs(dir=(base / o["dir"]) if "dir" in o else None, vtk=o.get("vtk", True),
+                      plots=o.get("plots", True))
     name = str(data.get("scene", {}).get("name", Path(path).stem))
     meso = _mesostructure(w, data["mesostructure"]) if "mesostructure" in data else None
     ens = _ensemble(w, data["ensemble"]) if "ensemble" in data else None

@@ -68,7 +68,7 @@ const scalar gapMobility
 );
 const scalar mobilityFactor
 (
-    creepingDict.lookupOrDefault<scalar>("mobilityFactor", 1.0)
+    creepingDict.lookupOrDefault<scalar>("mobilityFactor", 2.0)
 );
 
 label pRefCell = 0;
@@ -99,6 +99,11 @@ mesh.setFluxRequired(dp.name());
 volScalarField pPrev("pPrev", p);
 volVectorField UPrev("UPrev", U);
 scalar deltaTPrev = -1;
+
+// Absolute flux of the last iterate: after the mesh moves, the relative flux is
+// rebuilt with the new mesh flux, so that VoF and fibre transport see a flux
+// consistent with the swept volumes (an alpha = 1 cell stays exactly 1).
+surfaceScalarField phiAbs("phiAbs", phi);
 
 mesh.setFluxRequired(p.name());
 mesh.setFluxRequired(alpha1.name());

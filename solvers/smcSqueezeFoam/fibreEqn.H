@@ -1,16 +1,29 @@
 // Segregation transport: the fibres move with the flowing fraction (1 - pSeg)
 // of the local states (Eq. (5.2)); segregated fibres follow only the through-
-// thickness compaction, i.e. the mesh motion (relative flux = 0).  Implicit
-// upwind keeps phi >= 0 and conserves the fibre volume exactly.
+// thickness compaction u_c = -epsDot (z - z0) e_z of the platens.  Flux of the
+// fibres relative to the mesh:
+//     phiFib = (1 - pSeg) phi_abs + pSeg phi_c - phi_mesh
+// (= (1 - pSeg) phi_rel when the mesh only compacts).  Implicit upwind keeps
+// phi >= 0 and conserves the fibre volume exactly.
 {
     volScalarField& phiFibre = phiFibrePtr.ref();
     volScalarField& phiAr = phiArPtr.ref();
     const volScalarField& pSeg = pSegPtr();
 
+    const surfaceScalarField pSegf(fvc::interpolate(pSeg));
+    const surfaceScalarField meshPhi(fvc::meshPhi(U));
+    surfaceScalarField phiC("phiC", meshPhi);
+    if (spreading)
+    {
+        const surfaceScalarField zf((mesh.Cf() & gapDir) - fixedLevel*dimensionedScalar("one", dimLength, 1.0));
+        phiC = (-epsDot*dimensionedScalar("perSecond", dimless/dimTime, 1.0))*zf
+              *(mesh.Sf() & gapDir)/runTime.deltaT()*runTime.deltaT();
+    }
+
     const surfaceScalarField phiFib
     (
         "phiFib",
-        fvc::interpolate(1 - pSeg)*phi
+        (1 - pSegf)*phiAbs + pSegf*phiC - meshPhi
     );
 
     fvScalarMatrix phiFibreEqn

@@ -50,6 +50,8 @@
 
     #include "continuityErrs.H"
 
+    phiAbs = phi;
+
     // Fluxes relative to the mesh motion, for the transport equations
     fvc::makeRelative(phi, U);
 }

@@ -54,6 +54,7 @@ int main(int argc, char *argv[])
     #include "createTimeControls.H"
     #include "createFields.H"
     #include "createPlaten.H"
+    #include "createPlatenMotion.H"
     #include "createFriction.H"
     #include "createDiagnostics.H"
 
@@ -73,8 +74,14 @@ int main(int argc, char *argv[])
 
         Info<< "Time = " << runTime.timeName() << nl << endl;
 
-        // The moving platen squeezes the mesh (dynamicMeshDict)
-        mesh.update();
+        // The moving platen squeezes the mesh
+        #include "platenMotion.H"
+
+        if (mesh.moving())
+        {
+            phi = phiAbs;
+            fvc::makeRelative(phi, U);
+        }
 
         #include "platenKinematics.H"
 
