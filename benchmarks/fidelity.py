@@ -3,8 +3,8 @@
 One run measures, side by side on this machine:
 
 1. **Reference squeeze** (LF-SMC-30 card, disc R0 = 50 mm, h0 = 6.4 mm → ``--h-end``, 0.5 mm/s,
-   platens 110 mm, segregation off): the closed form, the gap-averaged solver on 3 meshes and
-   the resolved solver on 3 meshes; wall time, force error and front-position error against the
+   platens 110 mm, segregation off, mesostructure frozen (C = 0) unless ``--evolution``): the closed form, the gap-averaged solver on 3 meshes and
+   the resolved solver (spreading wedge mesh) on 3 meshes; wall time, force error and front-position error against the
    finest resolved run (the baseline of this benchmark).
 2. **Plate mould** (thesis §2.2.3: 800 × 600 mm, 600 × 200 mm three-ply charge, → 3 mm): the
    gap-averaged solver on 3 meshes against its finest mesh (there is no closed form, and the
@@ -64,6 +64,7 @@ final_gap = {h_end!r}
 [material]
 card = "smcflow:LF-SMC-30"
 segregation = false
+evolution = {evolution}
 [outputs]
 plots = false
 vtk = true
@@ -131,8 +132,8 @@ def _run(scene, out: Path, level: str, numerics: dict) -> dict:
             "max_force_N": summ["max_force_N"], "out": str(out)}
 
 
-def squeeze_study(tmp: Path, quick: bool, h_end: float, resolved_meshes) -> list[dict]:
-    scene = _scene(SQUEEZE.format(h_end=h_end), tmp, "squeeze")
+def squeeze_study(tmp: Path, quick: bool, h_end: float, resolved_meshes, evolution: bool) -> list[dict]:
+    scene = _scene(SQUEEZE.format(h_end=h_end, evolution=str(evolution).lower()), tmp, "squeeze")
     runs = [_run(scene, tmp / "sq_analytic", "analytic", {})]
     hs = [10e-3, 5e-3, 2.5e-3] if not quick else [10e-3, 5e-3]
     for dx in hs:
@@ -197,14 +198,19 @@ def stack_study(sizes) -> list[dict]:
     theory = 1.0 / (length / width)          # (2.18) with α = 1, rectangular sections
     generate_stack(50, length, width, thick, 50e-3, seed=0)   # JIT compile outside the timings
     for n, L in sizes:
-        ts, ph = [], []
+        ts, ph, pc = [], [], []
         for seed in range(3):
             t0 = time.perf_counter()
             s = generate_stack(n, length, width, thick, L, seed=seed)
             ts.append(time.perf_counter() - t0)
             ph.append(float(s.descriptors["phi_bulky"]))
+            core = s.descriptors.get("phi_bulky_core")
+            pc.append(float(core) if core is not None else np.nan)
+        pcm = float(np.mean(pc))
         out.append({"n": n, "size_m": L, "median_s": float(np.median(ts)), "phi_star": float(np.mean(ph)),
-                    "phi_star_theory": theory, "error": float(abs(np.mean(ph) / theory - 1))})
+                    "phi_star_core": None if np.isnan(pcm) else pcm,
+                    "phi_star_theory": theory, "error": float(abs(np.mean(ph) / theory - 1)),
+                    "error_core": None if np.isnan(pcm) else float(abs(pcm / theory - 1))})
     return out
 
 
@@ -215,7 +221,9 @@ def _fmt(v, f="{:.3g}"):
 def report(res: dict, cmd: str) -> str:
     lines = ["# Fidelity benchmark: speed vs accuracy", "",
              f"Reproduce: `{cmd}` (machine: {res['machine']}, {res['date']}).", ""]
-    for key, title in (("squeeze", "Reference radial squeeze (LF-SMC-30, R0 = 50 mm, h0 = 6.4 mm, 0.5 mm/s)"),
+    evo = "evolving mesostructure (5.3)-(5.4)" if res.get("squeeze_evolution") else "frozen mesostructure, C = 0"
+    for key, title in (("squeeze", "Reference radial squeeze (LF-SMC-30, R0 = 50 mm, h0 = 6.4 mm, 0.5 mm/s, "
+                        + evo + ")"),
                        ("plate", "Plate mould (800 × 600 mm, 600 × 200 mm charge, → 3 mm)")):
         runs = res[key]
         lines += [f"## {title}", "", f"Reference: {runs[0].get('reference', '—')}.", "",
@@ -240,10 +248,12 @@ def report(res: dict, cmd: str) -> str:
             lines.append(f"| {r['model']} | {_fmt(r['psi'])} | {r['wall_s']:.1f} | {r['seconds']:.2f} | {r['events']} | "
                          f"{r['phi_final']:.3f} | {r['mean_force_N']:.4g} | {r['theory_N']:.4g} | {r['force_error']:.1%} |")
     lines += ["", "## Mesostructure size for φ* (25 × 1 × 0.1 mm bundles, constant areal density, 3 seeds)", "",
-              "| N | L (mm) | median time (s) | φ* measured | 1/(αr) | error |", "|---:|---:|---:|---:|---:|---:|"]
+              "| N | L (mm) | median time (s) | φ* (stack height) | error | φ* (core layers) | error | 1/(αr) |",
+              "|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in res["stacks"]:
         lines.append(f"| {r['n']} | {r['size_m'] * 1e3:.0f} | {r['median_s']:.3f} | {r['phi_star']:.4f} | "
-                     f"{r['phi_star_theory']:.4f} | {r['error']:.1%} |")
+                     f"{r['error']:.1%} | {_fmt(r['phi_star_core'], '{:.4f}')} | {_fmt(r['error_core'], '{:.1%}')} | "
+                     f"{r['phi_star_theory']:.4f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -275,29 +285,32 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer meshes, shorter stroke")
     ap.add_argument("--h-end", type=float, default=None, help="final gap of the reference squeeze, m")
+    ap.add_argument("--evolution", action="store_true",
+                    help="evolve the mesostructure in the reference squeeze (default: frozen, C = 0)")
     ap.add_argument("--work", type=Path, default=Path("/tmp/smcflow-fidelity"), help="scratch folder")
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     a = ap.parse_args(argv)
     cmd = "python benchmarks/fidelity.py" + (" --quick" if a.quick else "") + \
-        (f" --h-end {a.h_end}" if a.h_end else "")
+        (f" --h-end {a.h_end}" if a.h_end else "") + (" --evolution" if a.evolution else "")
     a.work.mkdir(parents=True, exist_ok=True)
     a.out.mkdir(parents=True, exist_ok=True)
     h_end = a.h_end or (3.2e-3 if a.quick else 2.4e-3)
-    resolved = [(4, 5e-3), (6, 3.3e-3)] if a.quick else [(4, 5e-3), (6, 3.3e-3), (10, 2e-3)]
+    resolved = [(6, 3e-3), (10, 2e-3)] if a.quick else [(6, 3e-3), (10, 2e-3), (20, 1e-3)]
     import os
     import platform
 
     res = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "command": cmd}
     print("squeeze study ...", flush=True)
-    res["squeeze"] = squeeze_study(a.work, a.quick, h_end, resolved)
+    res["squeeze"] = squeeze_study(a.work, a.quick, h_end, resolved, a.evolution)
+    res["squeeze_evolution"] = a.evolution
     print("plate study ...", flush=True)
     res["plate"] = plate_study(a.work, a.quick)
     print("compaction study ...", flush=True)
-    res["compaction"] = compaction_study(150 if a.quick else 300, 0.2)
+    res["compaction"] = compaction_study(150 if a.quick else 300, 0.2 if a.quick else 0.3)
     print("stack study ...", flush=True)
     res["stacks"] = stack_study([(250, 50e-3), (1000, 100e-3)] if a.quick
-                                else [(250, 50e-3), (1000, 100e-3), (4000, 200e-3)])
+                                else [(250, 50e-3), (1000, 100e-3), (4000, 200e-3), (4000, 125e-3), (8000, 125e-3)])
     suffix = "_quick" if a.quick else ""
     (a.out / f"fidelity_results{suffix}.json").write_text(json.dumps(res, indent=2, default=str))
     (a.out / f"fidelity_table{suffix}.md").write_text(report(res, cmd))

@@ -50,16 +50,22 @@ print(json.dumps(dict(t_stack_s=g["t_stack"] - g["t_start"], cpu_s=cpu, crossing
 '''
 
 _OURS_MEMORY = r'''
-import sys, time, resource, json, numpy as np
+import sys, time, json, numpy as np
 from smcflow.mesostructure import generate_stack
+
+def status(key):  # kB, from this process's own memory map (ru_maxrss would inherit the parent's)
+    for line in open("/proc/self/status"):
+        if line.startswith(key):
+            return int(line.split()[1])
+
 n, L = int(sys.argv[1]), float(sys.argv[2])
 generate_stack(1000, 25e-3, 1e-3, 0.1e-3, 125e-3, seed=1)  # load the JIT cache first
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+base = status("VmRSS:")
 t = time.perf_counter()
 c = time.process_time()
 s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0)
 dt = time.perf_counter() - t
-print(json.dumps(dict(seconds=dt, cpu_s=time.process_time() - c, peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+print(json.dumps(dict(seconds=dt, cpu_s=time.process_time() - c, peak_rss_mb=status("VmHWM:") / 1024,
                       rss_before_mb=base / 1024, crossings=s.descriptors["crossings"], layers=s.descriptors["layers"])))
 '''
 
@@ -172,8 +178,8 @@ def main():
     lines += ["", f"- N = 8000: speed-up **{r8['speedup']:.0f}x** wall, {r8['speedup_cpu']:.0f}x CPU (target >= 20x).",
               f"- N = 100 000 (L = 450 mm), fresh process: **{mem['seconds']:.2f} s** wall ({mem['cpu_s']:.2f} s CPU on "
               f"2 threads), peak RSS "
-              f"**{mem['peak_rss_mb']:.0f} MB** (of which {mem['rss_before_mb']:.0f} MB before stacking: interpreter, numba, "
-              f"numpy); {mem['crossings']} crossings, {mem['layers']} layers (targets: < 10 s, < 2 GB).",
+              f"**{mem['peak_rss_mb']:.0f} MB** (VmHWM; {mem['rss_before_mb']:.0f} MB resident before stacking: interpreter, "
+              f"numba, numpy); {mem['crossings']} crossings, {mem['layers']} layers (targets: < 10 s, < 2 GB).",
               f"- Fitted exponent t ~ N^k (N >= 4000): smcflow k = **{k_ours:.2f}**, baseline k = {k_base:.2f} (N >= 2000).",
               "", "![time vs N](stack_scaling.png)", ""]
     (OUT / "stack_benchmark.md").write_text("\n".join(lines))

@@ -1,7 +1,6 @@
 """Ensembles and sweeps through one executor interface (issue 8 §6): local processes and Dask."""
 from __future__ import annotations
 
-import dataclasses
 import json
 import textwrap
 

@@ -19,7 +19,7 @@ import pytest
 
 from smcflow.errors import InputError
 from smcflow.rheology import default_card
-from smcflow.scenes import load_scene, run_scene
+from smcflow.scenes import run_scene
 
 CARD = default_card()
 AR = CARD.alpha * CARD.r

@@ -189,3 +189,31 @@ def test_mirror_symmetry_and_conservation_with_random_charges(tmp_path):
     assert np.allclose(a.history["force"], b.history["force"], rtol=1e-6)
     for r in outs:
         assert abs(r.summary["charge_volume_error"]) < 1e-6
+
+
+def test_charges_of_different_ply_counts_are_touched_in_turn(tmp_path):
+    """A 3-ply and a 1-ply disc: the platen reaches the thin one at h = 2 mm only, so at the end
+    (1.5 mm) the material strain ε = ln(h_contact/h) (Eq. (4.13)) is ln(6/1.5) in the thick
+    disc and ln(2/1.5) in the thin one. The log increments are integrated exactly; the thin
+    disc's cells join the full region one step after the touch with ln(α) of strain taken since,
+    and the share of the overshoot they expel in that step leaves with the pre-touch state:
+    measured error 8e-5 relative, tolerance 1e-3 (thick disc, touched at the start: 1e-9)."""
+    from smcflow.foam.hele_shaw import read_field, time_dirs
+
+    charges = (Charge(disc(0.06, 0.06, 0.02, "thick"), plies=3), Charge(disc(0.2, 0.06, 0.03, "thin"), plies=1))
+    sc = MouldScene(rectangle(0, 0, 0.28, 0.12, "box"), charges, Press.constant_speed(6e-3, 1.5e-3, 3e-3),
+                    cell_size=4e-3, n_writes=1)
+    res = run(sc, tmp_path, progress=False, vtk=False, plots=False)
+    case = res.case_dir
+    n = res.summary["n_cells"]
+    last = time_dirs(case)[-1]
+    alpha, eps, tag = (read_field(case, last, f, n) for f in ("alpha", "eps", "tag"))
+    from smcflow.scenes.mesh2d import plane_mesh
+    xy = plane_mesh(sc.mould, sc.cell_size).centres
+    # cores whose material lay inside the discs (not the staircase rims) when it was touched
+    for label, h_contact, centre in ((1, 6e-3, (0.06, 0.06)), (2, 2e-3, (0.2, 0.06))):
+        core = (np.hypot(xy[:, 0] - centre[0], xy[:, 1] - centre[1]) < 0.02) & (alpha > 0.999)
+        assert core.sum() > 10 and np.all(np.abs(tag[core] - label) < 1e-9)
+        rtol = 1e-9 if label == 1 else 1e-3
+        assert np.allclose(eps[core], math.log(h_contact / 1.5e-3), rtol=rtol), (label, eps[core].min(), eps[core].max())
+    assert abs(res.summary["charge_volume_error"]) < 1e-6

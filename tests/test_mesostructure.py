@@ -204,3 +204,16 @@ def test_seed_and_generator_reproducible_and_sampled_dimensions():
 def test_invalid_input_raises_input_error_naming_the_parameter(kwargs, word):
     with pytest.raises(InputError, match=word):
         generate_stack(**kwargs)
+
+
+def test_clustered_bundles_overflow_the_estimate_and_stay_exact():
+    # 60 bundles through one point: every pair crosses, 30x the random-stack estimate used to
+    # size the output; the kernel must fall back to its exact count-then-fill path
+    rng = np.random.default_rng(0)
+    th = np.sort(rng.random(60) * np.pi)
+    s = stack_bundles(np.full(60, 50e-3), np.full(60, 50e-3), th, np.full(60, 20e-3), 1e-3, 0.1e-3, 200e-3)
+    assert s.pairs.shape[0] == 60 * 59 // 2
+    assert np.allclose(s.abscissae, 10e-3, atol=1e-12)
+    assert s.layer.tolist() == list(range(60))
+    ref = brute_crossings(s.x, s.y, s.theta, s.length, s.size)
+    assert np.array_equal(s.pairs, ref[:, :2].astype(int))

@@ -133,6 +133,9 @@ def test_explicit_analytic_on_a_plate_is_refused_with_the_reason(tmp_path):
     (tmp_path / "p.toml").write_text(PLATE.format(w=0.2) + '\n[fidelity]\nlevel = "analytic"\n')
     with pytest.raises(InputError, match=r"p\.toml.*analytic.*radial"):
         choose_fidelity(load_scene(tmp_path / "p.toml"))
+    with pytest.raises(InputError, match="analytic"):
+        run_scene(tmp_path / "p.toml", tmp_path / "out", progress=False)
+    assert not (tmp_path / "out").exists()          # refused before anything ran or was written
 
 
 # --- the analytic level through the whole pipeline ---------------------------------------------------
@@ -373,7 +376,7 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
     last = max(float(d.name) for d in case.glob("[0-9]*") if d.is_dir())
     assert last < 9.0
     s = run_scene(p, out, progress=False, resume=True)
-    assert f"resuming from the last write time t = " in (out / "run.log").read_text()
+    assert "resuming from the last write time t = " in (out / "run.log").read_text()
     d = _read_force(out)
     assert d["t_s"][0] == 0.0 and d["gap_m"][-1] == pytest.approx(1.8e-3, rel=0.01)
     assert np.all(np.diff(d["t_s"]) > 0)
@@ -398,3 +401,44 @@ def test_speed_profile_becomes_the_gap_table_of_the_gap_averaged_solver(tmp_path
     assert tab.gaps[0] == pytest.approx(6e-3) and tab.gaps[-1] == pytest.approx(2e-3)
     c = press_table(load_scene(squeeze_scene(tmp_path, seg="true", name="c.toml")))
     assert c.end_time == pytest.approx((6e-3 - 2e-3) / 1e-3)
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+def test_two_charges_in_a_rectangular_mould_run_gap_averaged(tmp_path):
+    """Two charges, `auto` → gap-averaged; volume conserved to 1e-3 and the flow length equals
+    mass conservation V / (W h) within 2 % (the issue-7 tolerance)."""
+    p = tmp_path / "two.toml"
+    p.write_text(textwrap.dedent("""
+        [mould]
+        shape = "rectangle"
+        width = 0.4
+        height = 0.1
+        [[charge]]
+        shape = "rectangle"
+        width = 0.08
+        height = 0.1
+        plies = 2
+        ply_thickness = 2e-3
+        [[charge]]
+        shape = "rectangle"
+        width = 0.08
+        height = 0.1
+        origin = [0.32, 0.0]
+        plies = 2
+        ply_thickness = 2e-3
+        [press]
+        speed = 1e-3
+        final_gap = 1.8e-3
+        [material]
+        card = "smcflow:LF-SMC-30"
+        [numerics]
+        cell_size = 5e-3
+        [outputs]
+        plots = false
+        """))
+    s = run_scene(p, tmp_path / "out", progress=False)
+    assert s["fidelity_used"] == "hele-shaw" and "not a single disc charge" in s["fidelity_reason"]
+    r = s["results"]
+    assert abs(r["charge_volume_error"]) < 1e-3
+    filled_length = 2 * 0.08 * 0.1 * 4e-3 / (0.1 * s["final_gap_m"])
+    assert r["fill_fraction_of_cavity"] * 0.4 == pytest.approx(filled_length, rel=0.02)

@@ -2,7 +2,9 @@
 gap-resolved solver's within 3 % (issue 8). One resolved case, on a coarse wedge mesh.
 
 Scene: LF-SMC-30 card (Table 4.2 means), disc R0 = 50 mm, h0 = 6.4 mm → 3.2 mm at 0.5 mm/s,
-platens 90 mm (beyond the final front R0√2 = 70.7 mm), friction and evolution on, segregation off.
+platens 90 mm (beyond the final front R0√2 = 70.7 mm), friction on with the mesostructure frozen
+(C = 0: Eq. (4.12) with constant μ#), segregation off; resolved on the spreading wedge mesh,
+20 cells across the gap and 1 mm radially (measured here: within 1 % of the closed form).
 """
 from __future__ import annotations
 
@@ -32,10 +34,11 @@ final_gap = 3.2e-3
 [material]
 card = "smcflow:LF-SMC-30"
 segregation = false
+evolution = false
 
 [numerics]
-cells_gap = 6
-cell_size = 3e-3
+cells_gap = 20
+cell_size = 1e-3
 
 [outputs]
 plots = false

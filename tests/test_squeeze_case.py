@@ -21,6 +21,7 @@ BASE = dict(mu=1000.0, h0=6e-3, h_end=2e-3, R0=0.05, speed=1e-3)
     (dict(mu=-1.0), "mu"), (dict(mu=float("nan")), "mu"), (dict(h_end=7e-3), "h_end"),
     (dict(speed=0.0), "speed"), (dict(R0=-0.05), "R0"), (dict(cells_gap=1), "cells_gap"),
     (dict(platen_radius=0.06), "platen_radius"), (dict(wedge_deg=45.0), "wedge_deg"),
+    (dict(platen_radius=0.2, spread=True), "spread"),
 ])
 def test_setup_rejects_bad_values_naming_the_parameter(bad, word):
     with pytest.raises(InputError, match=word):
@@ -68,8 +69,8 @@ def test_written_case_holds_the_setup(tmp_path):
     cd = read_foam_dict(case / "system" / "controlDict")
     assert float(cd["endTime"]) == pytest.approx(4.0)
     assert cd["functions"]["forces"]["p"] == "pPlaten"
-    pm = (case / "0" / "pointMotionUz").read_text()
-    assert "-0.001" in pm
+    assert float(sp["platenMotion"]["speed"]) == pytest.approx(1e-3)
+    assert sp["platenMotion"]["type"] == "affine"
     assert "nonuniform" in (case / "0" / "alpha.charge").read_text()
     assert (case / "case.foam").is_file()
 

@@ -33,10 +33,15 @@ def list_():
 @click.argument("scene_file", type=click.Path(dir_okay=False))
 @click.option("--fidelity", type=click.Choice(["auto", "analytic", "hele-shaw", "resolved"]), default=None)
 def check(scene_file, fidelity):
-    """Validate SCENE_FILE and say which model would run and why (nothing runs)."""
+    """Validate SCENE_FILE (and its material card) and say which model would run and why (nothing runs)."""
+    from smcflow.rheology import MaterialCard
     from smcflow.scenes import choose_fidelity, load_scene
 
     scene = load_scene(scene_file)
+    if scene.material.card is not None:
+        card = MaterialCard.read(scene.material.card)
+        if scene.material.overrides:
+            card.replace(**scene.material.overrides)
     choice = choose_fidelity(scene, fidelity)
     click.echo(json.dumps({"scene": scene.name, "valid": True, "charges": len(scene.charges),
                            "h0_m": scene.h0, "final_gap_m": scene.press.final_gap,

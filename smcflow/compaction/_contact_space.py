@@ -331,28 +331,57 @@ class ContactSpace:
     def border(self) -> int:
         return len(self.bkeys)
 
-    def solve(self):
-        """Rates of all current unknowns: returns (keys, values)."""
+    def solve(self, rhs_base=None, rhs_border=None):
+        """Solve the current system; default right-hand side: the rate problem.
+
+        Returns (keys, values) of all current unknowns. ``rhs_base`` (over the base unknowns, the
+        rows of removed ones are ignored) and ``rhs_border`` (over the added keys, in border order)
+        give another right-hand side (used for iterative refinement).
+        """
         k = len(self.bkeys)
+        if rhs_base is None:
+            z = self.z0
+            bb = self.bb[:k]
+            ez = self.Ez0[:k]
+        else:
+            z = self.lu.solve(rhs_base) if self.lu is not None else np.zeros(0)
+            bb = rhs_border
+            if self._cat_idx:
+                idx, val, slot = self._cat_idx[0], self._cat_val[0], self._cat_slot[0]
+                ez = np.bincount(slot, weights=val * z[idx], minlength=k)[:k]
+            else:
+                ez = np.zeros(k)
         if k:
-            rhs = self.bb[:k] - self.Ez0[:k]
             try:
-                yb = np.linalg.solve(self.S[:k, :k], rhs)
+                yb = np.linalg.solve(self.S[:k, :k], bb - ez)
             except np.linalg.LinAlgError:
                 raise ConvergenceError("contact-space Schur complement is singular: the active set is "
                                        "degenerate (redundant contacts)") from None
-            y0 = self.z0 - self.Z[:, :k] @ yb if self.base_keys.size else self.z0
+            y0 = z - self.Z[:, :k] @ yb if self.base_keys.size else z
         else:
             yb = np.zeros(0)
-            y0 = self.z0
+            y0 = z
         keep = ~self.removed
-        keys = [self.base_keys[keep]]
-        vals = [y0[keep]]
-        ak = np.array([self.bkeys[i] for i in range(k)], np.int64)
+        ak = np.array(self.bkeys, np.int64)
         sel = ak >= 0
-        keys.append(ak[sel])
-        vals.append(yb[sel])
-        return np.concatenate(keys), np.concatenate(vals)
+        return np.concatenate([self.base_keys[keep], ak[sel]]), np.concatenate([y0[keep], yb[sel]])
+
+    def refine(self, keys, y, residual):
+        """One step of iterative refinement: ``residual(keys, y)`` gives b − M y per key."""
+        r = residual(keys, y)
+        pos = self.base_pos[keys]
+        rb0 = np.zeros(self.base_keys.size)
+        inb = pos >= 0
+        rb0[pos[inb]] = r[inb]
+        ak = np.array(self.bkeys, np.int64)
+        rbb = np.zeros(ak.size)
+        if ak.size:
+            lut = {int(kk): i for i, kk in enumerate(keys)}
+            for i, kk in enumerate(ak):
+                if kk >= 0:
+                    rbb[i] = r[lut[int(kk)]]
+        k2, dy = self.solve(rb0, rbb)
+        return keys, y + dy
 
     # ------------------------------------------------------------------ active set + modes
     def activate(self, c):

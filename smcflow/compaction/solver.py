@@ -232,10 +232,48 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     # contact (its rates vanish to round-off); it may not close again before the platen moves
     frozen = np.zeros(nc, np.bool_)
     toggles: dict[int, int] = {}
+    refine = model.kind != "shear"
+    eta_sig = np.outer(cs.sigma, cs.eta)
+    bstart = mesh.bundle_start[:-1]
+    nonempty = mesh.bundle_start[1:] > bstart
+
+    def residual(keys_, y_):
+        """b − M y for the rate problem, from the beam responses (O(n))."""
+        lr = np.zeros(nc)
+        ckk = keys_ < nc
+        lr[keys_[ckk]] = y_[ckk]
+        mr = np.zeros((nb, 2))
+        mkk = keys_[~ckk] - nc
+        b_, i_ = np.divmod(mkk, 2)
+        mr[b_, i_] = y_[~ckk] * cs.sigma[b_]
+        a_ = keys_[ckk]
+        Fr = kr.scatter_forces(a_, lr, mesh.con_node, mesh.con_coef, nn)
+        dur = kr.node_rates(Fr, mesh.bundle_start, mesh.node_s, gs, ei, mr, cs.blen, np.zeros(nn))
+        out = np.empty(keys_.size)
+        n0_, n1_ = mesh.con_node[a_, 0], mesh.con_node[a_, 1]
+        gr = mesh.con_rate[a_] + mesh.con_coef[a_, 0] * dur[n0_]
+        m1 = n1_ >= 0
+        gr[m1] += mesh.con_coef[a_[m1], 1] * dur[n1_[m1]]
+        out[ckk] = -gr
+        res0 = np.zeros(nb)
+        res1 = np.zeros(nb)
+        res0[nonempty] = np.add.reduceat(Fr, bstart[nonempty])
+        res1[nonempty] = np.add.reduceat(Fr * mesh.node_s, bstart[nonempty]) / cs.blen[nonempty]
+        mode_res = np.where(i_ == 0, res0[b_], res1[b_]) * cs.sigma[b_] - eta_sig[b_, i_] * y_[~ckk]
+        out[~ckk] = -mode_res
+        return out
+
+    tiny = 1e-14 * mesh.height
+    force_refactor = False
     while True:
-        if cs.border >= refactor_every:
+        if cs.border >= refactor_every or (force_refactor and cs.border):
             cs.refactor()
+        force_refactor = False
         keys, y = cs.solve()
+        if refine:
+            # the operator of beams with pivoting chains is ill-conditioned (regularised rotations):
+            # one step of iterative refinement restores the exact rates
+            keys, y = cs.refine(keys, y, residual)
         lam_rate[act] = 0.0
         ck = keys < nc
         act = keys[ck]
@@ -287,6 +325,7 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             modes += mode_rate * d
             tau += d
             budget -= d * bound
+        if d > tiny:
             zero_steps = 0
             if toggles:
                 frozen[list(toggles)] = False
@@ -295,7 +334,9 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             zero_steps += 1
             t_ = toggles.get(row, 0) + 1
             toggles[row] = t_
-            if t_ >= 4 and kind == 2:
+            if t_ == 3:
+                force_refactor = True  # round-off of the updated factorisation: refactorise first
+            if t_ >= 6 and kind == 2:
                 frozen[row] = True
             if zero_steps > 20 * nc:
                 raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")

@@ -7,11 +7,20 @@ template ``of_cases/squeeze``:
 * an axisymmetric wedge (OpenFOAM ``wedge`` patches, angle ``wedge_deg``) about the z axis,
   with a Python-built ``blockMeshDict``: the bottom platen ``bottom`` at z = 0, the moving
   platen ``top`` at z = h, the rim ``outlet`` at r = R_domain (pressure 0);
-* the moving platen squeezes the mesh (``dynamicMeshDict``: velocity Laplacian of the point
-  motion in z, i.e. a uniform compression of the cells);
-* either the charge fills the platens (R = R0 constant, the issue-2 Stefan verification, no
-  interface), or the charge is a disc of radius R0 < R_domain with a free front captured
-  with VoF/MULES (``freeSurface``);
+* the solver moves the platen and the mesh points itself (``platenMotion affine``): every
+  point keeps its relative height, i.e. a uniform compression of the cells;
+* three ways to hold the charge:
+
+  - ``fill`` (default): the charge fills the platens, R = R0 constant (the issue-2 Stefan
+    verification), no interface;
+  - ``spread=True``: the charge spreads and the mesh expands with the mean (gap-averaged)
+    flow, r ∝ √(h0/h) (Eq. (4.7)); the rim of the mesh *is* the free front (p = 0 there,
+    fountain flow through it), charge volume conserved by construction;
+  - ``platen_radius=...``: a disc of radius R0 inside larger platens, front captured with
+    VoF/MULES against air (``freeSurface``). Known limit: with no-slip platens the contact
+    line only moves by numerical slip, so the wetted radius lags the charge's volume radius
+    and the force is low (about −25 % against Eq. (4.7)-based laws at 10 cells across the
+    gap); use ``spread=True`` for quantitative squeeze forces.
 * the fibre-network friction of the visco-friction model (``constant/squeezeProperties``,
   docs/model.md), switched off for a Newtonian charge;
 * a ``forces`` function object on ``top`` gives the platen force per time step.
@@ -128,10 +137,13 @@ class SqueezeSetup:
     density : float
         Charge density, kg/m³ (only the negligible inertia uses it).
     platen_radius : float or None
-        Radius of the computational domain (platens), m. ``None``: the charge fills the
-        platens, R = R0 during the whole stroke and no front is tracked. Otherwise the charge
-        spreads with a VoF free front; ``platen_radius`` must exceed the final radius
+        Radius of the computational domain (platens) of a VoF run, m. ``None``: no VoF; the
+        charge fills the domain (R = R0, or R = R0 √(h0/h) with ``spread``). Otherwise the
+        charge spreads with a VoF free front; ``platen_radius`` must exceed the final radius
         R0 √(h0/h_end) (Eq. (4.7)).
+    spread : bool
+        Without VoF: the mesh spreads with the mean flow of the charge (free front at its
+        rim, Eq. (4.7)); off, the charge fills fixed platens of radius R0.
     friction : FrictionSetup or None
         Fibre-network friction; ``None`` is a Newtonian charge.
     cells_gap : int
@@ -141,7 +153,7 @@ class SqueezeSetup:
     wedge_deg : float
         Total wedge angle, degrees.
     steps : int
-        Time steps of the stroke when no front is tracked (fixed Δt).
+        Time steps of the stroke without VoF (fixed Δt).
     courant : float
         Maximum Courant number with a free front (adaptive Δt).
     writes : int
@@ -157,6 +169,7 @@ class SqueezeSetup:
     speed: float
     density: float = 1900.0
     platen_radius: float | None = None
+    spread: bool = False
     friction: FrictionSetup | None = None
     cells_gap: int = 10
     cells_radial: int | None = None
@@ -178,6 +191,9 @@ class SqueezeSetup:
         _positive("air_density (kg/m3)", self.air_density)
         if self.h_end >= self.h0:
             raise InputError(f"h_end: expected a final gap smaller than h0 = {self.h0} m, got {self.h_end} m")
+        if self.platen_radius is not None and self.spread:
+            raise InputError("spread: the spreading mesh and a VoF domain (platen_radius) are "
+                             "exclusive; give one of them")
         if self.platen_radius is not None:
             R_end = self.R0 * math.sqrt(self.h0 / self.h_end)
             if not float(self.platen_radius) > R_end:
@@ -341,10 +357,9 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
                    "evolution": bool(friction.evolution), "C": friction.C,
                    "segregation": bool(friction.segregation)})
     update_foam_dict(case / "constant" / "squeezeProperties",
-                     {"freeSurface": setup.free_surface, "friction": fr})
-
-    update_foam_dict(case / "0" / "pointMotionUz",
-                     {"boundaryField": {"top": {"value": uniform(-setup.speed)}}})
+                     {"freeSurface": setup.free_surface, "friction": fr,
+                      "platenMotion": {"type": "affine", "speed": setup.speed,
+                                       "spreading": bool(setup.spread)}})
     if setup.free_surface:
         update_foam_dict(case / "0" / "alpha.charge", {"internalField": nonuniform(_initial_alpha(setup))})
     write_case_foam(case)
@@ -467,7 +482,7 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
         "front_radius_m": np.sqrt(A / math.pi).tolist(),
         "volume_radius_m": np.sqrt(V / (math.pi * log["gap"])).tolist(),
         "charge_volume_m3": V.tolist(),
-        "charge_volume_initial_m3": V0 if setup.free_surface else math.pi * setup.R0 ** 2 * setup.h0,
+        "charge_volume_initial_m3": V0,
         "charge_volume_drift": float(V[-1] / V[0] - 1.0),
         "mean_p_seg": log["mean_p_seg"].tolist(),
         "max_p_seg": log["max_p_seg"].tolist(),

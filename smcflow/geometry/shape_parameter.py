@@ -73,9 +73,12 @@ def shape_parameter_from_crossings(pairs) -> float:
         raise InputError(f"pairs: expected an (m, 2) integer array, got shape {p.shape}")
     if p.shape[0] == 0:
         return 0.0
-    p = p.astype(np.int64)
-    key = p[:, 0] * (int(p.max()) + 1) + p[:, 1]
-    if key.size > 1 and not np.all(key[1:] >= key[:-1]):
-        key = np.sort(key)
-    distinct = 1 + int(np.count_nonzero(key[1:] != key[:-1]))
+    a, b = p[:, 0], p[:, 1]
+    d0 = np.diff(a)
+    d1 = np.diff(b)
+    if not np.all((d0 > 0) | ((d0 == 0) & (d1 >= 0))):  # not lexicographically sorted
+        order = np.lexsort((b, a))
+        a, b = a[order], b[order]
+        d0, d1 = np.diff(a), np.diff(b)
+    distinct = 1 + int(np.count_nonzero((d0 != 0) | (d1 != 0)))
     return float(p.shape[0] / distinct)

@@ -59,34 +59,20 @@ def _segment_crossing(px, py, ux, uy, li, qx, qy, vx, vy, lj, tol):
 
 
 @njit(cache=True)
-def _cell_index(x, y, size, m):
-    n = x.shape[0]
-    cell = np.empty(n, np.int64)
-    for k in range(n):
-        cx = min(int(math.floor(x[k] / size * m)), m - 1)  # x in [0, size): clamp rounding
-        cy = min(int(math.floor(y[k] / size * m)), m - 1)
-        cell[k] = cx * m + cy
-    return cell
-
-
-@njit(cache=True)
-def _visit(i, x, y, ux, uy, length, size, m, reach, start, order, write, offset,
-           pairs, points, absc, tol):
-    """Count (write=False) or store (write=True) the crossings of bundle i with bundles j > i.
+def _visit(i, xs, ys, uxs, uys, ls, ids, cxi, cyi, xi, yi, uxi, uyi, li, size, m, reach, start,
+           write, offset, cap, pairs, points, absc, tol):
+    """Count (write=False) or store (write=True, at most ``cap`` rows from ``offset``) the
+    crossings of bundle i with bundles j > i; returns their number.
 
     Scans the (2 reach + 1)² cells around bundle i's cell *unwrapped*: a cell beyond the edge is
     the periodic image of a wrapped cell, shifted by a multiple of ``size``. When 2 reach + 1 > m
     a wrapped cell is visited under several shifts: those are distinct images, hence distinct
-    crossings (possible only for bundles longer than about size/2).
+    crossings (possible only for bundles longer than about size/2). ``xs, ys, ...`` are the
+    bundles sorted by cell (contiguous reads), ``ids`` their original indices.
     """
     n_found = 0
-    xi = x[i]
-    yi = y[i]
-    li = length[i]
-    pxi = xi - 0.5 * li * ux[i]
-    pyi = yi - 0.5 * li * uy[i]
-    cxi = min(int(math.floor(xi / size * m)), m - 1)
-    cyi = min(int(math.floor(yi / size * m)), m - 1)
+    pxi = xi - 0.5 * li * uxi
+    pyi = yi - 0.5 * li * uyi
     for dcx in range(-reach, reach + 1):
         gx = cxi + dcx
         wx = gx % m
@@ -97,75 +83,122 @@ def _visit(i, x, y, ux, uy, length, size, m, reach, start, order, write, offset,
             sy = ((gy - wy) // m) * size
             c = wx * m + wy
             for q in range(start[c], start[c + 1]):
-                j = order[q]
+                j = ids[q]
                 if j <= i:
                     continue
-                lj = length[j]
-                ddx = x[j] + sx - xi
-                ddy = y[j] + sy - yi
+                lj = ls[q]
+                ddx = xs[q] + sx - xi
+                ddy = ys[q] + sy - yi
                 rr = 0.5 * (li + lj)
                 if ddx * ddx + ddy * ddy > rr * rr:
                     continue
-                qx = xi + ddx - 0.5 * lj * ux[j]
-                qy = yi + ddy - 0.5 * lj * uy[j]
-                found, t, s = _segment_crossing(pxi, pyi, ux[i], uy[i], li,
-                                                qx, qy, ux[j], uy[j], lj, tol)
+                qx = xi + ddx - 0.5 * lj * uxs[q]
+                qy = yi + ddy - 0.5 * lj * uys[q]
+                found, t, s = _segment_crossing(pxi, pyi, uxi, uyi, li, qx, qy, uxs[q], uys[q], lj, tol)
                 if found:
                     if write:
+                        if n_found >= cap:
+                            return n_found + 1  # overflow: the caller recounts
                         k = offset + n_found
                         pairs[k, 0] = i
                         pairs[k, 1] = j
-                        points[k, 0] = (pxi + t * ux[i]) % size
-                        points[k, 1] = (pyi + t * uy[i]) % size
+                        points[k, 0] = (pxi + t * uxi) % size
+                        points[k, 1] = (pyi + t * uyi) % size
                         absc[k, 0] = t
                         absc[k, 1] = s
                     n_found += 1
     return n_found
 
 
+@njit(cache=True)
+def _sort_rows(pairs, points, absc, o, c, size):
+    """Order the c crossings of one bundle (rows o … o+c) by partner j, then abscissa on i."""
+    if c > 1:
+        key = pairs[o:o + c, 1].astype(np.float64) * 4.0 * size + absc[o:o + c, 0]
+        idx = np.argsort(key, kind="mergesort")
+        pairs[o:o + c] = pairs[o:o + c][idx]
+        points[o:o + c] = points[o:o + c][idx]
+        absc[o:o + c] = absc[o:o + c][idx]
+
+
 @njit(cache=True, parallel=True)
-def _crossings_kernel(x, y, theta, length, size, m, reach, tol):
+def _crossings_kernel(x, y, theta, length, size, m, reach, tol, chunk_cap, chunk):
+    """Crossings of all bundles; one pass into per-chunk slots of capacity ``chunk_cap``.
+
+    Bundles ``[k*chunk, (k+1)*chunk)`` write into slot k. If a slot overflows (clustered input
+    far above the expected count), the exact two-pass path (count, then fill) is used.
+    """
     n = x.shape[0]
     ux = np.cos(theta)
     uy = np.sin(theta)
-    mm = m
-    cell = _cell_index(x, y, size, mm)  # x, y in [0, size)
-    # counting sort of bundles by cell
-    count = np.zeros(mm * mm + 1, np.int64)
+    cx = np.empty(n, np.int64)
+    cy = np.empty(n, np.int64)
+    count = np.zeros(m * m + 1, np.int64)
     for k in range(n):
-        count[cell[k] + 1] += 1
+        cx[k] = min(int(math.floor(x[k] / size * m)), m - 1)  # x in [0, size): clamp rounding
+        cy[k] = min(int(math.floor(y[k] / size * m)), m - 1)
+        count[cx[k] * m + cy[k] + 1] += 1
     start = np.cumsum(count)
     fill = start[:-1].copy()
-    order = np.empty(n, np.int64)
+    ids = np.empty(n, np.int64)
     for k in range(n):
-        order[fill[cell[k]]] = k
-        fill[cell[k]] += 1
-    dummy_i = np.empty((0, 2), np.int64)
-    dummy_f = np.empty((0, 2), np.float64)
+        c = cx[k] * m + cy[k]
+        ids[fill[c]] = k
+        fill[c] += 1
+    xs, ys, uxs, uys, ls = x[ids], y[ids], ux[ids], uy[ids], length[ids]
+    nchunk = (n + chunk - 1) // chunk
+    slot = np.zeros(nchunk + 1, np.int64)
+    slot[1:] = np.cumsum(chunk_cap)
+    pairs = np.empty((slot[nchunk], 2), np.int64)
+    points = np.empty((slot[nchunk], 2), np.float64)
+    absc = np.empty((slot[nchunk], 2), np.float64)
     per = np.zeros(n, np.int64)
-    for i in prange(n):
-        per[i] = _visit(i, x, y, ux, uy, length, size, mm, reach, start, order, False, 0,
-                        dummy_i, dummy_f, dummy_f, tol)
-    offsets = np.zeros(n + 1, np.int64)
-    offsets[1:] = np.cumsum(per)
-    total = offsets[n]
-    pairs = np.empty((total, 2), np.int64)
-    points = np.empty((total, 2), np.float64)
-    absc = np.empty((total, 2), np.float64)
-    for i in prange(n):
-        o = offsets[i]
-        c = per[i]
-        if c == 0:
-            continue
-        _visit(i, x, y, ux, uy, length, size, mm, reach, start, order, True, o,
-               pairs, points, absc, tol)
-        if c > 1:  # order the crossings of bundle i by partner j, then by abscissa on i
-            key = pairs[o:o + c, 1].astype(np.float64) * 4.0 * size + absc[o:o + c, 0]
-            idx = np.argsort(key, kind="mergesort")
-            pairs[o:o + c] = pairs[o:o + c][idx]
-            points[o:o + c] = points[o:o + c][idx]
-            absc[o:o + c] = absc[o:o + c][idx]
-    return pairs, points, absc
+    over = np.zeros(nchunk, np.bool_)
+    for kc in prange(nchunk):
+        o = slot[kc]
+        end = slot[kc + 1]
+        for i in range(kc * chunk, min(n, (kc + 1) * chunk)):
+            if over[kc]:
+                break
+            c = _visit(i, xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i], length[i],
+                       size, m, reach, start, True, o, end - o, pairs, points, absc, tol)
+            if o + c > end:
+                over[kc] = True
+                break
+            per[i] = c
+            _sort_rows(pairs, points, absc, o, c, size)
+            o += c
+    if over.any():  # exact two passes
+        for i in prange(n):
+            per[i] = _visit(i, xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i], length[i],
+                            size, m, reach, start, False, 0, 0, pairs[:0], points[:0], absc[:0], tol)
+        off = np.zeros(n + 1, np.int64)
+        off[1:] = np.cumsum(per)
+        pairs = np.empty((off[n], 2), np.int64)
+        points = np.empty((off[n], 2), np.float64)
+        absc = np.empty((off[n], 2), np.float64)
+        for i in prange(n):
+            _visit(i, xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i], length[i],
+                   size, m, reach, start, True, off[i], per[i], pairs, points, absc, tol)
+            _sort_rows(pairs, points, absc, off[i], per[i], size)
+        return pairs, points, absc
+    # compact the slots in place, left to right (data only ever moves towards the front)
+    w = 0
+    for kc in range(nchunk):
+        o = slot[kc]
+        c = 0
+        for i in range(kc * chunk, min(n, (kc + 1) * chunk)):
+            c += per[i]
+        if o != w:
+            for r in range(c):
+                pairs[w + r, 0] = pairs[o + r, 0]
+                pairs[w + r, 1] = pairs[o + r, 1]
+                points[w + r, 0] = points[o + r, 0]
+                points[w + r, 1] = points[o + r, 1]
+                absc[w + r, 0] = absc[o + r, 0]
+                absc[w + r, 1] = absc[o + r, 1]
+        w += c
+    return pairs[:w], points[:w], absc[:w]
 
 
 def periodic_crossings(x, y, theta, length, size):
@@ -206,14 +239,24 @@ def periodic_crossings(x, y, theta, length, size):
     while reach > 1 and (reach - 1) * h >= lmax:  # ceil of a ratio rounded up by one ulp
         reach -= 1
     tol = 1e-12 * size
+    # one slot per chunk of bundles, sized from the expected number of crossings of a random
+    # isotropic stack, 2 l_i l_j / (π L²) per pair and periodic image (Buffon–Laplace), with margin
+    n = x.size
+    chunk = 256
+    suffix = np.cumsum(length[::-1])[::-1] - length  # Σ_{j>i} l_j
+    expect = 2.0 * length * suffix / (np.pi * size * size)
+    nchunk = (n + chunk - 1) // chunk
+    est = np.add.reduceat(expect, np.arange(0, n, chunk)) if n else np.zeros(0)
+    chunk_cap = np.ceil(1.15 * est + 6.0 * np.sqrt(est) + 32).astype(np.int64)[:nchunk]
+    args = (x, y, theta, length, size, m, reach, tol, chunk_cap, chunk)
     if x.size >= _PARALLEL_MIN:
-        return _crossings_kernel(x, y, theta, length, size, m, reach, tol)
+        return _crossings_kernel(*args)
     # small stacks: the threads' start-up and barriers cost more than they save (and stall on a
     # loaded machine), so run the same kernel on the calling thread only
     saved = numba.get_num_threads()
     numba.set_num_threads(1)
     try:
-        return _crossings_kernel(x, y, theta, length, size, m, reach, tol)
+        return _crossings_kernel(*args)
     finally:
         numba.set_num_threads(saved)
 

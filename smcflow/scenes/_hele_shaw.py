@@ -8,13 +8,11 @@ part is kept and merged, then :func:`smcflow.foam.hele_shaw.post_process` runs a
 """
 from __future__ import annotations
 
-import math
 import shutil
 from pathlib import Path
 
 import numpy as np
 
-from smcflow.errors import InputError
 from smcflow.scenes._level import LevelResult
 from smcflow.scenes.front import front_position
 

@@ -1,6 +1,8 @@
 """The ``resolved`` level: the gap-resolved solver ``smcSqueezeFoam`` on an axisymmetric wedge (internal).
 
-The scene becomes a :class:`smcflow.foam.squeeze.SqueezeSetup` (charge R0, h0; platens; press;
+The front is followed either by a mesh that spreads with the mean radial flow of the charge
+(``[numerics] front = "spreading"``, the default: the rim is the free front, R = R0 √(h0/h) (4.7))
+or captured with VoF on the whole platens (``front = "vof"``). The scene becomes a :class:`smcflow.foam.squeeze.SqueezeSetup` (charge R0, h0; platens; press;
 material card; mesh from ``[numerics]``) and runs through :func:`smcflow.foam.squeeze.run_squeeze`
 (serial or ``[numerics] parallel`` MPI ranks). Resume: the case's ``controlDict`` is switched to
 ``startFrom latestTime`` and the solver continues; the ``forces`` history of both parts is merged
@@ -43,12 +45,15 @@ def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | Non
                                            segregation=scene.material.segregation)
     n = scene.numerics
     T = (h0 - h_end) / scene.press.speed
+    vof = n.front == "vof"
     if cells_radial is None and n.cell_size is not None:
-        cells_radial = max(4, int(round(Rm / n.cell_size)))
+        # the VoF mesh covers the platens; the spreading mesh covers the charge only
+        cells_radial = max(4, int(round((Rm if vof else R0) / n.cell_size)))
     writes = max(1, int(round(T / n.write_interval))) if n.write_interval else 8
     return SqueezeSetup(mu=card.mu, h0=h0, h_end=h_end, R0=R0, speed=scene.press.speed, density=card.density,
-                        platen_radius=Rm, friction=friction, cells_gap=cells_gap or n.cells_gap,
-                        cells_radial=cells_radial, courant=n.courant, writes=writes)
+                        platen_radius=Rm if vof else None, spread=not vof, friction=friction,
+                        cells_gap=cells_gap or n.cells_gap, cells_radial=cells_radial, courant=n.courant,
+                        writes=writes, **({} if vof else {"steps": n.steps}))
 
 
 def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True, log=print,
@@ -63,6 +68,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     case = out / "case"
     tc = find_toolchain()
     log(f"resolved: {sq.SOLVER} on a {setup.wedge_deg:g}° wedge, {setup.n_radial} x {setup.cells_gap} cells, "
+        f"{'VoF front' if setup.free_surface else 'spreading mesh'}, "
         f"{'friction ' + ('with evolution' if setup.friction.evolution else 'frozen') if setup.friction else 'Newtonian'}"
         f"{', segregation transport' if setup.friction and setup.friction.segregation else ''}, "
         f"{scene.numerics.parallel} rank(s), case {case}")

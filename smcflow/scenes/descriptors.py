@@ -4,7 +4,8 @@ From the material card: the bundle fraction φ = (π/2) φ_f (4.32), the aspect 
 r = (π/4) l_f / w_b (4.33), the angular factor α, the bulky fraction φ* = c/(α r) (2.18) with
 c = 1 for straight bundles, and the compaction strain ε# = (φ α r − 1)⁺ (4.1); ε# = 0 when the
 compound is at or below its bulky fraction. When the scene has a ``[mesostructure]`` table, random
-planar stacks of the scene's bundles (:func:`smcflow.mesostructure.generate_stack`, orientations
+planar stacks of the scene's bundles (φ* measured in the core layers when the stack is thick
+enough, else from the stack height) (:func:`smcflow.mesostructure.generate_stack`, orientations
 uniform on [−γ, γ] with α = sin γ (2.35)) are generated with an explicit numpy Generator, and
 their measured φ* and α are reported next to the theory, with the ε# they imply.
 """
@@ -16,6 +17,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from smcflow.geometry import bulky_fraction, bulky_fraction_fibres
 from smcflow.rheology import MaterialCard, eps_hash
 from smcflow.scenes.scene import Mesostructure
 
@@ -36,6 +38,7 @@ class Descriptors:
     alpha_measured: float | None = None
     eps_hash_measured: float | None = None
     phi_star_error: float | None = None
+    phi_star_method: str | None = None
     stack_bundles: int | None = None
     stack_size_m: float | None = None
     realizations: int | None = None
@@ -66,7 +69,7 @@ def scene_descriptors(card: MaterialCard, meso: Mesostructure | None = None, *,
     Descriptors
     """
     phi, r, a = card.phi, card.r, card.alpha
-    phi_star = 1.0 / (a * r)   # Eq. (2.18), c = 1
+    phi_star = float(bulky_fraction(1.0, a, r))   # Eq. (2.18), c = 1 for straight bundles
     base = dict(phi=phi, r=r, alpha=a, phi_star=phi_star, eps_hash=card.eps_hash)
     if meso is None:
         return Descriptors(**base)
@@ -76,23 +79,28 @@ def scene_descriptors(card: MaterialCard, meso: Mesostructure | None = None, *,
     size = meso.size or 4.0 * card.fiber_length
     gamma = math.asin(min(a, 1.0))   # α = sin γ, Eq. (2.35)
     t0 = time.perf_counter()
-    phis, alphas = [], []
+    phis, alphas, methods = [], [], set()
     for _ in range(meso.realizations):
         s = generate_stack(meso.bundles, card.fiber_length, card.bundle_width, card.bundle_thickness, size,
                            rng=rng, gamma=None if a >= 1.0 else gamma)
-        phis.append(float(s.descriptors["phi_bulky"]))
+        core = s.descriptors.get("phi_bulky_core")
+        # the core layers, away from the bottom and top boundary layers, when the stack has them
+        phis.append(float(core if core is not None else s.descriptors["phi_bulky"]))
+        methods.add("core layers" if core is not None else "stack height")
         alphas.append(float(s.descriptors["alpha"]))
     dt = time.perf_counter() - t0
     # the stack's bundles are rectangular (l × w × e) where the compound's are elliptical (π/4 l w e):
     # compare the measured φ* with the rectangular-section theory 1/(α l/w) (2.18)
-    phi_star_rect = 1.0 / (a * card.fiber_length / card.bundle_width)
+    phi_star_rect = float(bulky_fraction_fibres(card.fiber_length, card.bundle_width, a))
     ps, am = float(np.mean(phis)), float(np.mean(alphas))
     ratio = ps / phi_star_rect
     out = Descriptors(**base, phi_star_measured=ps * (phi_star / phi_star_rect), alpha_measured=am,
                       eps_hash_measured=float(eps_hash(phi, r, am)) if am > 0 else None,
-                      phi_star_error=ratio - 1.0, stack_bundles=meso.bundles, stack_size_m=size,
+                      phi_star_error=ratio - 1.0, phi_star_method=" + ".join(sorted(methods)),
+                      stack_bundles=meso.bundles, stack_size_m=size,
                       realizations=meso.realizations, seconds=dt)
     log(f"mesostructure: {meso.realizations} stack(s) of {meso.bundles} bundles on {size:g} m: "
-        f"phi* = {ps:.4g} (theory {phi_star_rect:.4g}, {100 * (ratio - 1):+.1f} %), alpha = {am:.4g} "
+        f"phi* = {ps:.4g} ({' + '.join(sorted(methods))}; theory {phi_star_rect:.4g}, {100 * (ratio - 1):+.1f} %), "
+        f"alpha = {am:.4g} "
         f"(theory {a:.4g}), {dt:.1f} s")
     return out

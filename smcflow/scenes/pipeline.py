@@ -127,6 +127,9 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     out = Path(out_dir)
+    if not post_only:
+        # an explicit level that does not fit the scene fails here, before anything is written
+        choice = choose_fidelity(scene, level)
     out.mkdir(parents=True, exist_ok=True)
     log = _Log(out / "run.log", progress)
     t_start = time.perf_counter()
@@ -164,8 +167,7 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     _check_masses(scene, card)
     # 2. descriptors
     desc = scene_descriptors(card, scene.mesostructure, log=log)
-    # 3. model choice (explicit levels that do not fit the scene fail here, before any solver)
-    choice = choose_fidelity(scene, level)
+    # 3. model choice (made above)
     log(f"fidelity: {choice.level}: {choice.reason}")
     state = {"status": "running", "level": choice.level, "requested": level or scene.fidelity,
              "choice": choice.as_dict(), "material": mat,

@@ -31,8 +31,9 @@ Keys (``smcflow scene new squeeze|plate|demo|ensemble`` prints commented example
                     mechanism switches ``friction``, ``evolution``, ``segregation``
 ``[fidelity]``      ``level`` = auto | analytic | hele-shaw | resolved
 ``[numerics]``      ``cell_size`` (m: in-plane cells; radial cells of the resolved wedge),
-                    ``cells_gap`` and ``courant`` (resolved), ``parallel`` (MPI ranks, resolved),
-                    ``write_interval`` (s, field writes)
+                    ``cells_gap``, ``front`` = spreading | vof, ``steps`` (fixed time steps of a
+                    spreading mesh), ``courant`` (VoF) and ``parallel`` (MPI ranks) for the
+                    resolved solver; ``write_interval`` (s, field writes)
 ``[outputs]``       ``dir``, ``vtk``, ``plots``
 ``[mesostructure]`` ``bundles``, ``size`` (m), ``seed``, ``realizations``
 ``[ensemble]``      ``realizations``, ``seed``, ``vary`` ⊆ {mesostructure, material, speed},
@@ -77,7 +78,7 @@ _KEYS = {
                  "fiber_fraction", "alpha", "friction", "evolution", "segregation",
                  "mu", "HK", "C", "name"},
     "fidelity": {"level"},
-    "numerics": {"cell_size", "cells_gap", "courant", "parallel", "write_interval"},
+    "numerics": {"cell_size", "cells_gap", "courant", "parallel", "write_interval", "front", "steps"},
     "outputs": {"dir", "vtk", "plots"},
     "mesostructure": {"bundles", "size", "seed", "realizations"},
     "ensemble": {"realizations", "seed", "vary", "speeds", "scheduler", "workers"},
@@ -254,6 +255,8 @@ class Numerics:
     courant: float = 0.5
     parallel: int = 1
     write_interval: float | None = None
+    front: str = "spreading"
+    steps: int = 100
 
 
 @dataclass(frozen=True)
@@ -398,7 +401,12 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
         courant=_positive(w, "numerics", "courant", n, None, "") if "courant" in n else 0.5,
         parallel=_int(w, "numerics", "parallel", n, 1, 1),
         write_interval=_positive(w, "numerics", "write_interval", n, None, "s") if "write_interval" in n else None,
+        front=n.get("front", "spreading"),
+        steps=_int(w, "numerics", "steps", n, 100, 2),
     )
+    if numerics.front not in ("spreading", "vof"):
+        raise w.error("numerics", "front", f"expected 'spreading' or 'vof', got {numerics.front!r}"
+                      + _suggest(str(numerics.front), ("spreading", "vof")))
     o = data.get("outputs", {})
     for k in ("vtk", "plots"):
         if not isinstance(o.get(k, True), bool):

@@ -9,14 +9,4 @@
     a = max(a, scalar(0));
     alpha.correctBoundaryConditions();
 
-    // the advancing front touches both platens: it is in contact from its first inflow
-    // (more than round-off: 1e-9 of the gap in one step)
-    forAll(contact, celli)
-    {
-        if (full[celli] > 0.5 || -runTime.deltaTValue()*divPhi[celli] > 1e-9*h)
-        {
-            contact[celli] = 1;
-        }
-    }
-    contact.correctBoundaryConditions();
 }

@@ -144,7 +144,8 @@ volScalarField full
     pos0(alpha - (1 - fullTolerance))
 );
 
-// 1 where the material touches both platens (full cells and the advancing front)
+// Fraction of the material of a cell that touches both platens (1 in full cells and the
+// advancing front, 0 in charges the platen has not reached yet), carried with the flow
 volScalarField contact
 (
     IOobject("contact", runTime.timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),

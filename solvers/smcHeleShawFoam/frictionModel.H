@@ -10,7 +10,7 @@
     const scalar Mcap = 1e6;
     forAll(tauHash, celli)
     {
-        const bool touching = contact[celli] > 0.5;
+        const bool touching = contact[celli] > SMALL;
         const scalar e0 = max(phiB[celli]*alphaR - 1, scalar(0));
         scalar eh = max(e0 - alphaR*Cevol*eps[celli], scalar(0));
         scalar tau = 0;

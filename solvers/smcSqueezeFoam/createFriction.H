@@ -24,6 +24,8 @@ const scalar phi0(friction ? frictionDict.get<scalar>("phi0") : 0);
 const scalar alphaR(friction ? frictionDict.get<scalar>("alphaR") : 0);
 const scalar Cevol(evolution ? frictionDict.get<scalar>("C") : 0);
 const scalar Mmax(frictionDict.lookupOrDefault<scalar>("Mmax", 1e3));
+// packing limit of the bundle fraction (segregation transport), Eq. (4.32): phi <= 1
+const scalar phiMax(frictionDict.lookupOrDefault<scalar>("phiMax", 1.0));
 
 if (friction && (HK < 0 || phi0 <= 0 || alphaR <= 0 || Cevol < 0))
 {
@@ -89,7 +91,7 @@ if (segregation)
 {
     // Fibre bundle fraction phi per cell volume and the product phi alpha r,
     // carried by the flowing fibres; they start homogeneous in the charge.
-    // Boundary types follow alpha.charge (nothing enters from the air).
+    // Zero-gradient boundaries: no fibre crosses them (fibreEqn.H).
     auto fibreField = [&](const word& name, const scalar value)
     {
         IOobject io(name, runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE);
@@ -100,7 +102,7 @@ if (segregation)
         io.readOpt() = IOobject::NO_READ;
         auto f = autoPtr<volScalarField>::New
         (
-            io, mesh, dimensionedScalar("zero", dimless, Zero), alpha1.boundaryField().types()
+            io, mesh, dimensionedScalar("zero", dimless, Zero), diagTypes
         );
         f.ref() == value*alpha1;
         f.ref().correctBoundaryConditions();
@@ -128,9 +130,11 @@ auto updateFriction = [&]()
 
     // Eq. (5.1): local viscous (matrix pressure) over friction stress
     const dimensionedScalar tauTiny("tauTiny", dimPressure, VSMALL);
+    // no friction (eps# = 0, or no compression): suspension, M = Mmax
     M == min
     (
-        max(p, dimensionedScalar("zero", dimPressure, Zero))/max(tauCharge, tauTiny),
+        max(p, dimensionedScalar("zero", dimPressure, Zero))/max(tauCharge, tauTiny)
+      + Mmax*neg0(tauCharge - tauTiny),
         dimensionedScalar("Mmax", dimless, Mmax)
     );
 

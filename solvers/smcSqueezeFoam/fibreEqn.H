@@ -10,21 +10,40 @@
     volScalarField& phiAr = phiArPtr.ref();
     const volScalarField& pSeg = pSegPtr();
 
-    const surfaceScalarField pSegf(fvc::interpolate(pSeg));
+    // Packing limit: bundles cannot occupy more than phiMax of the charge, so a
+    // compacted network is carried by the flow, pSeg_t = pSeg (1 - (phi_c/phiMax)^8)+
+    const volScalarField phiCharge(phiFibre/max(alpha1, smallAlpha));
+    const volScalarField pSegT
+    (
+        "pSegTransport",
+        pSeg*max(1 - pow(phiCharge/phiMax, 8), dimensionedScalar("zero", dimless, Zero))
+    );
+    const surfaceScalarField pSegf(fvc::interpolate(pSegT));
     const surfaceScalarField meshPhi(fvc::meshPhi(U));
     surfaceScalarField phiC("phiC", meshPhi);
     if (spreading)
     {
         const surfaceScalarField zf((mesh.Cf() & gapDir) - fixedLevel*dimensionedScalar("one", dimLength, 1.0));
         phiC = (-epsDot*dimensionedScalar("perSecond", dimless/dimTime, 1.0))*zf
-              *(mesh.Sf() & gapDir)/runTime.deltaT()*runTime.deltaT();
+              *(mesh.Sf() & gapDir);
     }
 
-    const surfaceScalarField phiFib
+    surfaceScalarField phiFib
     (
         "phiFib",
         (1 - pSegf)*phiAbs + pSegf*phiC - meshPhi
     );
+
+    // Fibres do not cross the boundary of the charge: the rim of a spreading
+    // mesh is its free front (the matrix's fountain flow there carries no
+    // fibres out or in), the platens are walls.  Fibre volume is conserved.
+    forAll(phiFib.boundaryField(), patchi)
+    {
+        if (!phiFib.boundaryField()[patchi].coupled())
+        {
+            phiFib.boundaryFieldRef()[patchi] = Zero;
+        }
+    }
 
     fvScalarMatrix phiFibreEqn
     (

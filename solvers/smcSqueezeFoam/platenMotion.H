@@ -22,6 +22,10 @@ if (affineMotion)
         newPoints[pointi] = sr*(x - (x & gapDir)*gapDir) + (fixedLevel + sz*z)*gapDir;
     }
     mesh.movePoints(newPoints);
+
+    // No slip on the platen: it moves along gapDir only, whatever the in-plane
+    // motion of its mesh points (a movingWallVelocity would follow those)
+    U.boundaryFieldRef()[movingPlatenID] == -platenSpeed*gapDir;
 }
 else
 {
