@@ -143,6 +143,7 @@ def squeeze_study(tmp: Path, quick: bool, h_end: float, resolved_meshes, evoluti
     ok_res = [r for r in runs if r["level"] == "resolved" and "error" not in r]
     ref = ok_res[-1] if ok_res else next(r for r in runs if r["level"] == "analytic")
     ref_curve = _curve(Path(ref["out"]))
+    ref["is_reference"] = True
     for r in runs:
         r["reference"] = f"{ref['level']} {ref['mesh']}"
         if "error" not in r:
@@ -161,6 +162,7 @@ def plate_study(tmp: Path, quick: bool) -> list[dict]:
     ok = [r for r in runs if "out" in r]
     if ok:
         ref_curve = _curve(Path(ok[-1]["out"]))
+        ok[-1]["is_reference"] = True
         for r in runs:
             r["reference"] = f"hele-shaw {ok[-1]['mesh']}"
             if "out" in r:
@@ -266,14 +268,16 @@ def pareto(res: dict, path: Path) -> None:
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, key in zip(axs, ("squeeze", "plate")):
         for lvl, mk in (("analytic", "*"), ("hele-shaw", "o"), ("resolved", "s")):
-            pts = [(r["wall_s"], max(r["force_error"], 1e-6)) for r in res[key]
-                   if r["level"] == lvl and "force_error" in r]
+            pts = [(r["wall_s"], r["force_error"]) for r in res[key]
+                   if r["level"] == lvl and "force_error" in r and not r.get("is_reference")
+                   and r["force_error"] > 0]
             if pts:
                 x, y = zip(*pts)
                 ax.loglog(x, y, mk + "-", label=lvl, ms=8)
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel("force error vs reference")
-        ax.set_title(key)
+        ref = next((r for r in res[key] if "reference" in r), {}).get("reference", "")
+        ax.set_title(f"{key} (reference: {ref})", fontsize=9)
         ax.grid(alpha=0.3, which="both")
         ax.legend()
     fig.tight_layout()
@@ -289,7 +293,18 @@ def main(argv=None) -> None:
                     help="evolve the mesostructure in the reference squeeze (default: frozen, C = 0)")
     ap.add_argument("--work", type=Path, default=Path("/tmp/smcflow-fidelity"), help="scratch folder")
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder")
+    ap.add_argument("--replot", type=Path, default=None, help="only redraw table and plot from a results JSON")
     a = ap.parse_args(argv)
+    if a.replot:
+        res = json.loads(a.replot.read_text())
+        for key in ("squeeze", "plate"):       # mark the references of a JSON written before they were
+            ok = [r for r in res[key] if "force_error" in r]
+            for r in ok:
+                r["is_reference"] = r["force_error"] == 0.0 and r is ok[-1] or r.get("is_reference", False)
+        stem = a.replot.name.replace("fidelity_results", "").replace(".json", "")
+        (a.replot.parent / f"fidelity_table{stem}.md").write_text(report(res, res["command"]))
+        pareto(res, a.replot.parent / f"fidelity_pareto{stem}.png")
+        return
     cmd = "python benchmarks/fidelity.py" + (" --quick" if a.quick else "") + \
         (f" --h-end {a.h_end}" if a.h_end else "") + (" --evolution" if a.evolution else "")
     a.work.mkdir(parents=True, exist_ok=True)
@@ -311,7 +326,7 @@ def main(argv=None) -> None:
     print("stack study ...", flush=True)
     res["stacks"] = stack_study([(250, 50e-3), (1000, 100e-3)] if a.quick
                                 else [(250, 50e-3), (1000, 100e-3), (4000, 200e-3), (4000, 125e-3), (8000, 125e-3)])
-    suffix = "_quick" if a.quick else ""
+    suffix = ("_quick" if a.quick else "") + ("_evolution" if a.evolution else "")
     (a.out / f"fidelity_results{suffix}.json").write_text(json.dumps(res, indent=2, default=str))
     (a.out / f"fidelity_table{suffix}.md").write_text(report(res, cmd))
     pareto(res, a.out / f"fidelity_pareto{suffix}.png")

@@ -120,6 +120,10 @@ def test_scene_refusals_are_clear(tmp_path):
         Charge(rectangle(0, 0, 0.05, 0.1), plies=0)
     with pytest.raises(InputError, match="friction"):
         _scene([inside], friction="bingham")
+    import dataclasses
+    from smcflow.rheology import default_card
+    with pytest.raises(InputError, match="viscosity"):
+        write_case(_scene([inside], material=dataclasses.replace(default_card(), mu=0.0)), tmp_path / "f")
 
 
 def test_written_case_holds_the_charge_volume(tmp_path):

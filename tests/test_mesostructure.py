@@ -217,3 +217,14 @@ def test_clustered_bundles_overflow_the_estimate_and_stay_exact():
     assert s.layer.tolist() == list(range(60))
     ref = brute_crossings(s.x, s.y, s.theta, s.length, s.size)
     assert np.array_equal(s.pairs, ref[:, :2].astype(int))
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(x=[0.01, 0.02], y=[0.01], theta=[0.0, 1.0], length=0.01), "theta"),
+    (dict(x=[0.01, 0.02], y=[0.01, 0.02], theta=[0.0, 1.0], length=[0.01, 0.02, 0.03]), "length"),
+    (dict(x=[0.01, np.nan], y=[0.01, 0.02], theta=[0.0, 1.0], length=0.01), "x"),
+    (dict(x=[], y=[], theta=[], length=0.01), "n"),
+])
+def test_stack_bundles_invalid_input(kwargs, word):
+    with pytest.raises(InputError, match=word):
+        stack_bundles(width=1e-3, thickness=1e-4, size=0.05, **kwargs)

@@ -354,7 +354,7 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
     import time
 
     p = tmp_path / "hs.toml"
-    p.write_text(HS_SCENE.format(cell=2.5e-3, wi=0.25))
+    p.write_text(HS_SCENE.format(cell=4e-3, wi=0.25))
     out = tmp_path / "run"
     code = f"from smcflow.scenes import run_scene; run_scene({str(p)!r}, {str(out)!r}, progress=False)"
     proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)

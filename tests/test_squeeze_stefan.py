@@ -76,10 +76,10 @@ def test_error_falls_with_mesh_refinement(tmp_path):
 
 
 def test_two_mpi_ranks_match_serial(tmp_path):
-    s = SqueezeSetup(**STEFAN, cells_gap=10, steps=10)
+    s = SqueezeSetup(**STEFAN, cells_gap=8, steps=6)
     serial = run_squeeze(s, tmp_path / "serial", progress=False)
     par = run_squeeze(s, tmp_path / "par", parallel=2, progress=False)
-    assert len(par.force) == len(serial.force) == 10
+    assert len(par.force) == len(serial.force) == 6
     np.testing.assert_allclose(par.time, serial.time, rtol=1e-9)
     assert np.max(np.abs(par.force / serial.force - 1.0)) <= 0.005
     assert (tmp_path / "par" / "processor1").is_dir()

@@ -27,7 +27,7 @@ import numpy as np
 
 from smcflow.errors import InputError
 
-__all__ = ["command", "reference_force", "plot_force_gap"]
+__all__ = ["command", "reference_force", "plot_force_gap", "plot_fields"]
 
 
 def _load_card(ref: str):
@@ -101,6 +101,52 @@ def plot_force_gap(path: str | Path, gap: np.ndarray, force: np.ndarray, ref_gap
     return path
 
 
+def plot_fields(path: str | Path, setup, case_dir: str | Path, times, names=("pSeg", "phiFibre"),
+                labels=None) -> Path:
+    """Maps of cell fields over the (r, z) half-section of the wedge at a few times.
+
+    The wedge mesh of :mod:`smcflow.foam.squeeze` is structured: cell i + n_r k sits at radius
+    (i + ½) R(t)/n_r and height (k + ½) h/n_z, with R(t) = R0 √(h0/h) for a spreading mesh.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from smcflow.foam.squeeze import read_internal_field
+
+    nr, nz = setup.n_radial, setup.cells_gap
+    times = list(times)
+    labels = labels or {"pSeg": "p_seg", "phiFibre": "φ (bundle fraction)", "M": "M",
+                        "tauHash": "τ# [Pa]", "epsHash": "ε#", "p": "p [Pa]"}
+    fig, axes = plt.subplots(len(names), len(times), figsize=(3.2 * len(times), 1.6 * len(names) + 0.6),
+                             squeeze=False)
+    for j, t in enumerate(times):
+        h = setup.h0 - setup.speed * t
+        R = setup.R0 * np.sqrt(setup.h0 / h) if setup.spread else setup.domain_radius
+        r_edges = np.linspace(0, R, nr + 1) * 1e3
+        z_edges = np.linspace(0, h, nz + 1) * 1e3
+        for i, name in enumerate(names):
+            v = read_internal_field(case_dir, t, name)
+            v = np.full(nr * nz, v[0]) if v.size == 1 else v
+            ax = axes[i, j]
+            vmax = 1.0 if name == "pSeg" else None
+            m = ax.pcolormesh(r_edges, z_edges, v.reshape(nz, nr), shading="flat",
+                              vmin=0.0 if name in ("pSeg", "phiFibre") else None, vmax=vmax)
+            fig.colorbar(m, ax=ax, fraction=0.05, pad=0.02)
+            ax.set_title(f"{labels.get(name, name)}, h = {h * 1e3:.2f} mm", fontsize=8)
+            ax.set_aspect("auto")
+            if j == 0:
+                ax.set_ylabel("z [mm]")
+            if i == len(names) - 1:
+                ax.set_xlabel("r [mm]")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 @click.command("squeeze")
 @click.option("--fidelity", type=click.Choice(["resolved", "analytic"]), default="resolved",
               show_default=True, help="resolved: OpenFOAM (smcSqueezeFoam); analytic: closed form.")
@@ -111,11 +157,13 @@ def plot_force_gap(path: str | Path, gap: np.ndarray, force: np.ndarray, ref_gap
 @click.option("--h-end", "h_end", type=float, required=True, help="Final gap, m.")
 @click.option("--R0", "R0", type=float, required=True, help="Charge radius at h0, m.")
 @click.option("--speed", type=float, required=True, help="Closing speed, m/s.")
-@click.option("--charge", type=click.Choice(["fill", "spread"]), default=None,
-              help="fill: the charge fills the platens (R = R0); spread: free front (VoF). "
-                   "Default: fill for a Newtonian run, spread with --material.")
+@click.option("--charge", type=click.Choice(["fill", "spread", "vof"]), default=None,
+              help="fill: the charge fills the platens (R = R0); spread: the mesh spreads with "
+                   "the charge, free front at its rim (R = R0 √(h0/h)); vof: charge disc inside "
+                   "larger platens, front captured with VoF against air (qualitative: its "
+                   "contact line lags). Default: fill for a Newtonian run, spread with --material.")
 @click.option("--platen-radius", type=float, default=None,
-              help="Domain radius for a spreading charge, m (default 1.15 R0 √(h0/h_end)).")
+              help="Platen radius of a --charge vof run, m (default 1.15 R0 √(h0/h_end)).")
 @click.option("--density", type=float, default=None, help="Charge density, kg/m³ (default card or 1900).")
 @click.option("--no-friction", is_flag=True, help="Switch the fibre-network friction off.")
 @click.option("--no-evolution", is_flag=True, help="Freeze the mesostructure (C = 0).")
@@ -156,10 +204,11 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         raise InputError("--charge fill: the visco-friction model needs a spreading charge; "
                          "use --charge spread (default with --material) or --no-friction")
     rho = density if density is not None else (float(card.density) if card is not None else 1900.0)
-    if not fill and platen_radius is None:
+    if charge == "vof" and platen_radius is None:
         platen_radius = 1.15 * R0 * math.sqrt(h0 / h_end) if h_end > 0 and h0 > 0 else None
     setup = SqueezeSetup(mu=visc, h0=h0, h_end=h_end, R0=R0, speed=speed, density=rho,
-                         platen_radius=None if fill else platen_radius, friction=friction,
+                         platen_radius=platen_radius if charge == "vof" else None,
+                         spread=charge == "spread", friction=friction,
                          cells_gap=cells_gap, cells_radial=cells_radial, steps=steps)
     ref_card = card if friction is not None else None
     evolution = friction.evolution if friction is not None else False
@@ -194,7 +243,7 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
                     "case_dir": str(Path(case_dir).resolve()),
                     "case_foam": str((Path(case_dir) / "case.foam").resolve()),
                     "cells": setup.n_radial * setup.cells_gap, "parallel": parallel})
-        if setup.free_surface or friction is not None:
+        if setup.free_surface or setup.spread or friction is not None:
             out["diagnostics"] = squeeze_diagnostics(setup, case_dir)
         if vtk:
             from smcflow.foam.results import foam_to_vtk
@@ -215,4 +264,12 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
                        ref_force, label="closed form" if fidelity == "analytic" else "smcSqueezeFoam",
                        ref_label="Stefan's law" if ref_card is None else "Eq. (4.12)")
         click.echo(f"wrote {plot_out}")
+        if fidelity == "resolved" and friction is not None:
+            from smcflow.foam.squeeze import write_times
+            wt = write_times(case_dir)
+            pick = [wt[k] for k in sorted({0, len(wt) // 2, len(wt) - 1})]
+            names = ("pSeg", "phiFibre") if friction.segregation else ("pSeg", "M")
+            fp = plot_fields(Path(plot_out).with_name(Path(plot_out).stem + "_fields.png"), setup,
+                             case_dir, pick, names)
+            click.echo(f"wrote {fp}")
     return 0

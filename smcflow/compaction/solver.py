@@ -137,7 +137,7 @@ class CompactionResult:
 
 
 def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
-            top_clearance: float = 0.0, max_events: int | None = None, refactor_every: int = 96,
+            top_clearance: float = 0.0, max_events: int | None = None, refactor_every: int | None = None,
             progress: bool = False, mesh: ContactMesh | None = None, release: bool = True,
             bond_touching: bool = False) -> CompactionResult:
     """Compact a bulky stack between flat platens up to the volume fraction ``phi_target``.
@@ -156,8 +156,9 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
         Initial gap over the stack, m (0 = bulky state, platen on the highest bundles).
     max_events : int, optional
         Stop with :class:`ConvergenceError` beyond this number of events (default 50 per row).
-    refactor_every : int
-        Largest border of the updated factorisation before refactorising.
+    refactor_every : int, optional
+        Largest border of the updated factorisation before refactorising (default 96 for the
+        shear model, 16 for bending/Timoshenko, whose operator is less well conditioned).
     progress : bool
         Show a tqdm bar over φ.
     mesh : ContactMesh, optional
@@ -189,6 +190,8 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
     rec_tau = [float(mesh.tau(p)) for p in rec]
     rec_tau[0] = max(rec_tau[0], 0.0)
+    if refactor_every is None:
+        refactor_every = 96 if model.kind == "shear" else 16
     gs, ei = model.rigidities(stack.width, stack.thickness)
     cs = ContactSpace(mesh, gs, ei, model.rigid_modes)
     nc, nn, nb = mesh.n_constraints, mesh.n_nodes, mesh.n_bundles

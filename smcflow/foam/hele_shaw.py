@@ -281,6 +281,9 @@ def _plate_outline(notch: bool) -> Outline:
 def _check_scene(scene: MouldScene, mesh: PlaneMesh, fractions: list[np.ndarray]) -> None:
     """Refuse scenes the solver cannot answer, with the reason and the fix."""
     mould = scene.mould
+    if not scene.material.mu > 0:
+        raise InputError(f"material {scene.material.name}: the gap-averaged flow needs a viscosity mu > 0 "
+                         f"(Pa s), got {scene.material.mu!r}")
     for k, (c, f) in enumerate(zip(scene.charges, fractions), start=1):
         name = f"charge {k} ({c.outline.name})"
         v = c.outline.vertices

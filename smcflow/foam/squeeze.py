@@ -48,7 +48,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["FrictionSetup", "SqueezeSetup", "SqueezeResult", "SOLVER", "template_dir",
            "write_squeeze_case", "run_squeeze", "read_squeeze_result", "read_squeeze_log",
-           "squeeze_diagnostics"]
+           "squeeze_diagnostics", "read_internal_field", "write_times"]
 
 #: The project's OpenFOAM application for squeeze flows (solvers/smcSqueezeFoam).
 SOLVER = "smcSqueezeFoam"
@@ -495,3 +495,33 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
         out["fibre_volume_drift"] = float(Vf[-1] / Vf[0] - 1.0) if Vf[0] > 0 else 0.0
         out["phi_fibre_range"] = [float(log["min_phi_fibre"].min()), float(log["max_phi_fibre"].max())]
     return out
+
+
+def write_times(case_dir: str | Path) -> list[float]:
+    """Write times of a (reconstructed) case, without the initial time."""
+    from smcflow.foam.results import time_dirs
+
+    return [t for t, d in time_dirs(Path(case_dir)) if t > 0 and (d / "U").is_file()]
+
+
+def read_internal_field(case_dir: str | Path, time: float, name: str) -> np.ndarray:
+    """Cell values of an ASCII scalar field written by the solver, at full precision.
+
+    (foamToVTK's float32 output is for plots; identities like p_seg = (M + 1) e^(−M) are
+    checked on these.) A ``uniform`` field is returned as a one-element array.
+    """
+    from smcflow.foam.results import time_dirs
+
+    match = [d for t, d in time_dirs(Path(case_dir)) if abs(t - time) <= 1e-9 * max(1.0, abs(time))]
+    if not match:
+        raise InputError(f"read_internal_field: no time {time:g} in {case_dir}")
+    f = match[0] / name
+    if not f.is_file():
+        raise InputError(f"read_internal_field: field {name} not written at {time:g} in {case_dir}")
+    text = f.read_text()
+    i = text.index("internalField")
+    entry = text[i:i + 200].split(";")[0]
+    if "nonuniform" not in entry:
+        return np.array([float(entry.split()[-1])])
+    body = text[i:].split("(", 1)[1].split(")", 1)[0]
+    return np.array([float(x) for x in body.split()])

@@ -87,11 +87,18 @@ def stack_bundles(x: np.ndarray, y: np.ndarray, theta: np.ndarray, length: np.nd
     n = x.size
     if n == 0:
         raise InputError("n: expected at least one bundle, got an empty set")
-    length = np.asarray(length, dtype=float) * np.ones(n)
-    width = np.asarray(width, dtype=float) * np.ones(n)
-    thickness = np.asarray(thickness, dtype=float) * np.ones(n)
-    if not (y.size == theta.size == length.size == n):
-        raise InputError("bundles: x, y, theta and length must have the same number of entries")
+    dims = {}
+    for nm, a in (("length", length), ("width", width), ("thickness", thickness)):
+        a = np.asarray(a, dtype=float)
+        if a.ndim == 0:
+            a = np.full(n, float(a))
+        if a.shape != (n,):
+            raise InputError(f"{nm}: expected a number or {n} values (one per bundle), got shape {a.shape}")
+        dims[nm] = a
+    length, width, thickness = dims["length"], dims["width"], dims["thickness"]
+    if not (y.size == theta.size == n):
+        raise InputError(f"bundles: x, y and theta must have the same number of entries, got "
+                         f"{n}, {y.size}, {theta.size}")
     _check_bundles(x, y, theta, length, size)
     for nm, a in (("width", width), ("thickness", thickness)):
         if not np.all(np.isfinite(a)) or np.any(a <= 0):

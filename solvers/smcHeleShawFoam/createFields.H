@@ -17,6 +17,12 @@ IOdictionary smcProperties
 
 // Viscosity mu of the compound, Pa s (Eq. (4.12))
 const scalar mu(readScalar(smcProperties.lookup("mu")));
+if (mu <= 0)
+{
+    FatalIOErrorInFunction(smcProperties)
+        << "mu = " << mu << " Pa s: the gap flow needs a viscosity > 0"
+        << exit(FatalIOError);
+}
 // Friction parameter times mesostructure stiffness H K, Pa s (Eq. (4.11))
 const scalar HK(readScalar(smcProperties.lookup("HK")));
 // Evolution coefficient C (Eq. (4.16)); d eps# = -alpha r C d eps (Eq. (5.4))

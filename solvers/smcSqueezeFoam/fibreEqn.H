@@ -11,12 +11,12 @@
     const volScalarField& pSeg = pSegPtr();
 
     // Packing limit: bundles cannot occupy more than phiMax of the charge, so a
-    // compacted network is carried by the flow, pSeg_t = pSeg (1 - (phi_c/phiMax)^8)+
+    // compacted network is carried by the flow, pSeg_t = pSeg (1 - (phi_c/phiMax)^4)+
     const volScalarField phiCharge(phiFibre/max(alpha1, smallAlpha));
     const volScalarField pSegT
     (
         "pSegTransport",
-        pSeg*max(1 - pow(phiCharge/phiMax, 8), dimensionedScalar("zero", dimless, Zero))
+        pSeg*max(1 - pow(phiCharge/phiMax, 4), dimensionedScalar("zero", dimless, Zero))
     );
     const surfaceScalarField pSegf(fvc::interpolate(pSegT));
     const surfaceScalarField meshPhi(fvc::meshPhi(U));
