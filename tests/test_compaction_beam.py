@@ -61,11 +61,14 @@ def test_closed_form_flexibility_is_clamped_inverse(model, section):
     vi = np.arange(1, s.size) * d - d  # V DoFs among the free ones
     ref = flex[np.ix_(vi, vi)]
     mine = cantilever_flexibility(s[1:, None], s[None, 1:], gs, ei)
-    assert np.allclose(mine, ref, rtol=1e-9, atol=0)
+    # the reference inverts the clamped K, whose condition number is ~(l/l_e)^4 ~ 1e9 for pure
+    # bending: the inversion itself is only good to ~1e-7 there
+    tol = 1e-6 if m.kind == "bending" else 1e-9
+    assert np.allclose(mine, ref, rtol=tol, atol=0)
     if d == 2:
         ti = vi + 1
         rot = cantilever_rotation(s[1:, None], s[None, 1:], ei)
-        assert np.allclose(rot, flex[np.ix_(ti, vi)], rtol=1e-9, atol=1e-9 * np.abs(rot).max())
+        assert np.allclose(rot, flex[np.ix_(ti, vi)], rtol=tol, atol=tol * np.abs(rot).max())
 
 
 def three_point_stack(a=0.01, b=0.02, e=1e-4, w=1e-3):

@@ -123,3 +123,10 @@ def test_lagrangian_populations():
 def test_invalid_input_names_the_parameter(call, word):
     with pytest.raises(InputError, match=word):
         call()
+
+
+def test_uniform_alpha_small_gamma_series_is_continuous():
+    assert g.angular_factor_uniform(0.0) == 0.0  # aligned
+    below, above = g.angular_factor_uniform(0.9999e-4), g.angular_factor_uniform(1.0001e-4)
+    assert below == pytest.approx(np.pi / 3 * 0.9999e-4, rel=1e-8)
+    assert above / below == pytest.approx(1.0001 / 0.9999, rel=1e-8)

@@ -84,12 +84,16 @@ def test_auto_picks_closed_form_for_homogeneous_radial_squeeze(tmp_path):
 def test_auto_speed_profile_goes_gap_averaged(tmp_path):
     s = load_scene(squeeze_scene(tmp_path, press="speed_profile = [[6e-3, 1e-3], [2e-3, 0.2e-3]]"))
     c = choose_fidelity(s)
-    assert c.level == "hele-shaw" and "speed profile" in c.reason
+    assert c.level == "hele-shaw" and "speed profile" in c.reason and "diagnostic" not in c.reason
 
 
-def test_auto_segregation_goes_gap_averaged(tmp_path):
+def test_auto_segregation_transport_goes_resolved(tmp_path):
+    """Only the gap-resolved solver transports φ with 1 − p_seg; the gap-averaged one says so."""
     c = choose_fidelity(load_scene(squeeze_scene(tmp_path, seg="true")))
-    assert c.level == "hele-shaw" and "segregation" in c.reason
+    assert c.level == "resolved" and "segregation" in c.reason
+    (tmp_path / "p.toml").write_text(PLATE.format(w=0.2))      # segregation on by default, not radial
+    c = choose_fidelity(load_scene(tmp_path / "p.toml"))
+    assert c.level == "hele-shaw" and "diagnostic" in c.reason
 
 
 def test_auto_front_reaching_the_rim_goes_gap_averaged(tmp_path):
@@ -335,6 +339,13 @@ def test_gap_averaged_level_results_folder_and_closed_form(tmp_path):
     out = tmp_path / "hs"
     assert s["fidelity_used"] == "hele-shaw" and s["fidelity_reason"] == "requested"
     assert Path(s["files"]["case_foam"]).is_file() and len(s["files"]["vtk"]) >= 2
+    import pyvista
+
+    reader = pyvista.OpenFOAMReader(str(out / "case" / "case.foam"))      # DIR/case: ParaView's entry point
+    reader.set_active_time_value(reader.time_values[-1])
+    fields = reader.read()["internalMesh"].cell_data
+    assert {"pSeg", "alpha", "phiB"} <= set(fields.keys())
+    assert (out / "vtk").is_dir()
     for f in ("force_gap.png", "fill_pattern.png", "pseg_map.png", "phi_map.png"):
         assert (out / "plots" / f).stat().st_size > 10_000, f      # real plots, not empty frames
     a = run_scene(p, tmp_path / "an", progress=False, level="analytic")

@@ -2,9 +2,10 @@
 gap-resolved solver's within 3 % (issue 8). One resolved case, on a coarse wedge mesh.
 
 Scene: LF-SMC-30 card (Table 4.2 means), disc R0 = 50 mm, h0 = 6.4 mm → 3.2 mm at 0.5 mm/s,
-platens 90 mm (beyond the final front R0√2 = 70.7 mm), friction on with the mesostructure frozen
-(C = 0: Eq. (4.12) with constant μ#), segregation off; resolved on the spreading wedge mesh,
-20 cells across the gap and 1 mm radially (measured here: within 1 % of the closed form).
+platens 90 mm (beyond the final front R0√2 = 70.7 mm), friction and evolution on (Eq. (4.12) with
+ε# evolving by (5.3)-(5.4)), segregation off; resolved on the spreading wedge mesh, 20 cells across
+the gap and 1 mm radially. (With 6 cells across the gap the resolved evolution is off by several %:
+benchmarks/results/fidelity_table_evolution.md.)
 """
 from __future__ import annotations
 
@@ -34,7 +35,6 @@ final_gap = 3.2e-3
 [material]
 card = "smcflow:LF-SMC-30"
 segregation = false
-evolution = false
 
 [numerics]
 cells_gap = 20
@@ -65,5 +65,6 @@ def test_auto_closed_form_equals_resolved_within_3_percent(tmp_path):
     sel = r["t_s"] > 0
     Fa = np.interp(r["gap_m"][sel][::-1], a["gap_m"][::-1], a["force_N"][::-1])[::-1]
     dev = r["force_N"][sel] / Fa - 1
+    print(f"max |F_resolved / F_closed_form - 1| = {np.max(np.abs(dev)):.4f}")
     assert np.max(np.abs(dev)) < 0.03, dev
     assert res["max_force_N"] == pytest.approx(auto["max_force_N"], rel=0.03)

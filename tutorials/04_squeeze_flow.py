@@ -18,7 +18,7 @@ read back with pyvista's ``OpenFOAMReader`` to check that all fields are there.
 Outputs under ``results/tutorial_04/``: ``force_<material>.png``, ``segregation_fields.png``,
 ``segregation_force.png``, ``summary.json`` and the cases.
 
-Run: ``.venv/bin/python tutorials/04_squeeze_flow.py [--cells-gap 12] [--out results/tutorial_04]``
+Run: ``.venv/bin/python tutorials/04_squeeze_flow.py [--cells-gap 16] [--out results/tutorial_04]``
 (about 1–2 min on 2 cores).
 """
 from __future__ import annotations
@@ -52,7 +52,7 @@ def material(key):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/tutorial_04")
-    ap.add_argument("--cells-gap", type=int, default=12)
+    ap.add_argument("--cells-gap", type=int, default=16)
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -126,7 +126,7 @@ def angular_factor_uniform(gamma: float) -> float:
     """
     gamma = _check_gamma(gamma)
     if gamma < 1e-4:  # series: (2γ − sin 2γ) ≈ (2γ)³/6, avoids cancellation
-        return float(np.pi * (8 * gamma ** 3 / 6 - 32 * gamma ** 5 / 120) / (4 * gamma ** 2))
+        return float(np.pi * (gamma / 3 - gamma ** 3 / 15))
     return float(np.pi * (2 * gamma - np.sin(2 * gamma)) / (4 * gamma ** 2))
 
 

@@ -38,17 +38,14 @@ def plot_layer_profile(stacks: Stack | Sequence[Stack], path: str | Path | None 
     -------
     matplotlib Axes
     """
-    import matplotlib
-    if ax is None:
-        matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: leaves the user's backend alone
 
     if isinstance(stacks, Stack):
         stacks = [stacks]
     if len(stacks) == 0:
         raise InputError("stacks: expected at least one stack to plot")
     if ax is None:
-        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax = Figure(figsize=(6, 3.5)).subplots()
     e = float(stacks[0].thickness.max())
     profiles = [layer_profile(s) for s in stacks]
     H = max(p.size for p in profiles)
@@ -67,7 +64,7 @@ def plot_layer_profile(stacks: Stack | Sequence[Stack], path: str | Path | None 
         v = float(np.mean(projected_area(s0) * s0.thickness))
         h = bulky_thickness(s0.n, v, s0.size, phi)
         nz = bundles_per_layer(s0.n, e, h)
-        ax.plot([0, h * 1e3, h * 1e3], [nz, nz, 0], color="k", lw=1.2, label=f"bulky stack, Eq. (2.34)")
+        ax.plot([0, h * 1e3, h * 1e3], [nz, nz, 0], color="k", lw=1.2, label="bulky stack, Eq. (2.34)")
     ax.set_xlabel("z (mm)")
     ax.set_ylabel("bundles per layer N(z)")
     ax.set_title(title or f"N = {s0.n}, L = {s0.size * 1e3:g} mm, {len(stacks)} realization(s)")

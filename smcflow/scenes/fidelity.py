@@ -10,9 +10,11 @@ Three levels share one material model (thesis §4.3.5.2, §5.2) and all reduce t
     segregation transport (the fibre fraction stays uniform), a charge that never reaches the
     platen rim, and a thin charge (lubrication: R/h ≥ :data:`THIN_RATIO`).
 ``hele-shaw``
-    The gap-averaged solver: any planar mould and charges, walls, weld lines, speed profiles,
-    segregation; valid while the charge is thin, ℓ/h ≥ :data:`THIN_RATIO` with the in-plane
-    length ℓ = 2A/P (= R for a disc, the half-side for a square).
+    The gap-averaged solver: any planar mould and charges, walls, weld lines, speed profiles;
+    valid while the charge is thin, ℓ/h ≥ :data:`THIN_RATIO` with the in-plane length ℓ = 2A/P
+    (= R for a disc, the half-side for a square). Its p_seg is a diagnostic field: φ moves with
+    the mean flow (docs/model_hele_shaw.md §7), so a radial squeeze with segregation transport
+    goes to the resolved solver.
 ``resolved``
     The gap-resolved solver (an axisymmetric wedge: one disc charge centred between larger disc
     platens, constant speed): when the through-thickness flow matters, ℓ/h < :data:`THIN_RATIO`.
@@ -121,6 +123,8 @@ def choose_fidelity(scene: Scene, level: str | None = None) -> FidelityChoice:
     failed = [f"{k}: {rules[k][1]}" for k in ("radial", "constant speed", "homogeneous", "free front", "thin")
               if not rules[k][0]]
     where = f"{scene.source}: " if scene.source else ""
+    resolved_ok = all(rules[k][0] for k in ("radial", "constant speed", "free front"))
+    resolved_why = [f"{k}: {rules[k][1]}" for k in ("radial", "constant speed", "free front") if not rules[k][0]]
     if level == "analytic":
         if not analytic_ok:
             raise InputError(f"{where}[fidelity] level = 'analytic' needs the homogeneous radial squeeze; "
@@ -130,9 +134,9 @@ def choose_fidelity(scene: Scene, level: str | None = None) -> FidelityChoice:
         reason = "requested"
         if not rules["thin"][0]:
             reason += f" (warning: {rules['thin'][1]}: the gap-averaged model is approximate here)"
+        if scene.material.segregation:
+            reason += " (note: at this level p_seg is diagnostic; φ moves with the mean flow)"
         return FidelityChoice("hele-shaw", reason, table)
-    resolved_ok = all(rules[k][0] for k in ("radial", "constant speed", "free front"))
-    resolved_why = [f"{k}: {rules[k][1]}" for k in ("radial", "constant speed", "free front") if not rules[k][0]]
     if level == "resolved":
         if not resolved_ok:
             raise InputError(f"{where}[fidelity] level = 'resolved': the gap-resolved solver runs the axisymmetric "
@@ -142,10 +146,16 @@ def choose_fidelity(scene: Scene, level: str | None = None) -> FidelityChoice:
     if analytic_ok:
         return FidelityChoice("analytic", "homogeneous radial squeeze at constant speed with a free front "
                               f"and {rules['thin'][1]}: the closed form Eq. (4.12)/(4.13) is exact", table)
+    if scene.material.segregation and resolved_ok:
+        return FidelityChoice("resolved", "segregation transport on (the fibre fraction moves with the flowing "
+                              "fraction 1 - p_seg, Eq. (5.2)): only the gap-resolved solver transports it "
+                              "(the gap-averaged one carries φ with the mean flow)", table)
     if rules["thin"][0]:
-        return FidelityChoice("hele-shaw", "thin in-plane scene (" + rules["thin"][1] + ") that is not the "
-                              "homogeneous radial squeeze (" + failed[0].split(": ", 1)[1] + "): gap-averaged solver",
-                              table)
+        reason = ("thin in-plane scene (" + rules["thin"][1] + ") that is not the homogeneous radial squeeze ("
+                  + failed[0].split(": ", 1)[1] + "): gap-averaged solver")
+        if scene.material.segregation:
+            reason += "; note: at this level p_seg is a diagnostic field and φ moves with the mean flow"
+        return FidelityChoice("hele-shaw", reason, table)
     if not resolved_ok:
         raise InputError(f"{where}the through-thickness flow matters ({rules['thin'][1]}) but the gap-resolved "
                          "solver runs only the axisymmetric squeeze (" + "; ".join(resolved_why) + "); set "

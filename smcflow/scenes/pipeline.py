@@ -7,7 +7,8 @@ saying which and why), runs it with live progress and leaves in ``out_dir``::
     summary.json      fidelity_used, fidelity_reason, max_force_N, seconds, descriptors, ...
     force.csv         t_s, gap_m, force_N, front_m, ...
     plots/            force_gap.png, fill_pattern.png, pseg_map.png, phi_map.png
-    vtk/, case/       VTK for ParaView, and the OpenFOAM case with case/case.foam
+    vtk/, case/       VTK for ParaView, and the OpenFOAM case with case/case.foam (links to the
+                      level's own folder, e.g. hele-shaw/case)
     material.toml     the material card used
     scene.toml        the scene as given
     run.log           what happened
@@ -19,6 +20,7 @@ OpenFOAM run continues from its last write time with ``resume=True``.
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import sys
 import time
@@ -201,10 +203,15 @@ def _finish(out: Path, scene: Scene, state: dict, res: LevelResult, log, seconds
     files = write_plots(out, res, scene, state["level"]) if scene.outputs.plots else []
     case_foam = None
     if res.case_dir is not None:
-        cf = Path(res.case_dir) / "case.foam"
+        case = Path(res.case_dir)
+        cf = case / "case.foam"
         if not cf.is_file():
             cf.touch()
         case_foam = str(cf)
+        # the results folder's own entry points: DIR/case/case.foam and DIR/vtk, whatever the level
+        for link, target in ((out / "case", case), (out / "vtk", case / "VTK")):
+            if target.is_dir() and not link.exists() and link.resolve() != target.resolve():
+                link.symlink_to(os.path.relpath(target, out))
     summary = {
         "scene": scene.name,
         "scene_file": str(scene.source) if scene.source else None,

@@ -1,0 +1,172 @@
+"""Event-driven compaction: KKT invariants at stored states, agreement with a general QP solver
+(OSQP) at 5 platen positions, the listing's path as a special case, bad input, VTK and CLI."""
+import json
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from smcflow.compaction import BeamModel, build_mesh, bundle_stiffness, compact
+from smcflow.errors import InputError
+from smcflow.mesostructure import generate_stack
+from smcflow.mesostructure.stack import Stack
+
+RATIOS = (1.6, 2.2, 2.8, 3.4, 4.0)  # φ/φ* of the 5 sampled states (φ* ≈ 4.3 % here)
+MODELS = {"shear": BeamModel("shear", 1e9), "timoshenko": BeamModel("timoshenko", 1e9, 5.625e12)}
+
+
+@pytest.fixture(scope="module")
+def small_stack():
+    # 60 bundles of 25 mm on a 30 mm torus (~the density of the thesis' 600 bundles on 50 mm × 0.6)
+    return generate_stack(60, 25e-3, 1e-3, 0.1e-3, 30e-3, seed=3)
+
+
+@pytest.fixture(scope="module")
+def tiny_stack():
+    # small enough for OSQP at 1e-13 tolerances in a few seconds
+    return generate_stack(30, 20e-3, 1e-3, 0.1e-3, 24e-3, seed=5)
+
+
+def phis(stack):
+    phi0 = build_mesh(stack).phi(0.0)
+    return [r * phi0 for r in RATIOS]
+
+
+@pytest.fixture(scope="module", params=list(MODELS))
+def run(request, small_stack):
+    model = MODELS[request.param]
+    return small_stack, model, compact(small_stack, model, 0.25, record_phi=phis(small_stack))
+
+
+@pytest.fixture(scope="module", params=list(MODELS))
+def tiny_run(request, tiny_stack):
+    model = MODELS[request.param]
+    return tiny_stack, model, compact(tiny_stack, model, 4.4 * build_mesh(tiny_stack).phi(0.0),
+                                      record_phi=phis(tiny_stack))
+
+
+def assembled(mesh, model, stack):
+    gs, ei = model.rigidities(stack.width, stack.thickness)
+    blocks = [sp.csr_matrix(bundle_stiffness(model, mesh.node_s[mesh.bundle_start[b]:mesh.bundle_start[b + 1]],
+                                             gs[b], ei[b])) for b in range(mesh.n_bundles)]
+    return sp.block_diag(blocks, format="csc"), mesh.constraint_matrix(model.dofs_per_node)
+
+
+def full_u(state, model):
+    d = model.dofs_per_node
+    u = np.zeros(d * state.deflection.size)
+    u[::d] = state.deflection
+    if d == 2:
+        u[1::2] = state.rotation
+    return u
+
+
+def test_kkt_at_every_stored_state(run):
+    """K u = Cᵀ f, g ≥ 0, f ≥ 0, g·f = 0, each to 1e-9 relative (K assembled from the elements)."""
+    stack, model, res = run
+    K, C = assembled(res.mesh, model, stack)
+    e = float(stack.thickness.max())
+    assert np.allclose([s.phi for s in res.states], phis(stack) + [0.25], rtol=1e-12)
+    for st in res.states:
+        f = st.force
+        fmax = f.max()
+        assert fmax > 0
+        ctf = C.T @ f
+        u = full_u(st, model)
+        assert np.abs(K @ u - ctf).max() <= 1e-9 * np.abs(ctf).max()
+        assert st.gap.min() >= -1e-9 * e
+        assert f.min() >= -1e-9 * fmax
+        assert np.abs(st.gap * f).max() <= 1e-9 * e * fmax
+        # the resultant on the top platen equals the one on the bottom platen
+        kinds = res.mesh.con_kind
+        assert f[kinds == 2].sum() == pytest.approx(f[kinds == 0].sum(), rel=1e-9)
+
+
+def test_path_agrees_with_osqp(tiny_run):
+    """At the 5 sampled platen positions, OSQP on min ½uᵀKu s.t. g(u, τ) ≥ 0 gives the same energy
+    (1e-7 relative) and forces (1e-5 of the largest)."""
+    osqp = pytest.importorskip("osqp")
+    stack, model, res = tiny_run
+    K, C = assembled(res.mesh, model, stack)
+    mesh = res.mesh
+    for st in res.states[:5]:
+        lb = -(mesh.con_g0 + mesh.con_rate * st.tau)
+        prob = osqp.OSQP()
+        prob.setup(P=sp.triu(K, format="csc"), q=np.zeros(K.shape[0]), A=C.tocsc(), l=lb, u=np.full(lb.size, np.inf),
+                   eps_abs=1e-13, eps_rel=1e-13, max_iter=100000, polishing=True, verbose=False)
+        sol = prob.solve()
+        e_qp = 0.5 * sol.x @ (K @ sol.x)
+        u = full_u(st, model)
+        e_ev = 0.5 * u @ (K @ u)
+        assert e_ev == pytest.approx(e_qp, rel=1e-7)
+        assert np.abs(-sol.y - st.force).max() <= 1e-5 * st.force.max()
+
+
+def test_release_matters_and_listing_path_costs_energy(small_stack):
+    """The listing's rule (touching rows bonded, never released) is a special case of the solver:
+    no release, tensile forces appear, and its state stores more energy than the exact minimiser."""
+    model = MODELS["shear"]
+    exact = compact(small_stack, model, 0.15)
+    listing = compact(small_stack, model, 0.15, release=False, bond_touching=True)
+    assert exact.releases > 0 and listing.releases == 0
+    assert listing.final.force.min() < 0 <= exact.final.force.min() + 1e-9 * exact.final.force.max()
+    K, _ = assembled(exact.mesh, model, small_stack)
+    e_exact = 0.5 * exact.final.deflection @ (K @ exact.final.deflection)
+    e_list = 0.5 * listing.final.deflection @ (K @ listing.final.deflection)
+    assert e_exact < e_list
+    # force balance of the platens holds on both paths
+    assert exact.final.platen_force > 0 and listing.final.platen_force > 0
+
+
+def test_event_records(run):
+    stack, model, res = run
+    assert res.events == res.tau.size == res.phi.size == res.platen_force.size == res.active.size
+    assert np.all(np.diff(res.tau) >= 0)
+    assert np.allclose(res.phi, res.mesh.phi(res.tau))
+    assert res.final.phi == pytest.approx(0.25, rel=1e-12)
+    assert res.contacts.min() >= 0 and res.active[-1] > 0
+
+
+def test_bad_input(small_stack):
+    model = MODELS["shear"]
+    phi0 = build_mesh(small_stack).phi(0.0)
+    with pytest.raises(InputError, match="phi_target.*bulky"):
+        compact(small_stack, model, 0.5 * phi0)
+    with pytest.raises(InputError, match="phi_target"):
+        compact(small_stack, model, 1.2)
+    lonely = Stack(x=np.array([0.01, 0.02]), y=np.array([0.01, 0.03]), theta=np.zeros(2), length=np.full(2, 5e-3),
+                   width=np.full(2, 1e-3), thickness=np.full(2, 1e-4), size=0.05, pairs=np.zeros((0, 2), int),
+                   points=np.zeros((0, 2)), abscissae=np.zeros((0, 2)), layer=np.zeros(2, int))
+    with pytest.raises(InputError, match="no crossings"):
+        compact(lonely, model, 0.3)
+    with pytest.raises(InputError, match="model"):
+        compact(small_stack, "shear", 0.3)
+
+
+def test_vtk_export(tmp_path, small_stack):
+    meshio = pytest.importorskip("meshio")
+    from smcflow.compaction.vtk import write_vtk
+    res = compact(small_stack, MODELS["shear"], 0.12)
+    path = write_vtk(tmp_path / "stack.vtu", small_stack, res.final)
+    m = meshio.read(path)
+    forces = np.concatenate([np.asarray(b) for b in m.cell_data["contact_force"]])
+    assert forces.max() == pytest.approx(res.final.contact_forces.max(), rel=1e-12)
+    assert np.sum(forces > 0) == res.final.contact_forces.size
+    with pytest.raises(InputError, match="vtu"):
+        write_vtk(tmp_path / "stack.txt", small_stack, res.final)
+
+
+def test_cli_json(tmp_path):
+    from click.testing import CliRunner
+    from smcflow.cli.compact import command
+    out = CliRunner().invoke(command, ["--n", "60", "--size", "0.03", "--phi-target", "0.15", "--seed", "3", "--json",
+                                       "--vtk", str(tmp_path / "c.vtu")])
+    assert out.exit_code == 0, out.output
+    d = json.loads(out.output)
+    for key in ("events", "phi_initial", "phi_final", "active_contacts", "mean_contact_force_N",
+                "mean_contact_force_theory_N", "ks_exponential", "dofs", "seconds"):
+        assert key in d
+    assert d["phi_final"] == pytest.approx(0.15)
+    assert (tmp_path / "c.vtu").exists()
+    bad = CliRunner().invoke(command, ["--model", "timoshenko", "--n", "60", "--size", "0.03", "--json"])
+    assert bad.exit_code != 0 and "young" in str(bad.exception)
