@@ -68,3 +68,21 @@ def test_auto_closed_form_equals_resolved_within_3_percent(tmp_path):
     print(f"max |F_resolved / F_closed_form - 1| = {np.max(np.abs(dev)):.4f}")
     assert np.max(np.abs(dev)) < 0.03, dev
     assert res["max_force_N"] == pytest.approx(auto["max_force_N"], rel=0.03)
+
+
+@pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
+def test_parallel_ranks_scale_out_a_single_case(tmp_path):
+    """[numerics] parallel = 2 runs the resolved case through OpenFOAM's own MPI decomposition and
+    gives the serial force within 0.5 % (coarse mesh: 6 cells across the gap, 3 mm radially)."""
+    text = textwrap.dedent(SCENE).replace("cells_gap = 20", "cells_gap = 6").replace("cell_size = 1e-3",
+                                                                                      "cell_size = 3e-3")
+    runs = {}
+    for n in (1, 2):
+        p = tmp_path / f"p{n}.toml"
+        p.write_text(text.replace("[numerics]", f"[numerics]\nparallel = {n}\nsteps = 20"))
+        s = run_scene(p, tmp_path / f"out{n}", progress=False, level="resolved")
+        assert s["results"]["parallel"] == n
+        runs[n] = _force(tmp_path / f"out{n}")
+    assert len(runs[1]["force_N"]) == len(runs[2]["force_N"])
+    assert np.max(np.abs(runs[2]["force_N"] / runs[1]["force_N"] - 1)) < 0.005
+    assert (tmp_path / "out2" / "case" / "processor0").is_dir()     # it really ran decomposed

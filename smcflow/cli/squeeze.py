@@ -171,7 +171,7 @@ def plot_fields(path: str | Path, setup, case_dir: str | Path, times, names=("pS
 @click.option("--cells-gap", type=int, default=20, show_default=True, help="Cells across the gap.")
 @click.option("--cells-radial", type=int, default=None, help="Cells along the radius.")
 @click.option("--steps", type=int, default=40, show_default=True,
-              help="Time steps over the stroke (charge filling the platens).")
+              help="Time steps over the stroke (fixed Δt; VoF runs adapt Δt to the Courant number).")
 @click.option("--parallel", type=int, default=1, show_default=True, help="MPI ranks.")
 @click.option("--case", "case_dir", type=click.Path(file_okay=False), default="squeeze_case",
               show_default=True, help="OpenFOAM case folder (kept).")

@@ -308,7 +308,8 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             cand = np.flatnonzero((gap <= band) | cs.is_active)
             budget = band
         # stop/record points come first when reached before the event
-        while ir < len(rec_tau) and rec_tau[ir] <= tau + step:
+        tau_event = tau + step
+        while ir < len(rec_tau) and rec_tau[ir] <= tau_event:
             d = rec_tau[ir] - tau
             if d > 0:
                 kr.advance(cand, gap, gap_rate, act, lam, lam_rate, d)
@@ -322,13 +323,13 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
         if row < 0:
             raise ConvergenceError("no further contact event and the target is not reached: the stack "
                                    "offers no resistance (check the stack)")
-        d = step
+        d = tau_event - tau
         if d > 0:
             kr.advance(cand, gap, gap_rate, act, lam, lam_rate, d)
             modes += mode_rate * d
-            tau += d
+            tau = tau_event
             budget -= d * bound
-        if d > tiny:
+        if step > tiny:
             zero_steps = 0
             if toggles:
                 frozen[list(toggles)] = False

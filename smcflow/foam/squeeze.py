@@ -152,9 +152,6 @@ class SqueezeSetup:
         Cells along the radius (default: keeps cells about as long as 4 gap cells at h0).
     wedge_deg : float
         Total wedge angle, degrees.
-    geometry : str
-        ``"wedge"``: axisymmetric wedge (default); ``"3d"``: full 3D quarter disc (O-grid of a
-        square core and two curved blocks, symmetry planes x = 0 and y = 0).
     steps : int
         Time steps of the stroke without VoF (fixed Δt).
     courant : float
@@ -162,7 +159,9 @@ class SqueezeSetup:
     writes : int
         Number of field write times over the stroke.
     air_mu, air_density : float
-        The second phase (with a free front).
+        The second phase (VoF only). ``air_mu`` None: μ/1000 — not air's 1.8e-5 Pa·s, whose
+        contrast of 1e8 stalls the creeping-flow iteration at the front; the air's pressure
+        drop stays ~1e-3 of the charge's either way.
     """
 
     mu: float
@@ -177,11 +176,10 @@ class SqueezeSetup:
     cells_gap: int = 10
     cells_radial: int | None = None
     wedge_deg: float = 2.0
-    geometry: str = "wedge"
     steps: int = 100
     courant: float = 0.5
     writes: int = 8
-    air_mu: float = 1.8e-5
+    air_mu: float | None = None
     air_density: float = 1.2
 
     def __post_init__(self) -> None:
@@ -191,7 +189,8 @@ class SqueezeSetup:
         _positive("R0 (charge radius, m)", self.R0)
         _positive("speed (closing speed, m/s)", self.speed)
         _positive("density (kg/m3)", self.density)
-        _positive("air_mu (Pa·s)", self.air_mu)
+        if self.air_mu is not None:
+            _positive("air_mu (Pa·s)", self.air_mu)
         _positive("air_density (kg/m3)", self.air_density)
         if self.h_end >= self.h0:
             raise InputError(f"h_end: expected a final gap smaller than h0 = {self.h0} m, got {self.h_end} m")
@@ -209,11 +208,6 @@ class SqueezeSetup:
         if self.cells_radial is not None and (int(self.cells_radial) != self.cells_radial
                                               or self.cells_radial < 2):
             raise InputError(f"cells_radial: expected an integer >= 2, got {self.cells_radial!r}")
-        if self.geometry not in ("wedge", "3d"):
-            raise InputError(f"geometry: expected 'wedge' or '3d', got {self.geometry!r}")
-        if self.geometry == "3d" and self.platen_radius is not None:
-            raise InputError("geometry '3d': the VoF front (platen_radius) is written for the wedge "
-                             "only; use spread=True or the charge filling the platens")
         if not 0 < float(self.wedge_deg) <= 10:
             raise InputError(f"wedge_deg: expected an angle in (0, 10] degrees, got {self.wedge_deg!r}")
         if int(self.steps) != self.steps or self.steps < 2:
@@ -221,6 +215,11 @@ class SqueezeSetup:
         if int(self.writes) != self.writes or self.writes < 1:
             raise InputError(f"writes: expected an integer >= 1, got {self.writes!r}")
         _positive("courant", self.courant)
+
+    @property
+    def air_viscosity(self) -> float:
+        """Viscosity of the second (air) phase, Pa·s."""
+        return float(self.air_mu) if self.air_mu is not None else 1e-3 * self.mu
 
     @property
     def free_surface(self) -> bool:
@@ -248,7 +247,7 @@ class SqueezeSetup:
     @property
     def wedge_fraction(self) -> float:
         """Fraction of the full disc that the mesh covers (force scaling)."""
-        return 0.25 if self.geometry == "3d" else float(self.wedge_deg) / 360.0
+        return float(self.wedge_deg) / 360.0
 
     def with_mesh(self, cells_gap: int, cells_radial: int | None = None) -> "SqueezeSetup":
         """The same squeeze on another mesh."""
@@ -302,60 +301,6 @@ def _wedge_block_mesh(setup: SqueezeSetup) -> dict:
     return block_mesh_dict(verts, blocks, patches)
 
 
-def _quarter_disc_block_mesh(setup: SqueezeSetup) -> dict:
-    """blockMeshDict data of a 3D quarter disc: square core + two curved blocks (O-grid).
-
-    Core side a = 0.55 R; ``n`` cells along the core side (≈ the radial count of the wedge
-    times 0.55), the outer blocks take the rest of the radius.
-    """
-    R = setup.domain_radius
-    h = setup.h0
-    a = 0.55 * R
-    c = R / math.sqrt(2.0)
-    n_core = max(2, int(round(0.55 * setup.n_radial)))
-    n_out = max(2, setup.n_radial - n_core)
-    nz = setup.cells_gap
-    base = [(0, 0), (a, 0), (a * 0.92, a * 0.92), (0, a), (R, 0), (c, c), (0, R)]
-    verts = np.array([[x, y, 0.0] for x, y in base] + [[x, y, h] for x, y in base])
-    top = 7
-    blocks = [
-        {"vertices": (0, 1, 2, 3, 0 + top, 1 + top, 2 + top, 3 + top), "cells": (n_core, n_core, nz)},
-        {"vertices": (1, 4, 5, 2, 1 + top, 4 + top, 5 + top, 2 + top), "cells": (n_out, n_core, nz)},
-        {"vertices": (3, 2, 5, 6, 3 + top, 2 + top, 5 + top, 6 + top), "cells": (n_core, n_out, nz)},
-    ]
-    m = (R * math.cos(math.pi / 8), R * math.sin(math.pi / 8))   # arc mid-points at 22.5°, 67.5°
-    m2 = (m[1], m[0])
-    edges = []
-    for k in (0, top):
-        z = 0.0 if k == 0 else h
-        edges.append(f"arc {4 + k} {5 + k} ({float(m[0])!r} {float(m[1])!r} {z!r})")
-        edges.append(f"arc {5 + k} {6 + k} ({float(m2[0])!r} {float(m2[1])!r} {z!r})")
-    patches = {
-        "top": ("wall", [(0 + top, 1 + top, 2 + top, 3 + top), (1 + top, 4 + top, 5 + top, 2 + top),
-                         (3 + top, 2 + top, 5 + top, 6 + top)]),
-        "bottom": ("wall", [(0, 3, 2, 1), (1, 2, 5, 4), (3, 6, 5, 2)]),
-        "outlet": ("patch", [(4, 5, 5 + top, 4 + top), (5, 6, 6 + top, 5 + top)]),
-        "symY": ("symmetryPlane", [(0, 1, 1 + top, 0 + top), (1, 4, 4 + top, 1 + top)]),
-        "symX": ("symmetryPlane", [(0, 0 + top, 3 + top, 3), (3, 3 + top, 6 + top, 6)]),
-    }
-    return block_mesh_dict(verts, blocks, patches, edges=edges)
-
-
-def _fields_3d(case: Path) -> None:
-    """Replace the wedge's front/back/axis conditions by the quarter disc's symmetry planes."""
-    from smcflow.foam.dictionary import read_foam_dict
-
-    for name in ("U", "p", "alpha.charge"):
-        pf = read_foam_dict(case / "0" / name)
-        bf = pf["boundaryField"]
-        for k in ("front", "back", "axis"):
-            if k in bf:
-                del bf[k]
-        bf["symX"] = {"type": "symmetryPlane"}
-        bf["symY"] = {"type": "symmetryPlane"}
-        pf.writeFile()
-
-
 def _initial_alpha(setup: SqueezeSetup) -> np.ndarray:
     """Charge fraction per cell: the disc r < R0, exact area fraction in the straddling cells.
 
@@ -394,11 +339,7 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
         shutil.rmtree(case)
     shutil.copytree(template_dir(), case)
 
-    if setup.geometry == "3d":
-        write_foam_dict(case / "system" / "blockMeshDict", _quarter_disc_block_mesh(setup))
-        _fields_3d(case)
-    else:
-        write_foam_dict(case / "system" / "blockMeshDict", _wedge_block_mesh(setup))
+    write_foam_dict(case / "system" / "blockMeshDict", _wedge_block_mesh(setup))
 
     T = setup.stroke_time
     if setup.free_surface:
@@ -415,7 +356,7 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
 
     update_foam_dict(case / "constant" / "transportProperties", {
         "charge": {"nu": setup.mu / setup.density, "rho": setup.density},
-        "air": {"nu": setup.air_mu / setup.air_density, "rho": setup.air_density},
+        "air": {"nu": setup.air_viscosity / setup.air_density, "rho": setup.air_density},
     })
 
     fr: dict = {"active": friction is not None}

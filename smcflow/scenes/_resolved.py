@@ -146,7 +146,7 @@ def _field_stats(vtks: dict) -> dict:
         return {}
     m = meshio.read(list(vtks.values())[-1])
     out = {}
-    for k in ("pSeg", "epsHash", "phi", "M"):
+    for k in ("pSeg", "epsHash", "phiFibre", "phi", "M"):
         if k in m.cell_data:
             v = np.concatenate([np.asarray(b, float) for b in m.cell_data[k]])
             v = v[np.isfinite(v)] if k == "M" else v

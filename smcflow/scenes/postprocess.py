@@ -131,7 +131,12 @@ def _tri(ax, maps, name, label, plt, vmin=None, vmax=None):
         v = np.linalg.norm(v, axis=1)
     v = np.where(np.isfinite(v), v, np.nan)
     fill = maps["fields"].get("alpha.charge")
-    tri = mtri.Triangulation(x, y)
+    try:
+        tri = mtri.Triangulation(x, y)
+    except (RuntimeError, ValueError):      # degenerate point set: plain markers instead
+        sc = ax.scatter(x, y, c=v, s=6, cmap="viridis", vmin=vmin, vmax=vmax)
+        plt.colorbar(sc, ax=ax, label=label)
+        return
     if fill is not None:
         f = np.asarray(fill, float)
         tri.set_mask(f[tri.triangles].mean(axis=1) < 0.5)
@@ -160,6 +165,14 @@ def field_maps(res: LevelResult, index: int = -1) -> dict | None:
     pts = np.asarray(m.points, float)
     span = pts.max(axis=0) - pts.min(axis=0)
     ax = np.sort(np.argsort(span)[::-1][:2])
+    # a thin wedge about the z axis: every point within a few degrees of the x–z plane, x ≥ 0
+    tol = 1e-9 * max(span.max(), 1e-300)
+    wedge = bool(span[2] > 0 and np.all(pts[:, 0] >= -tol)
+                 and np.all(np.abs(pts[:, 1]) <= 0.1 * pts[:, 0] + tol))
+    if wedge and tuple(ax) == (0, 1):
+        # an axisymmetric wedge about z: map in the r–z plane (r = √(x² + y²))
+        pts = np.column_stack([np.hypot(pts[:, 0], pts[:, 1]), np.zeros(len(pts)), pts[:, 2]])
+        ax = np.array([0, 2])
     fields = {}
     if m.cell_data:
         xyz = np.concatenate([pts[block.data].mean(axis=1) for block in m.cells])
@@ -172,10 +185,10 @@ def field_maps(res: LevelResult, index: int = -1) -> dict | None:
                 fields[k] = np.asarray(v)
     xy = xyz[:, ax]
     # one name per quantity whatever the level wrote: fill fraction, bundle fraction
-    for alias, name in (("alpha", "alpha.charge"), ("phiB", "phi")):
+    for alias, name in (("alpha", "alpha.charge"), ("phiB", "phi"), ("phiFibre", "phi")):
         if alias in fields and name not in fields:
             fields[name] = fields[alias]
-    names = "xyz"
+    names = "rxz" if tuple(ax) == (0, 2) and wedge else "xyz"
     planar = tuple(ax) == (0, 1)
     return {"x": xy[:, 0], "y": xy[:, 1], "fields": fields, "file": str(vtks[index]), "planar": planar,
-            "axes": (f"{names[ax[0]]} (m)", f"{names[ax[1]]} (m)")}
+            "axes": (f"{names[ax[0]]} (m)", f"{names[ax[1]]} (m)") if names == "xyz" else ("r (m)", "z (m)")}
