@@ -73,7 +73,7 @@ def test_auto_closed_form_equals_resolved_within_3_percent(tmp_path):
 @pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
 def test_parallel_ranks_scale_out_a_single_case(tmp_path):
     """[numerics] parallel = 2 runs the resolved case through OpenFOAM's own MPI decomposition and
-    gives the serial force within 0.5 % (coarse mesh: 6 cells across the gap, 3 mm radially)."""
+    gives the serial force within 0.5 % (coarse mesh: 6 cells across the gap, 3 mm radially, 20 steps)."""
     text = textwrap.dedent(SCENE).replace("cells_gap = 20", "cells_gap = 6").replace("cell_size = 1e-3",
                                                                                       "cell_size = 3e-3")
     runs = {}

@@ -11,8 +11,8 @@ bending series, Eq. (3.33):
 
 (the thesis prints all the signs as "+"; integrating (3.30) gives alternating signs, checked here
 against the closed form). The series converges for Ψ < λ. Numerically, (3.31) is evaluated as
-(λ⁻¹ − 1) + arctan(Ψ(λ − 1)/(λ + Ψ²))/Ψ, which has no cancellation between the two arctan for
-large Ψ; for Ψ ≤ λ/2 the series is used instead (the closed form loses ~ε/Ψ² there). Both agree
+δΨ²/(λ(λ + Ψ²)) + (arctan x − x)/Ψ, δ = 1 − λ, x = Ψ(λ − 1)/(λ + Ψ²) (the same expression
+regrouped: no cancellation for large Ψ nor for λ → 1); for Ψ ≤ λ/2 the series is used instead (the closed form loses ~ε/Ψ² there). Both agree
 to 1e-12 where both are valid (tests). f# = 0 for λ ≥ 1 (no contact force below φ*).
 SI units: forces in N.
 """
@@ -48,15 +48,23 @@ def _check(lam, psi):
     return lam, psi
 
 
+def _atan_minus_x(x):
+    """arctan(x) − x without cancellation for small |x|."""
+    x = np.asarray(x, float)
+    small = np.abs(x) < 1e-2
+    x2 = x * x
+    ser = x * x2 * (-1 / 3 + x2 * (1 / 5 + x2 * (-1 / 7 + x2 / 9)))
+    return np.where(small, ser, np.arctan(x) - x)
+
+
 def _series(lam, psi, terms=200):
     """Σ (−Ψ²)ⁿ (λ^{−(3+2n)} − 1)/(3+2n), summed until the terms vanish (Ψ < λ)."""
     q = -(psi * psi)
     out = np.zeros(np.broadcast(lam, psi).shape)
     qn = np.ones_like(out)
     lam = np.broadcast_to(lam, out.shape)
-    inv = 1.0 / lam
-    # λ^{-(3+2n)} − 1 computed as expm1 for accuracy near λ = 1
-    ln_inv = np.log(inv)
+    # λ^{-(3+2n)} − 1 computed as expm1(−p log1p(λ − 1)) for accuracy near λ = 1
+    ln_inv = -np.log1p(np.broadcast_to(lam, out.shape) - 1.0)
     for n in range(terms):
         p = 3 + 2 * n
         term = qn * np.expm1(p * ln_inv) / p
@@ -85,9 +93,13 @@ def normalized_mean_force(lam, psi):
     clo = comp & ~ser
     if np.any(clo):
         l, p = lam_b[clo], psi_b[clo]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            bend = np.where(np.isinf(p), 0.0, np.arctan(p * (l - 1.0) / (l + p * p)) / p)
-        out[clo] = (1.0 / l - 1.0) + bend
+        d = 1.0 - l
+        # (λ⁻¹ − 1) + arctan(x)/Ψ with x = −Ψ δ/(λ + Ψ²), δ = 1 − λ, regrouped without cancellation:
+        # δΨ²/(λ(λ + Ψ²)) + (arctan x − x)/Ψ
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            frac = np.where(np.isinf(p), d / l, d / (l * (l / (p * p) + 1.0)))
+            rest = np.where(np.isinf(p), 0.0, _atan_minus_x(-p * d / (l + p * p)) / p)
+        out[clo] = frac + rest
     if np.any(ser):
         l, p = lam_b[ser], psi_b[ser]
         out[ser] = p * p * _series(l, p)

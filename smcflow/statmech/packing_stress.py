@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.statmech.mean_force import SERIES_SWITCH, _check, stretch_ratio
+from smcflow.statmech.mean_force import SERIES_SWITCH, _atan_minus_x, _check, stretch_ratio
 
 __all__ = ["normalized_packing_stress", "packing_stress"]
 
@@ -26,7 +26,8 @@ def _series5(lam, psi, terms=200):
     q = -(psi * psi)
     out = np.zeros(np.broadcast(lam, psi).shape)
     qn = np.ones_like(out)
-    ln_inv = -np.log(np.broadcast_to(lam, out.shape))
+    # λ^{-(3+2n)} − 1 computed as expm1(−p log1p(λ − 1)) for accuracy near λ = 1
+    ln_inv = -np.log1p(np.broadcast_to(lam, out.shape) - 1.0)
     for n in range(terms):
         p = 5 + 2 * n
         term = qn * np.expm1(p * ln_inv) / p
@@ -48,9 +49,10 @@ def normalized_packing_stress(lam, psi):
     if np.any(clo):
         l, p = lam_b[clo], psi_b[clo]
         shear = np.expm1(-3.0 * np.log(l)) / 3.0
+        d = 1.0 - l
+        # −(λ⁻¹ − 1)/Ψ² + arctan(y)/Ψ³, y = Ψδ/(Ψ² + λ), regrouped: −δ/(λ(Ψ² + λ)) + (arctan y − y)/Ψ³
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            rest = np.where(np.isinf(p), 0.0,
-                            -(1.0 / l - 1.0) / p ** 2 + np.arctan(p * (1.0 - l) / (p * p + l)) / p ** 3)
+            rest = np.where(np.isinf(p), 0.0, -d / (l * (p * p + l)) + _atan_minus_x(p * d / (p * p + l)) / p ** 3)
         out[clo] = shear + rest
     if np.any(ser):
         l, p = lam_b[ser], psi_b[ser]

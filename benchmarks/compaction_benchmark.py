@@ -1,0 +1,150 @@
+"""Compaction benchmark, side by side with the thesis listing (and fibermat when available).
+
+Runs, in one process tree on this machine:
+  1. the listing (../shared/baselines/thesis_appendix_I.py) on its own 600 bundles, shear, 4 % -> 30 %;
+  2. the listing on OUR 600 (and 100) bundles with --reduction 0 (every crossing, like smcflow);
+  3. smcflow on the same bundles: exact path (release) and the listing's rule
+     (release=False, bond_touching=True, the listing's 2-thickness top clearance) to compare the
+     φ path and the mean force;
+  4. Timoshenko Ψ = 0.3: the listing (--young 5.625e12) for --timo-iters events, smcflow to the φ
+     it reached and to 30 %;
+  5. fibermat 1.0.12 in /work/fibermat-venv (subprocess) if that venv exists;
+  6. scale: shear to 30 % for N in --scale (L = 50 mm √(N/600)), time vs N and fitted exponent.
+Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
+
+Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
+FIBERMAT_PY = Path("/work/fibermat-venv/bin/python")
+RESULTS = ROOT / "benchmarks" / "results"
+sys.path.insert(0, str(ROOT))
+
+from smcflow.compaction import BeamModel, build_mesh, compact  # noqa: E402
+from smcflow.mesostructure import generate_stack  # noqa: E402
+
+E_TIMO = 5.625e12  # Ψ = (e/l)√(E/G) = 0.3
+
+
+def listing(args: list[str], dump: str | None = None) -> dict:
+    cmd = [sys.executable, str(LISTING), "--json", *args] + (["--dump", dump] if dump else [])
+    t = time.perf_counter()
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    d = json.loads(out.stdout.strip().splitlines()[-1])
+    d["wall_s"] = time.perf_counter() - t
+    return d
+
+
+def ours(stack, model, phi, **kw) -> tuple[dict, object]:
+    t = time.perf_counter()
+    r = compact(stack, model, phi, **kw)
+    wall = time.perf_counter() - t
+    f = r.final.force
+    return dict(wall_s=wall, events=r.events, releases=r.releases, active=int(r.active[-1]),
+                contacts=int(r.contacts[-1]), mean_contact_force=float(r.final.contact_forces.mean()),
+                refactorizations=r.refactorizations, dofs=int(model.dofs_per_node * r.mesh.n_nodes),
+                maxrss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024), r
+
+
+def compare_with_listing(n: int, tmp: Path) -> dict:
+    s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
+    npz = tmp / f"b{n}.npz"
+    np.savez(npz, x=s.x, y=s.y, theta=s.theta, length=s.length)
+    dump = str(tmp / f"f{n}.npz")
+    base = listing(["--input", str(npz), "--reduction", "0", "--phimax", "0.3"], dump)
+    d = np.load(dump)
+    # the listing's top platen starts 2 thicknesses above the stack and its φ ignores it:
+    # compare at the same platen travel τ = H (1 − φ0/φ_final)
+    H, e = s.height, 1e-4
+    tau = H * (1 - base["phi0"] / base["phi_final"])
+    mesh = build_mesh(s, 2 * e)
+    phit = float(mesh.phi(tau))
+    model = BeamModel("shear", 1e9)
+    lst, rl = ours(s, model, phit, mesh=mesh, release=False, bond_touching=True)
+    exa, rx = ours(s, model, phit, mesh=mesh)
+    fb = d["contact_forces"]
+    thr = 1e-9 * fb.max()
+    fl = rl.final.force[rl.final.force > thr]
+    fx = rx.final.force[rx.final.force > thr]
+    pb = np.unique(np.round(d["phi_events"], 9))
+    pl = np.unique(np.round(base["phi0"] * H / (H - rl.tau), 9))
+    common = np.intersect1d(pb, pl).size
+    own, _ = ours(s, model, 0.3)
+    return dict(n=n, listing=base, smcflow_listing_rule=lst, smcflow_exact=exa, smcflow_exact_own_phi=own,
+                mean_force_listing=float(fb[fb > thr].mean()), mean_force_smcflow_listing_rule=float(fl.mean()),
+                mean_force_smcflow_exact=float(fx.mean()),
+                rel_diff_listing_rule=float(fl.mean() / fb[fb > thr].mean() - 1),
+                rel_diff_exact=float(fx.mean() / fb[fb > thr].mean() - 1),
+                phi_path_distinct_listing=int(pb.size), phi_path_distinct_ours=int(pl.size), phi_path_common=int(common),
+                speedup_same_problem=base["wall_s"] / own["wall_s"])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="100 bundles only, no 5000-bundle scale run")
+    ap.add_argument("--skip-listing", action="store_true")
+    ap.add_argument("--timo-iters", type=int, default=1500)
+    ap.add_argument("--scale", type=int, nargs="*", default=[600, 1200, 2400, 5000])
+    a = ap.parse_args()
+    out: dict = dict(machine=dict(cpus=os.cpu_count(), load=os.getloadavg()))
+    tmp = Path(tempfile.mkdtemp())
+    ns = [100] if a.quick else [100, 600]
+    if not a.skip_listing:
+        out["listing_default_600"] = listing(["--n", "600", "--phimax", "0.3"])
+        out["compare"] = [compare_with_listing(n, tmp) for n in ns]
+        s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
+        npz = tmp / "b600.npz"
+        np.savez(npz, x=s.x, y=s.y, theta=s.theta, length=s.length)
+        tl = listing(["--input", str(npz), "--reduction", "0", "--young", str(E_TIMO), "--phimax", "0.3",
+                      "--itermax", str(a.timo_iters)])
+        H = s.height
+        tau = H * (1 - tl["phi0"] / tl["phi_final"])
+        mesh = build_mesh(s, 2e-4)
+        to, _ = ours(s, BeamModel("timoshenko", 1e9, E_TIMO), float(mesh.phi(tau)), mesh=mesh)
+        out["timoshenko_equal_phi"] = dict(listing=tl, smcflow=to, speedup=tl["wall_s"] / to["wall_s"])
+    s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
+    out["timoshenko_600_to_30"], _ = ours(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
+    if FIBERMAT_PY.exists():
+        code = ("import time; from fibermat import *; t=time.perf_counter(); "
+                "mat=Mat(600, length=25, width=1, thickness=0.1, size=50, shear=1, tensile=float('inf')); "
+                "net=Net(mat, periodic=True); stack=Stack(net); mesh=Mesh(stack); "
+                "solve(mat, mesh, packing=7.5); print(time.perf_counter()-t)")
+        t = time.perf_counter()
+        p = subprocess.run([str(FIBERMAT_PY), "-c", code], capture_output=True, text=True)
+        out["fibermat"] = dict(wall_s=time.perf_counter() - t, rc=p.returncode, stderr=p.stderr[-500:])
+    else:
+        out["fibermat"] = f"not run: {FIBERMAT_PY} does not exist (create it with pandas<2.2, numpy<2, fibermat==1.0.12)"
+    scale = []
+    for n in ([600, 1200] if a.quick else a.scale):
+        L = 50e-3 * np.sqrt(n / 600)
+        s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0)
+        d, _ = ours(s, BeamModel("shear", 1e9), 0.3)
+        d.update(n=n, size=L)
+        scale.append(d)
+        print(json.dumps(d), flush=True)
+    out["scale"] = scale
+    if len(scale) > 1:
+        x = np.log([d["n"] for d in scale])
+        y = np.log([d["wall_s"] for d in scale])
+        out["scale_exponent"] = float(np.polyfit(x, y, 1)[0])
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
+    print(json.dumps(out, indent=1, default=float))
+
+
+if __name__ == "__main__":
+    main()
