@@ -93,6 +93,11 @@ def compare_with_listing(n: int, tmp: Path) -> dict:
                 speedup_same_problem=base["wall_s"] / own["wall_s"])
 
 
+def _save(out: dict) -> None:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="100 bundles only, no 5000-bundle scale run")
@@ -104,25 +109,36 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp())
     ns = [100] if a.quick else [100, 600]
     if not a.skip_listing:
+        out["compare"] = []
+        for n in ns:
+            out["compare"].append(compare_with_listing(n, tmp))
+            _save(out)
         out["listing_default_600"] = listing(["--n", "600", "--phimax", "0.3"])
-        out["compare"] = [compare_with_listing(n, tmp) for n in ns]
+        out["speedup_vs_listing_default"] = (out["listing_default_600"]["wall_s"]
+                                             / out["compare"][-1]["smcflow_exact_own_phi"]["wall_s"])
+        _save(out)
         s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
         npz = tmp / "b600.npz"
         np.savez(npz, x=s.x, y=s.y, theta=s.theta, length=s.length)
-        tl = listing(["--input", str(npz), "--reduction", "0", "--young", str(E_TIMO), "--phimax", "0.3",
+        # the listing's Timoshenko branch builds a dense N × N diagonal (102 GiB with every crossing
+        # of 600 bundles): it can only run with its default reduction (crossings < 20 layers apart);
+        # smcflow keeps every crossing, a larger problem
+        tl = listing(["--input", str(npz), "--young", str(E_TIMO), "--phimax", "0.3",
                       "--itermax", str(a.timo_iters)])
         H = s.height
         tau = H * (1 - tl["phi0"] / tl["phi_final"])
         mesh = build_mesh(s, 2e-4)
         to, _ = ours(s, BeamModel("timoshenko", 1e9, E_TIMO), float(mesh.phi(tau)), mesh=mesh)
         out["timoshenko_equal_phi"] = dict(listing=tl, smcflow=to, speedup=tl["wall_s"] / to["wall_s"])
+        _save(out)
     s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
     out["timoshenko_600_to_30"], _ = ours(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
+    _save(out)
     if FIBERMAT_PY.exists():
-        code = ("import time; from fibermat import *; t=time.perf_counter(); "
-                "mat=Mat(600, length=25, width=1, thickness=0.1, size=50, shear=1, tensile=float('inf')); "
+        code = ("import time; import numpy as np; from fibermat import *; t=time.perf_counter(); "
+                "mat=Mat(600, length=25, width=1, thickness=0.1, size=50, shear=1, tensile=np.inf); "
                 "net=Net(mat, periodic=True); stack=Stack(net); mesh=Mesh(stack); "
-                "solve(mat, mesh, packing=7.5); print(time.perf_counter()-t)")
+                "solve(Timoshenko(mesh), packing=7.5, verbose=False); print(time.perf_counter()-t)")
         t = time.perf_counter()
         p = subprocess.run([str(FIBERMAT_PY), "-c", code], capture_output=True, text=True)
         out["fibermat"] = dict(wall_s=time.perf_counter() - t, rc=p.returncode, stderr=p.stderr[-500:])
@@ -135,14 +151,15 @@ def main() -> None:
         d, _ = ours(s, BeamModel("shear", 1e9), 0.3)
         d.update(n=n, size=L)
         scale.append(d)
+        out["scale"] = scale
+        _save(out)
         print(json.dumps(d), flush=True)
     out["scale"] = scale
     if len(scale) > 1:
         x = np.log([d["n"] for d in scale])
         y = np.log([d["wall_s"] for d in scale])
         out["scale_exponent"] = float(np.polyfit(x, y, 1)[0])
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
+    _save(out)
     print(json.dumps(out, indent=1, default=float))
 
 

@@ -18,23 +18,31 @@ def node_rates(node_force, bundle_start, node_s, gs, ei, mode_rate, blen, out):
     """Deflection of every node, w = G F + a0 + a1 s/l per bundle, in O(n) by prefix sums.
 
     G is the clamped flexibility: a/(GS) + a²(3b − a)/(6EI), a = min(s_i, s_j), b = max.
+    Unloaded, unmoved bundles are skipped (zero). Returns ``out``; ``out_max`` via node_rates_max.
     """
     nb = bundle_start.size - 1
     for b in range(nb):
         i0, i1 = bundle_start[b], bundle_start[b + 1]
-        inv_gs = 1.0 / gs[b]
-        inv_ei6 = 1.0 / (6.0 * ei[b])
-        # suffix sums of F and F s over j > i
+        a0 = mode_rate[b, 0]
+        a1 = mode_rate[b, 1] / blen[b]
         q0 = 0.0
         q1 = 0.0
+        loaded = False
         for k in range(i0, i1):
-            q0 += node_force[k]
-            q1 += node_force[k] * node_s[k]
+            f = node_force[k]
+            if f != 0.0:
+                loaded = True
+            q0 += f
+            q1 += f * node_s[k]
+        if not loaded:
+            for k in range(i0, i1):
+                out[k] = a0 + a1 * node_s[k]
+            continue
+        inv_gs = 1.0 / gs[b]
+        inv_ei6 = 1.0 / (6.0 * ei[b])
         p1 = 0.0
         p2 = 0.0
         p3 = 0.0
-        a0 = mode_rate[b, 0]
-        a1 = mode_rate[b, 1] / blen[b]
         for k in range(i0, i1):
             f = node_force[k]
             s = node_s[k]

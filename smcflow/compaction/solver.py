@@ -27,9 +27,20 @@ Rigid modes. A bundle is held only by its contacts, so K has rigid modes; the op
 only the **controlled** ones: translation once the bundle has one active node, rotation (bending,
 Timoshenko) once it has two distinct active nodes. A bundle held at a single node carries no load
 (equilibrium forces its contact force rate to zero) and its rotation is free: its rotation rate is
-set to zero, i.e. it translates with its support. This is the unique choice that neither stores
-energy nor moves the bundle away from its support (the listing's tiny spring instead lets it pivot
-about a point far from the support). A bundle with no active contact does not move.
+set to zero, i.e. it translates with its support (the listing's tiny spring on every DoF instead
+lets it pivot). A bundle with no active contact does not move. Two nodes resting on bundles that
+are themselves held only by this bundle still leave a zero-energy pivot (a mechanism); a vanishing
+regularisation of the rotation rates (1e-10 of the bundle's flexibility scale,
+``_contact_space.ETA_ROTATION``) resolves it the same way, and one step of iterative refinement per
+event (beams only) keeps the determined rates exact. Verified against OSQP on the same QP (tests).
+
+Degenerate points (several rows touching without load) are resolved by Murty's least-index rule;
+a row toggled repeatedly by zero steps triggers a refactorisation (round-off of the updated
+factorisation), and, as a last resort, is held open until the platen moves.
+
+Known limit: the pure Euler–Bernoulli model ("bending") is ill-conditioned on real stacks (nodes
+microns apart make elements of stiffness EI/l_e³ ~ 1e12 × the bundle's): use Timoshenko with a
+small Ψ, as the thesis does for its bending series (Fig. 3.19).
 """
 from __future__ import annotations
 

@@ -1,0 +1,56 @@
+"""Contact-force statistics over 20 realizations at φ = 30 % against Eqs. (3.31) and (3.27).
+
+Realization sizes (chosen for the 8-minute test budget, see benchmarks/results/compaction_benchmark.md):
+
+* shear model: the thesis' own setup, 600 bundles 25 × 1 × 0.1 mm on a 50 mm torus, 20 seeds;
+* Timoshenko Ψ = 0.3 and Ψ = 0.126 (E = 1000 GPa, the thesis' "bending" series, Fig. 3.19):
+  100 bundles on 50 mm, 20 seeds (600-bundle Timoshenko runs take ~1 min each here).
+
+Measured (and pinned below): shear at N = 600 meets the thesis' claim, mean force within 15 % of
+(3.31) with φ* the numerical bulky fraction. The pooled normalised forces are *narrower* than the
+exponential law (coefficient of variation ≈ 0.85 instead of 1, fewer forces above 3 f#), so the
+KS distance is ≈ 0.08, not < 0.05: the exponential law is an approximation of the distribution's
+shape, not exact. With 100 bundles the beam models sit well above (3.31) (≈ 1.6–2.9 ×): small
+stacks are far from the bulky-state scaling (few layers, the thesis' Fig. 3.21 finite-N effect);
+their force distribution is closer to exponential (KS ≈ 0.03–0.08).
+"""
+import numpy as np
+import pytest
+
+from smcflow.compaction import BeamModel, compact
+from smcflow.mesostructure import generate_stack
+from smcflow.statmech import fit_forces, mean_contact_force
+
+L_B, W_B, E_B, G = 25e-3, 1e-3, 0.1e-3, 1e9
+REALIZATIONS = 20
+
+
+def series(n, size, model):
+    ratios, pooled = [], []
+    for seed in range(REALIZATIONS):
+        s = generate_stack(n, L_B, W_B, E_B, size, seed=1000 + seed)
+        r = compact(s, model, 0.30)
+        f = r.final.contact_forces
+        phi0 = float(r.mesh.phi(0.0))
+        e = model.young_modulus if model.kind != "shear" else np.inf
+        ratios.append(f.mean() / mean_contact_force(0.30, phi0, L_B, W_B, E_B, G, e))
+        pooled.append(f / f.mean())
+    return np.array(ratios), fit_forces(np.concatenate(pooled))
+
+
+@pytest.mark.slow
+def test_shear_600_bundles_20_realizations():
+    ratios, fit = series(600, 50e-3, BeamModel("shear", G))
+    assert abs(ratios.mean() - 1) < 0.15, ratios
+    # documented departure from the exponential law: narrower distribution
+    assert fit.ks < 0.10 and 0.75 < fit.cv < 1.0 and fit.tail_fraction < np.exp(-3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("young,band,ks_max", [(5.625e12, (1.3, 2.4), 0.06), (1e12, (1.8, 3.8), 0.12)],
+                         ids=["psi0.3", "psi0.126"])
+def test_timoshenko_100_bundles_20_realizations(young, band, ks_max):
+    ratios, fit = series(100, 50e-3, BeamModel("timoshenko", G, young))
+    # finite-size regime: above (3.31), pinned band (see the module docstring)
+    assert band[0] < ratios.mean() < band[1], ratios
+    assert fit.ks < ks_max
