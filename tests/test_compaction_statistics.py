@@ -4,15 +4,17 @@ Realization sizes (chosen for the 8-minute test budget, see benchmarks/results/c
 
 * shear model: the thesis' own setup, 600 bundles 25 × 1 × 0.1 mm on a 50 mm torus, 20 seeds;
 * Timoshenko Ψ = 0.3 and Ψ = 0.126 (E = 1000 GPa, the thesis' "bending" series, Fig. 3.19):
-  100 bundles on 50 mm, 20 seeds (600-bundle Timoshenko runs take ~1 min each here).
+  150 bundles on 50 mm, 20 seeds (600-bundle Timoshenko runs take ~1 min each here).
 
 Measured (and pinned below): shear at N = 600 meets the thesis' claim, mean force within 15 % of
 (3.31) with φ* the numerical bulky fraction. The pooled normalised forces are *narrower* than the
 exponential law (coefficient of variation ≈ 0.85 instead of 1, fewer forces above 3 f#), so the
 KS distance is ≈ 0.08, not < 0.05: the exponential law is an approximation of the distribution's
-shape, not exact. With 100 bundles the beam models sit well above (3.31) (≈ 1.6–2.9 ×): small
-stacks are far from the bulky-state scaling (few layers, the thesis' Fig. 3.21 finite-N effect);
-their force distribution is closer to exponential (KS ≈ 0.03–0.08).
+shape, not exact. Small stacks sit well above (3.31), and more so for beams: mean/theory ≈ 1.9
+(Ψ = 0.3) and ≈ 2.9 (Ψ = 0.126) with 150 bundles, ≈ 4.8 and ≈ 9.8 with 100 bundles, against 1.18
+for Ψ = 0.3 with 600 bundles (one realization, benchmarks/results/compaction_benchmark.md): the
+finite-N effect of the thesis' Fig. 3.21, much stronger for bending, whose force grows as λ⁻³.
+Their force distribution is close to exponential (KS ≈ 0.02 for Ψ = 0.3).
 """
 import numpy as np
 import pytest
@@ -47,10 +49,10 @@ def test_shear_600_bundles_20_realizations():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("young,band,ks_max", [(5.625e12, (1.3, 2.4), 0.06), (1e12, (1.8, 3.8), 0.12)],
+@pytest.mark.parametrize("young,band,ks_max", [(5.625e12, (1.4, 2.5), 0.05), (1e12, (2.0, 4.0), 0.12)],
                          ids=["psi0.3", "psi0.126"])
-def test_timoshenko_100_bundles_20_realizations(young, band, ks_max):
-    ratios, fit = series(100, 50e-3, BeamModel("timoshenko", G, young))
+def test_timoshenko_150_bundles_20_realizations(young, band, ks_max):
+    ratios, fit = series(150, 50e-3, BeamModel("timoshenko", G, young))
     # finite-size regime: above (3.31), pinned band (see the module docstring)
     assert band[0] < ratios.mean() < band[1], ratios
     assert fit.ks < ks_max

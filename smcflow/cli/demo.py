@@ -1,12 +1,17 @@
 """``smcflow demo``: the embedded default job, end to end.
 
-For now: the Newtonian radial squeeze verification of issue 2. A charge of viscosity
+1. The pipeline (``smcflow run``) on the embedded default scene
+   (``smcflow/data/scenes/demo.toml``): calibration of the shipped example records, the
+   mesostructure descriptors, the model choice and the solver run, into ``--out DIR``
+   (``summary.json``, force history, plots, VTK and ``case.foam``, the material card, a log).
+2. The Newtonian radial squeeze verification of the OpenFOAM backbone, into
+   ``DIR/stefan_verification``. A charge of viscosity
 1000 Pa·s fills circular platens of radius 50 mm; the top platen closes at 1 mm/s from a
 6 mm to a 2 mm gap. The project's solver ``smcSqueezeFoam`` runs the gap-resolved
 axisymmetric case; the platen force from the ``forces`` function object is compared with
 Stefan's law F = 3πμR⁴(−ḣ)/(2h³) (thesis Eq. (4.30)).
 
-Outputs in ``--out DIR``: ``force_vs_gap.png``, ``squeeze.json`` (``gap_m``, ``force_N``,
+Outputs of step 2: ``force_vs_gap.png``, ``squeeze.json`` (``gap_m``, ``force_N``,
 ``reference_force_N``...), the OpenFOAM case ``case/`` with ``case.foam`` (open it in
 ParaView) and its VTK conversion ``case/VTK/``.
 """
@@ -79,14 +84,25 @@ def run_stefan_demo(out: str | Path, *, cells_gap: int = 20, parallel: int = 1,
 @click.command("demo")
 @click.option("--out", "out", type=click.Path(file_okay=False), default="results/demo",
               show_default=True, help="Output folder.")
-@click.option("--cells-gap", type=int, default=20, show_default=True, help="Cells across the gap.")
-@click.option("--parallel", type=int, default=1, show_default=True, help="MPI ranks.")
+@click.option("--cells-gap", type=int, default=20, show_default=True,
+              help="Cells across the gap of the Stefan verification.")
+@click.option("--parallel", type=int, default=1, show_default=True, help="MPI ranks of the Stefan verification.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def command(out, cells_gap, parallel, quiet):
-    """Run the embedded default job (Stefan squeeze verification) end to end."""
-    s = run_stefan_demo(out, cells_gap=cells_gap, parallel=parallel, progress=not quiet)
-    click.echo(f"Stefan squeeze: max |F/F_Stefan - 1| = {100 * s['max_abs_deviation_R_over_h_ge_10']:.3f} % "
+    """Run the embedded default job end to end: the default scene, then the Stefan verification."""
+    from smcflow.scenes import default_scene_path, run_scene
+
+    scene = default_scene_path()
+    click.echo(f"[1/2] pipeline on the embedded default scene {scene}")
+    summary = run_scene(scene, out, progress=not quiet)
+    click.echo(f"      fidelity: {summary.get('fidelity_used')}, max force "
+               f"{summary.get('max_force_N', float('nan')):.4g} N, {summary.get('seconds', float('nan')):.1f} s; "
+               f"results in {out}")
+    click.echo("[2/2] Stefan squeeze verification of the OpenFOAM solver")
+    s = run_stefan_demo(Path(out) / "stefan_verification", cells_gap=cells_gap, parallel=parallel,
+                        progress=not quiet)
+    click.echo(f"      max |F/F_Stefan - 1| = {100 * s['max_abs_deviation_R_over_h_ge_10']:.3f} % "
                f"for R/h >= 10 ({s['cells']} cells)")
-    click.echo(f"plot: {s['plot']}\nParaView: {s['case_foam']}\nVTK: {len(s['vtk'])} times in "
-               f"{Path(s['case_foam']).parent / 'VTK'}\nsummary: {Path(out) / 'squeeze.json'}")
+    click.echo(f"      plot: {s['plot']}\n      ParaView: {s['case_foam']}\n      VTK: {len(s['vtk'])} times in "
+               f"{Path(s['case_foam']).parent / 'VTK'}")
     return 0
