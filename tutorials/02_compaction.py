@@ -75,11 +75,15 @@ def series(name, model, n, size, nreal, out, ax_hist, ax_path):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--smoke", action="store_true", help="tiny sizes, only to check the script runs")
     ap.add_argument("--out", default="results/tutorial02")
     a = ap.parse_args()
     outdir = Path(a.out)
     outdir.mkdir(parents=True, exist_ok=True)
     n, size, nreal = (300, 35.36e-3, 5) if a.quick else (600, 50e-3, 20)
+    if a.smoke:
+        a.quick = True
+        n, size, nreal = 60, 30e-3, 2
     out: dict = {}
     models = {"shear (Fig 3.16)": BeamModel("shear", G),
               "Timoshenko Ψ=0.3 (Fig 3.18)": BeamModel("timoshenko", G, 5.625e12),
@@ -93,7 +97,7 @@ def main():
     shear = BeamModel("shear", G)
     # Fig 3.20: domain size, same areal density as 600 bundles on 50 mm
     rows = []
-    for ratio in ([1.0, 1.5, 2.0] if a.quick else [1.0, 1.5, 2.0, 3.0, 4.0]):
+    for ratio in ([1.2] if a.smoke else [1.0, 1.5, 2.0] if a.quick else [1.0, 1.5, 2.0, 3.0, 4.0]):
         size_ = ratio * L_B
         n_ = int(round(600 * (size_ / 50e-3) ** 2))
         for seed in range(2 if a.quick else 5):
@@ -102,20 +106,20 @@ def main():
     out["fig3_20_domain"] = rows
     # Fig 3.21: number of bundles on 50 mm
     rows = []
-    for n_ in ([100, 300, 600] if a.quick else list(range(50, 801, 50))):
+    for n_ in ([60] if a.smoke else [100, 300, 600] if a.quick else list(range(50, 801, 50))):
         for seed in range(2 if a.quick else 10):
-            r = realization(n_, 50e-3, shear, 200 + seed)
+            r = realization(n_, size if a.smoke else 50e-3, shear, 200 + seed)
             rows.append((n_, r["mean"], r["theory"], r["phi0"]))
     out["fig3_21_number"] = rows
     # Fig 3.22: angular factor α = sin γ (uniform law on [−γ, γ])
     rows = []
-    for gamma in np.arcsin(np.linspace(0.3, 1.0, 4 if a.quick else 8)):
+    for gamma in np.arcsin(np.linspace(0.3, 1.0, 2 if a.smoke else 4 if a.quick else 8)):
         r = realization(n if a.quick else 600, size, shear, 300, gamma=float(gamma))
         rows.append((r["alpha"], r["mean"], r["theory"]))
     out["fig3_22_alpha"] = rows
     # Fig 3.24: Ψ
     rows = []
-    for psi_ in ([0.1, 0.3, 1.0, 3.0] if a.quick else [0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 4.0]):
+    for psi_ in ([0.3, 3.0] if a.smoke else [0.1, 0.3, 1.0, 3.0] if a.quick else [0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 4.0]):
         e_ = G * (psi_ * L_B / E_B) ** 2
         r = realization(n, size, BeamModel("timoshenko", G, e_), 400)
         rows.append((psi_, r["mean"], r["theory"]))
@@ -133,10 +137,11 @@ def main():
     for rpsi in (0.1, 1.0, 3.0, 10.0):
         psi_ = rpsi / r_
         lam = np.minimum(1.0 / (r_ * PHI), 1.0)
-        f = normalized_mean_force(lam, psi_) / r_  # f# ∝ (GSe/l)(...) with l = r w
-        finf = 1.0 / PHI / (1 + 1.0 / rpsi ** 2) if rpsi > 0 else 0.0
-        axs[4].semilogx(r_, f / (f[-1] if f[-1] > 0 else 1.0), label=f"rΨ = {rpsi}")
-        out.setdefault("fig3_25", {})[str(rpsi)] = float(f[-1] / finf) if finf else None
+        f = normalized_mean_force(lam, psi_) / r_  # f# = (GSe/l)(...) with l = r w
+        # f∞: the limit r → ∞ at fixed rΨ, where λ⁻¹ − 1 → φ r and the bending term → φ r/(1 + (rΨ)²)·...;
+        # approximated by the value at the largest r computed (r = 1000)
+        axs[4].semilogx(r_, f / f[-1], label=f"rΨ = {rpsi}")
+        out.setdefault("fig3_25", {})[str(rpsi)] = {"r": [1.0 * x for x in r_[::20]], "f_over_finf": list(f[::20] / f[-1])}
     axs[4].set(xlabel="aspect ratio r", ylabel="f# / f∞ at φ = 30 %")
     axs[4].legend()
     fig.tight_layout()

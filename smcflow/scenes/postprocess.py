@@ -2,7 +2,7 @@
 
 Everything here reads what the run left in the folder (``force.csv``, ``level.json``, the VTK
 files), so a finished run can be post-processed again without re-running it. Plots: force vs
-gap, fill pattern (front over time), p_seg and φ maps at the last write (the fields
+gap, fill pattern (front over time), p_seg and φ maps at three instants (the fields
 ``pSeg``, ``phi`` and ``alpha.charge`` written by the solvers, Eq. (5.2)).
 """
 from __future__ import annotations
@@ -99,17 +99,26 @@ def write_plots(out: Path, res: LevelResult, scene, level: str) -> list[Path]:
     fig.savefig(files[-1], dpi=110)
     plt.close(fig)
 
-    for name, label, fname in (("pSeg", "p_seg = (M+1) exp(-M)", "pseg_map.png"), ("phi", "bundle fraction phi", "phi_map.png")):
-        fig, ax = plt.subplots(figsize=(6.5, 4.8))
-        if maps is not None and name in maps["fields"]:
-            _tri(ax, maps, name, label, plt)
-            if maps["planar"]:
+    # p_seg and φ at three instants of the stroke (a third, two thirds, the end): the regime
+    # can change during the stroke (ε# may evolve to 0, leaving a suspension at the end)
+    n_vtk = len(_vtks(res))
+    picks = sorted({max(n_vtk // 3, 0), max(2 * n_vtk // 3, 0), n_vtk - 1}) if n_vtk else []
+    snaps = [(i, field_maps(res, i)) for i in picks]
+    for name, label, fname, lims in (("pSeg", "p_seg = (M+1) exp(-M)", "pseg_map.png", (0.0, 1.0)),
+                                     ("phi", "bundle fraction phi", "phi_map.png", (None, None))):
+        shown = [(i, mp) for i, mp in snaps if mp is not None and name in mp["fields"]]
+        fig, axes = plt.subplots(1, max(len(shown), 1), figsize=(5.2 * max(len(shown), 1), 4.6), squeeze=False)
+        if not shown:
+            axes[0, 0].text(0.5, 0.5, f"no {name} field written", ha="center", va="center",
+                            transform=axes[0, 0].transAxes)
+        for ax, (i, mp) in zip(axes[0], shown):
+            _tri(ax, mp, name, label, plt, *lims)
+            if mp["planar"]:
                 ax.set_aspect("equal")
-            ax.set_xlabel(maps["axes"][0])
-            ax.set_ylabel(maps["axes"][1])
-        else:
-            ax.text(0.5, 0.5, f"no {name} field written", ha="center", va="center", transform=ax.transAxes)
-        ax.set_title(f"{scene.name}: {label} in the charge (last write)")
+            ax.set_xlabel(mp["axes"][0])
+            ax.set_ylabel(mp["axes"][1])
+            ax.set_title(f"VTK {Path(mp['file']).parent.name}", fontsize=9)
+        fig.suptitle(f"{scene.name}: {label} in the charge")
         fig.tight_layout()
         files.append(pdir / fname)
         fig.savefig(files[-1], dpi=110)

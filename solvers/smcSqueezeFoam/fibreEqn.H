@@ -1,24 +1,27 @@
-// Segregation transport: the fibres move with the flowing fraction (1 - pSeg)
-// of the local states (Eq. (5.2)); segregated fibres follow only the through-
-// thickness compaction u_c = -epsDot (z - z0) e_z of the platens.  Flux of the
-// fibres relative to the mesh:
-//     phiFib = (1 - pSeg) phi_abs + pSeg phi_c - phi_mesh
-// (= (1 - pSeg) phi_rel when the mesh only compacts).  Implicit upwind keeps
-// phi >= 0 and conserves the fibre volume exactly.
+// Segregation transport, bounded in [0, phiMax] and conservative.
+//
+// The fibres move with the flowing fraction (1 - pSeg) of the local states
+// (Eq. (5.2)); the segregated fraction pSeg follows only the through-thickness
+// compaction u_c = -epsDot (z - z0) e_z of the platens:
+//     u_f = (1 - pSeg) u + pSeg u_c = u + pSeg (u_c - u).
+// The fibre flux is split accordingly (docs/model.md, section 4):
+//   1. mixture part   phiMix  = phi_abs - phi_mesh (divergence free):
+//      explicit upwind, a convex combination of old values, so it keeps
+//      0 <= phi <= phiMax by itself;
+//   2. slip part      phiSlip = pSeg_f (phi_c - phi_abs): the segregated fibres
+//      lag behind the matrix.  It is not divergence free (that is the
+//      accumulation), so its face flux is receiver limited,
+//          F = phiSlip phi_donor (1 - phi_acceptor/phiMax)+,
+//      which vanishes as the acceptor cell packs: a packed network is carried
+//      by the flow.  Bounded when the slip Courant number is <= 1.
+// Both parts are face fluxes (what leaves one cell enters its neighbour), sub-
+// cycled so that each Courant number stays <= 0.9: the fibre volume is
+// conserved to round-off.  The same fluxes carry q = phi alpha r.
 {
     volScalarField& phiFibre = phiFibrePtr.ref();
     volScalarField& phiAr = phiArPtr.ref();
     const volScalarField& pSeg = pSegPtr();
 
-    // Packing limit: bundles cannot occupy more than phiMax of the charge, so a
-    // compacted network is carried by the flow, pSeg_t = pSeg (1 - (phi_c/phiMax)^4)+
-    const volScalarField phiCharge(phiFibre/max(alpha1, smallAlpha));
-    const volScalarField pSegT
-    (
-        "pSegTransport",
-        pSeg*max(1 - pow(phiCharge/phiMax, 4), dimensionedScalar("zero", dimless, Zero))
-    );
-    const surfaceScalarField pSegf(fvc::interpolate(pSegT));
     const surfaceScalarField meshPhi(fvc::meshPhi(U));
     surfaceScalarField phiC("phiC", meshPhi);
     if (spreading)
@@ -28,49 +31,113 @@
               *(mesh.Sf() & gapDir);
     }
 
-    surfaceScalarField phiFib
-    (
-        "phiFib",
-        (1 - pSegf)*phiAbs + pSegf*phiC - meshPhi
-    );
-
-    // Fibres do not cross the boundary of the charge: the rim of a spreading
-    // mesh is its free front (the matrix's fountain flow there carries no
-    // fibres out or in), the platens are walls.  Fibre volume is conserved.
-    forAll(phiFib.boundaryField(), patchi)
+    const surfaceScalarField phiMix("phiMix", phiAbs - meshPhi);
+    surfaceScalarField phiSlip("phiSlip", fvc::interpolate(pSeg)*(phiC - phiAbs));
+    forAll(phiSlip.boundaryField(), patchi)
     {
-        if (!phiFib.boundaryField()[patchi].coupled())
+        if (!phiSlip.boundaryField()[patchi].coupled())
         {
-            phiFib.boundaryFieldRef()[patchi] = Zero;
+            phiSlip.boundaryFieldRef()[patchi] = Zero;
         }
     }
+    const surfaceScalarField minusPhiSlip("minusPhiSlip", -phiSlip);
+    const upwind<scalar> donor(mesh, phiSlip);
+    const upwind<scalar> acceptor(mesh, minusPhiSlip);
 
-    fvScalarMatrix phiFibreEqn
-    (
-        fvm::ddt(phiFibre) + fvm::div(phiFib, phiFibre, "div(phiFib,phiFibre)")
-    );
-    phiFibreEqn.solve();
+    const scalar dt = runTime.deltaTValue();
+    const scalarField& Vn = mesh.V().field();
+    const scalarField Vo(mesh.moving() ? scalarField(mesh.V0().field()) : scalarField(Vn));
+
+    // Sub-cycles: Courant numbers sum|flux| dt / V <= 0.9 of both parts
+    const scalarField sumMix(fvc::surfaceSum(mag(phiMix))().primitiveField());
+    const scalarField sumSlip(fvc::surfaceSum(mag(phiSlip))().primitiveField());
+    const scalar courant = gMax(dt*max(sumMix, sumSlip)/min(Vn, Vo));
+    const label nSub = max(1, label(std::ceil(courant/0.9)));
+
+    // Non-coupled boundaries.  Spreading mesh: its rim is the free front,
+    // crossed only by the fountain flow (out mid-gap, back near the platens,
+    // zero net); the fibres it carries out re-enter with the inflow, so
+    // none leave the charge.  Fixed mesh: the rim is an outlet, fibres leave
+    // with the charge, the inflow (air, or none) carries none.
+    auto boundaryFlux = [&](surfaceScalarField& F)
+    {
+        scalar out = 0, in = 0;
+        forAll(F.boundaryField(), patchi)
+        {
+            if (F.boundaryField()[patchi].coupled()) continue;
+            const scalarField& q = phiMix.boundaryField()[patchi];
+            scalarField& Fp = F.boundaryFieldRef()[patchi];
+            forAll(Fp, facei)
+            {
+                if (q[facei] > 0) { out += Fp[facei]; }
+                else { in -= q[facei]; Fp[facei] = 0; }
+            }
+        }
+        if (!spreading) return;
+        reduce(out, sumOp<scalar>());
+        reduce(in, sumOp<scalar>());
+        const scalar cIn = in > VSMALL ? out/in : 0;
+        forAll(F.boundaryField(), patchi)
+        {
+            if (F.boundaryField()[patchi].coupled()) continue;
+            const scalarField& q = phiMix.boundaryField()[patchi];
+            scalarField& Fp = F.boundaryFieldRef()[patchi];
+            forAll(Fp, facei)
+            {
+                if (q[facei] <= 0) { Fp[facei] = cIn*q[facei]; }
+            }
+        }
+    };
+
+    // Net face flux out of each cell
+    auto netOut = [&](const surfaceScalarField& F)
+    {
+        return scalarField(fvc::surfaceIntegrate(F)().primitiveField()*Vn);
+    };
+
+    const dimensionedScalar zero("zero", dimless, Zero);
+    const scalar tau = dt/nSub;
+
+    for (label k = 0; k < nSub; ++k)
+    {
+        const scalarField Vk(Vo + (scalar(k)/nSub)*(Vn - Vo));
+        const scalarField Vk1(Vo + (scalar(k + 1)/nSub)*(Vn - Vo));
+
+        // 1. with the mixture
+        surfaceScalarField Fphi(fvc::flux(phiMix, phiFibre, "div(phiFib,phiFibre)"));
+        surfaceScalarField Fq(fvc::flux(phiMix, phiAr, "div(phiFib,phiAr)"));
+        boundaryFlux(Fphi);
+        boundaryFlux(Fq);
+        phiFibre.primitiveFieldRef() =
+            (phiFibre.primitiveField()*Vk - tau*netOut(Fphi))/Vk1;
+        phiAr.primitiveFieldRef() =
+            (phiAr.primitiveField()*Vk - tau*netOut(Fq))/Vk1;
+        phiFibre.correctBoundaryConditions();
+        phiAr.correctBoundaryConditions();
+
+        // 2. slip of the segregated states, receiver limited at the packing limit
+        const surfaceScalarField room
+        (
+            max(1 - acceptor.interpolate(phiFibre)/phiMax, zero)
+        );
+        const surfaceScalarField Sphi(phiSlip*donor.interpolate(phiFibre)*room);
+        const surfaceScalarField Sq(phiSlip*donor.interpolate(phiAr)*room);
+        phiFibre.primitiveFieldRef() -= tau*netOut(Sphi)/Vk1;
+        phiAr.primitiveFieldRef() -= tau*netOut(Sq)/Vk1;
+        phiFibre.correctBoundaryConditions();
+        phiAr.correctBoundaryConditions();
+    }
 
     // phi alpha r relaxes with the flowing states while in contact, Eq. (5.4):
     // d(phi alpha r)/d eps = -alpha r C (1 - pSeg)
-    const volScalarField::Internal relax
-    (
-        "relax",
-        (1 - pSeg())*alpha1()*pos(epsHash())
-       *(alphaR*Cevol*dEps/runTime.deltaTValue())
-       *dimensionedScalar("perSecond", dimless/dimTime, 1.0)
-    );
-
-    fvScalarMatrix phiArEqn
-    (
-        fvm::ddt(phiAr) + fvm::div(phiFib, phiAr, "div(phiFib,phiAr)")
-     ==
-       -relax
-    );
-    phiArEqn.solve();
+    phiAr.primitiveFieldRef() -=
+        (1 - pSeg.primitiveField())*alpha1.primitiveField()
+       *pos(epsHash.primitiveField())*(alphaR*Cevol*dEps);
     phiAr.max(0.0);
+    phiAr.correctBoundaryConditions();
 
-    Info<< "Fibres: total volume = "
-        << gSum(phiFibre.primitiveField()*mesh.V().field())
-        << " m3, max(phi) = " << max(phiFibre).value() << endl;
+    Info<< "Fibres: " << nSub << " sub-cycles (Courant " << courant
+        << "), total volume = " << gSum(phiFibre.primitiveField()*Vn)
+        << " m3, phi in [" << gMin(phiFibre.primitiveField()) << ", "
+        << gMax(phiFibre.primitiveField()) << "]" << endl;
 }

@@ -34,6 +34,7 @@ Description
 #include "CMULES.H"
 #include "incompressibleTwoPhaseMixture.H"
 #include "OFstream.H"
+#include "upwind.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
