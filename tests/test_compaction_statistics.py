@@ -33,6 +33,10 @@ def series(n, size, model):
         s = generate_stack(n, L_B, W_B, E_B, size, seed=1000 + seed)
         r = compact(s, model, 0.30)
         f = r.final.contact_forces
+        # the invariants hold on every realization too: no tension, no penetration beyond round-off
+        # (measured: 1e-12 e for shear, up to 3e-9 e for Timoshenko after ~5 000 updated events)
+        assert r.final.gap.min() >= -1e-8 * E_B
+        assert r.final.force.min() >= -1e-9 * r.final.force.max()
         phi0 = float(r.mesh.phi(0.0))
         e = model.young_modulus if model.kind != "shear" else np.inf
         ratios.append(f.mean() / mean_contact_force(0.30, phi0, L_B, W_B, E_B, G, e))

@@ -6,7 +6,9 @@
 * long strip in a channel: the plane-strain squeeze law F/W = 8 μ (−ḣ) a³/h³ within 2 %;
 * mesh convergence of the Newtonian disc (RMS error over the stroke falls with refinement);
 * the thesis's plate mould at 5 mm cells: volume conserved to 0.1 %, flow length = V/(W h) to 2 %;
-* two charges that meet (weld line), a short shot, a charge touching the walls.
+* two charges that meet (weld line), a short shot, a charge touching the walls;
+* the resolved solver smcSqueezeFoam on the same squeeze: charge filling the platens (force),
+  and a spreading charge (force 5 %, front radius 2 %, mean p_seg 0.025 absolute).
 """
 from __future__ import annotations
 
@@ -142,7 +144,8 @@ def test_weld_line_short_shot_and_wall_contact(tmp_path):
 def test_gap_averaged_force_matches_the_resolved_solver(tmp_path):
     """Common radial squeeze (R0 = 50 mm filling the platens, 6 → 3 mm at 1 mm/s, Newtonian):
     the gap-averaged force at the states (R0, h, ḣ) vs the resolved solver's, within 5 %
-    (measured 0.7–2.2 %, benchmarks/hele_shaw_vs_resolved.py)."""
+    (measured 0.7–2.2 %; the spreading-charge comparison is the next test and
+    benchmarks/hele_shaw_vs_resolved.py)."""
     from smcflow.foam.squeeze import SqueezeSetup, run_squeeze
 
     card = dataclasses.replace(default_card(), HK=0.0)
@@ -217,3 +220,59 @@ def test_charges_of_different_ply_counts_are_touched_in_turn(tmp_path):
         rtol = 1e-9 if label == 1 else 1e-3
         assert np.allclose(eps[core], math.log(h_contact / 1.5e-3), rtol=rtol), (label, eps[core].min(), eps[core].max())
     assert abs(res.summary["charge_volume_error"]) < 1e-6
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam", "smcSqueezeFoam"])
+def test_spreading_squeeze_matches_the_resolved_solver(tmp_path):
+    """Issue 7, item 3, on a short spreading stroke: disc R0 = 50 mm in larger platens, 6.4 → 5.4 mm
+    at 0.5 mm/s, LF-SMC-30 with H K lowered to 7000 Pa·s and C = 0 so that the regime number is
+    M0 = p_m(0)/τ# ≈ 2–3 and p_seg is informative (with the card's H K, M ≈ 0.01 and p_seg ≈ 1).
+    Resolved: smcSqueezeFoam on its spreading mesh (rim = free front), 8 cells across the gap,
+    40 steps; gap-averaged: quarter disc, 2.5 mm cells. Compared at five gaps after the first 5 %
+    of the stroke:
+
+    * force, gap-averaged vs resolved: 5 % (issue 7; measured 0.6–1.4 %);
+    * front radius, fill-fraction area √(4A/π) vs the resolved wetted platen: 2 % (measured 0.02 %);
+    * charge-mean p_seg (Eq. (5.2)): gap-averaged vs resolved within 0.025 absolute (measured
+      ≤ 0.014, the resolved value is high by the first steps' start-up), gap-averaged vs the
+      disc closed form [2 − (2 + M0) e^(−M0)]/M0 within 0.005 (measured ≤ 0.001);
+    * max p_seg → 1 at the front (p_m → 0) in both: ≥ 0.9 (measured 1.0 and 0.96).
+    """
+    from smcflow.foam.hele_shaw import read_field, time_dirs
+    from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup, run_squeeze, squeeze_diagnostics
+
+    h0, h_end, v = 6.4e-3, 5.4e-3, 0.5e-3
+    card = dataclasses.replace(default_card(), HK=7000.0, C=0.0)
+    s = SqueezeSetup(mu=card.mu, h0=h0, h_end=h_end, R0=R0, speed=v, density=card.density, spread=True,
+                     friction=FrictionSetup.from_card(card, evolution=False, segregation=False),
+                     cells_gap=8, steps=40, writes=1)
+    rs = run_squeeze(s, tmp_path / "resolved", progress=False)
+    d = squeeze_diagnostics(s, rs.case_dir)
+    L = 1.3 * R0 * math.sqrt(h0 / h_end)
+    sc = MouldScene(rectangle(0, 0, L, L, "quarter platen"),
+                    (Charge(sector(0, 0, R0, 0, math.pi / 2, "quarter disc"), plies=1, ply_thickness=h0),),
+                    Press.constant_speed(h0, h_end, v), card, cell_size=2.5e-3, friction="evolving", n_writes=2)
+    hs = run(sc, tmp_path / "gap_averaged", progress=False, vtk=False, plots=False)
+    h = hs.history
+
+    def at(gap_src, y, g):
+        order = np.argsort(gap_src)
+        return float(np.interp(g, np.asarray(gap_src)[order], np.asarray(y)[order]))
+
+    for g in np.linspace(h0 - 0.05 * (h0 - h_end), h_end + 0.05 * (h0 - h_end), 5):
+        F_hs, F_res = at(h["gap"], 4 * h["force"], g), at(rs.gap, rs.force, g)
+        assert F_hs == pytest.approx(F_res, rel=0.05), (g, F_hs, F_res)
+        R_hs = at(h["gap"], np.sqrt(4 * h["contact_area"] / np.pi), g)
+        R_res = at(d["gap_m"], d["front_radius_m"], g)
+        assert R_hs == pytest.approx(R_res, rel=0.02), (g, R_hs, R_res)
+        ps_hs, ps_res = at(h["gap"], h["p_seg_mean"], g), at(d["gap_m"], d["mean_p_seg"], g)
+        R = R0 * math.sqrt(h0 / g)
+        M0 = 3 * card.mu * R**2 / (g**2 * card.HK * card.eps_hash)  # p_m(0)/τ#, Eqs. (4.28), (4.11), (5.1)
+        ps_closed = (2 - (2 + M0) * math.exp(-M0)) / M0
+        assert 0.3 < ps_closed < 0.9  # the regime the check is about: neither all-flowing nor all-stuck
+        assert abs(ps_hs - ps_res) < 0.025, (g, ps_hs, ps_res)
+        assert abs(ps_hs - ps_closed) < 0.005, (g, ps_hs, ps_closed)
+    last = time_dirs(hs.case_dir)[-1]
+    n = hs.summary["n_cells"]
+    alpha, p_seg = (read_field(hs.case_dir, last, f, n) for f in ("alpha", "pSeg"))
+    assert p_seg[alpha > 0].max() >= 0.9 and d["max_p_seg"][-1] >= 0.9

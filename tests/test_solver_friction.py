@@ -29,6 +29,9 @@ def _card(key):
 
 
 #: (series, final gap): Table 4.2 LF-SMC-30 6.4 -> 1.8 mm; Table 4.3 CF-SMC-50 4.4 -> 1.8 mm
+#: packing limit of the bundle fraction (solver default ``friction.phiMax``)
+PHI_MAX = 1.0
+
 CASES = [("LF-SMC-30_0.5mm_s", 1.8e-3), ("CF-SMC-50_0.5mm_s", 1.8e-3)]
 
 
@@ -83,6 +86,8 @@ def test_written_fields_obey_eq_5_2_and_bounds(tmp_path):
         assert ps.min() >= 0 and ps.max() <= 1
         tau = read_internal_field(r.case_dir, t, "tauHash")
         assert np.all(tau >= 0) and np.all(np.isfinite(tau))
+        phi = read_internal_field(r.case_dir, t, "phiFibre")
+        assert phi.min() >= -1e-9 and phi.max() <= PHI_MAX + 1e-6
 
 
 def test_segregation_conserves_fibres_and_makes_a_resin_rich_front(tmp_path):
@@ -97,6 +102,7 @@ def test_segregation_conserves_fibres_and_makes_a_resin_rich_front(tmp_path):
     phi = read_internal_field(r.case_dir, t, "phiFibre").reshape(s.cells_gap, -1)
     ps = read_internal_field(r.case_dir, t, "pSeg").reshape(s.cells_gap, -1)
     phi0 = card.phi
+    assert phi.min() >= -1e-9 and phi.max() <= PHI_MAX + 1e-6   # bounded transport
     assert phi[:, -1].mean() < 0.5 * phi0        # resin-rich front
     assert phi.max() > phi0                       # accumulation
     assert phi[ps > 0.5].mean() > phi[ps < 0.5].mean()
@@ -147,8 +153,39 @@ def test_extremes_stay_bounded(tmp_path, mu, h_ratio, HK):
     ps = read_internal_field(r.case_dir, t, "pSeg")
     assert ps.min() >= 0 and ps.max() <= 1
     phi = read_internal_field(r.case_dir, t, "phiFibre")
-    # packing limit 1; known overshoot where fibres pile up at a segregation front (≈ 2.9
-    # at h_end/h0 = 0.2): bounded, but above the limit (see docs/model.md, limitations)
-    assert phi.min() >= 0 and phi.max() <= 3.5
+    # packing limit φmax = 1 (docs/model.md §4): the bounded transport keeps 0 ≤ φ ≤ φmax up
+    # to the continuity error of the converged flux; tolerance 1e-6 [measured max φ ≈ 0.84]
+    assert phi.min() >= -1e-9 and phi.max() <= PHI_MAX + 1e-6
     d = squeeze_diagnostics(s, r.case_dir)
     assert abs(d["fibre_volume_drift"]) <= 1e-3 and abs(d["charge_volume_drift"]) <= 1e-3
+
+
+def test_packing_limit_holds_the_fibres_and_conserves_them(tmp_path):
+    """Friction-dominated, h_end/h0 = 0.2, φ0 = 0.25. With φmax = 1 the fibres pile up above 0.5
+    [max φ ≈ 0.66]; with φmax = 0.5 the receiver-limited slip flux holds them below 0.5
+    [≈ 0.43] (tolerance 1e-6: continuity error of the converged flux) while they still
+    accumulate above φ0; φ ≥ 0; fibre volume conserved to 0.1 % [< 1e-10] in both runs."""
+    card = default_card()
+    peaks = {}
+    for phi_max in (1.0, 0.5):
+        fr = FrictionSetup(HK=1.2396e6, phi0=0.25, alpha_r=card.alpha * card.r, C=card.C,
+                           evolution=True, segregation=True, phi_max=phi_max)
+        s = SqueezeSetup(mu=10.0, h0=6e-3, h_end=1.2e-3, R0=0.05, speed=1e-3, spread=True,
+                         friction=fr, cells_gap=6, steps=10)
+        r = run_squeeze(s, tmp_path / f"pack{phi_max:g}", progress=False)
+        d = squeeze_diagnostics(s, r.case_dir)
+        lo, hi = d["phi_fibre_range"]
+        assert lo >= -1e-9 and hi <= phi_max + 1e-6, (phi_max, lo, hi)
+        assert abs(d["fibre_volume_drift"]) <= 1e-3
+        phi = read_internal_field(r.case_dir, write_times(r.case_dir)[-1], "phiFibre")
+        assert phi.min() >= -1e-9 and phi.max() <= phi_max + 1e-6
+        peaks[phi_max] = phi.max()
+    assert peaks[1.0] > 0.5                       # without the low limit φ would pass 0.5 ...
+    assert 0.25 < peaks[0.5] <= 0.5 + 1e-6        # ... the limiter is what holds it
+
+
+def test_packing_limit_below_phi0_is_an_input_error():
+    card = default_card()
+    from smcflow.errors import InputError
+    with pytest.raises(InputError, match="phi_max"):
+        FrictionSetup(HK=1e6, phi0=card.phi, alpha_r=card.alpha * card.r, phi_max=0.5 * card.phi)

@@ -21,7 +21,7 @@ BASE = dict(mu=1000.0, h0=6e-3, h_end=2e-3, R0=0.05, speed=1e-3)
     (dict(mu=-1.0), "mu"), (dict(mu=float("nan")), "mu"), (dict(h_end=7e-3), "h_end"),
     (dict(speed=0.0), "speed"), (dict(R0=-0.05), "R0"), (dict(cells_gap=1), "cells_gap"),
     (dict(platen_radius=0.06), "platen_radius"), (dict(wedge_deg=45.0), "wedge_deg"),
-    (dict(platen_radius=0.2, spread=True), "spread"),
+    (dict(platen_radius=0.2, spread=True), "spread"), (dict(geometry="2d"), "geometry"),
 ])
 def test_setup_rejects_bad_values_naming_the_parameter(bad, word):
     with pytest.raises(InputError, match=word):

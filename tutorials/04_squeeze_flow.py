@@ -12,7 +12,8 @@ compared with
 
 Then a friction-dominated case (LF-SMC-30, M ≪ 1 over most of the charge) with segregation
 transport on: the fibres stay where p_seg is high, accumulate, and the front turns
-resin-rich; fibre volume is conserved. Its fields go to VTK and ``case.foam`` (ParaView), and are
+resin-rich; fibre volume is conserved and φ stays within [0, φmax = 1] (bounded, receiver-
+limited transport, docs/model.md §4; measured max φ ≈ 0.77 at 16 cells across the gap). Its fields go to VTK and ``case.foam`` (ParaView), and are
 read back with pyvista's ``OpenFOAMReader`` to check that all fields are there.
 
 Outputs under ``results/tutorial_04/``: ``force_<material>.png``, ``segregation_fields.png``,

@@ -97,46 +97,6 @@ def scatter_forces(active, lam, con_node, con_coef, nn):
 
 
 @njit(cache=True)
-def next_event(gap, lam, lam_rate, is_active, du, con_node, con_coef, con_rate, gap_rate, tol_rate,
-               tol_lam, release):
-    """Gap rates of all rows, and the smallest platen step to the next event.
-
-    Returns (step, row, kind): kind 1 = an open row closes, 2 = an active row's force vanishes;
-    step = inf if none. Ties (degenerate zero steps) go to the fastest closing/unloading row.
-    """
-    nc = gap.size
-    best = np.inf
-    best_rate = 0.0
-    row = -1
-    kind = 0
-    for c in range(nc):
-        r = con_rate[c] + con_coef[c, 0] * du[con_node[c, 0]]
-        n1 = con_node[c, 1]
-        if n1 >= 0:
-            r += con_coef[c, 1] * du[n1]
-        gap_rate[c] = r
-        if is_active[c]:
-            if not release:
-                continue
-            lr = lam_rate[c]
-            if lr < -tol_lam:
-                st = max(lam[c], 0.0) / (-lr)
-                if st < best or (st == best and -lr > best_rate):
-                    best = st
-                    best_rate = -lr
-                    row = c
-                    kind = 2
-        elif r < -tol_rate:
-            st = max(gap[c], 0.0) / (-r)
-            if st < best or (st == best and -r > best_rate):
-                best = st
-                best_rate = -r
-                row = c
-                kind = 1
-    return best, row, kind
-
-
-@njit(cache=True)
 def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, ei, sigma, blen, eta):
     """COO triplets of the contact-space matrix from per-bundle groups of entries.
 
@@ -189,7 +149,9 @@ def max_abs(a):
 @njit(cache=True)
 def scan_rows(cand, gap, lam, lam_rate, is_active, du, con_node, con_coef, con_rate, gap_rate, tol_rate,
               tol_lam, release, frozen):
-    """:func:`next_event` restricted to the candidate rows ``cand`` (sorted; all active rows included).
+    """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
+    platen step to the next event: (step, row, kind), kind 1 = an open row closes, 2 = an active
+    row's force vanishes (release); step = inf if none.
 
     Zero steps (degenerate points, where several rows touch without load) go to the smallest row
     index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.

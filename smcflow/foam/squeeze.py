@@ -23,6 +23,9 @@ template ``of_cases/squeeze``:
     gap); use ``spread=True`` for quantitative squeeze forces.
 * the fibre-network friction of the visco-friction model (``constant/squeezeProperties``,
   docs/model.md), switched off for a Newtonian charge;
+* ``geometry="3d"``: a full 3D hexahedral mesh of one quarter of a square charge of half-side
+  R0 filling square platens (``symmetryPlane`` patches ``symX``, ``symY``), verified against the
+  lubrication law of the square plate (tests/test_squeeze_3d.py);
 * a ``forces`` function object on ``top`` gives the platen force per time step.
 
 Closed forms are not repeated here: Stefan's law and (4.12)/(4.13) live in
@@ -90,6 +93,9 @@ class FrictionSetup:
         Evolve the mesostructure with C (off: μ# constant, the C = 0 limit of (4.12)).
     segregation : bool
         Transport the fibre fraction with the flowing fraction 1 − p_seg (5.2).
+    phi_max : float
+        Packing limit of the bundle fraction, φ ≤ φmax (bundles fill the volume at 1); the
+        segregation transport keeps 0 ≤ φ ≤ φmax (docs/model.md §4).
     """
 
     HK: float
@@ -98,6 +104,7 @@ class FrictionSetup:
     C: float = 0.0
     evolution: bool = True
     segregation: bool = False
+    phi_max: float = 1.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.HK) and self.HK >= 0):
@@ -106,6 +113,9 @@ class FrictionSetup:
         _positive("friction alpha_r (α r)", self.alpha_r)
         if not (math.isfinite(self.C) and self.C >= 0):
             raise InputError(f"friction C: expected an evolution coefficient >= 0, got {self.C!r}")
+        if not (math.isfinite(self.phi_max) and self.phi0 < self.phi_max <= 1.0):
+            raise InputError(f"friction phi_max: expected a packing limit in (phi0, 1] = "
+                             f"({self.phi0:g}, 1], got {self.phi_max!r}")
 
     @property
     def eps_hash0(self) -> float:
@@ -151,7 +161,12 @@ class SqueezeSetup:
     cells_radial : int or None
         Cells along the radius (default: keeps cells about as long as 4 gap cells at h0).
     wedge_deg : float
-        Total wedge angle, degrees.
+        Total wedge angle, degrees (``geometry="wedge"``).
+    geometry : {"wedge", "3d"}
+        ``"wedge"``: axisymmetric wedge about z (disc charge of radius R0). ``"3d"``: full 3D
+        hexahedral mesh of one quarter (x, y ≥ 0, ``symmetryPlane`` patches ``symX``,
+        ``symY``) of a **square** charge of half-side R0 filling square platens (fixed
+        platens: no ``spread``, no VoF); ``cells_radial`` cells along each side.
     steps : int
         Time steps of the stroke without VoF (fixed Δt).
     courant : float
@@ -176,6 +191,7 @@ class SqueezeSetup:
     cells_gap: int = 10
     cells_radial: int | None = None
     wedge_deg: float = 2.0
+    geometry: str = "wedge"
     steps: int = 100
     courant: float = 0.5
     writes: int = 8
@@ -208,6 +224,12 @@ class SqueezeSetup:
         if self.cells_radial is not None and (int(self.cells_radial) != self.cells_radial
                                               or self.cells_radial < 2):
             raise InputError(f"cells_radial: expected an integer >= 2, got {self.cells_radial!r}")
+        if self.geometry not in ("wedge", "3d"):
+            raise InputError(f"geometry: expected 'wedge' or '3d', got {self.geometry!r}")
+        if self.geometry == "3d" and (self.spread or self.platen_radius is not None):
+            raise InputError("geometry '3d': only a charge filling fixed square platens is "
+                             "written (no spread, no platen_radius); use the wedge for a "
+                             "spreading or VoF charge")
         if not 0 < float(self.wedge_deg) <= 10:
             raise InputError(f"wedge_deg: expected an angle in (0, 10] degrees, got {self.wedge_deg!r}")
         if int(self.steps) != self.steps or self.steps < 2:
@@ -246,8 +268,9 @@ class SqueezeSetup:
 
     @property
     def wedge_fraction(self) -> float:
-        """Fraction of the full disc that the mesh covers (force scaling)."""
-        return float(self.wedge_deg) / 360.0
+        """Fraction of the full charge that the mesh covers (force scaling): wedge_deg/360 of the
+        disc, or the quarter of the square in 3D."""
+        return float(self.wedge_deg) / 360.0 if self.geometry == "wedge" else 0.25
 
     def with_mesh(self, cells_gap: int, cells_radial: int | None = None) -> "SqueezeSetup":
         """The same squeeze on another mesh."""
@@ -301,6 +324,26 @@ def _wedge_block_mesh(setup: SqueezeSetup) -> dict:
     return block_mesh_dict(verts, blocks, patches)
 
 
+def _quarter_box_block_mesh(setup: SqueezeSetup) -> dict:
+    """blockMeshDict data of the 3D quarter [0, R0]² × [0, h0] of a square charge.
+
+    ``symX`` (x = 0) and ``symY`` (y = 0) are symmetry planes; ``outlet`` the two outer
+    sides (pressure 0); ``bottom`` and ``top`` the platens.
+    """
+    a, h, n = setup.R0, setup.h0, setup.n_radial
+    verts = np.array([[0, 0, 0], [a, 0, 0], [a, a, 0], [0, a, 0],
+                      [0, 0, h], [a, 0, h], [a, a, h], [0, a, h]], dtype=float)
+    blocks = [{"vertices": tuple(range(8)), "cells": (n, n, setup.cells_gap)}]
+    patches = {
+        "top": ("wall", [(4, 5, 6, 7)]),
+        "bottom": ("wall", [(0, 3, 2, 1)]),
+        "outlet": ("patch", [(1, 2, 6, 5), (3, 7, 6, 2)]),
+        "symX": ("symmetryPlane", [(0, 4, 7, 3)]),
+        "symY": ("symmetryPlane", [(0, 1, 5, 4)]),
+    }
+    return block_mesh_dict(verts, blocks, patches)
+
+
 def _initial_alpha(setup: SqueezeSetup) -> np.ndarray:
     """Charge fraction per cell: the disc r < R0, exact area fraction in the straddling cells.
 
@@ -339,7 +382,13 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
         shutil.rmtree(case)
     shutil.copytree(template_dir(), case)
 
-    write_foam_dict(case / "system" / "blockMeshDict", _wedge_block_mesh(setup))
+    if setup.geometry == "3d":
+        write_foam_dict(case / "system" / "blockMeshDict", _quarter_box_block_mesh(setup))
+        sym = {"symX": {"type": "symmetryPlane"}, "symY": {"type": "symmetryPlane"}}
+        for name in ("U", "p", "alpha.charge"):
+            update_foam_dict(case / "0" / name, {"boundaryField": sym})
+    else:
+        write_foam_dict(case / "system" / "blockMeshDict", _wedge_block_mesh(setup))
 
     T = setup.stroke_time
     if setup.free_surface:
@@ -363,7 +412,7 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
     if friction is not None:
         fr.update({"HK": friction.HK, "phi0": friction.phi0, "alphaR": friction.alpha_r,
                    "evolution": bool(friction.evolution), "C": friction.C,
-                   "segregation": bool(friction.segregation)})
+                   "segregation": bool(friction.segregation), "phiMax": friction.phi_max})
     update_foam_dict(case / "constant" / "squeezeProperties",
                      {"freeSurface": setup.free_surface, "friction": fr,
                       "platenMotion": {"type": "affine", "speed": setup.speed,
@@ -470,7 +519,7 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
     """Charge-level results of a resolved squeeze, as JSON-ready lists (SI units).
 
     * ``front_radius_m``: radius of the wetted area of the moving platen, √(A_wet/π) of the
-      full disc (cell-resolved front);
+      full disc (cell-resolved front; the equal-area radius for the 3D square);
     * ``volume_radius_m``: radius of the equal-volume cylinder √(V/(π h)), i.e. Eq. (4.7) when
       the charge volume is conserved;
     * ``charge_volume_drift``, ``fibre_volume_drift``: relative change since the first step;
@@ -483,7 +532,8 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
     V = log["charge_volume"] / wf
     A = log["wetted_platen_area"] / wf
     Vf = log["fibre_volume"] / wf
-    V0 = math.pi * setup.R0 ** 2 * setup.h0
+    area0 = math.pi * setup.R0 ** 2 if setup.geometry == "wedge" else (2.0 * setup.R0) ** 2
+    V0 = area0 * setup.h0
     out = {
         "time_s": log["time"].tolist(),
         "gap_m": log["gap"].tolist(),

@@ -27,11 +27,17 @@ const scalar Mmax(frictionDict.lookupOrDefault<scalar>("Mmax", 1e3));
 // packing limit of the bundle fraction (segregation transport), Eq. (4.32): phi <= 1
 const scalar phiMax(frictionDict.lookupOrDefault<scalar>("phiMax", 1.0));
 
-if (friction && (HK < 0 || phi0 <= 0 || alphaR <= 0 || Cevol < 0))
+if
+(
+    friction
+ && (HK < 0 || phi0 <= 0 || alphaR <= 0 || Cevol < 0 || phiMax <= phi0 || phiMax > 1)
+)
 {
     FatalIOErrorInFunction(frictionDict)
-        << "friction: expected HK >= 0 [Pa s], phi0 > 0, alphaR > 0, C >= 0; got HK = "
+        << "friction: expected HK >= 0 [Pa s], phi0 > 0, alphaR > 0, C >= 0,"
+        << " phi0 < phiMax <= 1; got HK = "
         << HK << ", phi0 = " << phi0 << ", alphaR = " << alphaR << ", C = " << Cevol
+        << ", phiMax = " << phiMax
         << exit(FatalIOError);
 }
 
