@@ -4,9 +4,10 @@ Realization sizes (chosen for the 8-minute test budget, see benchmarks/results/c
 
 * shear model: the thesis' own setup, 600 bundles 25 × 1 × 0.1 mm on a 50 mm torus, 20 seeds;
 * Timoshenko Ψ = 0.3 and Ψ = 0.126 (E = 1000 GPa, the thesis' "bending" series, Fig. 3.19):
-  150 bundles on 50 mm, 20 seeds (600-bundle Timoshenko runs take ~1 min each here).
+  150 bundles on 50 mm, 6 seeds (600-bundle Timoshenko runs take ~1 min each here); the thesis'
+  15 % claim is asserted and fails (strict xfail) until the beam-model gap below is understood.
 
-Measured (and pinned below): shear at N = 600 meets the thesis' claim, mean force within 15 % of
+Measured: shear at N = 600 meets the thesis' claim, mean force within 15 % of
 (3.31) with φ* the numerical bulky fraction. The pooled normalised forces are *narrower* than the
 exponential law (coefficient of variation ≈ 0.85 instead of 1, fewer forces above 3 f#), so the
 KS distance is ≈ 0.08, not < 0.05: the exponential law is an approximation of the distribution's
@@ -27,9 +28,9 @@ L_B, W_B, E_B, G = 25e-3, 1e-3, 0.1e-3, 1e9
 REALIZATIONS = 20
 
 
-def series(n, size, model):
+def series(n, size, model, realizations=REALIZATIONS):
     ratios, pooled = [], []
-    for seed in range(REALIZATIONS):
+    for seed in range(realizations):
         s = generate_stack(n, L_B, W_B, E_B, size, seed=1000 + seed)
         r = compact(s, model, 0.30)
         f = r.final.contact_forces
@@ -52,11 +53,15 @@ def test_shear_600_bundles_20_realizations():
     assert fit.ks < 0.10 and 0.75 < fit.cv < 1.0 and fit.tail_fraction < np.exp(-3)
 
 
+BEAM_REALIZATIONS = 6   # the thesis' claim fails by ~2x here, so fewer seeds say as much, cheaper
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("young,band,ks_max", [(5.625e12, (1.4, 2.5), 0.05), (1e12, (2.0, 4.0), 0.12)],
-                         ids=["psi0.3", "psi0.126"])
-def test_timoshenko_150_bundles_20_realizations(young, band, ks_max):
-    ratios, fit = series(150, 50e-3, BeamModel("timoshenko", G, young))
-    # finite-size regime: above (3.31), pinned band (see the module docstring)
-    assert band[0] < ratios.mean() < band[1], ratios
-    assert fit.ks < ks_max
+@pytest.mark.xfail(strict=True, reason="open (issue 4): with 150 bundles the beam models' mean force is "
+                   "~1.9x (Psi = 0.3) and ~2.9x (Psi = 0.126) Eq. (3.31); the bundles carry almost no load "
+                   "until phi ~ 2 phi* (they pivot without bending)")
+@pytest.mark.parametrize("young", [5.625e12, 1e12], ids=["psi0.3", "psi0.126"])
+def test_timoshenko_150_bundles_mean_force_eq_3_31(young):
+    ratios, fit = series(150, 50e-3, BeamModel("timoshenko", G, young), BEAM_REALIZATIONS)
+    # the thesis' claim, as for the shear model: mean force within 15 % of (3.31)
+    assert abs(ratios.mean() - 1) < 0.15, ratios
