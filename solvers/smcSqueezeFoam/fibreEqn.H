@@ -41,6 +41,8 @@
         }
     }
     const surfaceScalarField minusPhiSlip("minusPhiSlip", -phiSlip);
+    // upwind, not a run-time scheme: boundedness of the mixture part needs it
+    const upwind<scalar> mixUp(mesh, phiMix);
     const upwind<scalar> donor(mesh, phiSlip);
     const upwind<scalar> acceptor(mesh, minusPhiSlip);
 
@@ -104,8 +106,8 @@
         const scalarField Vk1(Vo + (scalar(k + 1)/nSub)*(Vn - Vo));
 
         // 1. with the mixture
-        surfaceScalarField Fphi(fvc::flux(phiMix, phiFibre, "div(phiFib,phiFibre)"));
-        surfaceScalarField Fq(fvc::flux(phiMix, phiAr, "div(phiFib,phiAr)"));
+        surfaceScalarField Fphi("Fphi", phiMix*mixUp.interpolate(phiFibre));
+        surfaceScalarField Fq("Fq", phiMix*mixUp.interpolate(phiAr));
         boundaryFlux(Fphi);
         boundaryFlux(Fq);
         phiFibre.primitiveFieldRef() =
