@@ -7,7 +7,6 @@ from smcflow.statmech import (contact_stiffness, exponential_cdf, exponential_pd
                               gamma_sum_pdf, ks_exponential, mean_contact_force, mean_contact_force_series,
                               normalized_mean_force, normalized_packing_stress, packing_stress)
 from smcflow.statmech.mean_force import _series
-from smcflow.statmech.packing_stress import _series5
 
 LAM = np.linspace(0.05, 0.999, 60)
 
@@ -32,7 +31,7 @@ def test_series_agree_with_closed_forms(ratio):
     # the printed (3.39) cancels to ~ε/Ψ⁵: it is numerically valid only for Ψ ≳ 0.2
     lam2 = np.linspace(0.4, 0.999, 40)
     psi2 = np.maximum(ratio, 0.5) * lam2
-    s_closed, s_series = closed_sigma(lam2, psi2), psi2 ** 2 * _series5(lam2, psi2)
+    s_closed, s_series = closed_sigma(lam2, psi2), psi2 ** 2 * _series(lam2, psi2, first=5)
     assert np.allclose(s_series, s_closed, rtol=1e-8, atol=0)
 
 

@@ -57,16 +57,19 @@ def _atan_minus_x(x):
     return np.where(small, ser, np.arctan(x) - x)
 
 
-def _series(lam, psi, terms=200):
-    """Σ (−Ψ²)ⁿ (λ^{−(3+2n)} − 1)/(3+2n), summed until the terms vanish (Ψ < λ)."""
+def _series(lam, psi, terms=200, first=3):
+    """Σ (−Ψ²)ⁿ (λ^{−(k+2n)} − 1)/(k+2n), k = ``first``, summed until the terms vanish (Ψ < λ).
+
+    k = 3 is the bending-limit series of the mean force (3.33), k = 5 that of the packing
+    stress (3.40).
+    """
     q = -(psi * psi)
     out = np.zeros(np.broadcast(lam, psi).shape)
     qn = np.ones_like(out)
-    lam = np.broadcast_to(lam, out.shape)
-    # λ^{-(3+2n)} − 1 computed as expm1(−p log1p(λ − 1)) for accuracy near λ = 1
+    # λ^{-(k+2n)} − 1 computed as expm1(−p log1p(λ − 1)) for accuracy near λ = 1
     ln_inv = -np.log1p(np.broadcast_to(lam, out.shape) - 1.0)
     for n in range(terms):
-        p = 3 + 2 * n
+        p = first + 2 * n
         term = qn * np.expm1(p * ln_inv) / p
         out = out + term
         if np.all(np.abs(term) <= 1e-17 * np.abs(out)):

@@ -17,25 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.statmech.mean_force import SERIES_SWITCH, _atan_minus_x, _check, stretch_ratio
+from smcflow.statmech.mean_force import SERIES_SWITCH, _atan_minus_x, _check, _series, stretch_ratio
 
 __all__ = ["normalized_packing_stress", "packing_stress"]
-
-
-def _series5(lam, psi, terms=200):
-    q = -(psi * psi)
-    out = np.zeros(np.broadcast(lam, psi).shape)
-    qn = np.ones_like(out)
-    # λ^{-(3+2n)} − 1 computed as expm1(−p log1p(λ − 1)) for accuracy near λ = 1
-    ln_inv = -np.log1p(np.broadcast_to(lam, out.shape) - 1.0)
-    for n in range(terms):
-        p = 5 + 2 * n
-        term = qn * np.expm1(p * ln_inv) / p
-        out = out + term
-        if np.all(np.abs(term) <= 1e-17 * np.abs(out)):
-            break
-        qn = qn * q
-    return out
 
 
 def normalized_packing_stress(lam, psi):
@@ -56,7 +40,7 @@ def normalized_packing_stress(lam, psi):
         out[clo] = shear + rest
     if np.any(ser):
         l, p = lam_b[ser], psi_b[ser]
-        out[ser] = p * p * _series5(l, p)
+        out[ser] = p * p * _series(l, p, first=5)
     return out[()] if out.ndim == 0 else out
 
 
