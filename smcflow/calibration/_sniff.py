@@ -46,6 +46,37 @@ def decode(raw: bytes, where: str) -> tuple[str, str]:
     return best[1], best[2]
 
 
+def read_rows(path, what: str = "file", one_line_delimiter: str | None = None
+              ) -> tuple[str, str, str, list[list[str]]]:
+    """Read a delimited text file: ``(where, encoding, delimiter, rows)``.
+
+    Decodes with :func:`decode`, detects the delimiter on the data block (or takes
+    ``one_line_delimiter`` for a file of a single line, when given) and splits the rows.
+    ``what`` names the file in the errors ("sample sheet").
+
+    Raises
+    ------
+    InputError
+        Missing or empty file, or an undecodable one.
+    """
+    from pathlib import Path
+
+    p = Path(path)
+    where = str(p)
+    if not p.is_file():
+        raise InputError(f"{where}: {what} not found")
+    raw = p.read_bytes()
+    if not raw.strip():
+        raise InputError(f"{where}: the {what} is empty")
+    text, encoding = decode(raw, where)
+    lines = text.splitlines()
+    if one_line_delimiter is not None and len(lines) <= 1:
+        delimiter = one_line_delimiter
+    else:
+        delimiter = detect_delimiter(lines)
+    return where, encoding, delimiter, split_rows("\n".join(lines), delimiter)
+
+
 def is_number(cell: str) -> bool:
     """Does a cell look like a number (either decimal mark, optional thousands grouping)?"""
     c = cell.strip()

@@ -215,16 +215,7 @@ def read_records(path: str | Path, columns: str | dict | None = None) -> list[Re
         non-numeric cells (with line and column), time not increasing (with line).
     """
     p = Path(path)
-    where = str(p)
-    if not p.is_file():
-        raise InputError(f"{where}: file not found")
-    raw = p.read_bytes()
-    if not raw.strip():
-        raise InputError(f"{where}: the file is empty")
-    text, encoding = _sniff.decode(raw, where)
-    lines = text.splitlines()
-    delimiter = _sniff.detect_delimiter(lines)
-    rows = _sniff.split_rows("\n".join(lines), delimiter)
+    where, encoding, delimiter, rows = _sniff.read_rows(p)
     mapping = parse_column_mapping(columns)
     hi, groups = _find_header(rows, mapping)
     if hi is None and mapping:

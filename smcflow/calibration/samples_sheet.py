@@ -48,17 +48,7 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
         Missing/empty file, no name or mass column, non-numeric or non-positive mass or
         density (with the line), duplicate names.
     """
-    p = Path(path)
-    where = str(p)
-    if not p.is_file():
-        raise InputError(f"{where}: sample sheet not found")
-    raw = p.read_bytes()
-    if not raw.strip():
-        raise InputError(f"{where}: the sample sheet is empty")
-    text, _ = _sniff.decode(raw, where)
-    lines = text.splitlines()
-    delim = _sniff.detect_delimiter(lines) if len(lines) > 1 else ","
-    rows = _sniff.split_rows("\n".join(lines), delim)
+    where, _, delim, rows = _sniff.read_rows(path, "sample sheet", one_line_delimiter=",")
     hi = next((i for i, r in enumerate(rows) if any(c.strip() for c in r)), None)
     header = rows[hi]
     name_col = mass_col = dens_col = None
