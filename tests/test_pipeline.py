@@ -453,3 +453,17 @@ def test_two_charges_in_a_rectangular_mould_run_gap_averaged(tmp_path):
     assert abs(r["charge_volume_error"]) < 1e-3
     filled_length = 2 * 0.08 * 0.1 * 4e-3 / (0.1 * s["final_gap_m"])
     assert r["fill_fraction_of_cavity"] * 0.4 == pytest.approx(filled_length, rel=0.02)
+
+
+def test_cut_at_force_limit_keeps_the_first_point_above_the_limit():
+    from smcflow.scenes._level import cut_at_force_limit
+
+    t = np.arange(5.0)
+    gap = 5.0 - t
+    force = np.array([1.0, 2.0, 4.0, 8.0, 16.0])
+    scalars = {}
+    tc, gc, fc, front = cut_at_force_limit(3.0, t, gap, force, t * 2, scalars)
+    assert fc.tolist() == [1.0, 2.0, 4.0] and gc[-1] == 3.0 and front.tolist() == [0.0, 2.0, 4.0]
+    assert "force limit 3 N exceeded at gap 3" in scalars["stopped"]
+    untouched = {}
+    assert cut_at_force_limit(None, t, gap, force, None, untouched)[2] is force and not untouched

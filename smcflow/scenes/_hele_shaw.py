@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from smcflow.scenes._level import LevelResult
+from smcflow.scenes._level import LevelResult, cut_at_force_limit
 from smcflow.scenes.front import front_position
 
 
@@ -99,12 +99,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     if scene.outputs.vtk:
         from smcflow.foam.results import vtk_times
         vtks = tuple(vtk_times(case).values())
-    lim = scene.press.force_limit
-    if lim is not None and np.any(force > lim):
-        k = max(int(np.argmax(force > lim)), 1)
-        t, gap, force = t[:k + 1], gap[:k + 1], force[:k + 1]
-        front = front[:k + 1] if front is not None else None
-        scalars["stopped"] = f"force limit {lim:g} N exceeded at gap {gap[-1]:.4g} m (the solver ran the full stroke)"
+    t, gap, force, front = cut_at_force_limit(scene.press.force_limit, t, gap, force, front, scalars)
     return LevelResult(np.asarray(t), np.asarray(gap), np.asarray(force), front, scalars, case, vtks,
                        columns={"p_seg_mean": h["p_seg_mean"][:len(t)], "volume_m3": h["volume"][:len(t)]})
 

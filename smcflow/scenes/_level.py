@@ -34,6 +34,22 @@ class LevelResult:
     columns: dict = field(default_factory=dict)
 
 
+def cut_at_force_limit(limit, t, gap, force, front, scalars: dict):
+    """Cut a solver's history after the first force above the press's ``limit`` (N).
+
+    The solvers run the whole stroke; the press would have stopped there. Records why in
+    ``scalars["stopped"]``. Returns ``(t, gap, force, front)``.
+    """
+    if limit is None or not np.any(force > limit):
+        return t, gap, force, front
+    k = max(int(np.argmax(force > limit)), 1)
+    t, gap, force = t[:k + 1], gap[:k + 1], force[:k + 1]
+    front = front[:k + 1] if front is not None else None
+    scalars["stopped"] = (f"force limit {limit:g} N exceeded at gap {gap[-1]:.4g} m "
+                          "(the solver ran the full stroke)")
+    return t, gap, force, front
+
+
 def write_level(out: Path, res: LevelResult) -> None:
     """Write the force history CSV and the level's metadata (what post-processing reads back)."""
     cols = {"t_s": res.t, "gap_m": res.gap, "force_N": res.force}

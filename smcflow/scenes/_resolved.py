@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.scenes._level import LevelResult
+from smcflow.scenes._level import LevelResult, cut_at_force_limit
 from smcflow.scenes.front import front_position
 
 FILL_NAMES = ("alpha.charge", "alpha")
@@ -103,12 +103,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         front = np.interp(t, ft, fr)
         scalars["front_radius_final_m"] = float(fr[-1])
     scalars.update(_field_stats(vtks))
-    lim = scene.press.force_limit
-    if lim is not None and np.any(force > lim):
-        k = max(int(np.argmax(force > lim)), 1)
-        t, gap, force = t[:k + 1], gap[:k + 1], force[:k + 1]
-        front = front[:k + 1] if front is not None else None
-        scalars["stopped"] = f"force limit {lim:g} N exceeded at gap {gap[-1]:.4g} m (the solver ran the full stroke)"
+    t, gap, force, front = cut_at_force_limit(scene.press.force_limit, t, gap, force, front, scalars)
     return LevelResult(t, gap, force, front, scalars, case, tuple(vtks.values()))
 
 
