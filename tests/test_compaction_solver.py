@@ -145,6 +145,20 @@ def test_bad_input(small_stack):
         compact(small_stack, "shear", 0.3)
 
 
+def test_target_beyond_crushed_crossings_is_refused():
+    # 50 bundles 25 x 1 x 0.1 mm on 50 mm: phi = 0.30 would put the platens 0.167 mm apart, closer
+    # than two crossing bundles are thick (0.2 mm); the rows of a crossing then sum to a negative
+    # gap whatever the deflections (the active set would become singular)
+    s = generate_stack(50, 25e-3, 1e-3, 1e-4, 50e-3, seed=1)
+    mesh = build_mesh(s)
+    assert mesh.height_solid == pytest.approx(2e-4) and mesh.phi_solid == pytest.approx(0.25)
+    with pytest.raises(InputError, match=r"phi_target.*cannot be reached.*below 0.25"):
+        compact(s, MODELS["shear"], 0.30)
+    res = compact(s, MODELS["shear"], 0.24)   # just below the limit: the forces grow, no failure
+    f = res.final.force
+    assert f.min() >= -1e-9 * f.max() and res.final.gap.min() >= -1e-9 * 1e-4
+
+
 def test_vtk_export(tmp_path, small_stack):
     meshio = pytest.importorskip("meshio")
     from smcflow.compaction.vtk import write_vtk

@@ -61,6 +61,10 @@ class ContactMesh:
         Bundle volume Σ l w e, m³.
     area : float
         Domain area L², m².
+    height_solid : float
+        Thickness of the thickest column of crossed bundles, max (e_i + e_j), m: the three rows
+        of a crossing sum to H + c − τ − e_i − e_j whatever the deflections, so the platens
+        cannot come closer than this (the crossing is crushed solid).
     """
 
     node_s: np.ndarray
@@ -76,6 +80,7 @@ class ContactMesh:
     height_bulky: float
     volume: float
     area: float
+    height_solid: float = 0.0
 
     @property
     def n_nodes(self) -> int:
@@ -92,6 +97,11 @@ class ContactMesh:
     def phi(self, tau):
         """Bundle volume fraction at platen travel τ, V/(L² (H + c − τ)), Eq. (3.26)."""
         return self.volume / (self.area * (self.height - np.asarray(tau, float)))
+
+    @property
+    def phi_solid(self) -> float:
+        """Volume fraction at which the platens reach :attr:`height_solid` (unreachable)."""
+        return self.volume / (self.area * self.height_solid) if self.height_solid > 0 else np.inf
 
     def tau(self, phi):
         """Platen travel that gives the volume fraction φ (inverse of :meth:`phi`), m."""
@@ -217,4 +227,5 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0) -> ContactMesh:
                        con_node=np.concatenate(nodes).astype(np.int64), con_coef=np.concatenate(coefs),
                        con_g0=con_g0, con_rate=np.concatenate(rate), con_kind=np.concatenate(kinds),
                        con_pair=np.concatenate(pair_id).astype(np.int64), height=H,
-                       height_bulky=height_bulky, volume=vol, area=float(stack.size) ** 2)
+                       height_bulky=height_bulky, volume=vol, area=float(stack.size) ** 2,
+                       height_solid=float(np.max(thick[i] + thick[j])))

@@ -198,6 +198,11 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     if not (phi0 < phi_target < 1.0):
         raise InputError(f"phi_target: expected a volume fraction above the bulky one of the stack "
                          f"(phi_initial = {phi0:.4g}) and below 1, got {phi_target!r}")
+    if phi_target >= mesh.phi_solid:
+        raise InputError(f"phi_target: {phi_target!r} cannot be reached with this stack: the platens would be "
+                         f"{1e3 * float(mesh.height - mesh.tau(phi_target)):.4g} mm apart, less than two "
+                         f"crossing bundles are thick ({1e3 * mesh.height_solid:.4g} mm); expected a volume "
+                         f"fraction below {mesh.phi_solid:.4g} (use more bundles or a smaller domain)")
     rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
     rec_tau = [float(mesh.tau(p)) for p in rec]
     rec_tau[0] = max(rec_tau[0], 0.0)
