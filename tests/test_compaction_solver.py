@@ -186,3 +186,22 @@ def test_cli_json(tmp_path):
     assert (tmp_path / "c.vtu").exists()
     bad = CliRunner().invoke(command, ["--model", "timoshenko", "--n", "60", "--size", "0.03", "--json"])
     assert bad.exit_code != 0 and "young" in str(bad.exception)
+
+
+def test_shear_network_and_contact_space_give_the_same_path(small_stack):
+    # two formulations of the same rate problem (smcflow/compaction/_network.py: spring network with
+    # an updated sparse Cholesky factorisation; _contact_space.py: C G Cᵀ with an updated LU)
+    model = MODELS["shear"]
+    a = compact(small_stack, model, 0.25, record_phi=phis(small_stack), network=False)
+    b = compact(small_stack, model, 0.25, record_phi=phis(small_stack), network=True)
+    h = a.mesh.height
+    # the same breakpoints of the piecewise-linear path (zero steps at degenerate points may be
+    # taken in another order)
+    ta, tb = (np.unique(np.round(r.tau / h, 10)) for r in (a, b))
+    assert np.array_equal(ta, tb)
+    for sa, sb in zip(a.states, b.states):
+        assert np.abs(sa.force - sb.force).max() <= 1e-9 * sa.force.max()
+        assert np.abs(sa.deflection - sb.deflection).max() <= 1e-9 * 1e-4
+        assert sb.platen_force == pytest.approx(sa.platen_force, rel=1e-10)
+    with pytest.raises(InputError, match="network"):
+        compact(small_stack, MODELS["timoshenko"], 0.25, network=True)

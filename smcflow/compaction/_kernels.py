@@ -97,6 +97,20 @@ def scatter_forces(active, lam, con_node, con_coef, nn):
 
 
 @njit(cache=True)
+def scatter_forces_sub(active, lam, con_node, con_coef, node_map, nsub):
+    """Nodal forces Cᵀ λ over the active rows, on the node subset ``node_map`` (node → slot)."""
+    f = np.zeros(nsub)
+    for t in range(active.size):
+        c = active[t]
+        lc = lam[c]
+        f[node_map[con_node[c, 0]]] += con_coef[c, 0] * lc
+        n1 = con_node[c, 1]
+        if n1 >= 0:
+            f[node_map[n1]] += con_coef[c, 1] * lc
+    return f
+
+
+@njit(cache=True)
 def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, ei, sigma, blen, eta):
     """COO triplets of the contact-space matrix from per-bundle groups of entries.
 
@@ -137,6 +151,27 @@ def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, e
 
 
 @njit(cache=True)
+def closing_rate_bound(du):
+    """Largest closing rate −dg/dτ any row can have for node rates ``du`` (rigorous).
+
+    Bottom rows: dg/dτ = du_p ≥ min du; contacts: du_q − du_p ≥ min du − max du; top rows:
+    −1 − du_q ≥ −1 − max du. For the shear model du ∈ [−1, 0] (maximum principle of the spring
+    network), so the bound is ≤ 1.
+    """
+    lo = np.inf
+    hi = -np.inf
+    for k in range(du.size):
+        x = du[k]
+        if x < lo:
+            lo = x
+        if x > hi:
+            hi = x
+    if du.size == 0:
+        return 1.0
+    return max(hi - lo, 1.0 + hi, -lo, 1e-300)
+
+
+@njit(cache=True)
 def max_abs(a):
     m = 0.0
     for k in range(a.size):
@@ -147,25 +182,17 @@ def max_abs(a):
 
 
 @njit(cache=True)
-def scan_rows(cand, gap, lam, lam_rate, is_active, du, con_node, con_coef, con_rate, gap_rate, tol_rate,
-              tol_lam, release, frozen):
-    """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
-    platen step to the next event: (step, row, kind), kind 1 = an open row closes, 2 = an active
-    row's force vanishes (release); step = inf if none.
-
-    Zero steps (degenerate points, where several rows touch without load) go to the smallest row
-    index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.
-    """
+def _scan_range(lo, hi, cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du, gap_rate,
+                tol_rate, tol_lam, release, frozen):
     best = np.inf
     best_rate = 0.0
     row = -1
     kind = 0
-    for t in range(cand.size):
+    for t in range(lo, hi):
         c = cand[t]
-        r = con_rate[c] + con_coef[c, 0] * du[con_node[c, 0]]
-        n1 = con_node[c, 1]
-        if n1 >= 0:
-            r += con_coef[c, 1] * du[n1]
+        r = crate[t] + cc0[t] * du[cn0[t]]
+        if cn1[t] >= 0:
+            r += cc1[t] * du[cn1[t]]
         gap_rate[c] = r
         if is_active[c]:
             if not release:
@@ -185,6 +212,22 @@ def scan_rows(cand, gap, lam, lam_rate, is_active, du, con_node, con_coef, con_r
                 best_rate = -r
                 row = c
                 kind = 1
+    return best, best_rate, row, kind
+
+
+@njit(cache=True)
+def scan_rows(cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du, gap_rate, tol_rate,
+              tol_lam, release, frozen):
+    """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
+    platen step to the next event: (step, row, kind), kind 1 = an open row closes, 2 = an active
+    row's force vanishes (release); step = inf if none. ``cn0, cn1`` (positions of the rows' nodes
+    in ``du``, −1: none), ``cc0, cc1`` (∂g/∂V) and ``crate`` (∂g/∂τ) are aligned with ``cand``.
+
+    Zero steps (degenerate points, where several rows touch without load) go to the smallest row
+    index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.
+    """
+    best, _, row, kind = _scan_range(0, cand.size, cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate,
+                                     is_active, du, gap_rate, tol_rate, tol_lam, release, frozen)
     return best, row, kind
 
 

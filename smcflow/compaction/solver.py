@@ -51,6 +51,7 @@ import numpy as np
 
 from smcflow.compaction import _kernels as kr
 from smcflow.compaction._contact_space import ContactSpace
+from smcflow.compaction._network import ShearNetwork
 from smcflow.compaction.beam import BeamModel
 from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh
 from smcflow.errors import ConvergenceError, InputError
@@ -150,7 +151,7 @@ class CompactionResult:
 def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             top_clearance: float = 0.0, max_events: int | None = None, refactor_every: int | None = None,
             progress: bool = False, mesh: ContactMesh | None = None, release: bool = True,
-            bond_touching: bool = False) -> CompactionResult:
+            bond_touching: bool = False, network: bool | None = None) -> CompactionResult:
     """Compact a bulky stack between flat platens up to the volume fraction ``phi_target``.
 
     Parameters
@@ -180,11 +181,25 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     bond_touching : bool
         Make every touching row active (at the start and after each event), as the listing does
         (``False``: a row enters the active set only when it is pressed).
+    network : bool, optional
+        Shear model only: solve the rate problem as a spring network with an updated sparse
+        Cholesky factorisation (:mod:`smcflow.compaction._network`, the default) rather than in
+        contact space (``False``; both give the same path).
 
     Returns
     -------
     CompactionResult
     """
+    # the dense border solves are small: threaded BLAS only spins (badly so on a loaded machine)
+    from threadpoolctl import threadpool_limits
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _compact(stack, model, phi_target, record_phi=record_phi, top_clearance=top_clearance,
+                        max_events=max_events, refactor_every=refactor_every, progress=progress, mesh=mesh,
+                        release=release, bond_touching=bond_touching, network=network)
+
+
+def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events, refactor_every, progress,
+             mesh, release, bond_touching, network):
     t0 = time.perf_counter()
     if not isinstance(model, BeamModel):
         raise InputError(f"model: expected a BeamModel, got {type(model).__name__}")
@@ -207,16 +222,20 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     rec_tau = [float(mesh.tau(p)) for p in rec]
     rec_tau[0] = max(rec_tau[0], 0.0)
     if refactor_every is None:
-        refactor_every = 96 if model.kind == "shear" else 16
+        # the refactorisation grows faster with the stack than the border's running cost
+        refactor_every = int(96 * max(1.0, np.sqrt(mesh.n_nodes / 6e4))) if model.kind == "shear" else 16
     gs, ei = model.rigidities(stack.width, stack.thickness)
-    cs = ContactSpace(mesh, gs, ei, model.rigid_modes)
+    if network is None:
+        network = model.kind == "shear"
+    if network and model.kind != "shear":
+        raise InputError(f"network: the spring-network solver is for the shear model, got {model.kind!r}")
+    cs = ShearNetwork(mesh, gs) if network else ContactSpace(mesh, gs, ei, model.rigid_modes)
     nc, nn, nb = mesh.n_constraints, mesh.n_nodes, mesh.n_bundles
     if max_events is None:
         max_events = 50 * nc + 1000
     gap = mesh.con_g0.copy()
     lam = np.zeros(nc)
     modes = np.zeros((nb, 2))
-    du = np.zeros(nn)
     gap_rate = np.zeros(nc)
     lam_rate = np.zeros(nc)
     mode_rate = np.zeros((nb, 2))
@@ -244,6 +263,34 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     # before the platen has travelled band/(2 max|dV/dτ| + 1), which is tracked ("budget").
     band = mesh.height / 16.0
     cand = np.flatnonzero(gap <= band)
+    # Node subset. Shear model: the node rates are piecewise linear between loaded nodes, so
+    # they are only needed at the nodes of the candidate rows (which include the active ones),
+    # and by the maximum principle of the spring network −1 ≤ dV/dτ ≤ 0 everywhere, so no row
+    # closes faster than 1. Beams: all nodes (cubic pieces; the bound is taken over every node).
+    subset = model.kind == "shear"
+    ident = np.arange(nn, dtype=np.int64)
+
+    starts = mesh.bundle_start[:-1]
+
+    def node_subset(rows):
+        if not subset:
+            return ident, ident, mesh.bundle_start, mesh.node_s
+        nodes = mesh.con_node[rows].ravel()
+        # bundle starts too: their rates are the translation rates that rebuild V from λ (the
+        # nodes of the network's chains are nodes of active rows, which are all candidates)
+        nodes = np.unique(np.concatenate([nodes[nodes >= 0], starts]))
+        nmap = np.full(nn, -1, np.int64)
+        nmap[nodes] = np.arange(nodes.size)
+        return nmap, nodes, np.searchsorted(mesh.node_bundle[nodes], np.arange(nb + 1)), mesh.node_s[nodes]
+
+    def aligned(rows, nmap):
+        """Node positions, ∂g/∂V and ∂g/∂τ of the candidate rows, aligned with them."""
+        n1 = mesh.con_node[rows, 1]
+        return (nmap[mesh.con_node[rows, 0]], np.where(n1 >= 0, nmap[np.maximum(n1, 0)], -1),
+                mesh.con_coef[rows, 0].copy(), mesh.con_coef[rows, 1].copy(), mesh.con_rate[rows].copy())
+
+    node_map, sub_nodes, sub_start, sub_s = node_subset(cand)
+    cal = aligned(cand, node_map)
     budget = band
     passes_at = 0
     act = np.zeros(0, np.int64)
@@ -252,7 +299,7 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     frozen = np.zeros(nc, np.bool_)
     toggles: dict[int, int] = {}
     refine = model.kind != "shear"
-    eta_sig = np.outer(cs.sigma, cs.eta)
+    eta_sig = np.outer(cs.sigma, cs.eta) if not network else None
     bstart = mesh.bundle_start[:-1]
     nonempty = mesh.bundle_start[1:] > bstart
 
@@ -288,26 +335,38 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
         if cs.border >= refactor_every or (force_refactor and cs.border):
             cs.refactor()
         force_refactor = False
-        keys, y = cs.solve()
+        if network:
+            cs.solve()
+            lam_rate[act] = 0.0
+            act = cs.active_rows()
+        else:
+            keys, y = cs.solve()
         if refine:
             # the operator of beams with pivoting chains is ill-conditioned (regularised rotations):
             # one step of iterative refinement restores the exact rates
             keys, y = cs.refine(keys, y, residual)
-        lam_rate[act] = 0.0
-        ck = keys < nc
-        act = keys[ck]
-        lam_rate[act] = y[ck]
-        mode_rate[:] = 0.0
-        mk = keys[~ck] - nc
-        mb, mi = np.divmod(mk, 2)
-        mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
-        F = kr.scatter_forces(act, lam_rate, mesh.con_node, mesh.con_coef, nn)
-        kr.node_rates(F, mesh.bundle_start, mesh.node_s, gs, ei, mode_rate, cs.blen, du)
-        bound = 2.0 * kr.max_abs(du) + 1.0
+        if not network:
+            lam_rate[act] = 0.0
+            ck = keys < nc
+            act = keys[ck]
+            lam_rate[act] = y[ck]
+            mode_rate[:] = 0.0
+            mk = keys[~ck] - nc
+            mb, mi = np.divmod(mk, 2)
+            mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
         while True:
-            step, row, kind = kr.scan_rows(cand, gap, lam, lam_rate, cs.is_active, du, mesh.con_node,
-                                           mesh.con_coef, mesh.con_rate, gap_rate, tol_rate, tol_lam, release,
-                                           frozen)
+            if network:
+                du = cs.node_rates(sub_nodes, node_map)
+                mode_rate[:, 0] = du[node_map[starts]]
+                lam_rate[act] = cs.force_rates(act, du, sub_nodes, node_map)
+            else:
+                F = kr.scatter_forces_sub(act, lam_rate, mesh.con_node, mesh.con_coef, node_map, sub_s.size)
+                du = kr.node_rates(F, sub_start, sub_s, gs, ei, mode_rate, cs.blen, np.empty(sub_s.size))
+            bound = kr.closing_rate_bound(du)
+            if subset:
+                bound = max(bound, 1.0)
+            step, row, kind = kr.scan_rows(cand, *cal, gap, lam, lam_rate, cs.is_active, du, gap_rate, tol_rate,
+                                           tol_lam, release, frozen)
             reach = min(step, rec_tau[ir] - tau) if ir < len(rec_tau) else step
             if reach * bound <= budget:
                 break
@@ -322,6 +381,8 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
             gap = mesh.gaps(v, tau)
             gap[act] = np.maximum(gap[act], 0.0)
             cand = np.flatnonzero((gap <= band) | cs.is_active)
+            node_map, sub_nodes, sub_start, sub_s = node_subset(cand)
+            cal = aligned(cand, node_map)
             budget = band
         # stop/record points come first when reached before the event
         tau_event = tau + step
