@@ -8,7 +8,7 @@ Runs, in one process tree on this machine:
      φ path and the mean force;
   4. Timoshenko Ψ = 0.3: the listing (--young 5.625e12) for --timo-iters events, smcflow to the φ
      it reached and to 30 %;
-  5. fibermat 1.0.12 in /work/fibermat-venv (subprocess) if that venv exists;
+  5. (fibermat 1.0.12: see benchmarks/compaction_vs_fibermat.py)
   6. scale: shear to 30 % for N in --scale (L = 50 mm √(N/600)), time vs N and fitted exponent.
 Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
 
@@ -30,7 +30,6 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
-FIBERMAT_PY = Path("/work/fibermat-venv/bin/python")
 RESULTS = ROOT / "benchmarks" / "results"
 sys.path.insert(0, str(ROOT))
 
@@ -83,8 +82,10 @@ def compare_with_listing(n: int, tmp: Path) -> dict:
     pb = np.unique(np.round(d["phi_events"], 9))
     pl = np.unique(np.round(base["phi0"] * H / (H - rl.tau), 9))
     common = np.intersect1d(pb, pl).size
-    own, _ = ours(s, model, 0.3)
+    own, _ = ours(s, model, 0.3)                       # default: the spring network (shear)
+    own_cs, _ = ours(s, model, 0.3, network=False)     # the contact-space formulation, same path
     return dict(n=n, listing=base, smcflow_listing_rule=lst, smcflow_exact=exa, smcflow_exact_own_phi=own,
+                smcflow_exact_own_phi_contact_space=own_cs,
                 mean_force_listing=float(fb[fb > thr].mean()), mean_force_smcflow_listing_rule=float(fl.mean()),
                 mean_force_smcflow_exact=float(fx.mean()),
                 rel_diff_listing_rule=float(fl.mean() / fb[fb > thr].mean() - 1),
@@ -134,16 +135,7 @@ def main() -> None:
     s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
     out["timoshenko_600_to_30"], _ = ours(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
     _save(out)
-    if FIBERMAT_PY.exists():
-        code = ("import time; import numpy as np; from fibermat import *; t=time.perf_counter(); "
-                "mat=Mat(600, length=25, width=1, thickness=0.1, size=50, shear=1, tensile=np.inf); "
-                "net=Net(mat, periodic=True); stack=Stack(net); mesh=Mesh(stack); "
-                "solve(Timoshenko(mesh), packing=7.5, verbose=False); print(time.perf_counter()-t)")
-        t = time.perf_counter()
-        p = subprocess.run([str(FIBERMAT_PY), "-c", code], capture_output=True, text=True)
-        out["fibermat"] = dict(wall_s=time.perf_counter() - t, rc=p.returncode, stderr=p.stderr[-500:])
-    else:
-        out["fibermat"] = f"not run: {FIBERMAT_PY} does not exist (create it with pandas<2.2, numpy<2, fibermat==1.0.12)"
+    # fibermat 1.0.12 side by side: benchmarks/compaction_vs_fibermat.py (same bundles, both rules)
     scale = []
     for n in ([600, 1200] if a.quick else a.scale):
         L = 50e-3 * np.sqrt(n / 600)

@@ -17,6 +17,10 @@ for c in d.get("compare", []):
           f"| smcflow, exact path (release) | {c['smcflow_exact']['wall_s']:.2f} | {c['smcflow_exact']['events']} | "
           f"{c['mean_force_smcflow_exact']:.6f} ({100 * c['rel_diff_exact']:+.3f} %) |",
           f"| smcflow exact, own platen (no clearance) to φ = 30 % | {o['wall_s']:.2f} | {o['events']} | {o['mean_contact_force']:.4f} (contacts only) |",
+          *([f"| same, contact-space formulation (network=False) | {c['smcflow_exact_own_phi_contact_space']['wall_s']:.2f} | "
+             f"{c['smcflow_exact_own_phi_contact_space']['events']} | "
+             f"{c['smcflow_exact_own_phi_contact_space']['mean_contact_force']:.4f} |"]
+            if "smcflow_exact_own_phi_contact_space" in c else []),
           "", f"distinct event φ values: listing {c['phi_path_distinct_listing']}, smcflow listing-rule "
           f"{c['phi_path_distinct_ours']}, common (to 1e-9) {c['phi_path_common']}; "
           f"speed-up on the same problem: **{c['speedup_same_problem']:.1f}×**", ""]
@@ -33,7 +37,7 @@ if "timoshenko_600_to_30" in d:
     t = d["timoshenko_600_to_30"]
     L += [f"smcflow Timoshenko Ψ = 0.3, 600 bundles, 4 % → 30 %: {t['wall_s']:.1f} s, {t['events']} events, "
           f"{t['releases']} releases, max RSS {t['maxrss_mb']:.0f} MB", ""]
-L += [f"fibermat: {d.get('fibermat')}", ""]
+L += ["fibermat 1.0.12: benchmarks/results/compaction_vs_fibermat.md", ""]
 if d.get("scale"):
     L += ["## Scale (shear, 30 %)", "", "| N | L mm | wall s | events | max RSS MB |", "|---|---|---|---|---|"]
     L += [f"| {s['n']} | {1e3 * s['size']:.1f} | {s['wall_s']:.1f} | {s['events']} | {s['maxrss_mb']:.0f} |" for s in d["scale"]]

@@ -28,9 +28,11 @@ One run of this script, in one process tree:
 Writes benchmarks/results/compaction_vs_fibermat.json and .md. This is a timing run: run it on an
 otherwise idle machine (the load average before and after is recorded), no ``nice``.
 
-Usage: python benchmarks/compaction_vs_fibermat.py [--n 600] [--repeat 3] [--fibermat-npz FILE]
-  (``--fibermat-npz`` reuses the dump of an earlier fibermat run instead of re-running it; its
-  recorded wall time is then reported as such.)
+Usage: python benchmarks/compaction_vs_fibermat.py [--n 600] [--repeat 3] [--itermax 100000]
+           [--dump DIR] [--fibermat-npz FILE]
+  (``--fibermat-npz`` reuses the dump of an earlier fibermat run, e.g. one kept with ``--dump``,
+  instead of re-running it; the md then says so.) About 6 min on this machine; fibermat's worker
+  peaks at ~5.2 GB of RAM (it keeps the full state after each of its ~2 100 events).
 """
 from __future__ import annotations
 

@@ -45,12 +45,26 @@ def series(n, size, model, realizations=REALIZATIONS):
     return np.array(ratios), fit_forces(np.concatenate(pooled))
 
 
+@pytest.fixture(scope="module")
+def shear_series():
+    return series(600, 50e-3, BeamModel("shear", G))
+
+
 @pytest.mark.slow
-def test_shear_600_bundles_20_realizations():
-    ratios, fit = series(600, 50e-3, BeamModel("shear", G))
+def test_shear_600_bundles_20_realizations(shear_series):
+    ratios, fit = shear_series
     assert abs(ratios.mean() - 1) < 0.15, ratios
     # documented departure from the exponential law: narrower distribution
     assert fit.ks < 0.10 and 0.75 < fit.cv < 1.0 and fit.tail_fraction < np.exp(-3)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured departure (issue 4): the pooled normalised shear forces are "
+                   "narrower than the exponential law (3.27), cv ~0.85, KS ~0.08")
+def test_shear_forces_exponential_law_ks_below_0_05(shear_series):
+    # the thesis' claim (maximum entropy, Eq. (3.27)): the pooled normalised forces follow exp(−f/f#)
+    _, fit = shear_series
+    assert fit.ks < 0.05, fit
 
 
 BEAM_REALIZATIONS = 6   # the thesis' claim fails by ~2x here, so fewer seeds say as much, cheaper

@@ -16,7 +16,8 @@ __all__ = ["command", "PYTHON_PACKAGES"]
 
 #: (import name, distribution name) of the Python packages smcflow needs at run time.
 PYTHON_PACKAGES: tuple[tuple[str, str], ...] = (
-    ("numpy", "numpy"), ("scipy", "scipy"), ("numba", "numba"), ("PyFoam", "PyFoam"),
+    ("numpy", "numpy"), ("scipy", "scipy"), ("numba", "numba"), ("qdldl", "qdldl"),
+    ("threadpoolctl", "threadpoolctl"), ("PyFoam", "PyFoam"),
     ("meshio", "meshio"), ("pyvista", "pyvista"), ("matplotlib", "matplotlib"),
     ("click", "click"), ("tqdm", "tqdm"), ("tomli_w", "tomli-w"),
 )

@@ -21,7 +21,18 @@ Here:
   last factorised operator (one sparse triangular solve per event plus a small dense Schur
   complement, :mod:`smcflow.compaction._contact_space`), and refactorised only when the border
   has grown (every ``refactor_every`` events at most).
-* The gap rates of every row and the next event are found in one pass (numba).
+* The gap rates of every row and the next event are found in one pass (numba), over the
+  candidate rows only: a row whose gap exceeds a band cannot close before the platen has
+  travelled band / (largest closing rate), a rigorous bound tracked as a budget.
+* **Shear model: the spring network.** A shear bundle is a chain of springs, so the rate problem
+  is a resistor network (node rates = potentials, platen rows = prescribed values, contacts =
+  tied nodes, force rates = currents) whose matrix is a sparse SPD graph Laplacian over groups of
+  tied nodes; it is factorised by QDLDL and updated by the same bordering
+  (:mod:`smcflow.compaction._network`). On the thesis' 600 bundles its factor holds 79 k non-zeros
+  against 1.2 M for the LU factors of the contact-space matrix; the path is the same (tests).
+  Its node rates are piecewise linear between loaded nodes, so they are evaluated at the nodes
+  of the candidate rows only, and by the maximum principle −1 ≤ dV/dτ ≤ 0: no row closes faster
+  than the platen.
 
 Rigid modes. A bundle is held only by its contacts, so K has rigid modes; the operator carries
 only the **controlled** ones: translation once the bundle has one active node, rotation (bending,
