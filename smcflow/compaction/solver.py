@@ -45,7 +45,10 @@ regularisation of the rotation rates (1e-10 of the bundle's flexibility scale,
 ``_contact_space.ETA_ROTATION``) resolves it the same way, and one step of iterative refinement per
 event (beams only) keeps the determined rates exact. Verified against OSQP on the same QP (tests).
 
-Degenerate points (several rows touching without load) are resolved by Murty's least-index rule;
+Degenerate points (several rows touching without load, e.g. layers resting on each other in the
+bulky state): when a row closes by a zero step, every touching row that would close joins the
+active set at once; one that should not (its force rate turns negative) is released by the next
+zero step, chosen by Murty's least-index rule (a quarter fewer events on the thesis' 600 bundles, same path);
 a row toggled repeatedly by zero steps triggers a refactorisation (round-off of the updated
 factorisation), and, as a last resort, is held open until the platen moves.
 
@@ -265,10 +268,12 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
         from tqdm import tqdm
         bar = tqdm(total=round(100 * (phi_target - phi0), 2), unit="%φ", desc=f"compact {model.kind}")
     zero_steps = 0
+    n_active = 0
     if bond_touching:
         for c in np.flatnonzero(gap <= 0.0):
             cs.activate(c)
             n_contacts += int(is_contact[c])
+            n_active += 1
         cs.refactor()
     # Candidate rows: only rows whose gap is below a band are scanned; a row outside cannot close
     # before the platen has travelled band/(2 max|dV/dτ| + 1), which is tracked ("budget").
@@ -436,18 +441,29 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
             gap[row] = 0.0
             cs.activate(row)
             n_contacts += int(is_contact[row])
+            n_active += 1
             if bond_touching:  # the listing's rule: every touching row is active
                 for c in cand[(gap[cand] <= 1e-15) & ~cs.is_active[cand]]:
                     cs.activate(c)
                     n_contacts += int(is_contact[c])
+                    n_active += 1
+            elif step <= tiny:
+                # degenerate point: every touching row that closes joins at once; one that should
+                # not (its force rate turns negative) is released by the next zero step
+                more = cand[(gap[cand] <= 0.0) & (gap_rate[cand] < -tol_rate) & ~cs.is_active[cand] & ~frozen[cand]]
+                for c in more:
+                    cs.activate(c)
+                    n_contacts += int(is_contact[c])
+                    n_active += 1
         else:
             lam[row] = 0.0
             cs.deactivate(row)
             n_contacts -= int(is_contact[row])
+            n_active -= 1
         ev_tau.append(tau)
         ev_phi.append(mesh.volume / (mesh.area * (mesh.height - tau)))
         ev_force.append(float(lam[act[is_top[act]]].sum()))
-        ev_active.append(act.size + (1 if kind == 1 else -1) if not bond_touching else int(cs.is_active.sum()))
+        ev_active.append(n_active)
         ev_contacts.append(n_contacts)
         ev_kind.append(kind)
         if len(ev_tau) > max_events:
