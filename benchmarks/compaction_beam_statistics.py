@@ -370,7 +370,7 @@ def render_md(out: dict) -> str:
     L += ["", "## The thesis listing's procedure: nominal φ = 30 % with a 2e top clearance", "",
           "The listing (and the thesis' Appendix I, I.6–I.8) starts the top platen 2e above the stack and computes "
           "φ = V/(A(H − τ)) without that clearance: its nominal 30 % is a true φ_L = 1/(2eA/V + 1/0.30). The mean "
-          "force there (log-log interpolated between the recorded φ = 0.25 and 0.30) against (3.31) at the nominal "
+          "force there (log-log interpolated between the two recorded φ around it) against (3.31) at the nominal "
           "30 % with the numerical φ*:", "",
           "| model | Ψ | N | true φ at nominal 30 % | mean force, N | ratio to (3.31) | sd |", "|---|---|---|---|---|---|---|"]
     for s in out["series"]:
@@ -493,9 +493,11 @@ def findings(out: dict) -> list[str]:
          f"30 %: the shear model is {g(150, None, 'ratio_mean')}× (3.31) there too, Ψ = 0.3 "
          f"{g(150, 0.3, 'ratio_mean')}×, Ψ = 0.126 {g(150, 0.126, 'ratio_mean')}×; N = 300: shear "
          f"{g(300, None, 'ratio_mean')}×, Ψ = 0.3 {g(300, 0.3, 'ratio_mean')}×; N = 600: "
-         f"{g(600, None, 'ratio_mean')}×, {g(600, 0.3, 'ratio_mean')}×, {g(600, 0.126, 'ratio_mean')}×. The "
-         "beam excess over the shear model shrinks with N as well. The 150-bundle xfail measures mostly this "
-         "thickness effect, not a beam-specific failure.",
+         f"{g(600, None, 'ratio_mean')}×, {g(600, 0.3, 'ratio_mean')}×, {g(600, 0.126, 'ratio_mean')}×; N = 1200 "
+         f"({g(1200, 0.3, 'realizations', '{}')} realizations): shear {g(1200, None, 'ratio_mean')}×, Ψ = 0.3 "
+         f"{g(1200, 0.3, 'ratio_mean')}× (with φ\* = 4 %: {g(1200, None, 'ratio_334_mean')}× and "
+         f"{g(1200, 0.3, 'ratio_334_mean')}×). The beam excess over the shear model shrinks with N as well. "
+         "The 150-bundle xfail measures mostly this thickness effect, not a beam-specific failure.",
          "5. **The thesis' own procedure reproduces its claim.** Its listing (Appendix I, I.6–I.7: top rows "
          "h0 = e(H + 1 − layer), φ = V/(A·H e)) starts the top platen 2e above the stack and computes φ without "
          "that clearance, so its \"30 %\" is a true φ_L = 1/(2eA/V + 1/0.3): 27.3 % for 600 bundles, 21.4 % for "

@@ -1,26 +1,35 @@
 """Contact-force statistics over 20 realizations at φ = 30 % against Eqs. (3.31) and (3.27).
 
-Realization sizes (chosen for the 8-minute test budget, see benchmarks/results/compaction_benchmark.md):
+Realization sizes (chosen for the test budget; the 600-bundle beam series are in
+benchmarks/results/compaction_beam_statistics.md):
 
 * shear model: the thesis' own setup, 600 bundles 25 × 1 × 0.1 mm on a 50 mm torus, 20 seeds;
 * Timoshenko Ψ = 0.3 and Ψ = 0.126 (E = 1000 GPa, the thesis' "bending" series, Fig. 3.19):
-  150 bundles on 50 mm, 6 seeds (600-bundle Timoshenko runs take ~1 min each here); the thesis'
-  15 % claim is asserted and fails (strict xfail) until the beam-model gap below is understood.
+  150 bundles on 50 mm, 6 seeds.
 
-Measured: shear at N = 600 meets the thesis' claim, mean force within 15 % of
-(3.31) with φ* the numerical bulky fraction. The pooled normalised forces are *narrower* than the
-exponential law (coefficient of variation ≈ 0.85 instead of 1, fewer forces above 3 f#), so the
-KS distance is ≈ 0.08, not < 0.05: the exponential law is an approximation of the distribution's
-shape, not exact. Small stacks sit well above (3.31), and more so for beams: mean/theory ≈ 1.9
-(Ψ = 0.3) and ≈ 2.9 (Ψ = 0.126) with 150 bundles, ≈ 4.8 and ≈ 9.8 with 100 bundles, against 1.18
-for Ψ = 0.3 with 600 bundles (one realization, benchmarks/results/compaction_benchmark.md): the
-finite-N effect of the thesis' Fig. 3.21, much stronger for bending, whose force grows as λ⁻³.
-Their force distribution is close to exponential (KS ≈ 0.02 for Ψ = 0.3).
+Measured (benchmarks/compaction_beam_statistics.py, 20 seeds unless said):
+
+* shear, N = 600: mean force 1.078 ± 0.064 × (3.31) with φ* the numerical bulky fraction — the
+  thesis' claim holds. The pooled normalised forces are *narrower* than exponential (cv ≈ 0.83,
+  KS ≈ 0.08): the claim KS < 0.05 is asserted as a strict xfail.
+* beams at the true φ = 30 %, N = 600: Ψ = 0.3 1.22 ± 0.12, Ψ = 0.126 1.51 ± 0.19 (10 seeds),
+  KS 0.032 and 0.008 (the exponential law holds for beams). The departure is physical, not a
+  solver artefact: a beam bundle can tilt rigidly, so the stack carries **no load at all** up to
+  the rigid-motion bound φ_c ≈ 2.2 φ* (a linear programme independent of the solver gives the same
+  onset, test below); the force then rises faster than (3.31) and crosses it near φ ≈ 0.2. At
+  N = 150 the stack is ~5 thicknesses high at 30 % and even the shear model is 1.6 × (3.31).
+* the thesis' own procedure (Appendix I: top platen 2e above the stack, φ computed without that
+  clearance, so its nominal 30 % is a true 27 % for 600 bundles) reproduces its claim: ratios
+  0.956 (shear), 0.986 (Ψ = 0.3), 1.128 (Ψ = 0.126) at N = 600, 0.924 for Ψ = 0.3 at N = 150
+  (tested below).
 """
 import numpy as np
 import pytest
 
-from smcflow.compaction import BeamModel, compact
+from scipy.optimize import linprog
+from scipy.sparse import csr_matrix, hstack
+
+from smcflow.compaction import BeamModel, build_mesh, compact
 from smcflow.mesostructure import generate_stack
 from smcflow.statmech import fit_forces, mean_contact_force
 
@@ -71,11 +80,72 @@ BEAM_REALIZATIONS = 6   # the thesis' claim fails by ~2x here, so fewer seeds sa
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="open (issue 4): with 150 bundles the beam models' mean force is "
-                   "~1.9x (Psi = 0.3) and ~2.9x (Psi = 0.126) Eq. (3.31); the bundles carry almost no load "
-                   "until phi ~ 2 phi* (they pivot without bending)")
+@pytest.mark.xfail(strict=True, reason="measured departure (issue 4): at the true phi = 30 % and N = 150 the beam "
+                   "models' mean force is ~2.3x (Psi = 0.3) and ~3.7x (Psi = 0.126) Eq. (3.31): beams carry no load "
+                   "below the rigid-motion bound phi_c ~ 2 phi*, then rise faster than (3.31), and the stack is ~5e "
+                   "thick (the shear model is 1.6x there too)")
 @pytest.mark.parametrize("young", [5.625e12, 1e12], ids=["psi0.3", "psi0.126"])
 def test_timoshenko_150_bundles_mean_force_eq_3_31(young):
     ratios, fit = series(150, 50e-3, BeamModel("timoshenko", G, young), BEAM_REALIZATIONS)
     # the thesis' claim, as for the shear model: mean force within 15 % of (3.31)
     assert abs(ratios.mean() - 1) < 0.15, ratios
+
+
+def rigid_motion_bound(mesh):
+    """Largest platen travel absorbed by rigid bundle motions V = a + b s with every gap ≥ 0 (LP).
+
+    Zero elastic energy ⟺ every bundle moves in the null space of its stiffness (3.41), so the
+    exact minimiser carries no force up to this travel. Independent of the compaction solver.
+    """
+    nc, nb = mesh.n_constraints, mesh.n_bundles
+    rows, cols, vals = [], [], []
+    for k in (0, 1):
+        nd = mesh.con_node[:, k]
+        m = nd >= 0
+        r, b, c = np.flatnonzero(m), mesh.node_bundle[nd[m]], mesh.con_coef[m, k]
+        rows += [r, r]
+        cols += [2 * b, 2 * b + 1]
+        vals += [c, c * mesh.node_s[nd[m]]]
+    a = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nc, 2 * nb))
+    a = hstack([a, csr_matrix(mesh.con_rate.reshape(-1, 1))]).tocsr()
+    cost = np.zeros(2 * nb + 1)
+    cost[-1] = -1.0
+    res = linprog(cost, A_ub=-a, b_ub=mesh.con_g0, bounds=[(None, None)] * (2 * nb) + [(0, mesh.height)],
+                  method="highs")
+    assert res.status == 0, res.message
+    return float(res.x[-1])
+
+
+@pytest.mark.parametrize("young", [5.625e12, 1e12], ids=["psi0.3", "psi0.126"])
+def test_beam_load_onset_is_the_rigid_motion_bound(young):
+    """Beams (free rotation) carry no load until rigid tilts can no longer absorb the platen travel."""
+    s = generate_stack(150, L_B, W_B, E_B, 50e-3, seed=1000)
+    mesh = build_mesh(s)
+    phi_c = float(mesh.phi(rigid_motion_bound(mesh)))
+    phi0 = float(mesh.phi(0.0))
+    assert phi_c > 1.5 * phi0  # measured 1.96 φ* here (2.12–2.41 φ* at N = 600)
+    r = compact(s, BeamModel("timoshenko", G, young), 1.05 * phi_c, record_phi=[0.995 * phi_c], mesh=mesh)
+    scale = G * W_B * E_B * E_B / L_B  # GSe/l, the force scale of (3.31)
+    below, above = r.states
+    assert below.platen_force < 1e-8 * scale
+    assert above.platen_force > 1e-3 * scale
+    onset = r.phi[np.flatnonzero(r.platen_force > 1e-6 * r.platen_force[-1])[0]]
+    assert (1 - 1e-5) * phi_c <= onset < 1.005 * phi_c  # LP tolerance ~1e-7 below
+    # the shear model (translation only) is loaded from the bulky state on
+    rs = compact(s, BeamModel("shear", G), 1.05 * phi0, mesh=mesh)
+    assert rs.final.platen_force > 1e-3 * scale
+
+
+@pytest.mark.slow
+def test_timoshenko_thesis_procedure_meets_eq_3_31():
+    """The thesis' claim, tested with its own procedure (Appendix I, I.6–I.7): top platen 2e above the
+    stack, φ computed without that clearance, so its nominal 30 % is the true 1/(2eA/V + 1/0.3)."""
+    ratios = []
+    for seed in range(1000, 1006):
+        s = generate_stack(150, L_B, W_B, E_B, 50e-3, seed=seed)
+        mesh = build_mesh(s)
+        phi0 = float(mesh.phi(0.0))
+        phi_true = 1.0 / (2 * E_B * mesh.area / mesh.volume + 1.0 / 0.30)
+        r = compact(s, BeamModel("timoshenko", G, 5.625e12), phi_true, mesh=mesh)
+        ratios.append(r.final.contact_forces.mean() / mean_contact_force(0.30, phi0, L_B, W_B, E_B, G, 5.625e12))
+    assert abs(np.mean(ratios) - 1) < 0.15, ratios

@@ -14,6 +14,10 @@ against the closed form). The series converges for Ψ < λ. Numerically, (3.31) 
 δΨ²/(λ(λ + Ψ²)) + (arctan x − x)/Ψ, δ = 1 − λ, x = Ψ(λ − 1)/(λ + Ψ²) (the same expression
 regrouped: no cancellation for large Ψ nor for λ → 1); for Ψ ≤ λ/2 the series is used instead (the closed form loses ~ε/Ψ² there). Both agree
 to 1e-12 where both are valid (tests). f# = 0 for λ ≥ 1 (no contact force below φ*).
+Ψ = Ψ(l) with l the bundle length; the element length lλ is carried by λ inside (3.30). (3.28) and
+(3.30) as printed lack the 12 of 12EI that (3.31)/(3.33) need (the thesis' typo). For the beam
+models the measured force starts at the rigid-motion bound φ_c ≈ 2.2 φ* (bundles tilt rigidly
+before they bend), not at λ = 1: see tests/test_compaction_statistics.py.
 SI units: forces in N.
 """
 from __future__ import annotations
