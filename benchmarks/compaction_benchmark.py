@@ -33,7 +33,7 @@ LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
 RESULTS = ROOT / "benchmarks" / "results"
 sys.path.insert(0, str(ROOT))
 
-from smcflow.compaction import BeamModel, build_mesh, compact  # noqa: E402
+from smcflow.compaction import BeamModel, build_mesh, compact, dropped_gaps  # noqa: E402
 from smcflow.mesostructure import generate_stack  # noqa: E402
 
 E_TIMO = 5.625e12  # Ψ = (e/l)√(E/G) = 0.3
@@ -94,6 +94,28 @@ def compare_with_listing(n: int, tmp: Path) -> dict:
                 speedup_same_problem=base["wall_s"] / own["wall_s"])
 
 
+def compare_reduced(n: int, tmp: Path, gap: int = 20) -> dict:
+    """The listing's default problem (crossings < 20 layers apart) on our bundles, both solvers."""
+    s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
+    npz = tmp / f"r{n}.npz"
+    np.savez(npz, x=s.x, y=s.y, theta=s.theta, length=s.length)
+    base = listing(["--input", str(npz), "--reduction", str(gap), "--phimax", "0.3"])
+    H, e = s.height, 1e-4
+    tau = H * (1 - base["phi0"] / base["phi_final"])
+    model = BeamModel("shear", 1e9)
+    mesh = build_mesh(s, 2 * e, max_layer_gap=gap)
+    same, r = ours(s, model, float(mesh.phi(tau)), mesh=mesh)          # the listing's platen travel
+    mesh0 = build_mesh(s, max_layer_gap=gap)
+    red, r0 = ours(s, model, 0.3, mesh=mesh0)                          # own platen, to 30 %
+    g = dropped_gaps(mesh0, s, r0.final.deflection)
+    full, _ = ours(s, model, 0.3)
+    return dict(n=n, max_layer_gap=gap, listing=base, smcflow_same_travel=same, smcflow_reduced_30=red,
+                smcflow_full_30=full, dropped=int(g.size), dropped_interpenetrating=int(np.sum(g < 0)),
+                dropped_min_gap_over_e=float(g.min() / e) if g.size else None,
+                mean_force_reduced_vs_full=red["mean_contact_force"] / full["mean_contact_force"] - 1,
+                speedup_same_problem=base["wall_s"] / same["wall_s"])
+
+
 def _save(out: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
@@ -105,7 +127,15 @@ def main() -> None:
     ap.add_argument("--skip-listing", action="store_true")
     ap.add_argument("--timo-iters", type=int, default=1500)
     ap.add_argument("--scale", type=int, nargs="*", default=[600, 1200, 2400, 5000])
+    ap.add_argument("--only-reduced", action="store_true",
+                    help="only the listing's default (reduced) problem, both solvers; merged into the JSON")
     a = ap.parse_args()
+    if a.only_reduced:
+        out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
+        out["reduced_600"] = compare_reduced(600, Path(tempfile.mkdtemp()))
+        _save(out)
+        print(json.dumps(out["reduced_600"], indent=1, default=float))
+        return
     out: dict = dict(machine=dict(cpus=os.cpu_count(), load=os.getloadavg()))
     tmp = Path(tempfile.mkdtemp())
     ns = [100] if a.quick else [100, 600]
@@ -115,6 +145,7 @@ def main() -> None:
             out["compare"].append(compare_with_listing(n, tmp))
             _save(out)
         out["listing_default_600"] = listing(["--n", "600", "--phimax", "0.3"])
+        out["reduced_600"] = compare_reduced(600, tmp)
         out["speedup_vs_listing_default"] = (out["listing_default_600"]["wall_s"]
                                              / out["compare"][-1]["smcflow_exact_own_phi"]["wall_s"])
         _save(out)

@@ -28,6 +28,15 @@ if "listing_default_600" in d:
     L += [f"listing default (own bundles, crossings < 20 layers): {d['listing_default_600']['wall_s']:.1f} s, "
           f"{d['listing_default_600']['events']} events; smcflow (every crossing) is "
           f"**{d['speedup_vs_listing_default']:.1f}×** faster", ""]
+if "reduced_600" in d:
+    r = d["reduced_600"]
+    L += [f"## The listing's default problem: crossings < {r['max_layer_gap']} layers apart, same 600 bundles", "",
+          f"listing {r['listing']['wall_s']:.1f} s ({r['listing']['events']} events, {r['listing']['dofs']} DoFs); smcflow "
+          f"`max_layer_gap={r['max_layer_gap']}` to the same platen travel {r['smcflow_same_travel']['wall_s']:.2f} s → "
+          f"**{r['speedup_same_problem']:.1f}×**. To 30 % without clearance: {r['smcflow_reduced_30']['wall_s']:.2f} s, mean "
+          f"force {100 * r['mean_force_reduced_vs_full']:+.2f} % vs every crossing "
+          f"({r['smcflow_full_30']['wall_s']:.2f} s); {r['dropped_interpenetrating']} of the {r['dropped']} dropped "
+          f"crossings interpenetrate (smallest gap {r['dropped_min_gap_over_e']:.2f} e).", ""]
 if "timoshenko_equal_phi" in d:
     t = d["timoshenko_equal_phi"]
     L += ["## Timoshenko Ψ = 0.3 at equal φ", "",

@@ -206,3 +206,20 @@ def test_shear_network_and_contact_space_give_the_same_path(small_stack):
         assert sb.platen_force == pytest.approx(sa.platen_force, rel=1e-10)
     with pytest.raises(InputError, match="network"):
         compact(small_stack, MODELS["timoshenko"], 0.25, network=True)
+
+
+def test_max_layer_gap_reduction_and_its_check(small_stack):
+    from smcflow.compaction import dropped_gaps
+    full = build_mesh(small_stack)
+    nl = int(small_stack.layer.max() + 1)
+    assert build_mesh(small_stack, max_layer_gap=nl).n_constraints == full.n_constraints
+    red = build_mesh(small_stack, max_layer_gap=3)
+    d = red.dropped.size
+    assert d > 0 and red.n_constraints == full.n_constraints - 3 * d
+    # bulky state: a dropped crossing is >= 3 layers apart, so its gap is >= 2 thicknesses
+    assert dropped_gaps(red, small_stack, np.zeros(red.n_nodes)).min() >= 2e-4 * (1 - 1e-9)
+    res = compact(small_stack, MODELS["shear"], 0.25, mesh=red)
+    g = dropped_gaps(red, small_stack, res.final.deflection)
+    assert g.size == d and np.sum(g < 0) > 0   # too aggressive: bundles left out pass through each other
+    with pytest.raises(InputError, match="max_layer_gap"):
+        build_mesh(small_stack, max_layer_gap=0)

@@ -21,9 +21,9 @@ def _theory(model, phi, phi0, length, width, thickness):
 
 
 def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
-        section="rectangle", vtk=None, progress=False) -> dict:
+        section="rectangle", vtk=None, progress=False, max_layer_gap=None) -> dict:
     """Generate, compact and summarise; returns the JSON-able summary."""
-    from smcflow.compaction import BeamModel, compact
+    from smcflow.compaction import BeamModel, build_mesh, compact, dropped_gaps
     from smcflow.mesostructure import generate_stack
     from smcflow.statmech import fit_forces
     if model_kind in ("bending", "timoshenko") and young is None:
@@ -35,7 +35,8 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
     model = BeamModel(model_kind, shear_modulus, young if model_kind != "shear" else None, section)
     t0 = time.perf_counter()
     stack = generate_stack(n, length, width, thickness, size, seed=seed)
-    res = compact(stack, model, phi_target, progress=progress)
+    mesh = build_mesh(stack, max_layer_gap=max_layer_gap)
+    res = compact(stack, model, phi_target, progress=progress, mesh=mesh)
     seconds = time.perf_counter() - t0
     st = res.final
     fc = st.contact_forces
@@ -51,6 +52,10 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
                                                    float(np.mean(stack.width)), float(np.mean(stack.thickness))),
                ks_exponential=fit.ks if fit else None, dofs=int(d * res.mesh.n_nodes),
                seconds=round(seconds, 3), solver_seconds=round(res.seconds, 3))
+    if max_layer_gap is not None:
+        g = dropped_gaps(mesh, stack, st.deflection)
+        out.update(max_layer_gap=int(max_layer_gap), dropped_crossings=int(g.size),
+                   dropped_crossings_interpenetrating=int(np.sum(g < 0)))
     if model.kind == "timoshenko":
         from smcflow.compaction import psi
         out["psi"] = float(psi(np.mean(stack.length), np.mean(stack.thickness), young, shear_modulus))
@@ -73,13 +78,16 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
 @click.option("--section", type=click.Choice(["rectangle", "ellipse"]), default="rectangle", show_default=True)
 @click.option("--phi-target", type=float, default=0.30, show_default=True, help="Final volume fraction.")
 @click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--max-layer-gap", type=int, default=None,
+              help="Leave out crossings of bundles this many layers apart or more (the thesis listing uses 20); "
+                   "the JSON then counts the dropped crossings that interpenetrate.")
 @click.option("--vtk", type=click.Path(dir_okay=False), default=None, help="Write the compacted stack (.vtu).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
-def command(model_kind, n, length, width, thickness, size, shear_modulus, young, section, phi_target, seed, vtk,
-            as_json):
+def command(model_kind, n, length, width, thickness, size, shear_modulus, young, section, phi_target, seed,
+            max_layer_gap, vtk, as_json):
     """Compact a random stack between platens (exact event-driven path with contact release)."""
     out = run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
-              section=section, vtk=vtk, progress=not as_json)
+              section=section, vtk=vtk, progress=not as_json, max_layer_gap=max_layer_gap)
     if as_json:
         click.echo(json.dumps(out))
     else:

@@ -107,20 +107,6 @@ def _base_values(bundle_start, node_s, is_base, node_xi, node_v):
 
 
 @njit(cache=True)
-def _node_rates(nodes, i0, w0, i1, w1, c, X, out):
-    """Base part of the node rates at ``nodes``."""
-    for t in range(nodes.size):
-        n = nodes[t]
-        v = c[n]
-        if i0[n] >= 0:
-            v += w0[n] * X[i0[n]]
-        if i1[n] >= 0:
-            v += w1[n] * X[i1[n]]
-        out[t] = v
-    return out
-
-
-@njit(cache=True)
 def _node_rates_sub(i0, w0, i1, w1, c, X, out):
     """Base part of the node rates, from arrays already restricted to the nodes wanted."""
     for t in range(out.size):
@@ -394,7 +380,6 @@ class ShearNetwork:
             self.z0 = self.lu.solve(rhs)
         else:
             self.z0 = np.zeros(0)
-        self.b0 = rhs
         node_xi = -np.ones(nn, np.int64)
         node_v = np.zeros(nn)
         node_xi[base] = gx[lab] if base.size else node_xi[base]
@@ -694,14 +679,20 @@ class ShearNetwork:
             self._pin_check(b)
 
     # ------------------------------------------------------------------ solve
-    def solve(self):
+    def solve(self, retry=True):
         """Solve the current rate problem (base unknowns X and border values)."""
         k = len(self.keys)
         if k:
             try:
                 yb = np.linalg.solve(self.S[:k, :k], self.bb[:k] - self.Ez0[:k])
             except np.linalg.LinAlgError:
-                raise ConvergenceError("shear network: singular border (a floating cluster of bundles)") from None
+                # a border row on a cluster the base holds in place: rebuild the base from the
+                # current active set (it anchors or holds every cluster) and solve that
+                if retry:
+                    self.refactor()
+                    return self.solve(retry=False)
+                raise ConvergenceError("shear network: singular system (a cluster of bundles held by no "
+                                       "platen)") from None
             X = self.z0 - self.Z[:, :k] @ yb if self.n0 else self.z0
         else:
             yb = np.zeros(0)

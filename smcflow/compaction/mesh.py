@@ -25,7 +25,7 @@ import numpy as np
 from smcflow.errors import InputError
 from smcflow.mesostructure.stack import Stack
 
-__all__ = ["ContactMesh", "build_mesh", "BOTTOM", "CONTACT", "TOP"]
+__all__ = ["ContactMesh", "build_mesh", "dropped_gaps", "BOTTOM", "CONTACT", "TOP"]
 
 BOTTOM, CONTACT, TOP = 0, 1, 2
 
@@ -65,6 +65,8 @@ class ContactMesh:
         Thickness of the thickest column of crossed bundles, max (e_i + e_j), m: the three rows
         of a crossing sum to H + c − τ − e_i − e_j whatever the deflections, so the platens
         cannot come closer than this (the crossing is crushed solid).
+    dropped : ndarray of int or None
+        Indices (into ``stack.pairs``) of the crossings left out by ``max_layer_gap``.
     """
 
     node_s: np.ndarray
@@ -81,6 +83,7 @@ class ContactMesh:
     volume: float
     area: float
     height_solid: float = 0.0
+    dropped: np.ndarray | None = None
 
     @property
     def n_nodes(self) -> int:
@@ -127,7 +130,7 @@ class ContactMesh:
                           shape=(nc, dofs_per_node * self.n_nodes))
 
 
-def build_mesh(stack: Stack, top_clearance: float = 0.0) -> ContactMesh:
+def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | None = None) -> ContactMesh:
     """Mesh a stack: nodes, elements (implicit: consecutive nodes) and constraint rows.
 
     Parameters
@@ -137,6 +140,10 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0) -> ContactMesh:
     top_clearance : float
         Initial gap between the top platen and the top of the stack, m (0: the platen touches
         the highest bundles, the thesis' bulky state).
+    max_layer_gap : int, optional
+        Leave out the crossings of bundles this many layers apart or more (the thesis listing's
+        ``REDUCTION = 20``): a smaller problem, exact only if those bundles never meet — check with
+        :func:`dropped_gaps` after the run. Default: keep every crossing.
 
     Raises
     ------
@@ -163,6 +170,15 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0) -> ContactMesh:
     layer = np.asarray(stack.layer, np.int64)
     if np.any(layer[pairs[:, 1]] <= layer[pairs[:, 0]]):
         raise InputError("stack.layer: the upper bundle of a crossing must be on a higher layer")
+    dropped = None
+    if max_layer_gap is not None:
+        if int(max_layer_gap) < 1:
+            raise InputError(f"max_layer_gap: expected a number of layers >= 1, got {max_layer_gap!r}")
+        keep = (layer[pairs[:, 1]] - layer[pairs[:, 0]]) < int(max_layer_gap)
+        dropped = np.flatnonzero(~keep)
+        pairs, absc = pairs[keep], absc[keep]
+        if pairs.shape[0] == 0:
+            raise InputError(f"max_layer_gap: {max_layer_gap} leaves no crossing")
     e_layer = float(np.max(stack.thickness))
     z = layer * e_layer
     thick = np.asarray(stack.thickness, float)
@@ -228,4 +244,30 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0) -> ContactMesh:
                        con_g0=con_g0, con_rate=np.concatenate(rate), con_kind=np.concatenate(kinds),
                        con_pair=np.concatenate(pair_id).astype(np.int64), height=H,
                        height_bulky=height_bulky, volume=vol, area=float(stack.size) ** 2,
-                       height_solid=float(np.max(thick[i] + thick[j])))
+                       height_solid=float(np.max(thick[i] + thick[j])), dropped=dropped)
+
+
+def dropped_gaps(mesh: ContactMesh, stack: Stack, deflection: np.ndarray) -> np.ndarray:
+    """Gaps of the crossings left out by ``max_layer_gap`` for the node deflections ``deflection``, m.
+
+    V is interpolated linearly along each bundle between its nodes (exact for the shear model).
+    A negative value means the reduced problem let two bundles interpenetrate there.
+    """
+    if mesh.dropped is None or mesh.dropped.size == 0:
+        return np.zeros(0)
+    pairs = np.asarray(stack.pairs, np.int64).reshape(-1, 2)[mesh.dropped]
+    absc = np.asarray(stack.abscissae, float).reshape(-1, 2)[mesh.dropped]
+    v = np.asarray(deflection, float)
+
+    def at(b, s_):
+        out = np.empty(b.size)
+        for k, (bb, ss) in enumerate(zip(b, s_)):
+            lo, hi = mesh.bundle_start[bb], mesh.bundle_start[bb + 1]
+            out[k] = np.interp(ss, mesh.node_s[lo:hi], v[lo:hi])
+        return out
+
+    layer = np.asarray(stack.layer, np.int64)
+    e_layer = float(np.max(stack.thickness))
+    thick = np.asarray(stack.thickness, float)
+    i, j = pairs[:, 0], pairs[:, 1]
+    return (layer[j] - layer[i]) * e_layer - thick[i] + at(j, absc[:, 1]) - at(i, absc[:, 0])
