@@ -116,6 +116,30 @@ def compare_reduced(n: int, tmp: Path, gap: int = 20) -> dict:
                 speedup_same_problem=base["wall_s"] / same["wall_s"])
 
 
+def scale_series(ns) -> dict:
+    """Shear to 30 % for N bundles on L = 50 mm √(N/600); each N in its own process (own max RSS)."""
+    scale = []
+    for n in ns:
+        code = ("import json, sys, time, resource; import numpy as np; sys.path.insert(0, %r); "
+                "from smcflow.compaction import BeamModel, compact; from smcflow.mesostructure import generate_stack; "
+                "compact(generate_stack(100, 25e-3, 1e-3, 1e-4, 50e-3, seed=0), BeamModel('shear', 1e9), 0.3); "
+                "n = %d; L = 50e-3 * np.sqrt(n / 600); s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0); "
+                "t = time.perf_counter(); r = compact(s, BeamModel('shear', 1e9), 0.3); w = time.perf_counter() - t; "
+                "print(json.dumps(dict(n=n, size=L, wall_s=w, events=r.events, releases=r.releases, "
+                "dofs=r.mesh.n_nodes, mean_contact_force=float(r.final.contact_forces.mean()), "
+                "maxrss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)))") % (str(ROOT), n)
+        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        d = json.loads(p.stdout.strip().splitlines()[-1])
+        scale.append(d)
+        print(json.dumps(d), flush=True)
+    out = dict(scale=scale)
+    if len(scale) > 1:
+        x = np.log([d["n"] for d in scale])
+        y = np.log([d["wall_s"] for d in scale])
+        out["scale_exponent"] = float(np.polyfit(x, y, 1)[0])
+    return out
+
+
 def _save(out: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
@@ -127,6 +151,7 @@ def main() -> None:
     ap.add_argument("--skip-listing", action="store_true")
     ap.add_argument("--timo-iters", type=int, default=1500)
     ap.add_argument("--scale", type=int, nargs="*", default=[600, 1200, 2400, 5000])
+    ap.add_argument("--only-scale", action="store_true", help="only the scale series; merged into the JSON")
     ap.add_argument("--only-reduced", action="store_true",
                     help="only the listing's default (reduced) problem, both solvers; merged into the JSON")
     a = ap.parse_args()
@@ -135,6 +160,11 @@ def main() -> None:
         out["reduced_600"] = compare_reduced(600, Path(tempfile.mkdtemp()))
         _save(out)
         print(json.dumps(out["reduced_600"], indent=1, default=float))
+        return
+    if a.only_scale:
+        out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
+        out.update(scale_series(a.scale))
+        _save(out)
         return
     out: dict = dict(machine=dict(cpus=os.cpu_count(), load=os.getloadavg()))
     tmp = Path(tempfile.mkdtemp())
@@ -167,21 +197,7 @@ def main() -> None:
     out["timoshenko_600_to_30"], _ = ours(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
     _save(out)
     # fibermat 1.0.12 side by side: benchmarks/compaction_vs_fibermat.py (same bundles, both rules)
-    scale = []
-    for n in ([600, 1200] if a.quick else a.scale):
-        L = 50e-3 * np.sqrt(n / 600)
-        s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0)
-        d, _ = ours(s, BeamModel("shear", 1e9), 0.3)
-        d.update(n=n, size=L)
-        scale.append(d)
-        out["scale"] = scale
-        _save(out)
-        print(json.dumps(d), flush=True)
-    out["scale"] = scale
-    if len(scale) > 1:
-        x = np.log([d["n"] for d in scale])
-        y = np.log([d["wall_s"] for d in scale])
-        out["scale_exponent"] = float(np.polyfit(x, y, 1)[0])
+    out.update(scale_series([600, 1200] if a.quick else a.scale))
     _save(out)
     print(json.dumps(out, indent=1, default=float))
 

@@ -48,7 +48,7 @@ if "timoshenko_600_to_30" in d:
           f"{t['releases']} releases, max RSS {t['maxrss_mb']:.0f} MB", ""]
 L += ["fibermat 1.0.12: benchmarks/results/compaction_vs_fibermat.md", ""]
 if d.get("scale"):
-    L += ["## Scale (shear, 30 %)", "", "| N | L mm | wall s | events | max RSS MB |", "|---|---|---|---|---|"]
+    L += ["## Scale (shear, 30 %)", "", "| N | L mm | wall s | events | max RSS MB (own process) |", "|---|---|---|---|---|"]
     L += [f"| {s['n']} | {1e3 * s['size']:.1f} | {s['wall_s']:.1f} | {s['events']} | {s['maxrss_mb']:.0f} |" for s in d["scale"]]
     if "scale_exponent" in d:
         L += ["", f"fitted exponent: time ∝ N^{d['scale_exponent']:.2f}"]

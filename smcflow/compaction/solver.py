@@ -45,10 +45,7 @@ regularisation of the rotation rates (1e-10 of the bundle's flexibility scale,
 ``_contact_space.ETA_ROTATION``) resolves it the same way, and one step of iterative refinement per
 event (beams only) keeps the determined rates exact. Verified against OSQP on the same QP (tests).
 
-Degenerate points (several rows touching without load, e.g. layers resting on each other in the
-bulky state): when a row closes by a zero step, every touching row that would close joins the
-active set at once; one that should not (its force rate turns negative) is released by the next
-zero step, chosen by Murty's least-index rule (a quarter fewer events on the thesis' 600 bundles, same path);
+Degenerate points (several rows touching without load) are resolved by Murty's least-index rule;
 a row toggled repeatedly by zero steps triggers a refactorisation (round-off of the updated
 factorisation), and, as a last resort, is held open until the platen moves.
 
@@ -276,7 +273,8 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
             n_active += 1
         cs.refactor()
     # Candidate rows: only rows whose gap is below a band are scanned; a row outside cannot close
-    # before the platen has travelled band/(2 max|dV/dτ| + 1), which is tracked ("budget").
+    # before the platen has travelled band / (largest closing rate, kr.closing_rate_bound), which
+    # is tracked ("budget").
     band = mesh.height / 16.0
     cand = np.flatnonzero(gap <= band)
     # Node subset. Shear model: the node rates are piecewise linear between loaded nodes, so
@@ -444,14 +442,6 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
             n_active += 1
             if bond_touching:  # the listing's rule: every touching row is active
                 for c in cand[(gap[cand] <= 1e-15) & ~cs.is_active[cand]]:
-                    cs.activate(c)
-                    n_contacts += int(is_contact[c])
-                    n_active += 1
-            elif step <= tiny:
-                # degenerate point: every touching row that closes joins at once; one that should
-                # not (its force rate turns negative) is released by the next zero step
-                more = cand[(gap[cand] <= 0.0) & (gap_rate[cand] < -tol_rate) & ~cs.is_active[cand] & ~frozen[cand]]
-                for c in more:
                     cs.activate(c)
                     n_contacts += int(is_contact[c])
                     n_active += 1
