@@ -42,7 +42,7 @@ RESULTS = ROOT / "benchmarks" / "results"
 LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
 CACHE = Path(tempfile.gettempdir()) / "smcflow_beam_statistics"
 
-from smcflow.compaction import CONTACT, BeamModel, build_mesh, compact  # noqa: E402
+from smcflow.compaction import CONTACT, BeamModel, build_mesh, compact, rigid_motion_bound  # noqa: E402
 from smcflow.mesostructure import generate_stack  # noqa: E402
 from smcflow.statmech import fit_forces, mean_contact_force  # noqa: E402
 
@@ -154,36 +154,8 @@ def summarize(rows: list[dict]) -> dict:
 
 
 def rigid_onset(mesh, rotation: bool = True) -> tuple[float, float]:
-    """Largest platen travel τ_c reachable by rigid bundle motions only (LP), and φ(τ_c).
-
-    Variables: per bundle a (deflection at s = 0) and b (slope; 0 for the shear model) so that a
-    node at abscissa s moves by V = a + b s; every row must keep g0 + C V + τ ∂g/∂τ ≥ 0. The
-    energy ½VᵀKV vanishes exactly on these motions (the null space of the bundle's stiffness
-    (3.41)–(3.43)), so the exact minimiser is force-free up to τ_c.
-    """
-    from scipy.optimize import linprog
-    from scipy.sparse import csr_matrix, hstack
-    nc, nb = mesh.n_constraints, mesh.n_bundles
-    rows, cols, vals = [], [], []
-    for k in (0, 1):
-        nd = mesh.con_node[:, k]
-        m = nd >= 0
-        r = np.flatnonzero(m)
-        b = mesh.node_bundle[nd[m]]
-        c = mesh.con_coef[m, k]
-        rows += [r, r]
-        cols += [2 * b, 2 * b + 1]
-        vals += [c, c * mesh.node_s[nd[m]]]
-    a = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nc, 2 * nb))
-    a = hstack([a, csr_matrix(mesh.con_rate.reshape(-1, 1))]).tocsr()
-    cost = np.zeros(2 * nb + 1)
-    cost[-1] = -1.0
-    slope = (None, None) if rotation else (0.0, 0.0)
-    bounds = [(None, None), slope] * nb + [(0.0, mesh.height - mesh.height_solid)]
-    res = linprog(cost, A_ub=-a, b_ub=mesh.con_g0, bounds=bounds, method="highs")
-    if res.status != 0:
-        raise RuntimeError(f"linprog: {res.message}")
-    tau = float(res.x[-1])
+    """Largest platen travel τ_c reachable by rigid bundle motions only (LP), and φ(τ_c)."""
+    tau = rigid_motion_bound(mesh, rotation)
     return tau, float(mesh.phi(tau))
 
 

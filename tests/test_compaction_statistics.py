@@ -26,10 +26,7 @@ Measured (benchmarks/compaction_beam_statistics.py, 20 seeds unless said):
 import numpy as np
 import pytest
 
-from scipy.optimize import linprog
-from scipy.sparse import csr_matrix, hstack
-
-from smcflow.compaction import BeamModel, build_mesh, compact
+from smcflow.compaction import BeamModel, build_mesh, compact, rigid_motion_bound
 from smcflow.mesostructure import generate_stack
 from smcflow.statmech import fit_forces, mean_contact_force
 
@@ -91,31 +88,6 @@ def test_timoshenko_150_bundles_mean_force_eq_3_31(young):
     assert abs(ratios.mean() - 1) < 0.15, ratios
 
 
-def rigid_motion_bound(mesh):
-    """Largest platen travel absorbed by rigid bundle motions V = a + b s with every gap ≥ 0 (LP).
-
-    Zero elastic energy ⟺ every bundle moves in the null space of its stiffness (3.41), so the
-    exact minimiser carries no force up to this travel. Independent of the compaction solver.
-    """
-    nc, nb = mesh.n_constraints, mesh.n_bundles
-    rows, cols, vals = [], [], []
-    for k in (0, 1):
-        nd = mesh.con_node[:, k]
-        m = nd >= 0
-        r, b, c = np.flatnonzero(m), mesh.node_bundle[nd[m]], mesh.con_coef[m, k]
-        rows += [r, r]
-        cols += [2 * b, 2 * b + 1]
-        vals += [c, c * mesh.node_s[nd[m]]]
-    a = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nc, 2 * nb))
-    a = hstack([a, csr_matrix(mesh.con_rate.reshape(-1, 1))]).tocsr()
-    cost = np.zeros(2 * nb + 1)
-    cost[-1] = -1.0
-    res = linprog(cost, A_ub=-a, b_ub=mesh.con_g0, bounds=[(None, None)] * (2 * nb) + [(0, mesh.height)],
-                  method="highs")
-    assert res.status == 0, res.message
-    return float(res.x[-1])
-
-
 @pytest.mark.parametrize("young", [5.625e12, 1e12], ids=["psi0.3", "psi0.126"])
 def test_beam_load_onset_is_the_rigid_motion_bound(young):
     """Beams (free rotation) carry no load until rigid tilts can no longer absorb the platen travel."""
@@ -124,6 +96,8 @@ def test_beam_load_onset_is_the_rigid_motion_bound(young):
     phi_c = float(mesh.phi(rigid_motion_bound(mesh)))
     phi0 = float(mesh.phi(0.0))
     assert phi_c > 1.5 * phi0  # measured 1.96 φ* here (2.12–2.41 φ* at N = 600)
+    # translations only (the shear model's rigid mode): no travel at all
+    assert rigid_motion_bound(mesh, rotation=False) == pytest.approx(0.0, abs=1e-9 * E_B)
     r = compact(s, BeamModel("timoshenko", G, young), 1.05 * phi_c, record_phi=[0.995 * phi_c], mesh=mesh)
     scale = G * W_B * E_B * E_B / L_B  # GSe/l, the force scale of (3.31)
     below, above = r.states

@@ -6,11 +6,12 @@ event-driven path (3.20)–(3.26) with contact release, VTK export.
 from smcflow.compaction.beam import (MODELS, BeamModel, bundle_stiffness, cantilever_flexibility,
                                      cantilever_rotation, element_stiffness, psi, section_properties)
 from smcflow.compaction.mesh import BOTTOM, CONTACT, TOP, ContactMesh, build_mesh, dropped_gaps
+from smcflow.compaction.rigid_bound import rigid_motion_bound
 from smcflow.compaction.solver import CompactionResult, CompactionState, compact
 
 __all__ = [
     "MODELS", "BeamModel", "section_properties", "psi", "element_stiffness", "bundle_stiffness",
     "cantilever_flexibility", "cantilever_rotation",
     "ContactMesh", "build_mesh", "dropped_gaps", "BOTTOM", "CONTACT", "TOP",
-    "CompactionResult", "CompactionState", "compact",
+    "CompactionResult", "CompactionState", "compact", "rigid_motion_bound",
 ]
