@@ -52,17 +52,22 @@ def ours(stack, model, phi, **kw) -> tuple[dict, object]:
     t = time.perf_counter()
     r = compact(stack, model, phi, **kw)
     wall = time.perf_counter() - t
-    f = r.final.force
     return dict(wall_s=wall, events=r.events, releases=r.releases, active=int(r.active[-1]),
                 contacts=int(r.contacts[-1]), mean_contact_force=float(r.final.contact_forces.mean()),
                 refactorizations=r.refactorizations, dofs=int(model.dofs_per_node * r.mesh.n_nodes),
                 maxrss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024), r
 
 
-def compare_with_listing(n: int, tmp: Path) -> dict:
+def stack_for_listing(n: int, tmp: Path):
+    """Our n bundles (seed 0, 50 mm) and the bundle file the listing reads with --input."""
     s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
     npz = tmp / f"b{n}.npz"
     np.savez(npz, x=s.x, y=s.y, theta=s.theta, length=s.length)
+    return s, npz
+
+
+def compare_with_listing(n: int, tmp: Path) -> dict:
+    s, npz = stack_for_listing(n, tmp)
     dump = str(tmp / f"f{n}.npz")
     base = listing(["--input", str(npz), "--reduction", "0", "--phimax", "0.3"], dump)
     d = np.load(dump)
@@ -96,9 +101,7 @@ def compare_with_listing(n: int, tmp: Path) -> dict:
 
 def compare_reduced(n: int, tmp: Path, gap: int = 20) -> dict:
     """The listing's default problem (crossings < 20 layers apart) on our bundles, both solvers."""
-    s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
-    npz = tmp / f"r{n}.npz"
-    np.savez(npz, x=s.x, y=s.y, theta=s.theta, length=s.length)
+    s, npz = stack_for_listing(n, tmp)
     base = listing(["--input", str(npz), "--reduction", str(gap), "--phimax", "0.3"])
     H, e = s.height, 1e-4
     tau = H * (1 - base["phi0"] / base["phi_final"])
@@ -179,9 +182,7 @@ def main() -> None:
         out["speedup_vs_listing_default"] = (out["listing_default_600"]["wall_s"]
                                              / out["compare"][-1]["smcflow_exact_own_phi"]["wall_s"])
         _save(out)
-        s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
-        npz = tmp / "b600.npz"
-        np.savez(npz, x=s.x, y=s.y, theta=s.theta, length=s.length)
+        s, npz = stack_for_listing(600, tmp)
         # the listing's Timoshenko branch builds a dense N × N diagonal (102 GiB with every crossing
         # of 600 bundles): it can only run with its default reduction (crossings < 20 layers apart);
         # smcflow keeps every crossing, a larger problem

@@ -93,12 +93,7 @@ def plot_force_gap(path: str | Path, gap: np.ndarray, force: np.ndarray, ref_gap
     ax2.set_ylabel("deviation [%]")
     ax2.grid(True, alpha=0.3)
     ax2.invert_xaxis()
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save_figure(fig, path, dpi=120)
 
 
 def plot_fields(path: str | Path, setup, case_dir: str | Path, times, names=("pSeg", "phiFibre"),
@@ -139,10 +134,16 @@ def plot_fields(path: str | Path, setup, case_dir: str | Path, times, names=("pS
                 ax.set_ylabel("z [mm]")
             if i == len(names) - 1:
                 ax.set_xlabel("r [mm]")
+    return _save_figure(fig, path, dpi=110)
+
+
+def _save_figure(fig, path, dpi) -> Path:
+    """Lay out, write (creating the folder) and close a figure."""
+    import matplotlib.pyplot as plt
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 

@@ -28,6 +28,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from smcflow.compaction import _kernels as kr
+from smcflow.compaction._border import grow_border, move_slot
 from smcflow.errors import ConvergenceError
 
 #: Rigid modes enter the operator only when controlled: translation from the bundle's first active
@@ -222,14 +223,7 @@ class ContactSpace:
         self.factor_seconds += time.perf_counter() - t0
 
     def _grow(self):
-        k = len(self.bkeys)
-        if k < self.S.shape[0]:
-            return
-        cap = 2 * self.S.shape[0]
-        for name in ("Ez0", "bb"):
-            a = np.zeros(cap); a[:k] = getattr(self, name)[:k]; setattr(self, name, a)
-        s = np.zeros((cap, cap)); s[:k, :k] = self.S[:k, :k]; self.S = s
-        z = np.zeros((self.Z.shape[0], cap)); z[:, :k] = self.Z[:, :k]; self.Z = z
+        self.S, self.Z, (self.Ez0, self.bb) = grow_border(self.S, self.Z, (self.Ez0, self.bb), len(self.bkeys))
 
     def _append_slot(self, key, e_idx, e_val, d_col, rhs):
         """New border slot: E column (base indices/values), D column over existing slots, D_kk."""
@@ -262,13 +256,7 @@ class ContactSpace:
     def _delete_slot(self, k):
         last = len(self.bkeys) - 1
         if k != last:
-            # move last slot into k
-            self.S[k, :last + 1] = self.S[last, :last + 1]
-            self.S[:last + 1, k] = self.S[:last + 1, last]
-            self.S[k, k] = self.S[last, last]
-            self.Z[:, k] = self.Z[:, last]
-            self.Ez0[k] = self.Ez0[last]
-            self.bb[k] = self.bb[last]
+            move_slot(self.S, self.Z, (self.Ez0, self.bb), last, k)
             self.Ecols[k] = self.Ecols[last]
             self.bkeys[k] = self.bkeys[last]
             key = self.bkeys[k]

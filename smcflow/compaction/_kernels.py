@@ -172,23 +172,21 @@ def closing_rate_bound(du):
 
 
 @njit(cache=True)
-def max_abs(a):
-    m = 0.0
-    for k in range(a.size):
-        x = abs(a[k])
-        if x > m:
-            m = x
-    return m
+def scan_rows(cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du, gap_rate, tol_rate,
+              tol_lam, release, frozen):
+    """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
+    platen step to the next event: (step, row, kind), kind 1 = an open row closes, 2 = an active
+    row's force vanishes (release); step = inf if none. ``cn0, cn1`` (positions of the rows' nodes
+    in ``du``, −1: none), ``cc0, cc1`` (∂g/∂V) and ``crate`` (∂g/∂τ) are aligned with ``cand``.
 
-
-@njit(cache=True)
-def _scan_range(lo, hi, cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du, gap_rate,
-                tol_rate, tol_lam, release, frozen):
+    Zero steps (degenerate points, where several rows touch without load) go to the smallest row
+    index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.
+    """
     best = np.inf
     best_rate = 0.0
     row = -1
     kind = 0
-    for t in range(lo, hi):
+    for t in range(cand.size):
         c = cand[t]
         r = crate[t] + cc0[t] * du[cn0[t]]
         if cn1[t] >= 0:
@@ -212,22 +210,6 @@ def _scan_range(lo, hi, cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_
                 best_rate = -r
                 row = c
                 kind = 1
-    return best, best_rate, row, kind
-
-
-@njit(cache=True)
-def scan_rows(cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du, gap_rate, tol_rate,
-              tol_lam, release, frozen):
-    """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
-    platen step to the next event: (step, row, kind), kind 1 = an open row closes, 2 = an active
-    row's force vanishes (release); step = inf if none. ``cn0, cn1`` (positions of the rows' nodes
-    in ``du``, −1: none), ``cc0, cc1`` (∂g/∂V) and ``crate`` (∂g/∂τ) are aligned with ``cand``.
-
-    Zero steps (degenerate points, where several rows touch without load) go to the smallest row
-    index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.
-    """
-    best, _, row, kind = _scan_range(0, cand.size, cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate,
-                                     is_active, du, gap_rate, tol_rate, tol_lam, release, frozen)
     return best, row, kind
 
 

@@ -40,6 +40,7 @@ import scipy.sparse as sp
 from numba import njit
 from scipy.sparse.csgraph import connected_components
 
+from smcflow.compaction._border import grow_border, move_slot
 from smcflow.compaction.mesh import CONTACT
 from smcflow.errors import ConvergenceError
 
@@ -388,7 +389,6 @@ class ShearNetwork:
         (self.i0, self.w0, self.i1, self.w1, self.c, self.left_base,
          self.right_base) = _base_values(m.bundle_start, m.node_s, is_base, node_xi, node_v)
         self.is_base = is_base
-        self.base_nodes = base
         # groups: their nodes and base rows (for breaking a group when one of its rows is released)
         self.node_group = node_group
         o = np.argsort(lab, kind="stable")
@@ -398,14 +398,12 @@ class ShearNetwork:
         self.row_group[act] = ag
         o = np.argsort(ag, kind="stable")
         self._gr, self._gr_start = act[o], np.searchsorted(ag[o], np.arange(ng + 1))
-        self.group_broken = np.zeros(ng, np.bool_)
         # empty border
         self.in_set = is_base.copy()
         self.dslot = -np.ones(nn, np.int64)       # slot of the deviation of a node
         self.dval = np.zeros(nn)
         self.delta_bundles = {}                   # bundle -> number of deviation nodes
         self.dnodes = []
-        self.has_delta = np.zeros(self.nb, np.bool_)
         self.keys = []                            # ("d", node) | ("r", row) | ("p", bundle)
         self.slot = {}
         cap = 32
@@ -424,14 +422,7 @@ class ShearNetwork:
         return len(self.keys)
 
     def _grow(self):
-        k = len(self.keys)
-        if k < self.S.shape[0]:
-            return
-        cap = 2 * self.S.shape[0]
-        s = np.zeros((cap, cap)); s[:k, :k] = self.S[:k, :k]; self.S = s
-        z = np.zeros((self.n0, cap)); z[:, :k] = self.Z[:, :k]; self.Z = z
-        for name in ("Ez0", "bb"):
-            a = np.zeros(cap); a[:k] = getattr(self, name)[:k]; setattr(self, name, a)
+        self.S, self.Z, (self.Ez0, self.bb) = grow_border(self.S, self.Z, (self.Ez0, self.bb), len(self.keys))
 
     def _append(self, key, e_idx, e_val, d_col, rhs):
         """New slot with base column E (X indices/values), D entries over existing slots (dict)."""
@@ -480,12 +471,7 @@ class ShearNetwork:
         k = self.slot.pop(key)
         last = len(self.keys) - 1
         if k != last:
-            self.S[k, :last + 1] = self.S[last, :last + 1]
-            self.S[:last + 1, k] = self.S[:last + 1, last]
-            self.S[k, k] = self.S[last, last]
-            self.Z[:, k] = self.Z[:, last]
-            self.Ez0[k] = self.Ez0[last]
-            self.bb[k] = self.bb[last]
+            move_slot(self.S, self.Z, (self.Ez0, self.bb), last, k)
             self.E[k] = self.E[last]
             moved = self.keys[last]
             self.keys[k] = moved
@@ -580,7 +566,6 @@ class ShearNetwork:
         self.dnodes.append(int(n))
         self.in_set[n] = True
         self.delta_bundles[b] = self.delta_bundles.get(b, 0) + 1
-        self.has_delta[b] = True
 
     def _constraint(self, key, nodes_coefs, rate):
         """Multiplier of the constraint Σ coef V̇_n + rate = 0 (scaled by κ)."""
@@ -623,7 +608,6 @@ class ShearNetwork:
         A free group keeps one node on its unknown X_g (else X_g would be redundant); a prescribed
         group has no unknown, so all its nodes deviate.
         """
-        self.group_broken[g] = True
         nodes = self._gn[self._gn_start[g]:self._gn_start[g + 1]].tolist()
         keep = nodes[0] if self.node_xi[nodes[0]] >= 0 else -1
         for n in nodes:
