@@ -48,11 +48,14 @@ def listing(args: list[str], dump: str | None = None) -> dict:
     return d
 
 
-def ours(stack, model, phi, **kw) -> tuple[dict, object]:
-    t = time.perf_counter()
-    r = compact(stack, model, phi, **kw)
-    wall = time.perf_counter() - t
-    return dict(wall_s=wall, events=r.events, releases=r.releases, active=int(r.active[-1]),
+def ours(stack, model, phi, repeat: int = 1, **kw) -> tuple[dict, object]:
+    """smcflow's run: wall time (the median of ``repeat`` runs, all listed) and its figures."""
+    walls = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        r = compact(stack, model, phi, **kw)
+        walls.append(time.perf_counter() - t)
+    return dict(wall_s=float(np.median(walls)), walls_s=walls, events=r.events, releases=r.releases, active=int(r.active[-1]),
                 contacts=int(r.contacts[-1]), mean_contact_force=float(r.final.contact_forces.mean()),
                 refactorizations=r.refactorizations, dofs=int(model.dofs_per_node * r.mesh.n_nodes),
                 maxrss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024), r
@@ -87,7 +90,7 @@ def compare_with_listing(n: int, tmp: Path) -> dict:
     pb = np.unique(np.round(d["phi_events"], 9))
     pl = np.unique(np.round(base["phi0"] * H / (H - rl.tau), 9))
     common = np.intersect1d(pb, pl).size
-    own, _ = ours(s, model, 0.3)                       # default: the spring network (shear)
+    own, _ = ours(s, model, 0.3, repeat=5)             # default: the spring network (shear)
     own_cs, _ = ours(s, model, 0.3, network=False)     # the contact-space formulation, same path
     return dict(n=n, listing=base, smcflow_listing_rule=lst, smcflow_exact=exa, smcflow_exact_own_phi=own,
                 smcflow_exact_own_phi_contact_space=own_cs,

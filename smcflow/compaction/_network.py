@@ -1,4 +1,4 @@
-"""The shear-model rate problem as a spring network, with an updated sparse Cholesky factorisation.
+"""The shear-model rate problem as a spring network, with an updated sparse LDLᵀ factorisation.
 
 In the shear model (Eq. (3.43)) a bundle is a chain of springs k = GS/l_e between consecutive
 nodes, and the rate problem of the event-driven path is a *resistor network*: the node rates
@@ -26,22 +26,29 @@ ordering). Between refactorisations an event is a bordered update, exactly:
 * a constraint row that is not built into the base (a new one, or one whose group broke) is a
   Lagrange multiplier; a bundle left with no active row is held in place by a pin row.
 
-The border columns form the small dense Schur complement S = D − Eᵀ K0⁻¹ E (one sparse solve per
-new column); the force rates of all active rows follow from nodal equilibrium by peeling the
-forest of active rows (a crossing's rows form a path to a platen). Verified against the
-contact-space solver and against OSQP (tests).
+The border columns form the small dense Schur complement S = D − Eᵀ K0⁻¹ E. With the factors
+K0 = P (I + L) D0 (I + L)ᵀ Pᵀ, a new column needs only W = (I + L)⁻¹ Pᵀ E, a forward solve that
+visits the reach of E's few entries in the elimination tree (sparse), and S's new column is
+D − W_jᵀ D0⁻¹ W_k; a solve is one dense k × k solve for the border values y and one back solve,
+X = z0 − P (I + L)⁻ᵀ D0⁻¹ Σ y_j W_j. The force rates of all active rows follow from nodal
+equilibrium by peeling the forest of active rows (a crossing's rows form a path to a platen).
+
+The base is built in Python (:class:`ShearNetwork`, at each refactorisation); the border
+operations and the solve are compiled, and run by the event loop of
+:mod:`smcflow.compaction._network_path`. Verified against the contact-space solver and against
+OSQP (tests).
 """
 from __future__ import annotations
 
 import time
 
 import numpy as np
+import qdldl
 import scipy.sparse as sp
 from numba import njit
 from scipy.sparse.csgraph import connected_components
 
-from smcflow.compaction._border import grow_border, move_slot
-from smcflow.compaction.mesh import CONTACT
+from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 
 
@@ -117,37 +124,6 @@ def _node_rates_sub(i0, w0, i1, w1, c, X, out):
         if i1[t] >= 0:
             v += w1[t] * X[i1[t]]
         out[t] = v
-    return out
-
-
-@njit(cache=True)
-def _add_deviations(bundles, bundle_start, node_s, in_set, dval, node_map, out):
-    """Add the interpolated deviations of the chains of ``bundles`` to ``out`` (over node_map)."""
-    for t in range(bundles.size):
-        b = bundles[t]
-        lo, hi = bundle_start[b], bundle_start[b + 1]
-        prev = -1
-        for n in range(lo, hi):
-            if in_set[n]:
-                # nodes between prev and n (or before the first set node)
-                for m in range(prev + 1 if prev >= 0 else lo, n):
-                    k = node_map[m]
-                    if k < 0:
-                        continue
-                    if prev >= 0:
-                        w = (node_s[m] - node_s[prev]) / (node_s[n] - node_s[prev])
-                        out[k] += (1.0 - w) * dval[prev] + w * dval[n]
-                    else:
-                        out[k] += dval[n]
-                k = node_map[n]
-                if k >= 0:
-                    out[k] += dval[n]
-                prev = n
-        if prev >= 0:
-            for m in range(prev + 1, hi):
-                k = node_map[m]
-                if k >= 0:
-                    out[k] += dval[prev]
     return out
 
 
@@ -268,11 +244,469 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
     return ok and nres == act.size
 
 
+# ------------------------------------------------------------------- LDLᵀ solves (QDLDL factors)
+# A0 = P (I + L) D (I + L)ᵀ Pᵀ, P[perm[i], i] = 1 (qdldl.Solver.factors); BT[17:27] = Lp, Li, Lx, D,
+# perm, pinv, parent (elimination tree), work, mark, stamp, and a second work vector.
+
+@njit(cache=True)
+def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
+    """w = (I + L)⁻¹ Pᵀ e for a sparse e (``w`` zero on entry): only the columns of the reach of
+    e in the elimination tree are visited. Writes their indices (sorted) to ``nz``, returns their count."""
+    Lp, Li, Lx, pinv, parent, mark, stamp = BT[17], BT[18], BT[19], BT[22], BT[23], BT[25], BT[26]
+    stamp[0] += 1
+    tag = stamp[0]
+    m = 0
+    for t in range(ne):
+        i = pinv[e_idx[t]]
+        w[i] += e_val[t]
+        while i != -1 and mark[i] != tag:
+            mark[i] = tag
+            nz[m] = i
+            m += 1
+            i = parent[i]
+    nz[:m].sort()
+    for q in range(m):
+        j = nz[q]
+        x = w[j]
+        if x != 0.0:
+            for p in range(Lp[j], Lp[j + 1]):
+                w[Li[p]] -= Lx[p] * x
+    return m
+
+
+@njit(cache=True)
+def _back_solve(BT, w, z0, out):
+    """out = z0 − P (I + L)⁻ᵀ D⁻¹ w (``w`` is overwritten)."""
+    Lp, Li, Lx, D, perm = BT[17], BT[18], BT[19], BT[20], BT[21]
+    n = D.size
+    for j in range(n):
+        w[j] /= D[j]
+    for j in range(n - 1, -1, -1):
+        acc = w[j]
+        for p in range(Lp[j], Lp[j + 1]):
+            acc -= Lx[p] * w[Li[p]]
+        w[j] = acc
+    for i in range(n):
+        out[perm[i]] = z0[perm[i]] - w[i]
+    return out
+
+
+# ------------------------------------------------------------------- border operations (compiled)
+# MT: static mesh arrays; BT: the base (refactorisation); DT: the border and the active set.
+# DT[0] = cnt = [border size, deviation nodes, bundles with deviations, active rows].
+# Slot keys: type 0 = deviation of node id, 1 = multiplier of row id, 2 = pin of bundle id.
+
+@njit(cache=True)
+def _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, rhs):
+    """New border slot: base column E (ne entries over X), D entries (dj, dv) over slots ≤ it.
+
+    Its Schur column is D − Eᵀ A0⁻¹ E_k = D − W_jᵀ D0⁻¹ W_k with W = (I + L)⁻¹ Pᵀ E (sparse;
+    stored transposed, n0 × slots, so that the entries of all slots at one index are contiguous)."""
+    cnt, key_type, key_id, dslot, rslot, pslot, S, W, Ez0, bb, E_idx, E_val, E_n = DT[:13]
+    W_nz, W_cnt = DT[26], DT[27]
+    z0, D0 = BT[16], BT[20]
+    k = cnt[0]
+    key_type[k] = ktype
+    key_id[k] = kid
+    if ktype == 0:
+        dslot[kid] = k
+    elif ktype == 1:
+        rslot[kid] = k
+    else:
+        pslot[kid] = k
+    E_n[k] = ne
+    for t in range(ne):
+        E_idx[k, t] = e_idx[t]
+        E_val[k, t] = e_val[t]
+    n0 = z0.size
+    m = 0
+    nzk = W_nz[k]
+    if n0 > 0 and ne > 0:
+        w = BT[27]                              # zero outside calls
+        m = _forward_sparse(BT, e_idx, e_val, ne, w, nzk)
+        for q in range(m):
+            i = nzk[q]
+            W[i, k] = w[i]
+            w[i] = 0.0
+    W_cnt[k] = m
+    col = np.zeros(k + 1)
+    for t in range(nd):
+        col[dj[t]] += dv[t]
+    for q in range(m):
+        i = nzk[q]
+        wi = W[i]
+        f = wi[k] / D0[i]
+        for j in range(k + 1):
+            col[j] -= wi[j] * f
+    ez = 0.0
+    for t in range(ne):
+        ez += e_val[t] * z0[e_idx[t]]
+    for j in range(k + 1):
+        S[j, k] = col[j]
+        S[k, j] = col[j]
+    Ez0[k] = ez
+    bb[k] = rhs
+    cnt[0] = k + 1
+
+
+@njit(cache=True)
+def _delete(DT, k):
+    """Remove border slot k (the last slot moves into it)."""
+    cnt, key_type, key_id, dslot, rslot, pslot, S, W, Ez0, bb, E_idx, E_val, E_n = DT[:13]
+    W_nz, W_cnt = DT[26], DT[27]
+    last = cnt[0] - 1
+    if key_type[k] == 1:
+        rslot[key_id[k]] = -1
+    elif key_type[k] == 2:
+        pslot[key_id[k]] = -1
+    if k != last:
+        for j in range(last + 1):
+            S[k, j] = S[last, j]
+        for j in range(last + 1):
+            S[j, k] = S[j, last]
+        S[k, k] = S[last, last]
+        for q in range(W_cnt[k]):
+            W[W_nz[k, q], k] = 0.0
+        for q in range(W_cnt[last]):
+            i = W_nz[last, q]
+            W[i, k] = W[i, last]
+            W_nz[k, q] = i
+        W_cnt[k] = W_cnt[last]
+        Ez0[k] = Ez0[last]
+        bb[k] = bb[last]
+        E_n[k] = E_n[last]
+        E_idx[k, :] = E_idx[last, :]
+        E_val[k, :] = E_val[last, :]
+        key_type[k] = key_type[last]
+        key_id[k] = key_id[last]
+        if key_type[k] == 0:
+            dslot[key_id[k]] = k
+        elif key_type[k] == 1:
+            rslot[key_id[k]] = k
+        else:
+            pslot[key_id[k]] = k
+    for q in range(W_cnt[last]):
+        W[W_nz[last, q], last] = 0.0
+    W_cnt[last] = 0
+    cnt[0] = last
+
+
+@njit(cache=True)
+def _add_deviation(MT, BT, DT, kappa, n):
+    """Give node n a deviation unknown δ_n (V̇_n = b(n) + δ_n)."""
+    bundle_start, node_s, node_bundle = MT[0], MT[1], MT[2]
+    inc_start, inc_row, inc_coef, gs = MT[6], MT[7], MT[8], MT[9]
+    node_xi, node_v, left_base, right_base, is_base, node_group = BT[0], BT[1], BT[7], BT[8], BT[9], BT[10]
+    cnt, dslot, rslot, S = DT[0], DT[3], DT[4], DT[6]
+    in_set, delta_count, dnodes, dbund = DT[13], DT[15], DT[16], DT[17]
+    b = node_bundle[n]
+    lo, hi = bundle_start[b], bundle_start[b + 1]
+    gsb = gs[b]
+    left = n - 1
+    while left >= lo and not in_set[left]:
+        left -= 1
+    if left < lo:
+        left = -1
+    right = n + 1
+    while right < hi and not in_set[right]:
+        right += 1
+    if right >= hi:
+        right = -1
+    m = 3 + inc_start[n + 1] - inc_start[n]
+    dj = np.empty(m, np.int64)
+    dv = np.empty(m)
+    nd = 0
+    diag = 0.0
+    new = not in_set[n]
+    if new and left >= 0 and right >= 0:
+        # n splits the chain element left–right: that spring leaves the deviation energy
+        k_lr = gsb / (node_s[right] - node_s[left])
+        dl, dr = dslot[left], dslot[right]
+        if dl >= 0:
+            S[dl, dl] -= k_lr
+        if dr >= 0:
+            S[dr, dr] -= k_lr
+        if dl >= 0 and dr >= 0:
+            S[dl, dr] += k_lr
+            S[dr, dl] += k_lr
+    for side in range(2):
+        nb_ = left if side == 0 else right
+        if nb_ < 0:
+            continue
+        k_ = gsb / abs(node_s[n] - node_s[nb_])
+        diag += k_
+        j = dslot[nb_]
+        if j >= 0:
+            if new:
+                S[j, j] += k_      # new spring n–neighbour (a node of the chain already had it)
+            dj[nd] = j
+            dv[nd] = -k_
+            nd += 1
+    if not new:
+        # multipliers of border rows at n were written with V̇_n = b(n): add their δ_n term
+        for q in range(inc_start[n], inc_start[n + 1]):
+            j = rslot[inc_row[q]]
+            if j >= 0:
+                dj[nd] = j
+                dv[nd] = kappa * inc_coef[q]
+                nd += 1
+    # cross term of a base node: its row of the base Laplacian (over X; prescribed → rhs)
+    e_idx = np.empty(4, np.int64)
+    e_val = np.empty(4)
+    ne = 0
+    rhs = 0.0
+    if is_base[n]:
+        for side in range(2):
+            nb_ = left_base[n] if side == 0 else right_base[n]
+            if nb_ < 0 or node_group[nb_] == node_group[n]:
+                continue
+            k_ = gsb / abs(node_s[n] - node_s[nb_])
+            for t in range(2):
+                node = n if t == 0 else nb_
+                cf = k_ if t == 0 else -k_
+                if node_xi[node] >= 0:
+                    e_idx[ne] = node_xi[node]
+                    e_val[ne] = cf
+                    ne += 1
+                else:
+                    rhs -= cf * node_v[node]
+    dj[nd] = cnt[0]
+    dv[nd] = diag
+    nd += 1
+    _append(MT, BT, DT, 0, n, e_idx, e_val, ne, dj, dv, nd, rhs)
+    dnodes[cnt[1]] = n
+    cnt[1] += 1
+    in_set[n] = True
+    if delta_count[b] == 0:
+        dbund[cnt[2]] = b
+        cnt[2] += 1
+    delta_count[b] += 1
+
+
+@njit(cache=True)
+def _constraint(MT, BT, DT, kappa, ktype, kid, n_a, c_a, n_b, c_b, rate):
+    """Multiplier of the constraint c_a V̇_a (+ c_b V̇_b) + rate = 0 (n_b < 0: one node), scaled by κ."""
+    i0, w0, i1, w1, c = BT[2], BT[3], BT[4], BT[5], BT[6]
+    dslot = DT[3]
+    e_idx = np.empty(4, np.int64)
+    e_val = np.empty(4)
+    dj = np.empty(2, np.int64)
+    dv = np.empty(2)
+    ne = 0
+    nd = 0
+    rhs = -rate
+    for t in range(2):
+        n = n_a if t == 0 else n_b
+        cf = c_a if t == 0 else c_b
+        if n < 0:
+            continue
+        if i0[n] >= 0:
+            e_idx[ne] = i0[n]
+            e_val[ne] = kappa * cf * w0[n]
+            ne += 1
+        if i1[n] >= 0:
+            e_idx[ne] = i1[n]
+            e_val[ne] = kappa * cf * w1[n]
+            ne += 1
+        rhs -= cf * c[n]
+        if dslot[n] >= 0:
+            dj[nd] = dslot[n]
+            dv[nd] = kappa * cf
+            nd += 1
+    _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, kappa * rhs)
+
+
+@njit(cache=True)
+def _row_constraint(MT, BT, DT, kappa, r):
+    con_node, con_coef, con_rate = MT[3], MT[4], MT[5]
+    in_set = DT[13]
+    for t in range(2):
+        n = con_node[r, t]
+        if n >= 0 and not in_set[n]:
+            _add_deviation(MT, BT, DT, kappa, n)
+    _constraint(MT, BT, DT, kappa, 1, r, con_node[r, 0], con_coef[r, 0], con_node[r, 1], con_coef[r, 1],
+                con_rate[r])
+
+
+@njit(cache=True)
+def _pin_check(MT, BT, DT, kappa, b):
+    """A bundle with no active row but with nodes in the network is held in place (rate 0)."""
+    bundle_start = MT[0]
+    has_base = BT[15]
+    pslot, in_set, delta_count, bundle_rows = DT[5], DT[13], DT[15], DT[19]
+    need = bundle_rows[b] == 0 and (delta_count[b] > 0 or has_base[b])
+    if need and pslot[b] < 0:
+        n0 = bundle_start[b]
+        while not in_set[n0]:
+            n0 += 1
+        _constraint(MT, BT, DT, kappa, 2, b, n0, 1.0, -1, 0.0, 0.0)
+    elif not need and pslot[b] >= 0:
+        _delete(DT, pslot[b])
+
+
+@njit(cache=True)
+def _break_group(MT, BT, DT, kappa, g, released):
+    """A row of group g is released: its nodes get deviations and its other rows multipliers.
+
+    A free group keeps one node on its unknown X_g (else X_g would be redundant); a prescribed
+    group has no unknown, so all its nodes deviate.
+    """
+    node_xi, gn, gn_start, gr, gr_start = BT[0], BT[11], BT[12], BT[13], BT[14]
+    dslot, is_active, row_group = DT[3], DT[20], DT[23]
+    lo, hi = gn_start[g], gn_start[g + 1]
+    keep = gn[lo] if node_xi[gn[lo]] >= 0 else -1
+    for q in range(lo, hi):
+        n = gn[q]
+        if n != keep and dslot[n] < 0:
+            _add_deviation(MT, BT, DT, kappa, n)
+    for q in range(gr_start[g], gr_start[g + 1]):
+        r = gr[q]
+        row_group[r] = -1
+        if r != released and is_active[r]:
+            _row_constraint(MT, BT, DT, kappa, r)
+
+
+@njit(cache=True)
+def _count(MT, DT, c, sign):
+    con_node, row_bundles = MT[3], MT[10]
+    node_rows, bundle_rows = DT[18], DT[19]
+    for t in range(2):
+        n = con_node[c, t]
+        if n >= 0:
+            node_rows[n] += sign
+    b0, b1 = row_bundles[c, 0], row_bundles[c, 1]
+    bundle_rows[b0] += sign
+    if b1 >= 0 and b1 != b0:
+        bundle_rows[b1] += sign
+    else:
+        b1 = -1
+    return b0, b1
+
+
+@njit(cache=True)
+def slots_needed(BT, DT, c, activate):
+    """Upper bound of the border slots an activation/release of row c adds."""
+    if activate:
+        return 5
+    g = DT[23][c]
+    if g < 0:
+        return 2
+    gn_start, gr_start = BT[12], BT[14]
+    return 2 + gn_start[g + 1] - gn_start[g] + gr_start[g + 1] - gr_start[g]
+
+
+@njit(cache=True)
+def activate_row(MT, BT, DT, kappa, c, border):
+    """Make row c active; ``border`` False: update the active set only (a refactorisation follows)."""
+    cnt, is_active, act, act_pos = DT[0], DT[20], DT[21], DT[22]
+    act_pos[c] = cnt[3]
+    act[cnt[3]] = c
+    cnt[3] += 1
+    is_active[c] = True
+    b0, b1 = _count(MT, DT, c, 1)
+    if border:
+        _row_constraint(MT, BT, DT, kappa, c)
+        _pin_check(MT, BT, DT, kappa, b0)
+        if b1 >= 0:
+            _pin_check(MT, BT, DT, kappa, b1)
+
+
+@njit(cache=True)
+def release_row(MT, BT, DT, kappa, c, border):
+    """Make row c inactive; ``border`` False: update the active set only (a refactorisation follows)."""
+    cnt, rslot, is_active, act, act_pos, row_group = DT[0], DT[4], DT[20], DT[21], DT[22], DT[23]
+    i, last = act_pos[c], cnt[3] - 1
+    moved = act[last]
+    act[i] = moved
+    act_pos[moved] = i
+    cnt[3] = last
+    is_active[c] = False
+    b0, b1 = _count(MT, DT, c, -1)
+    if not border:
+        return
+    g = row_group[c]
+    if g >= 0:
+        _break_group(MT, BT, DT, kappa, g, c)
+        row_group[c] = -1
+    else:
+        _delete(DT, rslot[c])
+    _pin_check(MT, BT, DT, kappa, b0)
+    if b1 >= 0:
+        _pin_check(MT, BT, DT, kappa, b1)
+
+
+@njit(cache=True)
+def solve_border(BT, DT):
+    """Rates of the current problem: border values yb (dense Schur solve) and the base unknowns
+    X = z0 − A0⁻¹ E yb (one back solve: (I + L)⁻¹ Pᵀ E yb = Σ yb_j W_j). False: singular Schur complement."""
+    z0, work = BT[16], BT[24]
+    cnt, dslot, S, W, Ez0, bb = DT[0], DT[3], DT[6], DT[7], DT[8], DT[9]
+    dval, dnodes, X, yb, W_nz, W_cnt = DT[14], DT[16], DT[24], DT[25], DT[26], DT[27]
+    k = cnt[0]
+    if k == 0:
+        X[:] = z0
+        return True
+    try:
+        y = np.linalg.solve(S[:k, :k], bb[:k] - Ez0[:k])
+    except Exception:
+        return False
+    work[:] = 0.0
+    for j in range(k):
+        yj = y[j]
+        yb[j] = yj
+        for q in range(W_cnt[j]):
+            i = W_nz[j, q]
+            work[i] += yj * W[i, j]
+    if z0.size:
+        _back_solve(BT, work, z0, X)
+    for t in range(cnt[1]):
+        n = dnodes[t]
+        dval[n] = y[dslot[n]]
+    return True
+
+
+@njit(cache=True)
+def node_rates_subset(DT, sub_base, sub_nodes, sub_start, sub_s, in_sub, out):
+    """V̇ over a node subset that holds every node of the chains (``in_sub``): base values
+    (``sub_base``: i0, w0, i1, w1, c gathered on the subset) plus the deviations of the bundles
+    that have some, interpolated between their chain nodes (constant beyond the end ones);
+    ``sub_start``: the subset's range of each bundle."""
+    i0, w0, i1, w1, c = sub_base
+    _node_rates_sub(i0, w0, i1, w1, c, DT[24], out)
+    cnt, dval, dbund = DT[0], DT[14], DT[17]
+    for t in range(cnt[2]):
+        b = dbund[t]
+        lo, hi = sub_start[b], sub_start[b + 1]
+        prev = -1
+        dprev = 0.0
+        for k in range(lo, hi):
+            if not in_sub[k]:
+                continue
+            dk = dval[sub_nodes[k]]
+            for m in range(prev + 1 if prev >= 0 else lo, k):
+                if prev >= 0:
+                    w = (sub_s[m] - sub_s[prev]) / (sub_s[k] - sub_s[prev])
+                    out[m] += (1.0 - w) * dprev + w * dk
+                else:
+                    out[m] += dk
+            out[k] += dk
+            prev = k
+            dprev = dk
+        if prev >= 0:
+            for m in range(prev + 1, hi):
+                out[m] += dprev
+    return out
+
+
 # ---------------------------------------------------------------------------------- network
 class ShearNetwork:
-    """Active set and the updated factorisation of the shear-model rate problem."""
+    """Active set and the updated factorisation of the shear-model rate problem.
 
-    def __init__(self, mesh, gs):
+    The base is built here (Python, at each refactorisation); the border operations, the solve
+    and the rates are compiled (above) and driven by :func:`smcflow.compaction._network_path.run`.
+    """
+
+    def __init__(self, mesh, gs, capacity=128):
         self.mesh = mesh
         self.gs = np.asarray(gs, float)
         nc, nn, nb = mesh.n_constraints, mesh.n_nodes, mesh.n_bundles
@@ -281,38 +715,40 @@ class ShearNetwork:
         self.blen[self.blen <= 0] = 1.0
         self.sigma = self.blen / self.gs
         self.kappa = float(np.median(self.gs / self.blen))   # scale of the constraint rows
-        self.is_active = np.zeros(nc, np.bool_)
-        self.node_rows = np.zeros(nn, np.int64)               # active rows per node
-        self.bundle_rows = np.zeros(nb, np.int64)             # active rows per bundle
         self.refactor_count = 0
         self.factor_seconds = 0.0
-        self._pos = -np.ones(nn, np.int64)
-        self._act = np.zeros(nc, np.int64)
-        self._act_pos = np.zeros(nc, np.int64)
-        self._nact = 0
-        self._sub_cache = (None, None, None)
-        self._sub_s = (None, None)
-        self.row_bundles = np.stack([mesh.node_bundle[mesh.con_node[:, 0]],
-                                     np.where(mesh.con_node[:, 1] >= 0,
-                                              mesh.node_bundle[np.maximum(mesh.con_node[:, 1], 0)], -1)], 1)
+        row_bundles = np.stack([mesh.node_bundle[mesh.con_node[:, 0]],
+                                np.where(mesh.con_node[:, 1] >= 0,
+                                         mesh.node_bundle[np.maximum(mesh.con_node[:, 1], 0)], -1)], 1)
         # static incidence node -> rows
         cn = mesh.con_node
         rr = np.repeat(np.arange(nc), 2)
         nodes = cn.ravel()
         ok = nodes >= 0
         order = np.argsort(nodes[ok], kind="stable")
-        self.inc_row = rr[ok][order]
-        self.inc_coef = mesh.con_coef.ravel()[ok][order]
-        self.inc_start = np.searchsorted(nodes[ok][order], np.arange(nn + 1))
+        inc_row = rr[ok][order]
+        inc_coef = mesh.con_coef.ravel()[ok][order]
+        inc_start = np.searchsorted(nodes[ok][order], np.arange(nn + 1))
+        self.MT = (mesh.bundle_start, mesh.node_s, mesh.node_bundle, mesh.con_node, mesh.con_coef,
+                   mesh.con_rate, inc_start, inc_row, inc_coef, self.gs, row_bundles,
+                   mesh.con_kind == TOP)
+        self.cnt = np.zeros(4, np.int64)
+        self.is_active = np.zeros(nc, np.bool_)
+        self.node_rows = np.zeros(nn, np.int64)
+        self.bundle_rows = np.zeros(nb, np.int64)
+        self.act = np.zeros(nc, np.int64)
+        self.act_pos = np.zeros(nc, np.int64)
+        self.row_group = -np.ones(nc, np.int64)
+        self.capacity = int(capacity)
+        self.pos = -np.ones(nn, np.int64)                      # scratch of the force-rate kernel
         self.refactor()
 
     # ------------------------------------------------------------------ base
     def refactor(self):
-        """Rebuild the base network from the current active set and factorise it (QDLDL)."""
-        import qdldl
+        """Rebuild the base network from the current active set and factorise it (QDLDL, AMD)."""
         t0 = time.perf_counter()
         m = self.mesh
-        nn, nc = self.nn, self.nc
+        nn, nc, nb = self.nn, self.nc, self.nb
         act = np.flatnonzero(self.is_active)
         is_base = self.node_rows > 0
         base = np.flatnonzero(is_base)
@@ -373,344 +809,158 @@ class ShearNetwork:
             fp = fa & (xb < 0)
             np.add.at(rhs, xa[fp], k[fp] * gval[ga[fp]])
         self.n0 = n0
-        self.lu = None
         if n0:
             K0 = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                                shape=(n0, n0))
-            self.lu = qdldl.Solver(K0)
-            self.z0 = self.lu.solve(rhs)
+            L, D, perm = qdldl.Solver(K0).factors()
+            L = L.tocsc()
+            Lp, Li, Lx = L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data.astype(float)
+            perm = np.asarray(perm, np.int64)
+            self.nnz_factor = int(Lx.size)
         else:
-            self.z0 = np.zeros(0)
+            Lp, Li, Lx, D, perm = (np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros(0),
+                                   np.zeros(0, np.int64))
+            self.nnz_factor = 0
+        pinv = np.empty(n0, np.int64)
+        pinv[perm] = np.arange(n0)
+        parent = _etree(Lp, Li)
+        factors = (Lp, Li, Lx, np.asarray(D, float), perm, pinv, parent, np.zeros(n0), np.zeros(n0, np.int64),
+                   np.zeros(1, np.int64), np.zeros(n0))
         node_xi = -np.ones(nn, np.int64)
         node_v = np.zeros(nn)
         node_xi[base] = gx[lab] if base.size else node_xi[base]
         node_v[base] = gval[lab] if base.size else node_v[base]
-        self.node_xi, self.node_v = node_xi, node_v
-        (self.i0, self.w0, self.i1, self.w1, self.c, self.left_base,
-         self.right_base) = _base_values(m.bundle_start, m.node_s, is_base, node_xi, node_v)
-        self.is_base = is_base
+        (i0, w0, i1, w1, c, left_base, right_base) = _base_values(m.bundle_start, m.node_s, is_base, node_xi,
+                                                                  node_v)
         # groups: their nodes and base rows (for breaking a group when one of its rows is released)
-        self.node_group = node_group
         o = np.argsort(lab, kind="stable")
-        self._gn, self._gn_start = base[o], np.searchsorted(lab[o], np.arange(ng + 1))
-        self.row_group = -np.ones(nc, np.int64)
+        gn, gn_start = base[o], np.searchsorted(lab[o], np.arange(ng + 1))
+        self.row_group[:] = -1
         ag = node_group[m.con_node[act, 0]]
         self.row_group[act] = ag
         o = np.argsort(ag, kind="stable")
-        self._gr, self._gr_start = act[o], np.searchsorted(ag[o], np.arange(ng + 1))
-        # empty border
-        self.in_set = is_base.copy()
-        self.dslot = -np.ones(nn, np.int64)       # slot of the deviation of a node
-        self.dval = np.zeros(nn)
-        self.delta_bundles = {}                   # bundle -> number of deviation nodes
-        self.dnodes = []
-        self.keys = []                            # ("d", node) | ("r", row) | ("p", bundle)
-        self.slot = {}
-        cap = 32
-        self.S = np.zeros((cap, cap))
-        self.Z = np.zeros((n0, cap))
-        self.Ez0 = np.zeros(cap)
-        self.bb = np.zeros(cap)
-        self.E = []                               # (X indices, values) per slot
-        self._cat = None
+        gr, gr_start = act[o], np.searchsorted(ag[o], np.arange(ng + 1))
+        has_base = np.zeros(nb, np.bool_)
+        has_base[m.node_bundle[base]] = True
+        BT = (node_xi, node_v, i0, w0, i1, w1, c, left_base, right_base, is_base, node_group, gn, gn_start,
+              gr, gr_start, has_base, np.zeros(n0)) + factors
+        if n0:
+            w = np.zeros(n0)
+            _forward_sparse(BT, np.arange(n0, dtype=np.int64), rhs, n0, w, np.empty(n0, np.int64))
+            _back_solve(BT, w, np.zeros(n0), BT[16])
+            BT[16][:] *= -1.0
+        self.BT = BT
+        # empty border; the solved columns W (capacity × n0, dense rows holding sparse entries) are
+        # reused from one base to the next, their used entries cleared
+        cap = self.capacity
+        old = getattr(self, "DT", None)
+        if old is not None and old[7].shape[1] == cap and old[7].shape[0] >= n0:
+            W, W_nz = old[7], old[26]
+            _clear_columns(W, W_nz, old[27], int(self.cnt[0]))
+        else:
+            width = max(n0, int(1.25 * n0) + 16)
+            W, W_nz = np.zeros((width, cap)), np.zeros((cap, width), np.int64)
+        self.cnt[:3] = 0
+        self.DT = (self.cnt, np.zeros(cap, np.int64), np.zeros(cap, np.int64), -np.ones(nn, np.int64),
+                   -np.ones(nc, np.int64), -np.ones(nb, np.int64), np.zeros((cap, cap)), W,
+                   np.zeros(cap), np.zeros(cap), np.zeros((cap, 4), np.int64), np.zeros((cap, 4)),
+                   np.zeros(cap, np.int64), is_base.copy(), np.zeros(nn), np.zeros(nb, np.int64),
+                   np.zeros(nn, np.int64), np.zeros(nb, np.int64), self.node_rows, self.bundle_rows,
+                   self.is_active, self.act, self.act_pos, self.row_group, np.zeros(n0), np.zeros(cap),
+                   W_nz, np.zeros(cap, np.int64))
         self.refactor_count += 1
         self.factor_seconds += time.perf_counter() - t0
 
-    # ------------------------------------------------------------------ border slots
+    def ensure_capacity(self, need):
+        """Grow the border arrays so that ``need`` more slots fit."""
+        k = int(self.cnt[0])
+        if k + need <= self.capacity:
+            return
+        cap = max(2 * self.capacity, k + need)
+        D = list(self.DT)
+        for i in (1, 2, 8, 9, 12, 25):
+            a = np.zeros(cap, D[i].dtype)
+            a[:k] = D[i][:k]
+            D[i] = a
+        s = np.zeros((cap, cap))
+        s[:k, :k] = D[6][:k, :k]
+        D[6] = s
+        z = np.zeros((D[7].shape[0], cap))
+        z[:, :k] = D[7][:, :k]
+        D[7] = z
+        z = np.zeros((cap, D[26].shape[1]), np.int64)
+        z[:k] = D[26][:k]
+        D[26] = z
+        a = np.zeros(cap, np.int64)
+        a[:k] = D[27][:k]
+        D[27] = a
+        for i, dt in ((10, np.int64), (11, float)):
+            a = np.zeros((cap, 4), dt)
+            a[:k] = D[i][:k]
+            D[i] = a
+        self.DT = tuple(D)
+        self.capacity = cap
+
+    # ------------------------------------------------------------------ active set (Python entry points)
     @property
     def border(self) -> int:
-        return len(self.keys)
+        return int(self.cnt[0])
 
-    def _grow(self):
-        self.S, self.Z, (self.Ez0, self.bb) = grow_border(self.S, self.Z, (self.Ez0, self.bb), len(self.keys))
+    @property
+    def in_set(self):
+        """Nodes of the network's chains (base nodes and nodes with a deviation)."""
+        return self.DT[13]
 
-    def _append(self, key, e_idx, e_val, d_col, rhs):
-        """New slot with base column E (X indices/values), D entries over existing slots (dict)."""
-        self._grow()
-        k = len(self.keys)
-        e_idx = np.asarray(e_idx, np.int64)
-        e_val = np.asarray(e_val, float)
-        self._concat()
-        self.keys.append(key)
-        self.slot[key] = k
-        self.E.append((e_idx, e_val))
-        if self.n0 and e_idx.size:
-            e = np.zeros(self.n0)
-            np.add.at(e, e_idx, e_val)
-            z = self.lu.solve(e)
-        else:
-            z = np.zeros(self.n0)
-        self.Z[:, k] = z
-        col = np.zeros(k + 1)
-        for j, v in d_col.items():
-            col[j] += v
-        ci, cv, cs_ = self._concat()
-        self._cat = (np.concatenate([ci, e_idx]), np.concatenate([cv, e_val]),
-                     np.concatenate([cs_, np.full(e_idx.size, k, np.int64)]))
-        if self.n0:
-            ci, cv, cs_ = self._cat
-            if ci.size:
-                col -= np.bincount(cs_, weights=cv * z[ci], minlength=k + 1)[:k + 1]
-        self.S[:k + 1, k] = col
-        self.S[k, :k + 1] = col
-        self.Ez0[k] = (e_val @ self.z0[e_idx]) if (self.n0 and e_idx.size) else 0.0
-        self.bb[k] = rhs
-        return k
-
-    def _concat(self):
-        if self._cat is None:
-            if self.E:
-                self._cat = (np.concatenate([e[0] for e in self.E]), np.concatenate([e[1] for e in self.E]),
-                             np.concatenate([np.full(e[0].size, i, np.int64) for i, e in enumerate(self.E)]))
-            else:
-                self._cat = (np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64))
-        return self._cat
-
-    def _delete(self, key):
-        self._cat = None
-        k = self.slot.pop(key)
-        last = len(self.keys) - 1
-        if k != last:
-            move_slot(self.S, self.Z, (self.Ez0, self.bb), last, k)
-            self.E[k] = self.E[last]
-            moved = self.keys[last]
-            self.keys[k] = moved
-            self.slot[moved] = k
-            if moved[0] == "d":
-                self.dslot[moved[1]] = k
-        self.keys.pop()
-        self.E.pop()
-
-    # ------------------------------------------------------------------ unknowns of the border
-    def _set_neighbours(self, n):
-        """Nearest nodes of the current chain left and right of node n (−1: none)."""
-        m = self.mesh
-        b = m.node_bundle[n]
-        lo, hi = m.bundle_start[b], m.bundle_start[b + 1]
-        out = []
-        for step in (-1, 1):
-            j = n + step
-            while lo <= j < hi and not self.in_set[j]:
-                j += step
-            out.append(j if lo <= j < hi else -1)
-        return out
-
-    def _rows_at(self, n):
-        lo, hi = self.inc_start[n], self.inc_start[n + 1]
-        return zip(self.inc_row[lo:hi].tolist(), self.inc_coef[lo:hi].tolist())
-
-    def _base_entries(self, n, coef):
-        """Base value b(n) × coef as (X indices, values, constant)."""
-        idx, vals = [], []
-        if self.i0[n] >= 0:
-            idx.append(self.i0[n]); vals.append(coef * self.w0[n])
-        if self.i1[n] >= 0:
-            idx.append(self.i1[n]); vals.append(coef * self.w1[n])
-        return idx, vals, coef * self.c[n]
-
-    def _add_deviation(self, n):
-        """Give node n a deviation unknown δ_n (V̇_n = b(n) + δ_n)."""
-        m = self.mesh
-        b = int(m.node_bundle[n])
-        s = m.node_s
-        gsb = self.gs[b]
-        left, right = self._set_neighbours(n)
-        d = {}
-        diag = 0.0
-        if not self.in_set[n] and left >= 0 and right >= 0:
-            # n splits the chain element left–right: that spring leaves the deviation energy
-            k_lr = gsb / (s[right] - s[left])
-            dl, dr = self.dslot[left], self.dslot[right]
-            if dl >= 0:
-                self.S[dl, dl] -= k_lr
-            if dr >= 0:
-                self.S[dr, dr] -= k_lr
-            if dl >= 0 and dr >= 0:
-                self.S[dl, dr] += k_lr
-                self.S[dr, dl] += k_lr
-        for nb_ in (left, right):
-            if nb_ < 0:
-                continue
-            k_ = gsb / abs(s[n] - s[nb_])
-            diag += k_
-            j = self.dslot[nb_]
-            if j >= 0:
-                if not self.in_set[n]:
-                    self.S[j, j] += k_     # new spring n–neighbour (a node of the chain already had it)
-                d[j] = d.get(j, 0.0) - k_
-        if self.in_set[n]:
-            # multipliers of border rows at n were written with V̇_n = b(n): add their δ_n term
-            for r, cf in self._rows_at(n):
-                j = self.slot.get(("r", r), -1)
-                if j >= 0:
-                    d[j] = d.get(j, 0.0) + self.kappa * cf
-        # cross term of a base node: its row of the base Laplacian (over X; prescribed → rhs)
-        e_idx, e_val, rhs = [], [], 0.0
-        if self.is_base[n]:
-            for nb_ in (self.left_base[n], self.right_base[n]):
-                if nb_ < 0:
-                    continue
-                if self.node_group[nb_] == self.node_group[n]:
-                    continue
-                k_ = gsb / abs(s[n] - s[nb_])
-                for node, cf in ((n, k_), (nb_, -k_)):
-                    if self.node_xi[node] >= 0:
-                        e_idx.append(self.node_xi[node]); e_val.append(cf)
-                    else:
-                        rhs -= cf * self.node_v[node]
-        d_full = dict(d)
-        k = len(self.keys)
-        d_full[k] = diag
-        slot = self._append(("d", int(n)), e_idx, e_val, d_full, rhs)
-        self.dslot[n] = slot
-        self.dnodes.append(int(n))
-        self.in_set[n] = True
-        self.delta_bundles[b] = self.delta_bundles.get(b, 0) + 1
-
-    def _constraint(self, key, nodes_coefs, rate):
-        """Multiplier of the constraint Σ coef V̇_n + rate = 0 (scaled by κ)."""
-        e_idx, e_val, d = [], [], {}
-        rhs = -rate
-        for n, cf in nodes_coefs:
-            i, v, cst = self._base_entries(n, cf)
-            e_idx += i; e_val += v
-            rhs -= cst
-            j = self.dslot[n]
-            if j >= 0:
-                d[j] = d.get(j, 0.0) + cf
-        kap = self.kappa
-        self._append(key, e_idx, [kap * v for v in e_val], {j: kap * v for j, v in d.items()}, kap * rhs)
-
-    def _row_constraint(self, c):
-        m = self.mesh
-        nc_ = [(int(m.con_node[c, t]), float(m.con_coef[c, t])) for t in range(2) if m.con_node[c, t] >= 0]
-        for n, _ in nc_:
-            if not self.in_set[n]:
-                self._add_deviation(n)
-        self._constraint(("r", int(c)), nc_, float(m.con_rate[c]))
-
-    def _pin_check(self, b):
-        """A bundle with no active row but with nodes in the network is held in place (rate 0)."""
-        b = int(b)
-        m = self.mesh
-        lo, hi = m.bundle_start[b], m.bundle_start[b + 1]
-        key = ("p", b)
-        need = self.bundle_rows[b] == 0 and (self.delta_bundles.get(b, 0) > 0 or self.is_base[lo:hi].any())
-        if need and key not in self.slot:
-            n0 = lo + int(np.flatnonzero(self.in_set[lo:hi])[0])
-            self._constraint(key, [(n0, 1.0)], 0.0)
-        elif not need and key in self.slot:
-            self._delete(key)
-
-    def _break_group(self, g, released):
-        """A row of group g is released: its nodes get deviations and its other rows multipliers.
-
-        A free group keeps one node on its unknown X_g (else X_g would be redundant); a prescribed
-        group has no unknown, so all its nodes deviate.
-        """
-        nodes = self._gn[self._gn_start[g]:self._gn_start[g + 1]].tolist()
-        keep = nodes[0] if self.node_xi[nodes[0]] >= 0 else -1
-        for n in nodes:
-            if n != keep and self.dslot[n] < 0:
-                self._add_deviation(n)
-        for r in self._gr[self._gr_start[g]:self._gr_start[g + 1]].tolist():
-            self.row_group[r] = -1
-            if r != released and self.is_active[r]:
-                self._row_constraint(r)
-
-    # ------------------------------------------------------------------ active set
-    def _count(self, c, sign):
-        m = self.mesh
-        for t in range(2):
-            n = m.con_node[c, t]
-            if n >= 0:
-                self.node_rows[n] += sign
-        b0, b1 = self.row_bundles[c]
-        self.bundle_rows[b0] += sign
-        if b1 >= 0 and b1 != b0:
-            self.bundle_rows[b1] += sign
-        return [b for b in (b0, b1) if b >= 0]
+    @property
+    def n_active(self) -> int:
+        return int(self.cnt[3])
 
     def active_rows(self):
         """The active rows (unsorted), O(active)."""
-        return self._act[:self._nact].copy()
+        return self.act[:self.cnt[3]].copy()
 
     def activate(self, c):
-        self._act_pos[c] = self._nact
-        self._act[self._nact] = c
-        self._nact += 1
-        self.is_active[c] = True
-        bundles = self._count(c, +1)
-        self._row_constraint(c)
-        for b in bundles:
-            self._pin_check(b)
+        self.ensure_capacity(int(slots_needed(self.BT, self.DT, c, True)))
+        activate_row(self.MT, self.BT, self.DT, self.kappa, int(c), True)
 
     def deactivate(self, c):
-        i, last = self._act_pos[c], self._nact - 1
-        moved = self._act[last]
-        self._act[i] = moved
-        self._act_pos[moved] = i
-        self._nact = last
-        self.is_active[c] = False
-        bundles = self._count(c, -1)
-        g = self.row_group[c]
-        if g >= 0:
-            self._break_group(g, c)
-            self.row_group[c] = -1
-        else:
-            self._delete(("r", int(c)))
-        for b in bundles:
-            self._pin_check(b)
+        self.ensure_capacity(int(slots_needed(self.BT, self.DT, c, False)))
+        release_row(self.MT, self.BT, self.DT, self.kappa, int(c), True)
 
-    # ------------------------------------------------------------------ solve
     def solve(self, retry=True):
         """Solve the current rate problem (base unknowns X and border values)."""
-        k = len(self.keys)
-        if k:
-            try:
-                yb = np.linalg.solve(self.S[:k, :k], self.bb[:k] - self.Ez0[:k])
-            except np.linalg.LinAlgError:
-                # a border row on a cluster the base holds in place: rebuild the base from the
-                # current active set (it anchors or holds every cluster) and solve that
-                if retry:
-                    self.refactor()
-                    return self.solve(retry=False)
-                raise ConvergenceError("shear network: singular system (a cluster of bundles held by no "
-                                       "platen)") from None
-            X = self.z0 - self.Z[:, :k] @ yb if self.n0 else self.z0
-        else:
-            yb = np.zeros(0)
-            X = self.z0
-        self.X = X
-        self.yb = yb
-        # deviation slots are only added between refactorisations: the others stay 0
-        if self.dnodes:
-            ds = np.array(self.dnodes, np.int64)
-            self.dval[ds] = yb[self.dslot[ds]]
-        return X, yb
+        if not solve_border(self.BT, self.DT):
+            # a border row on a cluster the base holds in place: rebuild the base from the
+            # current active set (it anchors or holds every cluster) and solve that
+            if retry:
+                self.refactor()
+                return self.solve(retry=False)
+            raise ConvergenceError("shear network: singular system (a cluster of bundles held by no "
+                                   "platen)")
+        return self.DT[24], self.DT[25][:self.border]
 
-    def node_rates(self, nodes, node_map):
-        """V̇ at ``nodes`` (sorted node ids; ``node_map`` maps node ids to their position)."""
-        tag = (self.refactor_count, id(nodes))
-        if self._sub_cache[0] != tag:
-            self._sub_cache = (tag, nodes, tuple(a[nodes] for a in (self.i0, self.w0, self.i1, self.w1, self.c)))
-        i0, w0, i1, w1, c = self._sub_cache[2]
-        out = _node_rates_sub(i0, w0, i1, w1, c, self.X, np.empty(nodes.size))
-        if self.delta_bundles:
-            bund = np.array(sorted(self.delta_bundles), np.int64)
-            _add_deviations(bund, self.mesh.bundle_start, self.mesh.node_s, self.in_set, self.dval, node_map, out)
-        return out
+    def sub_base(self, nodes):
+        """Base interpolation arrays (i0, w0, i1, w1, c) gathered on a node subset."""
+        B = self.BT
+        return tuple(np.ascontiguousarray(a[nodes]) for a in B[2:7])
 
-    def force_rates(self, act, du, nodes, node_map):
-        """λ̇ of the active rows ``act`` (nodal equilibrium), from the node rates ``du`` over the
-        subset ``nodes`` (sorted; it must hold every node of the active rows and the base nodes)."""
-        m = self.mesh
-        if self._sub_s[0] is not nodes:
-            self._sub_s = (nodes, m.node_s[nodes], m.node_bundle[nodes], np.empty(nodes.size))
-        _, sub_s, sub_b, res = self._sub_s
-        _chain_residual(sub_b, sub_s, self.in_set[nodes], self.gs, du, res)
-        lam = np.zeros(act.size)
-        ok = _force_rates(act, m.con_node, m.con_coef, node_map, res, lam, self._pos)
-        if not ok:
-            raise ConvergenceError("shear network: the active rows do not form a forest (redundant rows)")
-        return lam
+
+@njit(cache=True)
+def _clear_columns(W, W_nz, W_cnt, k):
+    """Zero the entries of the first k slots (columns) of W listed in W_nz."""
+    for j in range(k):
+        for q in range(W_cnt[j]):
+            W[W_nz[j, q], j] = 0.0
+
+
+@njit(cache=True)
+def _etree(Lp, Li):
+    """Elimination tree of a factor L (CSC, strictly lower): parent[j] = min{i : L[i, j] ≠ 0}, −1 at roots."""
+    n = Lp.size - 1
+    parent = -np.ones(n, np.int64)
+    for j in range(n):
+        for p in range(Lp[j], Lp[j + 1]):
+            i = Li[p]
+            if parent[j] < 0 or i < parent[j]:
+                parent[j] = i
+    return parent

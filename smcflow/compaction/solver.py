@@ -32,7 +32,11 @@ Here:
   against 1.2 M for the LU factors of the contact-space matrix; the path is the same (tests).
   Its node rates are piecewise linear between loaded nodes, so they are evaluated at the nodes
   of the candidate rows only, and by the maximum principle −1 ≤ dV/dτ ≤ 0: no row closes faster
-  than the platen.
+  than the platen. Its event loop is compiled end to end (:mod:`smcflow.compaction._network_path`:
+  border updates, solve, rates, next event, over arrays aligned with the candidate rows) and
+  returns to Python only to refresh the candidates, to refactorise and at record points; an
+  event that hangs a bundle with no other active row on one row changes no other rate (the
+  bundle carries no load) and skips the solve.
 
 Rigid modes. A bundle is held only by its contacts, so K has rigid modes; the operator carries
 only the **controlled** ones: translation once the bundle has one active node, rotation (bending,
@@ -61,6 +65,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from smcflow.compaction import _kernels as kr
+from smcflow.compaction import _network_path as npath
 from smcflow.compaction._contact_space import ContactSpace
 from smcflow.compaction._network import ShearNetwork
 from smcflow.compaction.beam import BeamModel
@@ -180,8 +185,9 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     max_events : int, optional
         Stop with :class:`ConvergenceError` beyond this number of events (default 50 per row).
     refactor_every : int, optional
-        Largest border of the updated factorisation before refactorising (default 96 for the
-        shear model, 16 for bending/Timoshenko, whose operator is less well conditioned).
+        Largest border of the updated factorisation before refactorising (default 128 for the
+        shear model on 600 bundles, growing as the square root of the stack; 16 for
+        bending/Timoshenko, whose operator is less well conditioned).
     progress : bool
         Show a tqdm bar over φ.
     mesh : ContactMesh, optional
@@ -234,16 +240,21 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
     rec_tau[0] = max(rec_tau[0], 0.0)
     if refactor_every is None:
         # the refactorisation grows faster with the stack than the border's running cost
-        refactor_every = int(96 * max(1.0, np.sqrt(mesh.n_nodes / 6e4))) if model.kind == "shear" else 16
+        refactor_every = int(128 * max(1.0, np.sqrt(mesh.n_nodes / 6e4))) if model.kind == "shear" else 16
     gs, ei = model.rigidities(stack.width, stack.thickness)
     if network is None:
         network = model.kind == "shear"
     if network and model.kind != "shear":
         raise InputError(f"network: the spring-network solver is for the shear model, got {model.kind!r}")
-    cs = ShearNetwork(mesh, gs) if network else ContactSpace(mesh, gs, ei, model.rigid_modes)
     nc, nn, nb = mesh.n_constraints, mesh.n_nodes, mesh.n_bundles
     if max_events is None:
         max_events = 50 * nc + 1000
+    if network:
+        cs = ShearNetwork(mesh, gs, capacity=refactor_every + 32)
+        return _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, max_events=max_events,
+                                refactor_every=refactor_every, progress=progress, release=release,
+                                bond_touching=bond_touching, t0=t0)
+    cs = ContactSpace(mesh, gs, ei, model.rigid_modes)
     gap = mesh.con_g0.copy()
     lam = np.zeros(nc)
     modes = np.zeros((nb, 2))
@@ -313,7 +324,7 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
     frozen = np.zeros(nc, np.bool_)
     toggles: dict[int, int] = {}
     refine = model.kind != "shear"
-    eta_sig = np.outer(cs.sigma, cs.eta) if not network else None
+    eta_sig = np.outer(cs.sigma, cs.eta)
     bstart = mesh.bundle_start[:-1]
     nonempty = mesh.bundle_start[1:] > bstart
 
@@ -349,33 +360,22 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
         if cs.border >= refactor_every or (force_refactor and cs.border):
             cs.refactor()
         force_refactor = False
-        if network:
-            cs.solve()
-            lam_rate[act] = 0.0
-            act = cs.active_rows()
-        else:
-            keys, y = cs.solve()
+        keys, y = cs.solve()
         if refine:
             # the operator of beams with pivoting chains is ill-conditioned (regularised rotations):
             # one step of iterative refinement restores the exact rates
             keys, y = cs.refine(keys, y, residual)
-        if not network:
-            lam_rate[act] = 0.0
-            ck = keys < nc
-            act = keys[ck]
-            lam_rate[act] = y[ck]
-            mode_rate[:] = 0.0
-            mk = keys[~ck] - nc
-            mb, mi = np.divmod(mk, 2)
-            mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
+        lam_rate[act] = 0.0
+        ck = keys < nc
+        act = keys[ck]
+        lam_rate[act] = y[ck]
+        mode_rate[:] = 0.0
+        mk = keys[~ck] - nc
+        mb, mi = np.divmod(mk, 2)
+        mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
         while True:
-            if network:
-                du = cs.node_rates(sub_nodes, node_map)
-                mode_rate[:, 0] = du[node_map[starts]]
-                lam_rate[act] = cs.force_rates(act, du, sub_nodes, node_map)
-            else:
-                F = kr.scatter_forces_sub(act, lam_rate, mesh.con_node, mesh.con_coef, node_map, sub_s.size)
-                du = kr.node_rates(F, sub_start, sub_s, gs, ei, mode_rate, cs.blen, np.empty(sub_s.size))
+            F = kr.scatter_forces_sub(act, lam_rate, mesh.con_node, mesh.con_coef, node_map, sub_s.size)
+            du = kr.node_rates(F, sub_start, sub_s, gs, ei, mode_rate, cs.blen, np.empty(sub_s.size))
             bound = kr.closing_rate_bound(du)
             if subset:
                 bound = max(bound, 1.0)
@@ -471,6 +471,116 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
                             kind=np.array(ev_kind, np.int8), states=states, mesh=mesh, model=model,
                             seconds=time.perf_counter() - t0, refactorizations=cs.refactor_count,
                             factor_seconds=cs.factor_seconds)
+
+
+def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_events, refactor_every, progress,
+                     release, bond_touching, t0):
+    """The shear path on the spring network: the compiled event loop (:mod:`._network_path`)
+    driven from here for the candidate refresh, the refactorisations and the record points."""
+    nc, nb = mesh.n_constraints, mesh.n_bundles
+    kscale = float(np.median(1.0 / cs.sigma))
+    tol_rate, tol_lam = 1e-10, 1e-9 * kscale
+    tiny = 1e-14 * mesh.height
+    lam = np.zeros(nc)
+    modes = np.zeros((nb, 2))
+    mode_rate = np.zeros(nb)
+    frozen = np.zeros(nc, np.bool_)
+    toggle_cnt = np.zeros(nc, np.int64)
+    toggled = np.zeros(nc, np.int64)
+    st = np.zeros(7, np.int64)            # see _network_path.run
+    fs = np.zeros(3)                      # τ, budget, bound
+    ev = np.zeros((4096, 4))
+    ev_kind = np.zeros(4096, np.int8)
+    is_contact = mesh.con_kind == CONTACT
+    if bond_touching:
+        for c in np.flatnonzero(mesh.con_g0 <= 0.0):
+            cs.activate(c)
+            st[3] += int(is_contact[c])
+            st[4] += 1
+        cs.refactor()
+    starts = mesh.bundle_start[:-1]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=round(100 * (phi_target - phi0), 2), unit="%φ", desc=f"compact {model.kind}")
+    states = []
+    ir = 0
+    band = mesh.height / 16.0
+    passes_at = 0
+    sub = cand = cal = cpos = scratch = None
+
+    def refresh():
+        """Gaps of every row from the deflections; candidate rows (gap ≤ band) and their nodes."""
+        nonlocal cand, cal, cpos, sub, scratch
+        v = _deflection(mesh, cs, gs, ei, cs.active_rows(), lam, modes)
+        cand, cal, cpos, nodes, node_map = npath.candidates(mesh.con_g0, mesh.con_node, mesh.con_coef, mesh.con_rate,
+                                                            mesh.con_kind == TOP, v, fs[0], cs.is_active, frozen, band, starts,
+                                                            cs.in_set)
+        sub = (nodes, node_map, cs.sub_base(nodes), mesh.node_s[nodes], mesh.node_bundle[nodes], node_map[starts],
+               np.searchsorted(mesh.node_bundle[nodes], np.arange(nb + 1)))
+        scratch = (np.empty(nodes.size), np.empty(nodes.size), np.empty(nc), cs.pos)
+        fs[1] = band
+
+    refresh()
+    after_singular = False
+    while True:
+        code = npath.run(cs.MT, cs.BT, cs.DT, cs.kappa, cand, cal, cpos, sub, lam, modes, mode_rate, frozen,
+                         toggle_cnt, toggled, st, fs, ev, ev_kind, rec_tau[ir], refactor_every, tol_rate, tol_lam,
+                         release, bond_touching, tiny, max_events, 200 if bar is not None else 0, scratch)
+        n_ev = int(st[2])
+        if code == npath.SINGULAR and not after_singular:
+            # a border row on a cluster the base holds in place: rebuild the base from the current
+            # active set (it anchors or holds every cluster) and solve that
+            after_singular = True
+            code = npath.REFACTOR
+        elif code == npath.SINGULAR:
+            raise ConvergenceError("shear network: singular system (a cluster of bundles held by no platen)")
+        else:
+            after_singular = False
+        if code == npath.RECORD:
+            states.append(_state(mesh, model, cs, gs, ei, fs[0], cs.active_rows(), lam, modes))
+            ir += 1
+            if ir == len(rec_tau):
+                break
+        elif code == npath.PASS:
+            # the step may pass an excluded row: refresh every gap from the deflections, new band
+            if n_ev - passes_at < 16:
+                band *= 2.0
+            elif n_ev - passes_at > 64 and cand.size > 512:
+                band *= 0.5
+            passes_at = n_ev
+            refresh()
+        elif code == npath.REFACTOR:
+            cs.refactor()
+            st[6] = 0
+            sub = sub[:2] + (cs.sub_base(sub[0]),) + sub[3:]
+        elif code == npath.EVFULL:
+            ev = np.concatenate([ev, np.zeros_like(ev)])
+            ev_kind = np.concatenate([ev_kind, np.zeros_like(ev_kind)])
+        elif code == npath.PROGRESS:
+            bar.n = round(100 * (float(mesh.phi(fs[0])) - phi0), 2)
+            bar.set_postfix(events=n_ev, active=int(st[4]), refresh=False)
+            bar.refresh()
+        elif code == npath.NOEVENT:
+            raise ConvergenceError("no further contact event and the target is not reached: the stack "
+                                   "offers no resistance (check the stack)")
+        elif code == npath.MAXEV:
+            raise ConvergenceError(f"more than max_events = {max_events} events before phi_target; "
+                                   f"reached phi = {float(mesh.phi(fs[0])):.4g}")
+        elif code == npath.CYCLE:
+            raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
+        else:
+            raise ConvergenceError("shear network: the active rows do not form a forest (redundant rows)")
+    if bar is not None:
+        bar.n = bar.total
+        bar.close()
+    n_ev = int(st[2])
+    tau = ev[:n_ev, 0].copy()
+    return CompactionResult(tau=tau, phi=mesh.volume / (mesh.area * (mesh.height - tau)),
+                            platen_force=ev[:n_ev, 1].copy(), active=ev[:n_ev, 2].astype(np.int64),
+                            contacts=ev[:n_ev, 3].astype(np.int64), kind=ev_kind[:n_ev].copy(), states=states,
+                            mesh=mesh, model=model, seconds=time.perf_counter() - t0,
+                            refactorizations=cs.refactor_count, factor_seconds=cs.factor_seconds)
 
 
 def _deflection(mesh, cs, gs, ei, act, lam, modes):
