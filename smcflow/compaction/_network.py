@@ -46,7 +46,6 @@ import numpy as np
 import qdldl
 import scipy.sparse as sp
 from numba import njit
-from scipy.sparse.csgraph import connected_components
 
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
@@ -752,67 +751,15 @@ class ShearNetwork:
         act = np.flatnonzero(self.is_active)
         is_base = self.node_rows > 0
         base = np.flatnonzero(is_base)
-        # groups: nodes tied by active contacts
-        kind = m.con_kind[act]
-        ca = act[kind == CONTACT]
-        pos = -np.ones(nn, np.int64)
-        pos[base] = np.arange(base.size)
-        g = sp.coo_matrix((np.ones(ca.size), (pos[m.con_node[ca, 0]], pos[m.con_node[ca, 1]])),
-                          shape=(base.size, base.size))
-        ng, lab = connected_components(g, directed=False) if base.size else (0, np.zeros(0, np.int64))
-        node_group = -np.ones(nn, np.int64)
-        node_group[base] = lab
-        # prescribed groups (active platen rows): value 0 (bottom) or −1 (top, rate of the travel)
-        pl = act[kind != CONTACT]
-        gpl = node_group[m.con_node[pl, 0]]
-        val = np.where(m.con_coef[pl, 0] > 0, 0.0, -1.0)  # bottom: V̇ = 0; top: V̇ = −1 (dg/dτ = 0)
-        presc = np.zeros(ng, np.bool_)
-        gval = np.zeros(ng)
-        if pl.size:
-            presc[gpl] = True
-            gval[gpl] = val
-            if np.any(gval[gpl] != val):
-                raise ConvergenceError("a crossing is crushed between the platens (a group of tied nodes "
-                                       "touches both); the target is beyond the reachable compaction")
-        # chain springs between consecutive base nodes of a bundle
-        bb = m.node_bundle[base]
-        same = np.flatnonzero(bb[1:] == bb[:-1])
-        u, w = base[same], base[same + 1]
-        k = self.gs[m.node_bundle[u]] / (m.node_s[w] - m.node_s[u])
-        gu, gw = node_group[u], node_group[w]
-        keep = gu != gw
-        u, w, k, gu, gw = u[keep], w[keep], k[keep], gu[keep], gw[keep]
-        # floating components (no prescribed group): held in place (rate 0)
-        if ng:
-            cg = sp.coo_matrix((np.ones(gu.size), (gu, gw)), shape=(ng, ng))
-            ncomp, comp = connected_components(cg, directed=False)
-            anchored = np.zeros(ncomp, np.bool_)
-            anchored[comp[presc]] = True
-            first = np.full(ncomp, -1, np.int64)
-            order = np.arange(ng)[::-1]
-            first[comp[order]] = order
-            for cc in np.flatnonzero(~anchored):
-                presc[first[cc]] = True
-                gval[first[cc]] = 0.0
-        gx = -np.ones(ng, np.int64)
-        free = np.flatnonzero(~presc)
-        gx[free] = np.arange(free.size)
-        n0 = free.size
-        xu, xw = gx[gu], gx[gw]
-        rows, cols, vals = [], [], []
-        rhs = np.zeros(n0)
-        for xa, xb, ga in ((xu, xw, gw), (xw, xu, gu)):
-            fa = xa >= 0
-            rows.append(xa[fa]); cols.append(xa[fa]); vals.append(k[fa])
-            fb = fa & (xb >= 0)
-            rows.append(xa[fb]); cols.append(xb[fb]); vals.append(-k[fb])
-            fp = fa & (xb < 0)
-            np.add.at(rhs, xa[fp], k[fp] * gval[ga[fp]])
+        (ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki, Kx) = _base_network(
+            base, act, m.con_node, m.con_coef, m.con_kind == CONTACT, m.node_bundle, m.node_s, self.gs)
+        if not ok:
+            raise ConvergenceError("a crossing is crushed between the platens (a group of tied nodes "
+                                   "touches both); the target is beyond the reachable compaction")
         self.n0 = n0
         if n0:
-            K0 = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                               shape=(n0, n0))
-            L, D, perm = qdldl.Solver(K0).factors()
+            K0 = sp.csc_matrix((Kx, Ki, Kp), shape=(n0, n0))
+            L, D, perm = qdldl.Solver(K0, upper=True).factors()
             L = L.tocsc()
             Lp, Li, Lx = L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data.astype(float)
             perm = np.asarray(perm, np.int64)
@@ -828,8 +775,8 @@ class ShearNetwork:
                    np.zeros(1, np.int64), np.zeros(n0))
         node_xi = -np.ones(nn, np.int64)
         node_v = np.zeros(nn)
-        node_xi[base] = gx[lab] if base.size else node_xi[base]
-        node_v[base] = gval[lab] if base.size else node_v[base]
+        node_xi[base] = gx[lab]
+        node_v[base] = gval[lab]
         (i0, w0, i1, w1, c, left_base, right_base) = _base_values(m.bundle_start, m.node_s, is_base, node_xi,
                                                                   node_v)
         # groups: their nodes and base rows (for breaking a group when one of its rows is released)
@@ -943,6 +890,150 @@ class ShearNetwork:
         """Base interpolation arrays (i0, w0, i1, w1, c) gathered on a node subset."""
         B = self.BT
         return tuple(np.ascontiguousarray(a[nodes]) for a in B[2:7])
+
+
+@njit(cache=True)
+def _find(parent, i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@njit(cache=True)
+def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s, gs):
+    """The base network of an active set: groups of base nodes tied by active contacts (union–find),
+    prescribed groups (0 under a bottom row, −1 under a top row; a floating component is held at its
+    first group), the chain springs between consecutive base nodes of each bundle and the Laplacian
+    K0 over the free groups (upper triangle, CSC, duplicates summed) with its right-hand side.
+
+    Returns (ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki, Kx); ok is False if a group is
+    prescribed to both platens (a crushed crossing)."""
+    nn = node_bundle.size
+    nbase = base.size
+    pos = -np.ones(nn, np.int64)
+    for i in range(nbase):
+        pos[base[i]] = i
+    uf = np.arange(nbase)
+    for t in range(act.size):
+        r = act[t]
+        if is_contact[r]:
+            a, b = _find(uf, pos[con_node[r, 0]]), _find(uf, pos[con_node[r, 1]])
+            if a != b:
+                uf[max(a, b)] = min(a, b)
+    lab = -np.ones(nbase, np.int64)
+    root_lab = -np.ones(nbase, np.int64)
+    ng = 0
+    for i in range(nbase):
+        rt = _find(uf, i)
+        if root_lab[rt] < 0:
+            root_lab[rt] = ng
+            ng += 1
+        lab[i] = root_lab[rt]
+    node_group = -np.ones(nn, np.int64)
+    for i in range(nbase):
+        node_group[base[i]] = lab[i]
+    presc = np.zeros(ng, np.bool_)
+    gval = np.zeros(ng)
+    ok = True
+    for t in range(act.size):
+        r = act[t]
+        if not is_contact[r]:
+            g = node_group[con_node[r, 0]]
+            v = 0.0 if con_coef[r, 0] > 0 else -1.0      # bottom: V̇ = 0; top: V̇ = −1 (dg/dτ = 0)
+            if presc[g] and gval[g] != v:
+                ok = False
+            presc[g] = True
+            gval[g] = v
+    # chain springs between consecutive base nodes of a bundle (different groups)
+    ns = 0
+    for i in range(nbase - 1):
+        u, w = base[i], base[i + 1]
+        if node_bundle[u] == node_bundle[w] and node_group[u] != node_group[w]:
+            ns += 1
+    gu = np.empty(ns, np.int64)
+    gw = np.empty(ns, np.int64)
+    k = np.empty(ns)
+    t = 0
+    for i in range(nbase - 1):
+        u, w = base[i], base[i + 1]
+        if node_bundle[u] == node_bundle[w] and node_group[u] != node_group[w]:
+            gu[t] = node_group[u]
+            gw[t] = node_group[w]
+            k[t] = gs[node_bundle[u]] / (node_s[w] - node_s[u])
+            t += 1
+    # floating components (no prescribed group): held in place at their first group (rate 0)
+    cf = np.arange(ng)
+    for t in range(ns):
+        a, b = _find(cf, gu[t]), _find(cf, gw[t])
+        if a != b:
+            cf[max(a, b)] = min(a, b)
+    anchored = np.zeros(ng, np.bool_)
+    for g in range(ng):
+        if presc[g]:
+            anchored[_find(cf, g)] = True
+    for g in range(ng):
+        rt = _find(cf, g)
+        if not anchored[rt]:
+            anchored[rt] = True
+            presc[g] = True          # g is the component's first group
+            gval[g] = 0.0
+    gx = -np.ones(ng, np.int64)
+    n0 = 0
+    for g in range(ng):
+        if not presc[g]:
+            gx[g] = n0
+            n0 += 1
+    # K0 (upper triangle, CSC): per column j the rows i < j of springs, then the diagonal
+    rhs = np.zeros(n0)
+    diag = np.zeros(n0)
+    cnt = np.zeros(n0 + 1, np.int64)
+    for t in range(ns):
+        xa, xb = gx[gu[t]], gx[gw[t]]
+        if xa >= 0:
+            diag[xa] += k[t]
+            if xb < 0:
+                rhs[xa] += k[t] * gval[gw[t]]
+        if xb >= 0:
+            diag[xb] += k[t]
+            if xa < 0:
+                rhs[xb] += k[t] * gval[gu[t]]
+        if xa >= 0 and xb >= 0:
+            cnt[max(xa, xb) + 1] += 1
+    for j in range(n0):
+        cnt[j + 1] += cnt[j]
+    ri = np.empty(cnt[n0], np.int64)
+    rv = np.empty(cnt[n0])
+    fill = cnt[:-1].copy()
+    for t in range(ns):
+        xa, xb = gx[gu[t]], gx[gw[t]]
+        if xa >= 0 and xb >= 0:
+            j = max(xa, xb)
+            ri[fill[j]] = min(xa, xb)
+            rv[fill[j]] = -k[t]
+            fill[j] += 1
+    Kp = np.zeros(n0 + 1, np.int64)
+    Ki = np.empty(cnt[n0] + n0, np.int64)
+    Kx = np.empty(cnt[n0] + n0)
+    q = 0
+    for j in range(n0):
+        lo, hi = cnt[j], cnt[j + 1]
+        o = np.argsort(ri[lo:hi])
+        last = -1
+        for e in range(hi - lo):
+            i = ri[lo + o[e]]
+            if i == last:
+                Kx[q - 1] += rv[lo + o[e]]
+            else:
+                Ki[q] = i
+                Kx[q] = rv[lo + o[e]]
+                q += 1
+                last = i
+        Ki[q] = j
+        Kx[q] = diag[j]
+        q += 1
+        Kp[j + 1] = q
+    return ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki[:q].copy(), Kx[:q].copy()
 
 
 @njit(cache=True)

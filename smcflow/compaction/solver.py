@@ -185,9 +185,9 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     max_events : int, optional
         Stop with :class:`ConvergenceError` beyond this number of events (default 50 per row).
     refactor_every : int, optional
-        Largest border of the updated factorisation before refactorising (default 128 for the
-        shear model on 600 bundles, growing as the square root of the stack; 16 for
-        bending/Timoshenko, whose operator is less well conditioned).
+        Largest border of the updated factorisation before refactorising (shear model on 600
+        bundles: 128 on the spring network, 96 in contact space, growing as the square root of the
+        stack; 16 for bending/Timoshenko, whose operator is less well conditioned).
     progress : bool
         Show a tqdm bar over φ.
     mesh : ContactMesh, optional
@@ -238,12 +238,13 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
     rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
     rec_tau = [float(mesh.tau(p)) for p in rec]
     rec_tau[0] = max(rec_tau[0], 0.0)
-    if refactor_every is None:
-        # the refactorisation grows faster with the stack than the border's running cost
-        refactor_every = int(128 * max(1.0, np.sqrt(mesh.n_nodes / 6e4))) if model.kind == "shear" else 16
     gs, ei = model.rigidities(stack.width, stack.thickness)
     if network is None:
         network = model.kind == "shear"
+    if refactor_every is None:
+        # the refactorisation grows faster with the stack than the border's running cost
+        refactor_every = (int((128 if network else 96) * max(1.0, np.sqrt(mesh.n_nodes / 6e4)))
+                          if model.kind == "shear" else 16)
     if network and model.kind != "shear":
         raise InputError(f"network: the spring-network solver is for the shear model, got {model.kind!r}")
     nc, nn, nb = mesh.n_constraints, mesh.n_nodes, mesh.n_bundles
