@@ -13,6 +13,7 @@ Runs, in one process tree on this machine:
 Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
 
 Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
+       [--only-default | --only-reduced | --only-scale]   (one part, merged into the JSON)
 """
 from __future__ import annotations
 
@@ -59,6 +60,16 @@ def ours(stack, model, phi, repeat: int = 1, **kw) -> tuple[dict, object]:
                 contacts=int(r.contacts[-1]), mean_contact_force=float(r.final.contact_forces.mean()),
                 refactorizations=r.refactorizations, dofs=int(model.dofs_per_node * r.mesh.n_nodes),
                 maxrss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024), r
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) every kernel of every mode timed below, untimed."""
+    s = generate_stack(100, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
+    m = BeamModel("shear", 1e9)
+    compact(s, m, 0.2)
+    compact(s, m, 0.2, network=False)
+    compact(s, m, 0.2, mesh=build_mesh(s, 2e-4), release=False, bond_touching=True)
+    compact(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.1)
 
 
 def stack_for_listing(n: int, tmp: Path):
@@ -123,7 +134,8 @@ def compare_reduced(n: int, tmp: Path, gap: int = 20) -> dict:
 
 
 def scale_series(ns) -> dict:
-    """Shear to 30 % for N bundles on L = 50 mm √(N/600); each N in its own process (own max RSS)."""
+    """Shear to 30 % for N bundles on L = 50 mm √(N/600); each N in its own process (its own peak
+    RSS, VmHWM: getrusage's maxrss of a child would include the parent's peak at the fork)."""
     scale = []
     for n in ns:
         code = ("import json, sys, time, resource; import numpy as np; sys.path.insert(0, %r); "
@@ -133,7 +145,8 @@ def scale_series(ns) -> dict:
                 "t = time.perf_counter(); r = compact(s, BeamModel('shear', 1e9), 0.3); w = time.perf_counter() - t; "
                 "print(json.dumps(dict(n=n, size=L, wall_s=w, events=r.events, releases=r.releases, "
                 "dofs=r.mesh.n_nodes, mean_contact_force=float(r.final.contact_forces.mean()), "
-                "maxrss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)))") % (str(ROOT), n)
+                "maxrss_mb=[int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM')][0] / 1024)))"
+                ) % (str(ROOT), n)
         p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
         d = json.loads(p.stdout.strip().splitlines()[-1])
         scale.append(d)
@@ -160,7 +173,22 @@ def main() -> None:
     ap.add_argument("--only-scale", action="store_true", help="only the scale series; merged into the JSON")
     ap.add_argument("--only-reduced", action="store_true",
                     help="only the listing's default (reduced) problem, both solvers; merged into the JSON")
+    ap.add_argument("--only-default", action="store_true",
+                    help="only the listing's default run and smcflow on its 600 bundles (median of 5), side by "
+                         "side; recorded under 'default_repeat' in the JSON")
     a = ap.parse_args()
+    if not a.only_scale:
+        warm_up()
+    if a.only_default:
+        out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
+        base = listing(["--n", "600", "--phimax", "0.3"])
+        s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
+        own, _ = ours(s, BeamModel("shear", 1e9), 0.3, repeat=5)
+        out.setdefault("default_repeat", []).append(dict(listing=base, smcflow=own, load=os.getloadavg(),
+                                                         speedup=base["wall_s"] / own["wall_s"]))
+        _save(out)
+        print(json.dumps(out["default_repeat"][-1], indent=1, default=float))
+        return
     if a.only_reduced:
         out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
         out["reduced_600"] = compare_reduced(600, Path(tempfile.mkdtemp()))

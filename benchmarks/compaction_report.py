@@ -4,10 +4,11 @@ from pathlib import Path
 
 R = Path(__file__).resolve().parent / "results"
 d = json.loads((R / "compaction_benchmark.json").read_text())
-L = [f"# Compaction benchmark (generated from compaction_benchmark.json)", "",
+L = ["# Compaction benchmark (generated from compaction_benchmark.json)", "",
      f"machine: {d['machine']['cpus']} cores, load average at start {d['machine']['load']}", ""]
 for c in d.get("compare", []):
     b, o = c["listing"], c["smcflow_exact_own_phi"]
+    runs = f" (median of {len(o['walls_s'])}: {', '.join(f'{w:.2f}' for w in o['walls_s'])})" if "walls_s" in o else ""
     L += [f"## {c['n']} bundles, shear, same bundles, every crossing (listing --reduction 0)", "",
           "| run | wall s | events | mean force N (f > 1e-9 max) |", "|---|---|---|---|",
           f"| listing | {b['wall_s']:.2f} | {b['events']} | {c['mean_force_listing']:.6f} |",
@@ -16,7 +17,7 @@ for c in d.get("compare", []):
           f"({100 * c['rel_diff_listing_rule']:+.3f} %) |",
           f"| smcflow, exact path (release) | {c['smcflow_exact']['wall_s']:.2f} | {c['smcflow_exact']['events']} | "
           f"{c['mean_force_smcflow_exact']:.6f} ({100 * c['rel_diff_exact']:+.3f} %) |",
-          f"| smcflow exact, own platen (no clearance) to φ = 30 % | {o['wall_s']:.2f} | {o['events']} | {o['mean_contact_force']:.4f} (contacts only) |",
+          f"| smcflow exact, own platen (no clearance) to φ = 30 %{runs} | {o['wall_s']:.2f} | {o['events']} | {o['mean_contact_force']:.4f} (contacts only) |",
           *([f"| same, contact-space formulation (network=False) | {c['smcflow_exact_own_phi_contact_space']['wall_s']:.2f} | "
              f"{c['smcflow_exact_own_phi_contact_space']['events']} | "
              f"{c['smcflow_exact_own_phi_contact_space']['mean_contact_force']:.4f} |"]
@@ -28,6 +29,10 @@ if "listing_default_600" in d:
     L += [f"listing default (own bundles, crossings < 20 layers): {d['listing_default_600']['wall_s']:.1f} s, "
           f"{d['listing_default_600']['events']} events; smcflow (every crossing) is "
           f"**{d['speedup_vs_listing_default']:.1f}×** faster", ""]
+for r in d.get("default_repeat", []):
+    L += [f"repeat (`--only-default`): listing default {r['listing']['wall_s']:.1f} s; smcflow median of "
+          f"{len(r['smcflow']['walls_s'])} runs {r['smcflow']['wall_s']:.2f} s "
+          f"(runs {', '.join(f'{w:.2f}' for w in r['smcflow']['walls_s'])}) → **{r['speedup']:.1f}×**", ""]
 if "reduced_600" in d:
     r = d["reduced_600"]
     L += [f"## The listing's default problem: crossings < {r['max_layer_gap']} layers apart, same 600 bundles", "",

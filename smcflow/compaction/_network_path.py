@@ -4,8 +4,10 @@ Same algorithm as the generic loop of :mod:`smcflow.compaction.solver` (rates, n
 candidate scan, advance, activation or release, Murty's rule and the anti-cycling guard at
 degenerate points), run without leaving compiled code from one event to the next: it returns to
 the Python driver only to refresh the candidate rows, to refactorise, at a record point or every
-``progress_every`` events. Each event costs one dense border solve, one sparse solve per new
-border slot and one pass over the candidate rows (:mod:`smcflow.compaction._network`).
+``progress_every`` events. Each event costs one dense border solve and one back solve with the
+base factor, a sparse forward solve per new border slot (:mod:`smcflow.compaction._network`) and
+one pass over arrays aligned with the candidate rows; an event that hangs a bundle with no other
+active row on one row skips the solve (that bundle carries no load, nothing else changes).
 """
 from __future__ import annotations
 
@@ -28,7 +30,8 @@ def run(MT, BT, DT, kappa, cand, cal, cpos, sub, lam, modes, mode_rate, frozen, 
     ``cal``: arrays aligned with the candidate rows ``cand`` (sorted; :func:`candidates`): node
     positions in the subset, ∂g/∂V, ∂g/∂τ, top-platen flag, gap, flag (0 open, 1 active, 2 open but
     frozen); ``cpos``: row → position in ``cand``. ``sub``: the node subset (nodes, node_map, base
-    arrays gathered on it, abscissae, bundles, positions of the bundle starts). ``lam``: force of
+    arrays gathered on it, abscissae, bundles, positions of the bundle starts, range of each
+    bundle); it holds every node of the network's chains. ``lam``: force of
     every row (read on entry, written back on return). ``st`` (int): toggled rows, zero steps,
     events, contacts, active rows, refactorisation forced, border stale. ``fs`` (float): τ,
     budget, bound. ``ev`` (float, (cap, 4)): τ, platen force, active rows, contacts per event.
