@@ -1,5 +1,6 @@
 """Dense arrays of a bordered factorisation: the Schur complement S of the border, the solved
-border columns Z = M0⁻¹ E and per-slot vectors; shared by the contact-space and network solvers."""
+border columns Z = M0⁻¹ E and per-slot vectors (the contact-space solver; the spring network keeps
+its own compiled counterparts in :mod:`smcflow.compaction._network`)."""
 from __future__ import annotations
 
 import numpy as np

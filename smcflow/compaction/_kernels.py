@@ -172,6 +172,13 @@ def closing_rate_bound(du):
 
 
 @njit(cache=True)
+def earlier(step, rate, best_step, best_rate):
+    """The ratio test's order of events: the smaller platen step first; at equal positive steps
+    the faster row (at zero steps the first row scanned, i.e. the least index: Murty's rule)."""
+    return step < best_step or (step == best_step and step > 0 and rate > best_rate)
+
+
+@njit(cache=True)
 def scan_rows(cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du, gap_rate, tol_rate,
               tol_lam, release, frozen):
     """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
@@ -198,14 +205,14 @@ def scan_rows(cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du
             lr = lam_rate[c]
             if lr < -tol_lam:
                 st = max(lam[c], 0.0) / (-lr)
-                if st < best or (st == best and st > 0 and -lr > best_rate):
+                if earlier(st, -lr, best, best_rate):
                     best = st
                     best_rate = -lr
                     row = c
                     kind = 2
         elif r < -tol_rate and not frozen[c]:
             st = max(gap[c], 0.0) / (-r)
-            if st < best or (st == best and st > 0 and -r > best_rate):
+            if earlier(st, -r, best, best_rate):
                 best = st
                 best_rate = -r
                 row = c

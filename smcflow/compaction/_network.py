@@ -850,41 +850,18 @@ class ShearNetwork:
 
     # ------------------------------------------------------------------ active set (Python entry points)
     @property
-    def border(self) -> int:
-        return int(self.cnt[0])
-
-    @property
     def in_set(self):
         """Nodes of the network's chains (base nodes and nodes with a deviation)."""
         return self.DT[13]
-
-    @property
-    def n_active(self) -> int:
-        return int(self.cnt[3])
 
     def active_rows(self):
         """The active rows (unsorted), O(active)."""
         return self.act[:self.cnt[3]].copy()
 
     def activate(self, c):
+        """Make row c active (the event loop does this in compiled code; used for a bonded start)."""
         self.ensure_capacity(int(slots_needed(self.BT, self.DT, c, True)))
         activate_row(self.MT, self.BT, self.DT, self.kappa, int(c), True)
-
-    def deactivate(self, c):
-        self.ensure_capacity(int(slots_needed(self.BT, self.DT, c, False)))
-        release_row(self.MT, self.BT, self.DT, self.kappa, int(c), True)
-
-    def solve(self, retry=True):
-        """Solve the current rate problem (base unknowns X and border values)."""
-        if not solve_border(self.BT, self.DT):
-            # a border row on a cluster the base holds in place: rebuild the base from the
-            # current active set (it anchors or holds every cluster) and solve that
-            if retry:
-                self.refactor()
-                return self.solve(retry=False)
-            raise ConvergenceError("shear network: singular system (a cluster of bundles held by no "
-                                   "platen)")
-        return self.DT[24], self.DT[25][:self.border]
 
     def sub_base(self, nodes):
         """Base interpolation arrays (i0, w0, i1, w1, c) gathered on a node subset."""

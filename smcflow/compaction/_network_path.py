@@ -168,8 +168,7 @@ def _loop(MT, BT, DT, kappa, cand, cal, cpos, sub, lam_c, na, ca, in_sub, modes,
         bound = max(kr.closing_rate_bound(du), 1.0)
         fs[2] = bound
         # next event, one pass in row order: an open row closes or an active row's force
-        # vanishes; ties at zero steps go to the least row index (Murty's rule), else to the
-        # fastest row
+        # vanishes (kr.earlier: ties at zero steps go to the least row index, Murty's rule)
         step = np.inf
         best_rate = 0.0
         row = -1
@@ -181,7 +180,7 @@ def _loop(MT, BT, DT, kappa, cand, cal, cpos, sub, lam_c, na, ca, in_sub, modes,
                     lr = lr_c[t]
                     if lr < -tol_lam:
                         s_ = max(lam_c[t], 0.0) / (-lr)
-                        if s_ < step or (s_ == step and s_ > 0 and -lr > best_rate):
+                        if kr.earlier(s_, -lr, step, best_rate):
                             step = s_
                             best_rate = -lr
                             row = cand[t]
@@ -193,7 +192,7 @@ def _loop(MT, BT, DT, kappa, cand, cal, cpos, sub, lam_c, na, ca, in_sub, modes,
             grc[t] = r
             if f == 0 and r < -tol_rate:
                 s_ = max(gc[t], 0.0) / (-r)
-                if s_ < step or (s_ == step and s_ > 0 and -r > best_rate):
+                if kr.earlier(s_, -r, step, best_rate):
                     step = s_
                     best_rate = -r
                     row = cand[t]

@@ -302,8 +302,7 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
         if not subset:
             return ident, ident, mesh.bundle_start, mesh.node_s
         nodes = mesh.con_node[rows].ravel()
-        # bundle starts too: their rates are the translation rates that rebuild V from λ (the
-        # nodes of the network's chains are nodes of active rows, which are all candidates)
+        # bundle starts too: their rates are the translation rates that rebuild V from λ
         nodes = np.unique(np.concatenate([nodes[nodes >= 0], starts]))
         nmap = np.full(nn, -1, np.int64)
         nmap[nodes] = np.arange(nodes.size)
