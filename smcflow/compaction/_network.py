@@ -244,7 +244,7 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
 
 
 # ------------------------------------------------------------------- LDLᵀ solves (QDLDL factors)
-# A0 = P (I + L) D (I + L)ᵀ Pᵀ, P[perm[i], i] = 1 (qdldl.Solver.factors); BT[17:27] = Lp, Li, Lx, D,
+# A0 = P (I + L) D (I + L)ᵀ Pᵀ, P[perm[i], i] = 1 (qdldl.Solver.factors); BT[17:28] = Lp, Li, Lx, D,
 # perm, pinv, parent (elimination tree), work, mark, stamp, and a second work vector.
 
 @njit(cache=True)
@@ -294,6 +294,22 @@ def _back_solve(BT, w, z0, out):
 # MT: static mesh arrays; BT: the base (refactorisation); DT: the border and the active set.
 # DT[0] = cnt = [border size, deviation nodes, bundles with deviations, active rows].
 # Slot keys: type 0 = deviation of node id, 1 = multiplier of row id, 2 = pin of bundle id.
+# DT: 0 cnt, 1–2 key type/id per slot, 3–5 slot of a node's deviation / row's multiplier /
+# bundle's pin (−1: none), 6 S, 7 W (n0 × slots), 8 Ez0, 9 bb, 10–12 E per slot (indices, values,
+# count), 13 in_set, 14 dval, 15 deviations per bundle, 16 deviation nodes, 17 bundles with
+# deviations, 18–19 active rows per node/bundle, 20 is_active, 21–22 active list and positions,
+# 23 row_group, 24 X, 25–26 W's entries per slot (indices, count).
+
+
+@njit(cache=True)
+def _set_slot(DT, ktype, kid, k):
+    """Record k (−1: none) as the slot of key (ktype, kid)."""
+    if ktype == 0:
+        DT[3][kid] = k
+    elif ktype == 1:
+        DT[4][kid] = k
+    else:
+        DT[5][kid] = k
 
 @njit(cache=True)
 def _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, rhs):
@@ -301,18 +317,14 @@ def _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, rhs):
 
     Its Schur column is D − Eᵀ A0⁻¹ E_k = D − W_jᵀ D0⁻¹ W_k with W = (I + L)⁻¹ Pᵀ E (sparse;
     stored transposed, n0 × slots, so that the entries of all slots at one index are contiguous)."""
-    cnt, key_type, key_id, dslot, rslot, pslot, S, W, Ez0, bb, E_idx, E_val, E_n = DT[:13]
-    W_nz, W_cnt = DT[26], DT[27]
+    cnt, key_type, key_id = DT[:3]
+    S, W, Ez0, bb, E_idx, E_val, E_n = DT[6:13]
+    W_nz, W_cnt = DT[25], DT[26]
     z0, D0 = BT[16], BT[20]
     k = cnt[0]
     key_type[k] = ktype
     key_id[k] = kid
-    if ktype == 0:
-        dslot[kid] = k
-    elif ktype == 1:
-        rslot[kid] = k
-    else:
-        pslot[kid] = k
+    _set_slot(DT, ktype, kid, k)
     E_n[k] = ne
     for t in range(ne):
         E_idx[k, t] = e_idx[t]
@@ -351,13 +363,11 @@ def _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, rhs):
 @njit(cache=True)
 def _delete(DT, k):
     """Remove border slot k (the last slot moves into it)."""
-    cnt, key_type, key_id, dslot, rslot, pslot, S, W, Ez0, bb, E_idx, E_val, E_n = DT[:13]
-    W_nz, W_cnt = DT[26], DT[27]
+    cnt, key_type, key_id = DT[:3]
+    S, W, Ez0, bb, E_idx, E_val, E_n = DT[6:13]
+    W_nz, W_cnt = DT[25], DT[26]
     last = cnt[0] - 1
-    if key_type[k] == 1:
-        rslot[key_id[k]] = -1
-    elif key_type[k] == 2:
-        pslot[key_id[k]] = -1
+    _set_slot(DT, key_type[k], key_id[k], -1)
     if k != last:
         for j in range(last + 1):
             S[k, j] = S[last, j]
@@ -378,12 +388,7 @@ def _delete(DT, k):
         E_val[k, :] = E_val[last, :]
         key_type[k] = key_type[last]
         key_id[k] = key_id[last]
-        if key_type[k] == 0:
-            dslot[key_id[k]] = k
-        elif key_type[k] == 1:
-            rslot[key_id[k]] = k
-        else:
-            pslot[key_id[k]] = k
+        _set_slot(DT, key_type[k], key_id[k], k)
     for q in range(W_cnt[last]):
         W[W_nz[last, q], last] = 0.0
     W_cnt[last] = 0
@@ -636,11 +641,12 @@ def release_row(MT, BT, DT, kappa, c, border):
 
 @njit(cache=True)
 def solve_border(BT, DT):
-    """Rates of the current problem: border values yb (dense Schur solve) and the base unknowns
-    X = z0 − A0⁻¹ E yb (one back solve: (I + L)⁻¹ Pᵀ E yb = Σ yb_j W_j). False: singular Schur complement."""
+    """Rates of the current problem: border values y (dense Schur solve; the deviations go to dval)
+    and the base unknowns X = z0 − A0⁻¹ E y (one back solve: (I + L)⁻¹ Pᵀ E y = Σ y_j W_j). False:
+    singular Schur complement."""
     z0, work = BT[16], BT[24]
     cnt, dslot, S, W, Ez0, bb = DT[0], DT[3], DT[6], DT[7], DT[8], DT[9]
-    dval, dnodes, X, yb, W_nz, W_cnt = DT[14], DT[16], DT[24], DT[25], DT[26], DT[27]
+    dval, dnodes, X, W_nz, W_cnt = DT[14], DT[16], DT[24], DT[25], DT[26]
     k = cnt[0]
     if k == 0:
         X[:] = z0
@@ -652,7 +658,6 @@ def solve_border(BT, DT):
     work[:] = 0.0
     for j in range(k):
         yj = y[j]
-        yb[j] = yj
         for q in range(W_cnt[j]):
             i = W_nz[j, q]
             work[i] += yj * W[i, j]
@@ -802,8 +807,8 @@ class ShearNetwork:
         cap = self.capacity
         old = getattr(self, "DT", None)
         if old is not None and old[7].shape[1] == cap and old[7].shape[0] >= n0:
-            W, W_nz = old[7], old[26]
-            _clear_columns(W, W_nz, old[27], int(self.cnt[0]))
+            W, W_nz = old[7], old[25]
+            _clear_columns(W, W_nz, old[26], int(self.cnt[0]))
         else:
             width = max(n0, int(1.25 * n0) + 16)
             W, W_nz = np.zeros((width, cap)), np.zeros((cap, width), np.int64)
@@ -813,8 +818,8 @@ class ShearNetwork:
                    np.zeros(cap), np.zeros(cap), np.zeros((cap, 4), np.int64), np.zeros((cap, 4)),
                    np.zeros(cap, np.int64), is_base.copy(), np.zeros(nn), np.zeros(nb, np.int64),
                    np.zeros(nn, np.int64), np.zeros(nb, np.int64), self.node_rows, self.bundle_rows,
-                   self.is_active, self.act, self.act_pos, self.row_group, np.zeros(n0), np.zeros(cap),
-                   W_nz, np.zeros(cap, np.int64))
+                   self.is_active, self.act, self.act_pos, self.row_group, np.zeros(n0), W_nz,
+                   np.zeros(cap, np.int64))
         self.refactor_count += 1
         self.factor_seconds += time.perf_counter() - t0
 
@@ -825,7 +830,7 @@ class ShearNetwork:
             return
         cap = max(2 * self.capacity, k + need)
         D = list(self.DT)
-        for i in (1, 2, 8, 9, 12, 25):
+        for i in (1, 2, 8, 9, 12):
             a = np.zeros(cap, D[i].dtype)
             a[:k] = D[i][:k]
             D[i] = a
@@ -835,12 +840,12 @@ class ShearNetwork:
         z = np.zeros((D[7].shape[0], cap))
         z[:, :k] = D[7][:, :k]
         D[7] = z
-        z = np.zeros((cap, D[26].shape[1]), np.int64)
-        z[:k] = D[26][:k]
-        D[26] = z
+        z = np.zeros((cap, D[25].shape[1]), np.int64)
+        z[:k] = D[25][:k]
+        D[25] = z
         a = np.zeros(cap, np.int64)
-        a[:k] = D[27][:k]
-        D[27] = a
+        a[:k] = D[26][:k]
+        D[26] = a
         for i, dt in ((10, np.int64), (11, float)):
             a = np.zeros((cap, 4), dt)
             a[:k] = D[i][:k]

@@ -115,7 +115,6 @@ def _loop(MT, BT, DT, kappa, cand, cal, cpos, sub, lam_c, na, ca, in_sub, modes,
     du, res, lam_act, pos = scratch
     con_node, con_coef, con_rate, gs = MT[3], MT[4], MT[5], MT[9]
     cnt, act = DT[0], DT[21]
-    cap = DT[1].size
     nc = cpos.size
     ncand = cand.size
     grc = np.zeros(ncand)
@@ -258,11 +257,11 @@ def _loop(MT, BT, DT, kappa, cand, cal, cpos, sub, lam_c, na, ca, in_sub, modes,
                 elif bundle_rows[b0] == 0:
                     hang, hang_row = b0, row
                     hang_rate = -(con_rate[row] + con_coef[row, 1] * du[cn1[t_row]]) / con_coef[row, 0]
-            _activate_at(MT, BT, DT, kappa, t_row, cand, cal, na, ca, in_sub, lam_c, lr_c, st, cap)
+            _activate_at(MT, BT, DT, kappa, t_row, cand, cal, na, ca, in_sub, lam_c, lr_c, st)
             if bond_touching:      # the listing's rule: every touching row is active
                 for t in range(ncand):
                     if gc[t] <= 1e-15 and flag[t] != 1:
-                        _activate_at(MT, BT, DT, kappa, t, cand, cal, na, ca, in_sub, lam_c, lr_c, st, cap)
+                        _activate_at(MT, BT, DT, kappa, t, cand, cal, na, ca, in_sub, lam_c, lr_c, st)
         else:
             if ctop[t_row]:
                 ftop -= lam_c[t_row]
@@ -271,10 +270,7 @@ def _loop(MT, BT, DT, kappa, cand, cal, cpos, sub, lam_c, na, ca, in_sub, modes,
             gc[t_row] = 0.0
             flag[t_row] = 2 if frozen[row] else 0
             _count_at(na, ca, cn0[t_row], cn1[t_row], row, -1)
-            ok = cnt[0] + nw.slots_needed(BT, DT, row, False) <= cap and st[6] == 0
-            nw.release_row(MT, BT, DT, kappa, row, ok)
-            if not ok:
-                st[6] = 1
+            nw.release_row(MT, BT, DT, kappa, row, _room(BT, DT, row, False, st))
             st[3] -= 1 if cn1[t_row] >= 0 else 0
             st[4] -= 1
         # record the event
@@ -296,7 +292,16 @@ def _loop(MT, BT, DT, kappa, cand, cal, cpos, sub, lam_c, na, ca, in_sub, modes,
 
 
 @njit(cache=True)
-def _activate_at(MT, BT, DT, kappa, t, cand, cal, na, ca, in_sub, lam_c, lr_c, st, cap):
+def _room(BT, DT, c, activating, st):
+    """Whether the border has room for the activation/release of row c; if not (or if it is
+    already stale), only the active set is updated and the border is stale until refactorised."""
+    if st[6] == 0 and DT[0][0] + nw.slots_needed(BT, DT, c, activating) > DT[1].size:
+        st[6] = 1
+    return st[6] == 0
+
+
+@njit(cache=True)
+def _activate_at(MT, BT, DT, kappa, t, cand, cal, na, ca, in_sub, lam_c, lr_c, st):
     """Activate the candidate row at position t (its nodes join the network)."""
     cn0, cn1, gc, flag = cal[0], cal[1], cal[6], cal[7]
     c = cand[t]
@@ -308,16 +313,8 @@ def _activate_at(MT, BT, DT, kappa, t, cand, cal, na, ca, in_sub, lam_c, lr_c, s
     in_sub[cn0[t]] = True
     if cn1[t] >= 0:
         in_sub[cn1[t]] = True
-    _activate(MT, BT, DT, kappa, c, st, cap)
-
-
-@njit(cache=True)
-def _activate(MT, BT, DT, kappa, c, st, cap):
-    ok = DT[0][0] + 5 <= cap and st[6] == 0
-    nw.activate_row(MT, BT, DT, kappa, c, ok)
-    if not ok:
-        st[6] = 1               # active set updated only: the border is stale until refactorised
-    st[3] += 1 if MT[3][c, 1] >= 0 else 0
+    nw.activate_row(MT, BT, DT, kappa, c, _room(BT, DT, c, True, st))
+    st[3] += 1 if cn1[t] >= 0 else 0
     st[4] += 1
 
 

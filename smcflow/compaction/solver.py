@@ -263,27 +263,15 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
     lam_rate = np.zeros(nc)
     mode_rate = np.zeros((nb, 2))
     tau = 0.0
-    # rates are dg/dτ ~ 1 and dλ/dτ ~ GS/l (or EI/l³)
-    kscale = float(np.median(1.0 / cs.sigma))
-    tol_rate, tol_lam = 1e-10, 1e-9 * kscale
+    tol_rate, tol_lam, tiny = _tolerances(mesh, cs)
     ev_tau, ev_phi, ev_force, ev_active, ev_contacts, ev_kind = [], [], [], [], [], []
     states = []
     is_contact = mesh.con_kind == CONTACT
     is_top = mesh.con_kind == TOP
-    n_contacts = 0
     ir = 0
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=round(100 * (phi_target - phi0), 2), unit="%φ", desc=f"compact {model.kind}")
+    bar = _PhiBar(progress, phi0, phi_target, model.kind)
     zero_steps = 0
-    n_active = 0
-    if bond_touching:
-        for c in np.flatnonzero(gap <= 0.0):
-            cs.activate(c)
-            n_contacts += int(is_contact[c])
-            n_active += 1
-        cs.refactor()
+    n_contacts, n_active = _bond_touching_rows(mesh, cs) if bond_touching else (0, 0)
     # Candidate rows: only rows whose gap is below a band are scanned; a row outside cannot close
     # before the platen has travelled band / (largest closing rate, kr.closing_rate_bound), which
     # is tracked ("budget").
@@ -354,7 +342,6 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
         out[~ckk] = -mode_res
         return out
 
-    tiny = 1e-14 * mesh.height
     force_refactor = False
     while True:
         if cs.border >= refactor_every or (force_refactor and cs.border):
@@ -451,7 +438,7 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
             n_contacts -= int(is_contact[row])
             n_active -= 1
         ev_tau.append(tau)
-        ev_phi.append(mesh.volume / (mesh.area * (mesh.height - tau)))
+        ev_phi.append(float(mesh.phi(tau)))
         ev_force.append(float(lam[act[is_top[act]]].sum()))
         ev_active.append(n_active)
         ev_contacts.append(n_contacts)
@@ -459,13 +446,9 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
         if len(ev_tau) > max_events:
             raise ConvergenceError(f"more than max_events = {max_events} events before phi_target; "
                                    f"reached phi = {ev_phi[-1]:.4g}")
-        if bar is not None and len(ev_tau) % 50 == 0:
-            bar.n = round(100 * (ev_phi[-1] - phi0), 2)
-            bar.set_postfix(events=len(ev_tau), active=ev_active[-1], refresh=False)
-            bar.refresh()
-    if bar is not None:
-        bar.n = bar.total
-        bar.close()
+        if len(ev_tau) % 50 == 0:
+            bar.update(ev_phi[-1], len(ev_tau), ev_active[-1])
+    bar.close()
     return CompactionResult(tau=np.array(ev_tau), phi=np.array(ev_phi), platen_force=np.array(ev_force),
                             active=np.array(ev_active, np.int64), contacts=np.array(ev_contacts, np.int64),
                             kind=np.array(ev_kind, np.int8), states=states, mesh=mesh, model=model,
@@ -478,9 +461,7 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
     """The shear path on the spring network: the compiled event loop (:mod:`._network_path`)
     driven from here for the candidate refresh, the refactorisations and the record points."""
     nc, nb = mesh.n_constraints, mesh.n_bundles
-    kscale = float(np.median(1.0 / cs.sigma))
-    tol_rate, tol_lam = 1e-10, 1e-9 * kscale
-    tiny = 1e-14 * mesh.height
+    tol_rate, tol_lam, tiny = _tolerances(mesh, cs)
     lam = np.zeros(nc)
     modes = np.zeros((nb, 2))
     mode_rate = np.zeros(nb)
@@ -491,18 +472,10 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
     fs = np.zeros(3)                      # τ, budget, bound
     ev = np.zeros((4096, 4))
     ev_kind = np.zeros(4096, np.int8)
-    is_contact = mesh.con_kind == CONTACT
     if bond_touching:
-        for c in np.flatnonzero(mesh.con_g0 <= 0.0):
-            cs.activate(c)
-            st[3] += int(is_contact[c])
-            st[4] += 1
-        cs.refactor()
+        st[3], st[4] = _bond_touching_rows(mesh, cs)
     starts = mesh.bundle_start[:-1]
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=round(100 * (phi_target - phi0), 2), unit="%φ", desc=f"compact {model.kind}")
+    bar = _PhiBar(progress, phi0, phi_target, model.kind)
     states = []
     ir = 0
     band = mesh.height / 16.0
@@ -514,8 +487,8 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
         nonlocal cand, cal, cpos, sub, scratch
         v = _deflection(mesh, cs, gs, ei, cs.active_rows(), lam, modes)
         cand, cal, cpos, nodes, node_map = npath.candidates(mesh.con_g0, mesh.con_node, mesh.con_coef, mesh.con_rate,
-                                                            mesh.con_kind == TOP, v, fs[0], cs.is_active, frozen, band, starts,
-                                                            cs.in_set)
+                                                            cs.MT[11], v, fs[0], cs.is_active, frozen, band,
+                                                            starts, cs.in_set)
         sub = (nodes, node_map, cs.sub_base(nodes), mesh.node_s[nodes], mesh.node_bundle[nodes], node_map[starts],
                np.searchsorted(mesh.node_bundle[nodes], np.arange(nb + 1)))
         scratch = (np.empty(nodes.size), np.empty(nodes.size), np.empty(nc), cs.pos)
@@ -526,7 +499,7 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
     while True:
         code = npath.run(cs.MT, cs.BT, cs.DT, cs.kappa, cand, cal, cpos, sub, lam, modes, mode_rate, frozen,
                          toggle_cnt, toggled, st, fs, ev, ev_kind, rec_tau[ir], refactor_every, tol_rate, tol_lam,
-                         release, bond_touching, tiny, max_events, 200 if bar is not None else 0, scratch)
+                         release, bond_touching, tiny, max_events, 200 if bar.active else 0, scratch)
         n_ev = int(st[2])
         if code == npath.SINGULAR and not after_singular:
             # a border row on a cluster the base holds in place: rebuild the base from the current
@@ -558,9 +531,7 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
             ev = np.concatenate([ev, np.zeros_like(ev)])
             ev_kind = np.concatenate([ev_kind, np.zeros_like(ev_kind)])
         elif code == npath.PROGRESS:
-            bar.n = round(100 * (float(mesh.phi(fs[0])) - phi0), 2)
-            bar.set_postfix(events=n_ev, active=int(st[4]), refresh=False)
-            bar.refresh()
+            bar.update(float(mesh.phi(fs[0])), n_ev, int(st[4]))
         elif code == npath.NOEVENT:
             raise ConvergenceError("no further contact event and the target is not reached: the stack "
                                    "offers no resistance (check the stack)")
@@ -571,16 +542,53 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
             raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
         else:
             raise ConvergenceError("shear network: the active rows do not form a forest (redundant rows)")
-    if bar is not None:
-        bar.n = bar.total
-        bar.close()
+    bar.close()
     n_ev = int(st[2])
     tau = ev[:n_ev, 0].copy()
-    return CompactionResult(tau=tau, phi=mesh.volume / (mesh.area * (mesh.height - tau)),
+    return CompactionResult(tau=tau, phi=mesh.phi(tau),
                             platen_force=ev[:n_ev, 1].copy(), active=ev[:n_ev, 2].astype(np.int64),
                             contacts=ev[:n_ev, 3].astype(np.int64), kind=ev_kind[:n_ev].copy(), states=states,
                             mesh=mesh, model=model, seconds=time.perf_counter() - t0,
                             refactorizations=cs.refactor_count, factor_seconds=cs.factor_seconds)
+
+
+def _tolerances(mesh, cs):
+    """Zero tests of the path: gap rates (~1), force rates (~GS/l or EI/l³) and platen steps."""
+    return 1e-10, 1e-9 * float(np.median(1.0 / cs.sigma)), 1e-14 * mesh.height
+
+
+def _bond_touching_rows(mesh, cs):
+    """The listing's start: every touching row active, the base refactorised; (contacts, rows)."""
+    touching = np.flatnonzero(mesh.con_g0 <= 0.0)
+    for c in touching:
+        cs.activate(c)
+    cs.refactor()
+    return int(np.sum(mesh.con_kind[touching] == CONTACT)), int(touching.size)
+
+
+class _PhiBar:
+    """The tqdm bar over φ of a run (does nothing without ``progress``)."""
+
+    def __init__(self, progress, phi0, phi_target, kind):
+        self.phi0, self.bar = phi0, None
+        if progress:
+            from tqdm import tqdm
+            self.bar = tqdm(total=round(100 * (phi_target - phi0), 2), unit="%φ", desc=f"compact {kind}")
+
+    @property
+    def active(self) -> bool:
+        return self.bar is not None
+
+    def update(self, phi, events, active_rows):
+        if self.bar is not None:
+            self.bar.n = round(100 * (phi - self.phi0), 2)
+            self.bar.set_postfix(events=events, active=active_rows, refresh=False)
+            self.bar.refresh()
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.n = self.bar.total
+            self.bar.close()
 
 
 def _deflection(mesh, cs, gs, ei, act, lam, modes):
