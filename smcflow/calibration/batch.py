@@ -15,8 +15,8 @@ import numpy as np
 
 from smcflow.calibration.compliance import Compliance, compliance_from_record
 from smcflow.calibration.initial_stress import initial_stress_regression
-from smcflow.calibration.records import SPECIMEN_KEYS, read_records
-from smcflow.calibration.samples_sheet import SampleInfo, read_samples_sheet
+from smcflow.calibration.records import read_records
+from smcflow.calibration.samples_sheet import SampleInfo, match_sample, read_samples_sheet
 from smcflow.calibration.squeeze_test import SqueezeTest, process_record
 from smcflow.errors import InputError
 from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction, eps_hash, shear_modulus_from_K
@@ -74,11 +74,8 @@ class BatchResult:
 
 
 def _lookup(sheet: dict[str, SampleInfo], rec) -> SampleInfo | None:
-    p = Path(rec.source)
-    for k in (rec.name, p.name, p.stem, *(rec.metadata.get(m, "") for m in SPECIMEN_KEYS)):
-        if k and k in sheet:
-            return sheet[k]
-    return None
+    # label first, then name/file/stem; two rows hit -> InputError naming both (samples_sheet)
+    return match_sample(sheet, rec)
 
 
 def calibrate_files(paths, samples: str | Path | dict | None = None, mass: float | None = None,

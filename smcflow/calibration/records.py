@@ -1,53 +1,59 @@
 """Squeeze-test records as testing machines export them, read into SI arrays.
 
-Supported layouts (detected, not declared):
+One reader per family of layouts, all ending in the same table reader (:func:`_read_table`):
 
-- **Instron Bluehill 2/3** raw data: optional ``Name : value`` metadata lines, a names row
-  (``"Time","Extension","Load"``) and a separate units row (``"(sec)","(mm)","(kN)"``);
-- **Instron Bluehill Universal**: units inline (``"Time (s)","Displacement (mm)","Force (N)"``),
-  quoted numbers with thousands separators, parameter and ``Results``/``Raw Data`` blocks;
-- **localized exports**: ``;`` delimiter, decimal comma, cp1252/cp1250 text
-  (``Zeit;Traversenweg;Last`` + ``s;mm;kN``, ``Čas;Dráha;Síla``);
-- **Shimadzu Trapezium X batch** files: several specimens side by side as
-  Time/Force/Stroke triplets under a row of specimen names, with a units row;
-- **plain CSV** with a column mapping ``{"time": ("t", "s"), "displacement": ("gap", "mm"),
-  "force": ("F", "kN")}``.
+- **delimited text** (:func:`_read_text`): Instron Bluehill 2/3 (``Name : value`` lines, a names
+  row and a units row ``(sec),(mm),(kN)``; Bluehill 2's duplicated first time ``0.00``), Bluehill
+  Universal (units inline, ``Results Table`` blocks above the curve, an empty leading column),
+  Instron long names, localized exports (``;``, decimal comma, cp1250/cp1252: Polish, German,
+  Czech, Italian), ZwickRoell testXpert III (``key value unit`` preamble, ``$`` lines, no units
+  row), MTS TestSuite (UTF-8 BOM, all quoted, time last), Shimadzu Trapezium (side-by-side
+  batches of uneven lengths, Japanese Shift-JIS, lines ending in a comma), Chinese GBK, plain
+  CSV with a column mapping;
+- **MTS 793** ``.dat`` (:func:`_read_mts793`): declared decimal mark, tab, operator block, the
+  first acquisition block read, further blocks reported;
+- **Excel workbooks** ``.xls``/``.xlsx`` (:func:`_read_workbook`, xlrd/openpyxl); a workbook with
+  only a results table is refused;
+- **binary Instron** ``.is_tens``/``.id_tens`` files are refused with the export to ask for.
 
-Encoding, delimiter, decimal mark, header row and units are detected. Values are converted to SI
-(s, m, N) with the sign conventions of the file kept; :mod:`smcflow.calibration.squeeze_test`
-turns them into a platen gap and a compressive force.
+The encoding (:mod:`~smcflow.calibration.text_encoding`), delimiter and decimal mark
+(:mod:`~smcflow.calibration._sniff`), column names (:mod:`~smcflow.calibration.column_names`,
+the data file ``record_columns.toml``) and units (:mod:`~smcflow.calibration.units`) are each
+decided in one place. Values are converted to SI (s, m, N) with the signs of the file kept;
+:mod:`~smcflow.calibration.displacement_kinds` says what the displacement channel is.
 """
 from __future__ import annotations
 
 import re
-import unicodedata
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from smcflow.calibration import _sniff
+from smcflow.calibration.column_names import (QUANTITY_NAMES, Column, HeaderMatch, entry_of, match_header,
+                                              name_table, normalize_name, specimen_keys)
+from smcflow.calibration.displacement_kinds import compressive, decide_kind
+from smcflow.calibration.text_encoding import decode, is_binary
 from smcflow.calibration.units import normalize_unit, split_name_unit, to_si_factor
 from smcflow.errors import InputError
 
-__all__ = ["Record", "read_records", "parse_column_mapping", "COLUMN_NAMES", "SPECIMEN_KEYS"]
+__all__ = ["Record", "read_records", "parse_column_mapping", "COLUMN_NAMES", "SPECIMEN_KEYS",
+           "BINARY_INSTRON"]
 
-#: metadata keys that name the specimen (Bluehill, localized exports)
-SPECIMEN_KEYS = ("Specimen label", "Specimen", "Specimen #", "Sample ID", "Probe", "Probennummer",
-                 "Vzorek", "Próbka")
+#: metadata keys that name the specimen (from the name table)
+SPECIMEN_KEYS = specimen_keys()
 
-#: header words recognised for each quantity (lower case, accents kept)
-COLUMN_NAMES = {
-    "time": ("time", "zeit", "prüfzeit", "pruefzeit", "testzeit", "temps", "tiempo", "tempo", "čas",
-             "czas", "test time", "elapsed time", "running time"),
-    "displacement": ("extension", "displacement", "position", "stroke", "gap", "crosshead",
-                     "crosshead position", "platen gap", "traversenweg", "standardweg", "weg",
-                     "traversenposition", "verschiebung", "déplacement", "deplacement", "desplazamiento",
-                     "course", "dráha", "posun", "posuv", "przemieszczenie", "compressive extension",
-                     "traverse", "spostamento"),
-    "force": ("load", "force", "kraft", "last", "standardkraft", "prüfkraft", "charge", "fuerza",
-              "forza", "síla", "siła", "zatížení", "obciążenie", "compressive load"),
-}
+#: names recognised for each quantity (normalized; from the name table)
+COLUMN_NAMES = {q: tuple(k for k, e in name_table()["names"].items() if e.quantity == q)
+                for q in QUANTITY_NAMES}
+
+#: binary Instron Bluehill sample and method files
+BINARY_INSTRON = (".is_tens", ".id_tens", ".is_comp", ".id_comp", ".is_flex", ".id_flex", ".is_cyc",
+                  ".id_cyc", ".im_tens", ".im_comp")
+
+_HEADER_SEARCH = 1000      # rows searched for a header
 
 
 @dataclass(frozen=True)
@@ -57,28 +63,41 @@ class Record:
     Attributes
     ----------
     name : str
-        Specimen name: the file stem, or the specimen name of a batch file.
+        Specimen name: the specimen label of the file, the specimen name of a batch file, or
+        the file stem.
     source : str
         Path of the file it was read from.
     time : ndarray
         Time, s (strictly increasing).
     displacement : ndarray
-        Displacement channel, m (a gap, a stroke or an extension; see ``squeeze_test``).
+        Displacement channel, m (a gap, a position, a stroke or an extension; see ``kind``).
     force : ndarray
         Force channel, N (compression may be negative).
     columns : tuple of str
         Column names used for time, displacement, force.
     units : tuple of str
-        Units found in the file for those columns.
+        Units found in the file (or given) for those columns.
     layout : str
         Detected layout (``bluehill-2/3``, ``bluehill-universal``, ``localized``,
-        ``shimadzu-trapezium``, ``plain``).
+        ``shimadzu-trapezium``, ``zwick-testxpert``, ``mts-testsuite``, ``mts-793``,
+        ``excel-xls``, ``excel-xlsx``, ``plain``).
     encoding, delimiter, decimal : str
         Detected text properties.
     first_line : int
         1-based line number of the first data row.
     metadata : dict
         ``key : value`` lines found above the data.
+    label : str or None
+        The specimen label written in the file, if any.
+    name_kind : str or None
+        Kind of displacement the column's name announces (name table).
+    kind : str
+        Kind of the displacement channel decided from the data
+        (:func:`smcflow.calibration.displacement_kinds.decide_kind`).
+    alternatives : tuple of (str, str)
+        ``(quantity, column)`` candidates of the header that were not chosen.
+    notes : tuple of str
+        What the reader did beyond reading (rows dropped, blocks ignored).
     """
 
     name: str
@@ -94,31 +113,23 @@ class Record:
     decimal: str
     first_line: int
     metadata: dict = field(default_factory=dict)
+    label: str | None = None
+    name_kind: str | None = None
+    kind: str = "gap"
+    alternatives: tuple = ()
+    notes: tuple = ()
 
     def line_of(self, index: int) -> int:
         """File line number (1-based) of sample ``index`` (data rows are consecutive lines)."""
         return self.first_line + int(index)
 
 
-def _key(cell: str) -> str:
-    name, _ = split_name_unit(cell)
-    name = unicodedata.normalize("NFC", name).strip().lower()
-    return re.sub(r"\s+", " ", name.replace("_", " ").replace(".", " ")).strip()
-
-
-def _quantity_of(cell: str) -> str | None:
-    k = _key(cell)
-    for q, words in COLUMN_NAMES.items():
-        if k in words:
-            return q
-    return None
-
-
 def parse_column_mapping(spec: str | dict | None) -> dict | None:
     """Parse ``"time=t:s,displacement=gap:mm,force=F:kN"`` into ``{"time": ("t", "s"), ...}``.
 
-    Units are optional when the file gives them. Keys may be abbreviated ``t``, ``d``/``disp``/
-    ``gap``, ``f``.
+    Units are optional when the file gives them; a column may be left empty (``time=:s``) to
+    keep the column found by name and give only its unit. Keys may be abbreviated ``t``,
+    ``d``/``disp``/``gap``, ``f``.
     """
     if spec is None or isinstance(spec, dict):
         return spec
@@ -141,54 +152,413 @@ def parse_column_mapping(spec: str | dict | None) -> dict | None:
     return out
 
 
+# ----------------------------------------------------------------------------------- header
+
+def _mapped_header(row, mapping):
+    """The mapping's named columns in ``row`` as a HeaderMatch, or None."""
+    idx = {}
+    keys = [c.strip().strip('"').casefold() for c in row]
+    names = [normalize_name(c) for c in row]
+    for q in QUANTITY_NAMES:
+        col = mapping[q][0]
+        hit = [j for j in range(len(row)) if keys[j] == col.casefold() or names[j] == normalize_name(col)]
+        if not hit:
+            return None
+        e = entry_of(row[hit[0]])
+        from smcflow.calibration.column_names import NameEntry
+        idx[q] = Column(hit[0], row[hit[0]].strip(), split_name_unit(row[hit[0]])[1],
+                        e if e is not None and e.quantity == q else NameEntry(q, names[hit[0]], 0))
+    return [HeaderMatch(idx["time"], idx["displacement"], idx["force"])]
+
+
 def _find_header(rows, mapping):
-    """Index of the names row and, per specimen group, column indices (time, disp, force)."""
-    for i, row in enumerate(rows[:400]):
-        if mapping:
-            keys = [c.strip().strip('"').lower() for c in row]
-            names = [_key(c) for c in row]
-            idx = {}
-            for q, (col, _) in mapping.items():
-                c = col.lower()
-                hit = [j for j in range(len(row)) if keys[j] == c or names[j] == _key(col)]
-                if not hit:
-                    break
-                idx[q] = hit[0]
-            else:
-                return i, [(idx["time"], idx["displacement"], idx["force"])]
+    """``(row index, [HeaderMatch], mapped)`` of the header, or ``(None, None, False)``."""
+    named = mapping and all(mapping[q][0] for q in QUANTITY_NAMES)
+    if named:
+        for i, row in enumerate(rows[:_HEADER_SEARCH]):
+            m = _mapped_header(row, mapping)
+            if m:
+                return i, m, True
+    for i, row in enumerate(rows[:_HEADER_SEARCH]):
+        m = match_header(row)
+        if m:
+            return i, m, False
+    return None, None, False
+
+
+def _no_header(where, rows, mapping, tried=()):
+    if mapping and all(mapping[q][0] for q in QUANTITY_NAMES):
+        want = ", ".join(f"{q}={c}" for q, (c, _) in mapping.items())
+        return InputError(f"{where}: no header row holds the mapped columns ({want}) nor the names of "
+                          "the name table; check the column names in --columns")
+    best = None
+    for i, row in enumerate(rows[:_HEADER_SEARCH]):
+        found = {}
+        for c in row:
+            e = entry_of(c)
+            if e is not None:
+                found.setdefault(e.quantity, c.strip())
+        if found and (best is None or len(found) > len(best[1])):
+            best = (i, found)
+    enc = (f" (encodings tried: {', '.join(tried)})" if len(tried) > 1 else "")
+    hint = ("give a column mapping (--columns time=NAME:UNIT,displacement=NAME:UNIT,force=NAME:UNIT) "
+            "or add the names to smcflow/data/record_columns.toml")
+    if best is not None:
+        i, found = best
+        have = ", ".join(f"{q} {c!r}" for q, c in found.items())
+        miss = ", ".join(q for q in QUANTITY_NAMES if q not in found)
+        return InputError(f"{where}: no header row with time, displacement and force columns was found"
+                          f"{enc}; line {i + 1} has {have} but no {miss} column; {hint}")
+    return InputError(f"{where}: no header row with time, displacement and force columns was found{enc}; "
+                      "expected names like Time/Extension/Load, Zeit/Traversenweg/Standardkraft, "
+                      f"時間/試験力/ストローク; {hint}")
+
+
+# --------------------------------------------------------------------------------- metadata
+
+def _metadata(rows):
+    meta = {}
+    for r in rows:
+        cells = [c.strip() for c in r if c.strip()]
+        if not cells:
             continue
-        qs = [_quantity_of(c) for c in row]
-        if "time" in qs and "force" in qs and "displacement" in qs:
-            times = [j for j, q in enumerate(qs) if q == "time"]
-            groups = []
-            for g, tj in enumerate(times):
-                end = times[g + 1] if g + 1 < len(times) else len(row)
-                span = range(tj + 1, end)
-                d = [j for j in span if qs[j] == "displacement"]
-                f = [j for j in span if qs[j] == "force"]
-                if d and f:
-                    groups.append((tj, d[0], f[0]))
-            if groups:
-                return i, groups
-    return None, None
+        if len(cells) == 1:
+            c = cells[0]
+            parts = None
+            if " : " in c:
+                parts = c.split(" : ", 1)
+            elif ": " in c:
+                parts = c.split(": ", 1)
+            elif re.search(r"\S\s{2,}\S", c):
+                parts = re.split(r"\s{2,}", c, maxsplit=1)
+            if parts:
+                k, v = parts[0], parts[1]
+                k = k.split(" : ")[-1]
+                meta.setdefault(k.rstrip(":").strip(), re.split(r"\s{2,}", v.strip())[0])
+            continue
+        k = cells[0].split(" : ")[-1].rstrip(":").strip()
+        meta.setdefault(k, cells[1])
+    return meta
 
 
-def _to_float(cells, decimal, thousands, where_line0, colname, where):
-    vals = cells
-    if thousands:
-        vals = [c.replace(thousands, "") for c in vals]
+def _label(meta):
+    low = {k.casefold(): v for k, v in meta.items()}
+    for k in SPECIMEN_KEYS:
+        v = low.get(k.casefold(), "")
+        if v and v.strip():
+            return v.strip().strip('"')
+    return None
+
+
+# ---------------------------------------------------------------------------- table reader
+
+@dataclass(frozen=True)
+class _Text:
+    """Rows of one file with how they were read."""
+
+    where: str
+    rows: list
+    encoding: str
+    delimiter: str
+    layout: str | None = None        # fixed by the reader family (mts-793, excel-...)
+    declared_decimal: str | None = None
+    line_word: str = "line"
+
+
+def _units(where, rows, hi, match, mapping, mapped):
+    """Units (as written) of the chosen columns, the units row index or None."""
+    units_row = None
+    if hi + 1 < len(rows):
+        nxt = rows[hi + 1]
+        cells = [c for c in nxt if c.strip()]
+        if cells and not any(_sniff.is_number(c) for c in cells):
+            units_row = hi + 1
+    out = []
+    for q, col in zip(QUANTITY_NAMES, match.columns):
+        u = col.unit
+        if mapping and mapping[q][1]:
+            u = mapping[q][1]
+        if u is None and units_row is not None:
+            r = rows[units_row]
+            if col.index < len(r) and r[col.index].strip():
+                u = normalize_unit(r[col.index])
+        if u is None:
+            for d in name_table()["default_units"]:
+                if normalize_name(col.cell) in [normalize_name(n) for n in d.get("names", ())]:
+                    u = d["units"][q]
+        if u is None:
+            chosen = ",".join(f"{qq}={c.cell}:UNIT" for qq, c in zip(QUANTITY_NAMES, match.columns))
+            alts = "".join(f"; not chosen: {a.entry.quantity} {a.cell!r}" for a in match.alternatives)
+            raise InputError(f"{where}: line {hi + 1}, column {col.cell!r}: no unit found for the {q} "
+                             "(no units row below the names, no inline unit like 'Time (s)', and the "
+                             "name table cites no documented default units for this export); give the "
+                             f"units: --columns {chosen} (columns chosen by the name table{alts})")
+        out.append(normalize_unit(u))
+    return out, units_row
+
+
+def _group_rows(txt, body_start, match, others, n_rows):
+    """Number of data rows of one specimen from ``body_start`` and a note on what ends them."""
+    rows, where = txt.rows, txt.where
+    tj = match.time.index
+    own = [c.index for c in match.columns]
+    n = 0
+    for r in rows[body_start:n_rows]:
+        if tj >= len(r) or not _sniff.is_number(r[tj]):
+            break
+        n += 1
+    stop = body_start + n
+    note = None
+    if stop < n_rows:
+        r = rows[stop]
+        cells = [r[j] for j in own if j < len(r)]
+        if any(c.strip() for c in cells):
+            if tj < len(r) and r[tj].strip() == "" and any(_sniff.is_number(c) for c in cells):
+                raise InputError(f"{where}: {txt.line_word} {stop + 1}, column {match.time.cell!r}: empty "
+                                 "time cell inside the data block; remove the row or fill the time")
+        if not others:
+            # a single specimen: what follows must be a new block (a text row), not more data
+            k = stop
+            while k < n_rows and not any(c.strip() for c in rows[k]):
+                k += 1
+            if k < n_rows:
+                nxt = rows[k]
+                if all(j < len(nxt) and _sniff.is_number(nxt[j]) for j in own) and k != stop:
+                    raise InputError(f"{where}: {txt.line_word} {k + 1}: data rows continue after the empty "
+                                     f"{txt.line_word} {stop + 1}; remove the empty line (one block of "
+                                     "data per specimen)")
+                note = (f"{txt.line_word} {k + 1}: the rows from here on ({' '.join(c.strip() for c in nxt if c.strip())[:60]!r}"
+                        " ...) are not part of the curve and were not read")
+        else:
+            for k in range(stop, n_rows):
+                rk = rows[k]
+                if any(j < len(rk) and rk[j].strip() for j in own):
+                    raise InputError(f"{where}: {txt.line_word} {k + 1}, column {match.time.cell!r}: this "
+                                     "specimen's data continue after an empty time cell "
+                                     f"({txt.line_word} {stop + 1}); fill or remove the gap")
+    return n, note
+
+
+def _layout(txt, hi, matches, mapped, decimal):
+    if txt.layout:
+        return txt.layout
+    if mapped and not any(c.entry.priority for c in matches[0].columns):
+        return "plain"
+    if len(matches) > 1:
+        return "shimadzu-trapezium"
+    fam = Counter(c.entry.family for c in matches[0].columns if c.entry.family)
+    if fam:
+        return fam.most_common(1)[0][0]
     if decimal == ",":
-        vals = [c.replace(",", ".") for c in vals]
-    try:
-        return np.array(vals, dtype=float)
-    except ValueError:
-        for k, c in enumerate(vals):
-            try:
-                float(c)
-            except ValueError:
-                raise InputError(f"{where}: line {where_line0 + k}, column {colname!r}: "
-                                 f"{cells[k]!r} is not a number") from None
-        raise
+        return "localized"
+    universal = matches[0].time.unit or any(r and r[0].strip().startswith("Results Table")
+                                            for r in txt.rows[:hi])
+    return "bluehill-universal" if universal else "bluehill-2/3"
+
+
+def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
+    where, rows = txt.where, txt.rows
+    hi, matches, mapped = found if found else _find_header(rows, mapping)
+    if hi is None:
+        raise _no_header(where, rows, mapping)
+    header = rows[hi]
+    per_group_units = [_units(where, rows, hi, m, mapping if (mapped or (mapping and not all(
+        mapping[q][0] for q in QUANTITY_NAMES))) else None, mapped) for m in matches]
+    units_row = per_group_units[0][1]
+    data_start = hi + (2 if units_row is not None else 1)
+    while data_start < len(rows) and not any(c.strip() for c in rows[data_start]):
+        data_start += 1
+    # the data block ends at the next header-like row or the end
+    n_rows = len(rows)
+    counts = []
+    for g, m in enumerate(matches):
+        counts.append(_group_rows(txt, data_start, m, len(matches) > 1, n_rows))
+    if all(n == 0 for n, _ in counts):
+        raise InputError(f"{where}: {txt.line_word} {hi + 1}: no data rows below the header; export the "
+                         "curve (raw data) of the test")
+    # decimal mark from every data cell of the chosen columns
+    evidence = []
+    for m, (n, _) in zip(matches, counts):
+        for col in m.columns:
+            for k in range(data_start, data_start + n):
+                r = rows[k]
+                if col.index < len(r):
+                    evidence.append((r[col.index], k + 1, col.cell))
+    decimal, thousands = _sniff.decide_decimal(evidence, where, txt.declared_decimal, txt.delimiter)
+    meta = _metadata(rows[:hi])
+    label = _label(meta)
+    layout = _layout(txt, hi, matches, mapped, decimal)
+    # specimen names: a row directly above the header naming each specimen of a batch (or the
+    # one specimen of a Shimadzu file)
+    above = rows[hi - 1] if hi > 0 else []
+    names = []
+    for g, m in enumerate(matches):
+        tj = m.time.index
+        if len(matches) > 1:
+            span = range(tj, max(c.index for c in m.columns) + 1)
+            lab = next((above[j].strip() for j in span if j < len(above) and above[j].strip()), "")
+            names.append(lab or f"{p.stem}#{g + 1}")
+        else:
+            filled = [j for j, c in enumerate(above) if c.strip()]
+            lone = above[tj].strip() if filled == [tj] else ""
+            names.append(label or lone or p.stem)
+    records = []
+    for g, (m, (units, _), (n, note)) in enumerate(zip(matches, per_group_units, counts)):
+        spec = f" (specimen {names[g]!r})" if len(matches) > 1 else ""
+        if n == 0:
+            raise InputError(f"{where}: {txt.line_word} {hi + 1}: no data rows below the header{spec}")
+        factors = [to_si_factor(q, u, f"{where}: {txt.line_word} {units_row + 1 if units_row is not None else hi + 1}, "
+                                      f"column {c.cell!r}")
+                   for q, u, c in zip(QUANTITY_NAMES, units, m.columns)]
+        arrays = []
+        for col, fac in zip(m.columns, factors):
+            cells = []
+            for k in range(data_start, data_start + n):
+                r = rows[k]
+                if col.index >= len(r) or not r[col.index].strip():
+                    raise InputError(f"{where}: {txt.line_word} {k + 1}, column {col.cell!r}: empty cell, "
+                                     "expected a number; fill or remove the row")
+                cells.append(r[col.index])
+            arrays.append(_sniff.to_floats(cells, decimal, thousands, where, data_start + 1, col.cell) * fac)
+        t, d, f = arrays
+        notes = [note] if note else []
+        first = data_start + 1
+        if n >= 2 and t[0] == t[1]:
+            # Bluehill 2 writes the reading taken before the test started with the first time
+            t, d, f = t[1:], d[1:], f[1:]
+            notes.append(f"{txt.line_word}s {first} and {first + 1} share the time {t[0]:g} s (Bluehill 2's "
+                         f"reading before the start); {txt.line_word} {first} was dropped")
+            first += 1
+        if len(t) < 10:
+            raise InputError(f"{where}: only {len(t)} data rows{spec}; a squeeze test needs many more — "
+                             "export the whole curve")
+        bad = np.nonzero(np.diff(t) <= 0)[0]
+        if bad.size:
+            k = int(bad[0]) + 1
+            raise InputError(f"{where}: {txt.line_word} {first + k}, column {m.time.cell!r}: time {t[k]:g} s is "
+                             f"not after the previous {t[k - 1]:g} s (time must increase); check that "
+                             f"{m.time.cell!r} is the time column (--columns time=NAME:UNIT)")
+        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(f)) and np.all(np.isfinite(t))):
+            raise InputError(f"{where}: non-finite time, displacement or force values{spec}")
+        alts = tuple((c.entry.quantity, c.cell) for c in m.alternatives)
+        records.append(Record(name=names[g], source=where, time=t, displacement=d, force=f,
+                              columns=tuple(c.cell for c in m.columns), units=tuple(units), layout=layout,
+                              encoding=txt.encoding, delimiter=txt.delimiter, decimal=decimal,
+                              first_line=first, metadata=dict(meta), label=label,
+                              name_kind=m.displacement.entry.kind,
+                              kind=decide_kind(d, compressive(f), m.displacement.entry.kind),
+                              alternatives=alts, notes=tuple(notes)))
+    return records
+
+
+# --------------------------------------------------------------------------- reader families
+
+def _split(text, where):
+    lines = text.splitlines()
+    delimiter = _sniff.detect_delimiter(lines, where)
+    return delimiter, _sniff.split_rows("\n".join(lines), delimiter)
+
+
+class _Found(tuple):
+    """Header names found under one decoding (compared between encodings), with the rows."""
+
+    payload: tuple = ()
+
+
+def _header_finder(where, mapping, delimiter=None):
+    def header_of(text):
+        try:
+            if delimiter is None:
+                delim, rows = _split(text, where)
+            else:
+                delim, rows = delimiter, _sniff.split_rows("\n".join(text.splitlines()), delimiter)
+        except InputError:
+            return None
+        hi, matches, mapped = _find_header(rows, mapping)
+        if hi is None:
+            return None
+        f = _Found(tuple(c.cell for m in matches for c in m.columns))
+        f.payload = (delim, rows, (hi, matches, mapped))
+        return f
+    return header_of
+
+
+def _decoded_rows(p: Path, raw: bytes, mapping, delimiter=None):
+    where = str(p)
+    dec = decode(raw, where, _header_finder(where, mapping, delimiter))
+    if dec.header is None:
+        delim, rows = (_split(dec.text, where) if delimiter is None
+                       else (delimiter, _sniff.split_rows("\n".join(dec.text.splitlines()), delimiter)))
+        raise _no_header(where, rows, mapping, dec.tried if not raw.isascii() else ())
+    return dec, dec.header.payload
+
+
+def _read_text(p: Path, raw: bytes, mapping) -> list[Record]:
+    dec, (delimiter, rows, found) = _decoded_rows(p, raw, mapping)
+    return _read_table(_Text(str(p), rows, dec.encoding, delimiter), p, mapping, found)
+
+
+_MTS793 = re.compile(r"^MTS793\|")
+
+
+def _read_mts793(p: Path, raw: bytes, mapping) -> list[Record]:
+    """MTS 793 ``.dat``: ``MTS793|MPT|lang|..|<decimal>|<grouping>|<time sep>|...`` then blocks."""
+    where = str(p)
+    first = raw.split(b"\n", 1)[0].decode("latin-1").strip()
+    fields = first.split("|")
+    declared = fields[5] if len(fields) > 6 and fields[5] in ".," else None
+    if declared is None:
+        raise InputError(f"{where}: line 1: {first[:60]!r} does not declare the decimal mark in its "
+                         "sixth field; export the file again from MTS 793")
+    dec, (delimiter, rows, found) = _decoded_rows(p, raw, mapping, "\t")
+    txt = _Text(where, rows, dec.encoding, "\t", layout="mts-793", declared_decimal=declared)
+    return _read_table(txt, p, mapping, found)
+
+
+def _cell_text(v) -> str:
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, (int, float)):
+        return repr(float(v))
+    return "" if v is None else str(v)
+
+
+def _read_workbook(p: Path, raw: bytes, mapping) -> list[Record]:
+    """``.xls`` (xlrd) or ``.xlsx`` (openpyxl): each sheet read as a table of cells."""
+    where = str(p)
+    sheets = []
+    if raw.startswith(b"PK"):
+        import openpyxl
+
+        try:
+            wb = openpyxl.load_workbook(p, read_only=True, data_only=True)
+        except Exception as e:  # noqa: BLE001 - the library's own reason is the message
+            raise InputError(f"{where}: not a readable .xlsx workbook ({e}); save it again from Excel") from None
+        for ws in wb.worksheets:
+            sheets.append((ws.title, [[_cell_text(v) for v in row] for row in ws.iter_rows(values_only=True)]))
+        wb.close()
+        layout, encoding = "excel-xlsx", "xlsx"
+    else:
+        import xlrd
+
+        try:
+            wb = xlrd.open_workbook(file_contents=raw)
+        except Exception as e:  # noqa: BLE001
+            raise InputError(f"{where}: not a readable .xls workbook ({e}); save it again from Excel") from None
+        for sh in wb.sheets():
+            sheets.append((sh.name, [[_cell_text(v) for v in sh.row_values(r)] for r in range(sh.nrows)]))
+        layout, encoding = "excel-xls", f"xls ({wb.encoding})"
+    for name, rows in sheets:
+        hi, matches, mapped = _find_header(rows, mapping)
+        if hi is not None:
+            txt = _Text(f"{where} [sheet {name!r}]", rows, encoding, "cells", layout=layout,
+                        declared_decimal=".", line_word="row")
+            return _read_table(txt, p, mapping, (hi, matches, mapped))
+    first = next(((n, r) for n, rows in sheets for r in rows if any(c.strip() for c in r)), None)
+    what = (f"sheet {first[0]!r} starts with " + ", ".join(repr(c) for c in first[1] if c.strip())[:160]
+            if first else "the workbook is empty")
+    raise InputError(f"{where}: results table only, no curve: no sheet has time, displacement and force "
+                     f"columns ({what}); export the raw data (the curve) of each specimen")
 
 
 def read_records(path: str | Path, columns: str | dict | None = None) -> list[Record]:
@@ -199,139 +569,40 @@ def read_records(path: str | Path, columns: str | dict | None = None) -> list[Re
     path : str or Path
         The exported file.
     columns : str or dict, optional
-        Column mapping for plain CSV files (see :func:`parse_column_mapping`); without it, or
-        when the mapped columns are not in the file, the header is recognised from the names in
-        :data:`COLUMN_NAMES`.
+        Column mapping (see :func:`parse_column_mapping`): names and units for files whose names
+        are not in the name table, or only units (``time=:s``) for a file without a units row.
+        When the mapped names are not in the file, the header is recognised from the name table.
 
     Returns
     -------
     list of Record
-        One record per specimen (several for a Shimadzu batch file).
+        One record per specimen (several for a side-by-side batch file).
 
     Raises
     ------
     InputError
-        Missing or empty file, no time/displacement/force columns, unknown or missing units,
-        non-numeric cells (with line and column), time not increasing (with line).
+        Missing, empty or binary file; no time/displacement/force columns; unknown, ambiguous or
+        missing units; an ambiguous encoding, delimiter or decimal mark; non-numeric cells (with
+        line and column); time not increasing (with line). Every message names the file, the
+        line or column, what was found and what to do.
     """
     p = Path(path)
-    where, encoding, delimiter, rows = _sniff.read_rows(p)
+    where = str(p)
+    if not p.is_file():
+        raise InputError(f"{where}: file not found")
+    raw = p.read_bytes()
+    if not raw.strip():
+        raise InputError(f"{where}: the file is empty")
     mapping = parse_column_mapping(columns)
-    hi, groups = _find_header(rows, mapping)
-    if hi is None and mapping:
-        # a mapping is for plain files; files whose layout is recognised are read as such, so
-        # one command line serves a mixed batch
-        hi, groups = _find_header(rows, None)
-        if hi is not None:
-            mapping = None
-        else:
-            hi = None
-    if hi is None:
-        mapping = parse_column_mapping(columns)
-        if mapping:
-            want = ", ".join(f"{q}={c}" for q, (c, _) in mapping.items())
-            raise InputError(f"{where}: no header row holds the mapped columns ({want})")
-        raise InputError(f"{where}: no header row with time, displacement and force columns was found; "
-                         "expected names like Time/Extension/Load, Zeit/Traversenweg/Last or "
-                         "Time/Force/Stroke, or give a column mapping (--columns time=..,displacement=..,force=..)")
-    header = rows[hi]
-    # units: inline, or a separate row just below the names
-    units_row = None
-    if hi + 1 < len(rows):
-        nxt = rows[hi + 1]
-        cells = [c for c in nxt if c.strip()]
-        if cells and not any(_sniff.is_number(c) for c in cells):
-            units_row = nxt
-    data_start = hi + (2 if units_row is not None else 1)
-    # skip blank lines between header and data
-    while data_start < len(rows) and not any(c.strip() for c in rows[data_start]):
-        data_start += 1
-    step = max(1, (len(rows) - data_start) // 400)
-    sample_cells = [c for r in rows[data_start::step] for c in r if c.strip()]
-    decimal, thousands = _sniff.detect_decimal(sample_cells, delimiter)
-    if delimiter == "," and decimal == ".":
-        thousands = ","      # a comma inside a quoted cell of a comma-separated file groups digits
-    # metadata above the header: "key : value" or key<delim>value
-    metadata = {}
-    for r in rows[:hi]:
-        cells = [c.strip() for c in r if c.strip()]
-        if not cells:
-            continue
-        if " : " in cells[0]:
-            k, _, v = cells[0].partition(" : ")
-            metadata[k.strip()] = v.strip() if v.strip() else (cells[1] if len(cells) > 1 else "")
-        elif len(cells) >= 2:
-            metadata[cells[0].rstrip(":").strip()] = cells[1]
-    layout = "plain" if mapping else ("shimadzu-trapezium" if len(groups) > 1 or
-                                      any(_key(header[g[1]]) == "stroke" for g in groups)
-                                      else "localized" if decimal == "," else
-                                      "bluehill-universal" if split_name_unit(header[groups[0][0]])[1]
-                                      else "bluehill-2/3")
-    # specimen names of a batch: the row above the header, a name at or after each group start
-    names = []
-    if (len(groups) > 1 or layout == "shimadzu-trapezium") and hi > 0:
-        above = rows[hi - 1]
-        for g, (tj, dj, fj) in enumerate(groups):
-            span = range(tj, max(tj, dj, fj) + 1)
-            label = next((above[j].strip() for j in span if j < len(above) and above[j].strip()), "")
-            names.append(label or (f"{p.stem}#{g + 1}" if len(groups) > 1 else p.stem))
-    else:
-        names = [p.stem]
-    body = rows[data_start:]
-    records = []
-    for g, (tj, dj, fj) in enumerate(groups):
-        cols = (tj, dj, fj)
-        qnames = ("time", "displacement", "force")
-        units, factors = [], []
-        for q, j in zip(qnames, cols):
-            u = split_name_unit(header[j])[1]
-            if mapping and mapping[q][1]:
-                u = mapping[q][1]
-            if u is None and units_row is not None and j < len(units_row) and units_row[j].strip():
-                u = normalize_unit(units_row[j])
-            if u is None:
-                raise InputError(f"{where}: line {hi + 1}, column {header[j].strip()!r}: no unit found "
-                                 f"for the {q} (expected a units row, an inline unit like 'Time (s)', "
-                                 "or a unit in the column mapping, e.g. time=t:s)")
-            units.append(u)
-            factors.append(to_si_factor(q, u, f"{where}: line {hi + (2 if units_row is not None else 1)}, "
-                                              f"column {header[j].strip()!r}"))
-        # rows of this group: until the first row whose time cell is empty (batch files end unevenly)
-        n = 0
-        for r in body:
-            if tj >= len(r) or not r[tj].strip():
-                break
-            n += 1
-        if n == 0:
-            raise InputError(f"{where}: no data rows below the header (line {hi + 1})"
-                             + (f" for specimen {names[g]!r}" if len(groups) > 1 else ""))
-        trailing = body[n:]
-        if len(groups) == 1 and any(any(c.strip() for c in r) for r in trailing):
-            k = next(i for i, r in enumerate(trailing) if any(c.strip() for c in r))
-            line = data_start + n + k + 1
-            raise InputError(f"{where}: line {line}: a row with an empty time cell inside the data block")
-        arrays = []
-        for q, j, fac in zip(qnames, cols, factors):
-            cells = []
-            for k, r in enumerate(body[:n]):
-                if j >= len(r) or not r[j].strip():
-                    raise InputError(f"{where}: line {data_start + k + 1}, column {header[j].strip()!r}: "
-                                     "empty cell, expected a number")
-                cells.append(r[j].strip())
-            arrays.append(_to_float(cells, decimal, thousands, data_start + 1, header[j].strip(), where) * fac)
-        t, d, f = arrays
-        if n < 10:
-            raise InputError(f"{where}: only {n} data rows; a squeeze test needs many more")
-        dt = np.diff(t)
-        bad = np.nonzero(dt <= 0)[0]
-        if bad.size:
-            k = int(bad[0]) + 1
-            raise InputError(f"{where}: line {data_start + k + 1}, column {header[tj].strip()!r}: time "
-                             f"{t[k]:g} s is not after the previous {t[k - 1]:g} s (time must increase)")
-        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(f))):
-            raise InputError(f"{where}: non-finite displacement or force values")
-        records.append(Record(name=names[g], source=where, time=t, displacement=d, force=f,
-                              columns=tuple(header[j].strip() for j in cols), units=tuple(units),
-                              layout=layout, encoding=encoding, delimiter=delimiter, decimal=decimal,
-                              first_line=data_start + 1, metadata=dict(metadata)))
-    return records
+    ext = p.suffix.lower()
+    if ext in BINARY_INSTRON:
+        raise InputError(f"{where}: a binary Instron Bluehill file ({ext}), not an export; export the "
+                         "sample as CSV from Bluehill (Export > Raw data) and read that file")
+    if ext in (".xls", ".xlsx") or raw.startswith(b"\xd0\xcf\x11\xe0") or raw.startswith(b"PK\x03\x04"):
+        return _read_workbook(p, raw, mapping)
+    if is_binary(raw):
+        raise InputError(f"{where}: a binary file (NUL bytes in its first 8 kB), not a text export; "
+                         "export the test as CSV or text from the machine's software")
+    if _MTS793.match(raw[:8].decode("ascii", "replace")):
+        return _read_mts793(p, raw, mapping)
+    return _read_text(p, raw, mapping)

@@ -3,7 +3,9 @@
 A CSV (any delimiter, either decimal mark) with a name column (``name``, ``file``,
 ``specimen`` or ``label``), a mass column (``mass (g)``, ``mass [kg]``, ``mass_g``; a bare
 ``mass`` is in grams) and optionally a density column (``density (kg/m3)``, ``density [g/cm3]``;
-bare: kg/m³). Names are matched to a record's specimen name, file name or file stem.
+bare: kg/m³). A record is matched by its specimen label first (Bluehill names every export
+``Specimen_RawData_<n>.csv``, so file names collide), then by its name, file name or file stem;
+a record whose keys hit two different rows is refused with both named (:func:`match_sample`).
 """
 from __future__ import annotations
 
@@ -12,10 +14,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from smcflow.calibration import _sniff
+from smcflow.calibration.text_encoding import decode
 from smcflow.calibration.units import split_name_unit, to_si_factor
 from smcflow.errors import InputError
 
-__all__ = ["SampleInfo", "read_samples_sheet"]
+__all__ = ["SampleInfo", "read_samples_sheet", "match_sample"]
+
+_NAME_KEYS = ("name", "file", "specimen", "label", "sample")
 
 
 @dataclass(frozen=True)
@@ -39,6 +44,31 @@ def _header_unit(cell: str, base: str, default: str):
     return None
 
 
+def _rows(path):
+    p = Path(path)
+    where = str(p)
+    if not p.is_file():
+        raise InputError(f"{where}: sample sheet not found")
+    raw = p.read_bytes()
+    if not raw.strip():
+        raise InputError(f"{where}: the sample sheet is empty")
+
+    def split(text):
+        lines = text.splitlines()
+        delim = "," if len([ln for ln in lines if ln.strip()]) <= 1 else _sniff.detect_delimiter(lines, where)
+        return delim, _sniff.split_rows("\n".join(lines), delim)
+
+    def header_of(text):
+        _, rows = split(text)
+        first = next((r for r in rows if any(c.strip() for c in r)), None)
+        names = [split_name_unit(c)[0].strip().lower() for c in first or ()]
+        return tuple(names) if any(n in _NAME_KEYS for n in names) else None
+
+    dec = decode(raw, where, header_of)
+    delim, rows = split(dec.text)
+    return where, delim, rows
+
+
 def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
     """Read a sample sheet into ``{name: SampleInfo}`` (SI units).
 
@@ -46,16 +76,16 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
     ------
     InputError
         Missing/empty file, no name or mass column, non-numeric or non-positive mass or
-        density (with the line), duplicate names.
+        density (with the line), an ambiguous decimal mark, duplicate names.
     """
-    where, _, delim, rows = _sniff.read_rows(path, "sample sheet", one_line_delimiter=",")
+    where, delim, rows = _rows(path)
     hi = next((i for i, r in enumerate(rows) if any(c.strip() for c in r)), None)
     header = rows[hi]
     name_col = mass_col = dens_col = None
     mass_unit = dens_unit = None
     for j, c in enumerate(header):
         key = split_name_unit(c)[0].strip().lower()
-        if key in ("name", "file", "specimen", "label", "sample") and name_col is None:
+        if key in _NAME_KEYS and name_col is None:
             name_col = j
         u = _header_unit(c, "mass", "g")
         if u and mass_col is None:
@@ -70,16 +100,14 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
     fm = to_si_factor("mass", mass_unit, f"{where}: line {hi + 1}, column {header[mass_col]!r}")
     fd = (to_si_factor("density", dens_unit, f"{where}: line {hi + 1}, column {header[dens_col]!r}")
           if dens_col is not None else None)
-    body = [c for r in rows[hi + 1:] for c in r]
-    decimal, _ = _sniff.detect_decimal([c for c in body if _sniff.is_number(c)], delim)
+    evidence = [(r[j], i, header[j]) for i, r in enumerate(rows[hi + 1:], start=hi + 2)
+                for j in (mass_col, dens_col) if j is not None and j < len(r) and _sniff.is_number(r[j])]
+    decimal, thousands = _sniff.decide_decimal(evidence, where, delimiter=delim)
 
     def num(cell, line, col, what):
-        c = cell.strip()
-        if decimal == ",":
-            c = c.replace(",", ".")
         try:
-            v = float(c)
-        except ValueError:
+            v = float(_sniff.to_floats([cell], decimal, thousands, where, line, col)[0])
+        except InputError:
             raise InputError(f"{where}: line {line}, column {col!r}: {cell!r} is not a number ({what})") from None
         if not v > 0:
             raise InputError(f"{where}: line {line}, column {col!r}: the {what} must be positive, got {cell!r}")
@@ -104,3 +132,27 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
     if not out:
         raise InputError(f"{where}: no sample rows below the header")
     return out
+
+
+def match_sample(sheet: dict[str, SampleInfo], record) -> SampleInfo | None:
+    """The sheet row of a record: its specimen label first, then its name, file name, file stem.
+
+    Raises
+    ------
+    InputError
+        The record's keys hit two different rows (e.g. the label ``1A`` one row and the file
+        stem ``Specimen_RawData_1`` another): both are named.
+    """
+    p = Path(record.source.split(" [sheet ")[0])
+    label = getattr(record, "label", None)
+    keys = [("specimen label", label), ("name", record.name), ("file name", p.name), ("file stem", p.stem)]
+    hits = [(what, k) for what, k in keys if k and k in sheet]
+    if not hits:
+        return None
+    rows = {sheet[k].line: (what, k) for what, k in reversed(hits)}
+    if len(rows) > 1:
+        (w1, k1), (w2, k2) = hits[0], next(h for h in hits if sheet[h[1]].line != sheet[hits[0][1]].line)
+        raise InputError(f"{record.source}: specimen {record.name!r} matches two rows of the sample sheet: "
+                         f"{k1!r} (its {w1}, line {sheet[k1].line}) and {k2!r} (its {w2}, line "
+                         f"{sheet[k2].line}); keep one of them, naming the row by the specimen label")
+    return sheet[hits[0][1]]

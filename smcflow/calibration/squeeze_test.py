@@ -13,6 +13,7 @@ import numpy as np
 from scipy.signal import savgol_coeffs
 
 from smcflow.calibration.compliance import Compliance
+from smcflow.calibration.displacement_kinds import KINDS, decide_kind, to_platen_gap
 from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phase
 from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
@@ -78,30 +79,15 @@ def platen_gap(record: Record, force: np.ndarray, open_position: float | None = 
                kind: str = "auto") -> np.ndarray:
     """Platen gap (m) from the record's displacement channel.
 
-    ``kind``: ``"gap"`` (distance from platen contact, the thesis protocol), ``"stroke"``
-    (travel from the open position, growing while closing), ``"extension"`` (Instron-style
-    negative extension from the open position) or ``"auto"``: a channel that grows while the
-    force builds is a stroke, one that falls below zero an extension, otherwise a gap.
+    ``kind``: ``"auto"`` or one of :data:`smcflow.calibration.displacement_kinds.KINDS`
+    (``gap``, ``position``, ``stroke``, ``extension``); the kind is decided and converted by
+    :mod:`smcflow.calibration.displacement_kinds`, the one definition ``smcflow records``
+    reports too. ``force`` is the compressive force (N).
     """
-    d = np.asarray(record.displacement, float)
-    i3 = int(np.argmax(force))
-    if kind == "auto":
-        if d[i3] > d[0]:
-            kind = "stroke"
-        elif d[i3] < 0:
-            kind = "extension"
-        else:
-            kind = "gap"
-    if kind == "gap":
-        return d.copy()
-    if kind not in ("stroke", "extension"):
-        raise InputError(f"displacement kind must be auto, gap, stroke or extension, got {kind!r}")
-    if open_position is None:
-        article = "an" if kind == "extension" else "a"
-        raise InputError(f"{record.source}: the displacement column {record.columns[1]!r} is {article} {kind} "
-                         "from the open position, not a platen gap: give the open position "
-                         "(--open-position MM, the gap when the record starts)")
-    return open_position - d if kind == "stroke" else open_position + d
+    if kind != "auto" and kind not in KINDS:
+        raise InputError(f"displacement kind must be auto, gap, position, stroke or extension, got {kind!r}")
+    kind = decide_kind(record.displacement, force, getattr(record, "name_kind", None), kind)
+    return to_platen_gap(record.displacement, kind, open_position, record.source, record.columns[1])
 
 
 @dataclass(frozen=True)

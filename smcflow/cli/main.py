@@ -21,6 +21,7 @@ _COMMANDS = {
     "squeeze": ("smcflow.cli.squeeze", "Squeeze flow of a charge between platens (analytic or OpenFOAM)."),
     "stack": ("smcflow.cli.stack", "Generate a random planar fibre-bundle stack and its descriptors."),
     "compact": ("smcflow.cli.compact", "Compact a stack with beam elements and unilateral contacts."),
+    "records": ("smcflow.cli.records", "Show what smcflow reads from record files (columns, units, SI ranges)."),
     "calibrate": ("smcflow.cli.calibrate", "Fit the visco-friction model to squeeze-flow CSV records."),
     "material": ("smcflow.cli.material", "Material cards: build one from fitted parameters."),
     "mould": ("smcflow.cli.mould", "Fill a planar mould with the gap-averaged (Hele-Shaw) solver."),
