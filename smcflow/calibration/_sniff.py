@@ -46,14 +46,11 @@ def split_rows(text: str, delimiter: str) -> list[list[str]]:
 def detect_delimiter(lines: list[str], where: str = "") -> str:
     """Delimiter maximising the numeric cells per line of the data block (the last lines).
 
-    Raises
-    ------
-    InputError
-        Two delimiters split the data block into all-numeric rows of the same width (the file
-        cannot tell which one it uses).
+    A comma-delimited file with unquoted decimal commas splits into more cells than its header
+    has names; the table reader refuses it (:func:`smcflow.calibration.records.read_records`).
     """
     tail = [ln for ln in lines if ln.strip()][-60:]
-    best, best_score, perfect = ",", -1.0, []
+    best, best_score = ",", -1.0
     for d in DELIMITERS:
         rows = list(csv.reader(tail, delimiter=d, quotechar='"'))
         cells = [c for r in rows for c in r if c.strip()]
@@ -65,15 +62,8 @@ def detect_delimiter(lines: list[str], where: str = "") -> str:
         numeric = sum(1 for c in cells if is_number(c))
         # numeric cells per line, favouring splits where (nearly) every cell is a number
         score = numeric / len(rows) * (numeric / len(cells)) ** 2
-        if numeric == len(cells) and min(widths) >= 2 and len(set(widths)) == 1:
-            perfect.append((d, widths[0]))
         if score > best_score + 1e-12:
             best, best_score = d, score
-    if len(perfect) > 1 and len({w for _, w in perfect}) == 1:
-        names = {";": "';'", "\t": "tab", ",": "','"}
-        raise InputError(f"{where}: the data lines split into the same numeric columns with "
-                         f"{' and with '.join(names[d] for d, _ in perfect)}: the delimiter is ambiguous; "
-                         "re-export the file with quoted cells or another delimiter")
     return best
 
 

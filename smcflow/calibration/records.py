@@ -36,7 +36,7 @@ from smcflow.calibration.column_names import (QUANTITY_NAMES, Column, HeaderMatc
                                               name_table, normalize_name, specimen_keys)
 from smcflow.calibration.displacement_kinds import compressive, decide_kind
 from smcflow.calibration.text_encoding import decode, is_binary
-from smcflow.calibration.units import normalize_unit, split_name_unit, to_si_factor
+from smcflow.calibration.units import lookup_unit, normalize_unit, split_name_unit, to_si_factor
 from smcflow.errors import InputError
 
 __all__ = ["Record", "read_records", "parse_column_mapping", "COLUMN_NAMES", "SPECIMEN_KEYS",
@@ -376,6 +376,16 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
     if all(n == 0 for n, _ in counts):
         raise InputError(f"{where}: {txt.line_word} {hi + 1}: no data rows below the header; export the "
                          "curve (raw data) of the test")
+    # a data row wider than the header: unquoted decimal commas in a comma-delimited file
+    # ("0,5,1,2,3,4" under Time,Gap,Force) or a misplaced header; never read by position
+    width = max(j for j, c in enumerate(header) if c.strip()) + 1
+    for k in range(data_start, data_start + max(n for n, _ in counts)):
+        extra = [c for c in rows[k][width:] if c.strip()]
+        if extra:
+            raise InputError(f"{where}: {txt.line_word} {k + 1}: {len(rows[k])} cells under a header of "
+                             f"{width} columns ({txt.line_word} {hi + 1}), e.g. {rows[k][width]!r} beyond the "
+                             "last name: unquoted decimal commas in a comma-delimited file? Re-export with "
+                             "quoted cells, another delimiter or a decimal point")
     # decimal mark from every data cell of the chosen columns
     evidence = []
     for m, (n, _) in zip(matches, counts):
@@ -465,7 +475,9 @@ class _Found(tuple):
     payload: tuple = ()
 
 
-def _header_finder(where, mapping, delimiter=None):
+def _header_finder(where, mapping, delimiter=None, strict=True):
+    """``text -> _Found or None``: the header names (and, when ``strict``, its units, which must
+    be known units) found in a decoding of the file."""
     def header_of(text):
         try:
             if delimiter is None:
@@ -477,15 +489,31 @@ def _header_finder(where, mapping, delimiter=None):
         hi, matches, mapped = _find_header(rows, mapping)
         if hi is None:
             return None
-        f = _Found(tuple(c.cell for m in matches for c in m.columns))
+        names = tuple(c.cell for m in matches for c in m.columns)
+        if strict:
+            nxt = rows[hi + 1] if hi + 1 < len(rows) else []
+            units = []
+            for q, c in zip(QUANTITY_NAMES * len(matches), (c for m in matches for c in m.columns)):
+                u = c.unit or (nxt[c.index] if c.index < len(nxt) and not _sniff.is_number(nxt[c.index]) else "")
+                if u.strip():
+                    try:
+                        lookup_unit(q, u)
+                    except InputError:
+                        return None
+                units.append(u.strip())
+            names += tuple(units)
+        f = _Found(names)
         f.payload = (delim, rows, (hi, matches, mapped))
         return f
     return header_of
 
 
 def _decoded_rows(p: Path, raw: bytes, mapping, delimiter=None):
+    """Decode (names and units found; else names only) and split the rows of a text export."""
     where = str(p)
     dec = decode(raw, where, _header_finder(where, mapping, delimiter))
+    if dec.header is None:
+        dec = decode(raw, where, _header_finder(where, mapping, delimiter, strict=False))
     if dec.header is None:
         delim, rows = (_split(dec.text, where) if delimiter is None
                        else (delimiter, _sniff.split_rows("\n".join(dec.text.splitlines()), delimiter)))

@@ -5,7 +5,8 @@ Rule (one place, used by every text reader):
 1. a byte-order mark decides (UTF-8, UTF-16);
 2. otherwise the file is decoded, strictly, with each encoding of :data:`TRIAL_ORDER`; an
    encoding *qualifies* when the header's time, displacement and force names are found in the
-   name table under it (``header_of`` returns them);
+   name table under it (``header_of`` returns them; the record reader asks first for names and
+   known units, then for names alone);
 3. if the qualifying encodings read the header differently, the file is refused, naming them;
    if they read it alike but the rest of the text differs (labels, comments), charset-normalizer
    ranks them and the best is taken; if it cannot rank them, the file is refused;
