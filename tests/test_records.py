@@ -164,6 +164,23 @@ def test_refusals_of_written_files(tmp_path):
         read_records(w("Time\x00,Gap,Force\n" + body, name="r.bin"))
 
 
+def test_name_table():
+    from smcflow.calibration.column_names import TABLE_PATH, parse_table
+
+    text = (ROOT / "smcflow" / TABLE_PATH).read_text(encoding="utf-8")
+    table = parse_table(text)
+    for name in ("godzina", "tempo", "corsa", "carico", "laufzeit", "ch 1 kraft", "time measurement",
+                 "primary load measurement", "時間", "試験力", "ストローク", "时间", "位移", "载荷"):
+        assert name in table["names"], name
+    assert normalize_name("ｽﾄﾛｰｸ") == "ストローク" and normalize_name('"Crosshead "') == "crosshead"
+    assert table["names"]["zeit"].priority > table["names"]["prüfzeit"].priority
+    with pytest.raises(InputError, match="listed twice"):
+        parse_table(text + '\n[[time]]\nname = "Time"\npriority = 1\n'.replace("[[time]]", "[[force]]"))
+    with pytest.raises(InputError, match="needs names, units .* and a source"):
+        parse_table(text + '\n[[default_units]]\nnames = ["Zeit"]\nunits = {time = "s", displacement = "mm", '
+                           'force = "N"}\n')
+
+
 # --------------------------------------------------------------------------------- units
 
 def test_every_unit_of_the_table():

@@ -18,7 +18,7 @@ from smcflow.calibration.units import split_name_unit
 from smcflow.errors import InputError
 
 __all__ = ["QUANTITY_NAMES", "NameEntry", "Column", "HeaderMatch", "name_table", "normalize_name",
-           "entry_of", "match_header", "specimen_keys", "TABLE_PATH"]
+           "entry_of", "match_header", "specimen_keys", "parse_table", "TABLE_PATH"]
 
 QUANTITY_NAMES = ("time", "displacement", "force")
 TABLE_PATH = "data/record_columns.toml"
@@ -67,19 +67,35 @@ def normalize_name(cell: str) -> str:
     return name
 
 
-@lru_cache(maxsize=None)
-def name_table() -> dict:
-    """``{normalized name: NameEntry}`` and the specimen keys, loaded once from the data file."""
-    raw = tomllib.loads((resources.files("smcflow") / TABLE_PATH).read_text(encoding="utf-8"))
+def parse_table(text: str, where: str = TABLE_PATH) -> dict:
+    """Parse a name table (the TOML text of ``record_columns.toml``).
+
+    Raises
+    ------
+    InputError
+        A name listed twice, or a ``[[default_units]]`` entry without ``names``, the three units
+        or the ``source`` citing the machine's documentation.
+    """
+    raw = tomllib.loads(text)
     out = {}
     for q in QUANTITY_NAMES:
         for e in raw[q]:
             key = normalize_name(e["name"])
             if key in out:
-                raise InputError(f"{TABLE_PATH}: name {e['name']!r} is listed twice")
+                raise InputError(f"{where}: name {e['name']!r} is listed twice")
             out[key] = NameEntry(q, key, int(e["priority"]), e.get("kind"), e.get("family"))
-    return {"names": out, "specimen": tuple(raw["specimen"]["keys"]),
-            "default_units": tuple(raw.get("default_units", ()))}
+    defaults = tuple(raw.get("default_units", ()))
+    for k, d in enumerate(defaults, start=1):
+        if not (d.get("names") and set(d.get("units", {})) >= set(QUANTITY_NAMES) and str(d.get("source", "")).strip()):
+            raise InputError(f"{where}: [[default_units]] entry {k} needs names, units for time, displacement "
+                             "and force, and a source citing the machine's documentation of those units")
+    return {"names": out, "specimen": tuple(raw["specimen"]["keys"]), "default_units": defaults}
+
+
+@lru_cache(maxsize=None)
+def name_table() -> dict:
+    """``{normalized name: NameEntry}``, specimen keys and default units, loaded once from the data file."""
+    return parse_table((resources.files("smcflow") / TABLE_PATH).read_text(encoding="utf-8"))
 
 
 def entry_of(cell: str) -> NameEntry | None:

@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from smcflow.calibration import _sniff
-from smcflow.calibration.column_names import (QUANTITY_NAMES, Column, HeaderMatch, entry_of, match_header,
-                                              name_table, normalize_name, specimen_keys)
+from smcflow.calibration.column_names import (QUANTITY_NAMES, Column, HeaderMatch, NameEntry, entry_of,
+                                              match_header, name_table, normalize_name, specimen_keys)
 from smcflow.calibration.displacement_kinds import compressive, decide_kind
 from smcflow.calibration.text_encoding import decode, is_binary
 from smcflow.calibration.units import lookup_unit, normalize_unit, split_name_unit, to_si_factor
@@ -165,7 +165,6 @@ def _mapped_header(row, mapping):
         if not hit:
             return None
         e = entry_of(row[hit[0]])
-        from smcflow.calibration.column_names import NameEntry
         idx[q] = Column(hit[0], row[hit[0]].strip(), split_name_unit(row[hit[0]])[1],
                         e if e is not None and e.quantity == q else NameEntry(q, names[hit[0]], 0))
     return [HeaderMatch(idx["time"], idx["displacement"], idx["force"])]
@@ -265,7 +264,7 @@ class _Text:
     line_word: str = "line"
 
 
-def _units(where, rows, hi, match, mapping, mapped):
+def _units(where, rows, hi, match, mapping):
     """Units (as written) of the chosen columns, the units row index or None."""
     units_row = None
     if hi + 1 < len(rows):
@@ -362,8 +361,9 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
     if hi is None:
         raise _no_header(where, rows, mapping)
     header = rows[hi]
-    per_group_units = [_units(where, rows, hi, m, mapping if (mapped or (mapping and not all(
-        mapping[q][0] for q in QUANTITY_NAMES))) else None, mapped) for m in matches]
+    # the mapping's units apply where its names were found, or where it gives units only
+    units_only = bool(mapping) and not all(mapping[q][0] for q in QUANTITY_NAMES)
+    per_group_units = [_units(where, rows, hi, m, mapping if mapped or units_only else None) for m in matches]
     units_row = per_group_units[0][1]
     data_start = hi + (2 if units_row is not None else 1)
     while data_start < len(rows) and not any(c.strip() for c in rows[data_start]):
@@ -477,15 +477,14 @@ class _Found(tuple):
 
 def _header_finder(where, mapping, delimiter=None, strict=True):
     """``text -> _Found or None``: the header names (and, when ``strict``, its units, which must
-    be known units) found in a decoding of the file."""
+    be known units) found in a decoding of the file; only the head of the file is split."""
     def header_of(text):
+        lines = text.splitlines()
         try:
-            if delimiter is None:
-                delim, rows = _split(text, where)
-            else:
-                delim, rows = delimiter, _sniff.split_rows("\n".join(text.splitlines()), delimiter)
+            delim = delimiter or _sniff.detect_delimiter(lines, where)
         except InputError:
             return None
+        rows = _sniff.split_rows("\n".join(lines[:_HEADER_SEARCH + 2]), delim)
         hi, matches, mapped = _find_header(rows, mapping)
         if hi is None:
             return None
@@ -503,7 +502,7 @@ def _header_finder(where, mapping, delimiter=None, strict=True):
                 units.append(u.strip())
             names += tuple(units)
         f = _Found(names)
-        f.payload = (delim, rows, (hi, matches, mapped))
+        f.payload = (delim, (hi, matches, mapped))
         return f
     return header_of
 
@@ -518,7 +517,8 @@ def _decoded_rows(p: Path, raw: bytes, mapping, delimiter=None):
         delim, rows = (_split(dec.text, where) if delimiter is None
                        else (delimiter, _sniff.split_rows("\n".join(dec.text.splitlines()), delimiter)))
         raise _no_header(where, rows, mapping, dec.tried if not raw.isascii() else ())
-    return dec, dec.header.payload
+    delim, found = dec.header.payload
+    return dec, (delim, _sniff.split_rows("\n".join(dec.text.splitlines()), delim), found)
 
 
 def _read_text(p: Path, raw: bytes, mapping) -> list[Record]:
