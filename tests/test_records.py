@@ -306,17 +306,21 @@ def test_displacement_kinds():
 def test_label_first_and_ambiguous_match(tmp_path):
     (r,) = read_records(DATA / "bluehill_flex_quoted.csv")
     assert r.label == "7B"
-    sheet = {"7B": SampleInfo("7B", 0.1, 1860.0, 2)}
-    assert match_sample(sheet, r).name == "7B"
-    sheet["bluehill_flex_quoted"] = SampleInfo("bluehill_flex_quoted", 0.2, 1860.0, 3)
-    with pytest.raises(InputError, match=r"matches two rows of the sample sheet: '7B' \(its specimen label, line 2\) "
-                                         r"and 'bluehill_flex_quoted' \(its file stem, line 3\)"):
-        match_sample(sheet, r)
+    sheet = {"7B": SampleInfo("7B", 0.1, 1860.0, 2),
+             "bluehill_flex_quoted": SampleInfo("bluehill_flex_quoted", 0.2, 1860.0, 3)}
+    assert match_sample(sheet, r).line == 2                      # the label decides, not the file stem
+    assert match_sample({"bluehill_flex_quoted": sheet["bluehill_flex_quoted"]}, r) is None
     # two Bluehill exports with the same file name are told apart by their labels
     a = SimpleNamespace(source="a/Specimen_RawData_1.csv", name="1A", label="1A")
     b = SimpleNamespace(source="b/Specimen_RawData_1.csv", name="2A", label="2A")
     s = read_samples_sheet(_sheet(tmp_path))
     assert match_sample(s, a).mass == pytest.approx(0.0957) and match_sample(s, b).mass == pytest.approx(0.0961)
+    # without a label: name, file name, stem; two rows hit -> refused naming both
+    c = SimpleNamespace(source="runs/S1.csv", name="1A", label=None)
+    s["S1"] = SampleInfo("S1", 0.1, None, 9)
+    with pytest.raises(InputError, match=r"runs/S1\.csv: specimen '1A' matches two rows of the sample sheet: '1A' "
+                                         r"\(its name, line 2\) and 'S1' \(its file stem, line 9\)"):
+        match_sample(s, c)
 
 
 def _sheet(tmp_path):
@@ -445,3 +449,83 @@ def test_any_layout_reads_back_or_is_refused(tmp_path, data):
     for c, arr in zip(("time", "displacement", "force"), (r.time, r.displacement, r.force)):
         expect = cols[c] / 10 ** kk[c] * to_si_factor(c, units[c])
         np.testing.assert_allclose(arr, expect, rtol=1e-9, atol=0)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                  HealthCheck.too_slow])
+@given(data=st.data())
+def test_structured_layouts_read_back_or_are_refused(tmp_path, data):
+    # side-by-side batches (uneven), MTS 793 (declared marks, further blocks) and .xlsx workbooks
+    layout = data.draw(st.sampled_from(["shimadzu", "mts793", "xlsx"]))
+    k = data.draw(st.integers(1, 3)) if layout == "shimadzu" else 1
+    lens = [data.draw(st.integers(12, 30)) for _ in range(k)]
+    specs = []
+    for n in lens:
+        t = np.cumsum(data.draw(st.lists(st.integers(1, 999), min_size=n, max_size=n)))
+        d = np.array(data.draw(st.lists(st.integers(-99999, 99999), min_size=n, max_size=n)))
+        f = np.array(data.draw(st.lists(st.integers(-999999, 999999), min_size=n, max_size=n)))
+        specs.append((t, d, f))
+    ks = {"time": 2, "displacement": 3, "force": data.draw(st.integers(0, 3))}
+    units = {q: data.draw(st.sampled_from(v)) for q, v in _UNITS.items()}
+    order = data.draw(st.permutations(["time", "displacement", "force"]))
+    p = tmp_path / {"shimadzu": "batch.csv", "mts793": "test.dat", "xlsx": "curve.xlsx"}[layout]
+    if layout == "shimadzu":
+        jp = data.draw(st.booleans())
+        names = {"time": "時間", "displacement": "ｽﾄﾛｰｸ", "force": "試験力"} if jp else \
+            {"time": "Time", "displacement": "Stroke", "force": "Force"}
+        order = ["time", "force", "displacement"]
+        lines = ['"Trapezium X","Text export"', "",
+                 ",".join(",".join([f'"S{g + 1}"'] + ['""'] * 2) for g in range(k)),
+                 ",".join(",".join(f'"{names[c]}"' for c in order) for _ in range(k)),
+                 ",".join(",".join(f'"{units[c]}"' for c in order) for _ in range(k))]
+        for i in range(max(lens)):
+            cells = []
+            for t, d, f in specs:
+                cols = {"time": t, "displacement": d, "force": f}
+                cells += [_fmt(int(cols[c][i]), ks[c], ".", None) if i < len(t) else "" for c in order]
+            lines.append(",".join(cells))
+        try:
+            p.write_bytes(("\r\n".join(lines) + "\r\n").encode("cp932" if jp else "utf-8"))
+        except UnicodeEncodeError:
+            assume(False)
+    elif layout == "mts793":
+        dec = data.draw(st.sampled_from([",", "."]))
+        names = {"time": "Laufzeit", "displacement": "Ch 1 Weg", "force": "Ch 1 Kraft"}
+        t, d, f = specs[0]
+        cols = {"time": t, "displacement": d, "force": f}
+        lines = [f"MTS793|MPT|DEU|1|2|{dec}|{'.' if dec == ',' else ','}|:|49|1|1|A", "",
+                 "Bediener Information", "Prüfer : \tXy", "Bediener Information Ende", "",
+                 "Datenerfassung\t\t\tZeit:\t1\ts", "\t".join(["Datum"] + [names[c] for c in order]),
+                 "\t".join(["d"] + [units[c] for c in order])]
+        lines += ["\t".join(["46996"] + [_fmt(int(cols[c][i]), ks[c], dec, None) for c in order])
+                  for i in range(len(t))]
+        if data.draw(st.booleans()):
+            lines += ["", "Datenerfassung\t\t\tZeit:\t2\ts", "Ch 1 Kraft\tCh 1 Weg", "kN\tmm", "1\t2"]
+        try:
+            p.write_bytes(("\r\n".join(lines) + "\r\n").encode("latin-1"))
+        except UnicodeEncodeError:
+            assume(False)
+    else:
+        import openpyxl
+
+        names = {q: data.draw(st.sampled_from(v)) for q, v in _NAMES.items()}
+        t, d, f = specs[0]
+        cols = {"time": t, "displacement": d, "force": f}
+        wb = openpyxl.Workbook()
+        ws = wb.active
+        ws.append([names[c] for c in order])
+        ws.append([f"({units[c]})" for c in order])
+        for i in range(len(t)):
+            ws.append([float(cols[c][i]) / 10 ** ks[c] for c in order])
+        wb.save(p)
+    try:
+        recs = read_records(p)
+    except InputError as e:
+        assert str(p) in str(e) and len(str(e)) > len(str(p)) + 20
+        event(f"{layout} refused: " + str(e).split(": ", 1)[1][:140])
+        return
+    event(f"{layout} read")
+    assert len(recs) == k
+    for r, (t, d, f) in zip(recs, specs):
+        for c, arr, want in zip(("time", "displacement", "force"), (r.time, r.displacement, r.force), (t, d, f)):
+            np.testing.assert_allclose(arr, want / 10 ** ks[c] * to_si_factor(c, units[c]), rtol=1e-9, atol=0)

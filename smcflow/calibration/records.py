@@ -396,7 +396,7 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
                     evidence.append((r[col.index], k + 1, col.cell))
     decimal, thousands = _sniff.decide_decimal(evidence, where, txt.declared_decimal, txt.delimiter)
     meta = _metadata(rows[:hi])
-    label = _label(meta)
+    label = _label(meta) if len(matches) == 1 else None      # a batch's specimens are named above the header
     layout = _layout(txt, hi, matches, mapped, decimal)
     # specimen names: a row directly above the header naming each specimen of a batch (or the
     # one specimen of a Shimadzu file)
@@ -440,16 +440,19 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
                          f"reading before the start); {txt.line_word} {first} was dropped")
             first += 1
         if len(t) < 10:
-            raise InputError(f"{where}: only {len(t)} data rows{spec}; a squeeze test needs many more — "
-                             "export the whole curve")
+            raise InputError(f"{where}: {txt.line_word} {hi + 1}: only {len(t)} data rows below the header"
+                             f"{spec}; a squeeze test needs many more: export the whole curve")
         bad = np.nonzero(np.diff(t) <= 0)[0]
         if bad.size:
             k = int(bad[0]) + 1
             raise InputError(f"{where}: {txt.line_word} {first + k}, column {m.time.cell!r}: time {t[k]:g} s is "
                              f"not after the previous {t[k - 1]:g} s (time must increase); check that "
                              f"{m.time.cell!r} is the time column (--columns time=NAME:UNIT)")
-        if not (np.all(np.isfinite(d)) and np.all(np.isfinite(f)) and np.all(np.isfinite(t))):
-            raise InputError(f"{where}: non-finite time, displacement or force values{spec}")
+        for col, a in zip(m.columns, (t, d, f)):
+            bad = np.nonzero(~np.isfinite(a))[0]
+            if bad.size:
+                raise InputError(f"{where}: {txt.line_word} {first + int(bad[0])}, column {col.cell!r}: "
+                                 f"{a[bad[0]]} is not a finite number{spec}; fill or remove the row")
         alts = tuple((c.entry.quantity, c.cell) for c in m.alternatives)
         records.append(Record(name=names[g], source=where, time=t, displacement=d, force=f,
                               columns=tuple(c.cell for c in m.columns), units=tuple(units), layout=layout,

@@ -3,9 +3,10 @@
 A CSV (any delimiter, either decimal mark) with a name column (``name``, ``file``,
 ``specimen`` or ``label``), a mass column (``mass (g)``, ``mass [kg]``, ``mass_g``; a bare
 ``mass`` is in grams) and optionally a density column (``density (kg/m3)``, ``density [g/cm3]``;
-bare: kg/m³). A record is matched by its specimen label first (Bluehill names every export
-``Specimen_RawData_<n>.csv``, so file names collide), then by its name, file name or file stem;
-a record whose keys hit two different rows is refused with both named (:func:`match_sample`).
+bare: kg/m³). A record is matched by its specimen label where the file has one (Bluehill names
+every export ``Specimen_RawData_<n>.csv``, so file names collide), else by its name, file name or
+file stem; a record whose keys hit two different rows is refused with both named
+(:func:`match_sample`).
 """
 from __future__ import annotations
 
@@ -135,24 +136,32 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
 
 
 def match_sample(sheet: dict[str, SampleInfo], record) -> SampleInfo | None:
-    """The sheet row of a record: its specimen label first, then its name, file name, file stem.
+    """The sheet row of a record: by its specimen label where the file has one, else by its
+    name, file name or file stem.
+
+    A label decides alone: Bluehill names every export ``Specimen_RawData_<n>.csv``, so a file
+    name matching a row says nothing about the specimen when the file carries its own label.
 
     Raises
     ------
     InputError
-        The record's keys hit two different rows (e.g. the label ``1A`` one row and the file
-        stem ``Specimen_RawData_1`` another): both are named.
+        The record's keys hit two different rows (e.g. a batch specimen's name ``S1`` one row and
+        its file stem another): both are named.
     """
     p = Path(record.source.split(" [sheet ")[0])
     label = getattr(record, "label", None)
-    keys = [("specimen label", label), ("name", record.name), ("file name", p.name), ("file stem", p.stem)]
+    if label:
+        keys = [("specimen label", label)]
+    else:
+        keys = [("name", record.name), ("file name", p.name), ("file stem", p.stem)]
     hits = [(what, k) for what, k in keys if k and k in sheet]
     if not hits:
         return None
-    rows = {sheet[k].line: (what, k) for what, k in reversed(hits)}
-    if len(rows) > 1:
-        (w1, k1), (w2, k2) = hits[0], next(h for h in hits if sheet[h[1]].line != sheet[hits[0][1]].line)
+    lines = {sheet[k].line for _, k in hits}
+    if len(lines) > 1:
+        (w1, k1) = hits[0]
+        (w2, k2) = next(h for h in hits if sheet[h[1]].line != sheet[k1].line)
         raise InputError(f"{record.source}: specimen {record.name!r} matches two rows of the sample sheet: "
                          f"{k1!r} (its {w1}, line {sheet[k1].line}) and {k2!r} (its {w2}, line "
-                         f"{sheet[k2].line}); keep one of them, naming the row by the specimen label")
+                         f"{sheet[k2].line}); keep one of them (name the row by the specimen label)")
     return sheet[hits[0][1]]
