@@ -67,9 +67,14 @@ def detect_delimiter(lines: list[str], where: str = "") -> str:
     return best
 
 
+_EXPONENT = re.compile(r"^(.*?)([eE][+-]?\d+)$")
+
+
 def _mantissa(c: str) -> tuple[str, bool]:
     c = c.strip().lstrip("+-")
-    m = re.match(r"^(.*?)([eE][+-]?\d+)$", c)
+    if "e" not in c and "E" not in c:
+        return c, False
+    m = _EXPONENT.match(c)
     return (m.group(1), True) if m else (c, False)
 
 

@@ -87,13 +87,19 @@ def decode(raw: bytes, where: str, header_of: Callable[[str], object]) -> Decode
                 raise InputError(f"{where}: byte {e.start}: the file starts with a {name} byte-order "
                                  f"mark but is not valid {name}; re-export it as UTF-8") from None
             return Decoded(text, name, header_of(text), (name,))
-    trials = []
+    if raw.isascii():
+        # every trial decoding gives this text: the first of the order
+        text = raw.decode("ascii")
+        return Decoded(text, TRIAL_ORDER[0], header_of(text), (TRIAL_ORDER[0],))
+    trials, seen = [], {}
     for enc in TRIAL_ORDER:
         try:
             text = raw.decode(enc)
         except UnicodeDecodeError:
             continue
-        trials.append((enc, text, header_of(text)))
+        if text not in seen:
+            seen[text] = header_of(text)
+        trials.append((enc, text, seen[text]))
     tried = tuple(e for e, _, _ in trials)
     ok = [t for t in trials if t[2] is not None]
     if not ok:

@@ -28,7 +28,7 @@ __all__ = ["command", "records_document", "format_records"]
 
 
 def _range(a):
-    return [float(a.min()), float(a.max())]
+    return [float(a.min()) + 0.0, float(a.max()) + 0.0]      # + 0.0: no -0.0 in the document
 
 
 def records_document(paths, columns=None) -> dict:
