@@ -529,3 +529,15 @@ def test_structured_layouts_read_back_or_are_refused(tmp_path, data):
     for r, (t, d, f) in zip(recs, specs):
         for c, arr, want in zip(("time", "displacement", "force"), (r.time, r.displacement, r.force), (t, d, f)):
             np.testing.assert_allclose(arr, want / 10 ** ks[c] * to_si_factor(c, units[c]), rtol=1e-9, atol=0)
+
+
+def test_calibrate_reads_like_records():
+    # calibrate's batch reads through read_records: the same refusal, word for word
+    from smcflow.calibration.batch import calibrate_files
+    from smcflow.cli.records import records_document
+
+    files = [DATA / "unit_mn.csv", DATA / "specimen.is_tens"]
+    res = calibrate_files(files, mass=0.1, density=1860.0)
+    doc = records_document(files)
+    assert [r for _, _, r in res.failed] == [f["reason"] for f in doc["failed"]]
+    assert not res.tests and not doc["records"]

@@ -433,7 +433,7 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
         t, d, f = arrays
         notes = [note] if note else []
         first = data_start + 1
-        if n >= 2 and t[0] == t[1]:
+        if n >= 2 and t[0] == t[1] == 0.0:
             # Bluehill 2 writes the reading taken before the test started with the first time
             t, d, f = t[1:], d[1:], f[1:]
             notes.append(f"{txt.line_word}s {first} and {first + 1} share the time {t[0]:g} s (Bluehill 2's "
