@@ -160,6 +160,15 @@ def test_refusals_of_written_files(tmp_path):
         lines = body.split("\n")
         lines[5] = "," + lines[5].split(",", 1)[1]
         read_records(w("Time,Gap,Force\n(s),(mm),(N)\n" + "\n".join(lines)))
+    p = w("Zeit;Weg;Kraft\r\ns;mm;N\r\n" + body.replace(",", ";"), enc="utf-16")     # BOM written by the codec
+    (r,) = read_records(p)
+    assert r.encoding == "utf-16" and r.columns == ("Zeit", "Weg", "Kraft")
+    _same(r.force, F)
+    # the encoding refusal names the header line and both readings
+    with pytest.raises(InputError, match=r"f: the header names \(line 3\) are found under more than one encoding"):
+        class H(tuple):
+            line = 3
+        decode("Čas;x\n".encode("utf-8"), "f", lambda t: H((t[:3],)))
     with pytest.raises(InputError, match=r"binary file .*NUL"):
         read_records(w("Time\x00,Gap,Force\n" + body, name="r.bin"))
 

@@ -476,6 +476,7 @@ class _Found(tuple):
     """Header names found under one decoding (compared between encodings), with the rows."""
 
     payload: tuple = ()
+    line: int = 0
 
 
 def _header_finder(where, mapping, delimiter=None, strict=True):
@@ -505,7 +506,7 @@ def _header_finder(where, mapping, delimiter=None, strict=True):
                 units.append(u.strip())
             names += tuple(units)
         f = _Found(names)
-        f.payload = (delim, (hi, matches, mapped))
+        f.payload, f.line = (delim, (hi, matches, mapped)), hi + 1
         return f
     return header_of
 

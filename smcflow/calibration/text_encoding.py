@@ -70,7 +70,7 @@ def decode(raw: bytes, where: str, header_of: Callable[[str], object]) -> Decode
         The file, for messages.
     header_of : callable
         ``text -> header or None``: the header names found in the text, compared between
-        encodings.
+        encodings (by ``repr``); a ``line`` attribute, if any, is named in the refusal.
 
     Raises
     ------
@@ -110,7 +110,9 @@ def decode(raw: bytes, where: str, header_of: Callable[[str], object]) -> Decode
         headers.setdefault(repr(header), []).append(enc)
     if len(headers) > 1:
         readings = "; ".join(f"{' / '.join(encs)}: {h}" for h, encs in headers.items())
-        raise InputError(f"{where}: the header names are found under more than one encoding and read "
+        lines = sorted({getattr(h, "line", None) for _, _, h in ok} - {None})
+        at = f" (line {', '.join(map(str, lines))})" if lines else ""
+        raise InputError(f"{where}: the header names{at} are found under more than one encoding and read "
                          f"differently ({readings}); re-export the file as UTF-8")
     best = _choose(raw, ok)
     if best is None:
