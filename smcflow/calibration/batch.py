@@ -74,7 +74,8 @@ class BatchResult:
 
 
 def _lookup(sheet: dict[str, SampleInfo], rec) -> SampleInfo | None:
-    # label first, then name/file/stem; two rows hit -> InputError naming both (samples_sheet)
+    # the specimen label alone where the file has one, else name/file/stem; two rows hit ->
+    # InputError naming both (samples_sheet.match_sample)
     return match_sample(sheet, rec)
 
 
