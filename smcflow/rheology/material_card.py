@@ -33,6 +33,7 @@ from pathlib import Path
 import tomli_w
 
 from smcflow.errors import InputError
+from smcflow.quantities import check
 from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction
 from smcflow.rheology.descriptors import eps_hash as _eps_hash
 from smcflow.rheology.evolution import C0 as _C0
@@ -50,6 +51,9 @@ _SECTIONS = {
 _UNITS = {"density": "kg/m3", "mu": "Pa s", "HK": "Pa s", "C": "-", "fiber_length": "m",
           "bundle_width": "m", "bundle_thickness": "m", "fiber_fraction": "-", "alpha": "-"}
 _OPTIONAL = {"description", "alpha"}
+_KINDS = {"density": "density", "mu": "viscosity", "HK": "friction_viscosity", "C": "fraction",
+          "fiber_length": "fibre", "bundle_width": "fibre", "bundle_thickness": "fibre",
+          "fiber_fraction": "fraction", "alpha": "fraction"}
 
 
 @dataclass(frozen=True)
@@ -102,9 +106,9 @@ class MaterialCard:
                                  f"({_UNITS[f]}), got {v!r}")
             object.__setattr__(self, f, float(v))
         for f in ("fiber_length", "bundle_width", "bundle_thickness", "density"):
-            if getattr(self, f) <= 0:
-                raise InputError(f"material card {self.name!r}: {f} must be positive ({_UNITS[f]}), "
-                                 f"got {getattr(self, f)!r}")
+            # the one plausibility check of smcflow.quantities ("50 looks like millimetres")
+            check(f, getattr(self, f), "density" if f == "density" else "fibre",
+                  where=f"material card {self.name!r}")
         for f in ("mu", "HK"):
             if getattr(self, f) < 0:
                 raise InputError(f"material card {self.name!r}: {f} must be >= 0 (Pa s), got {getattr(self, f)!r}")
@@ -162,7 +166,10 @@ class MaterialCard:
                     raise InputError(f"{source}: unknown key {k!r} in [{sec}]; expected one of {', '.join(keys)}")
             for k in keys:
                 if k in table:
-                    kwargs[k] = table[k]
+                    v = table[k]
+                    if isinstance(v, str) and k in _KINDS:   # a unit suffix: "25mm", "1.86g/cm3"
+                        v = check(k, v, _KINDS[k], where=f"{source} [{sec}]")
+                    kwargs[k] = v
                 elif k not in _OPTIONAL:
                     unit = f" ({_UNITS[k]})" if k in _UNITS else ""
                     raise InputError(f"{source}: missing key {k!r}{unit} in [{sec}]")

@@ -50,6 +50,7 @@ from importlib import resources
 from pathlib import Path
 
 from smcflow.errors import InputError
+from smcflow.quantities import QuantityError, check, parse_quantity
 from smcflow.scenes import outline as _ol
 from smcflow.scenes.outline import Outline
 from smcflow.scenes.outline import contains as _contains
@@ -62,10 +63,8 @@ __all__ = [
 
 FIDELITIES = ("auto", "analytic", "hele-shaw", "resolved")
 
-# Plausible ranges in SI. A value outside is a unit mistake far more often than a real part.
-_LENGTH_RANGE = (1e-6, 10.0)        # m: mould and charge sizes
-_GAP_RANGE = (1e-5, 0.2)            # m: thicknesses and gaps
-_SPEED_RANGE = (1e-7, 1.0)          # m/s: press closing speeds
+# Plausible ranges and units are those of smcflow.quantities (one rule for flags, cards, scenes
+# and sheets): a bare number is SI, a string may carry a unit suffix ("6.4mm", "0.5mm/s").
 
 _KEYS = {
     "scene": {"name", "description"},
@@ -88,6 +87,17 @@ ENSEMBLE_VARIATIONS = ("mesostructure", "material", "speed")
 _CARD_OVERRIDES = ("mu", "HK", "C", "alpha", "fiber_fraction", "fiber_length", "bundle_width",
                    "bundle_thickness", "density", "name")
 _REQUIRED_TABLES = ("mould", "charge", "press", "material")
+# realizations beyond this are refused at load time (each is a full run: days of work at best)
+_MAX_REALIZATIONS = 10_000
+# the kind (smcflow.quantities) and range of each number of [material]
+_MATERIAL_KINDS = {
+    "mu": ("viscosity", {"low": 1e-3, "high": 1e9}), "HK": ("friction_viscosity", {}),
+    "C": ("fraction", {}), "alpha": ("fraction", {"low": 1e-3}),
+    "fiber_fraction": ("fraction", {"low": 1e-6, "high": 2 / math.pi}),
+    "fiber_length": ("fibre", {}), "bundle_width": ("fibre", {}), "bundle_thickness": ("fibre", {}),
+    "density": ("density", {}), "mass": ("sample_mass", {}), "films": ("gap", {"allow_zero": True}),
+    "open_position": ("gap", {}),
+}
 
 
 class _Where:
@@ -316,7 +326,11 @@ def load_scene(path: str | Path) -> Scene:
     path = Path(path)
     if not path.is_file():
         raise InputError(f"{path}: scene file not found")
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(f"{path}: not a UTF-8 text file (byte {e.start}: {e.reason}); save the scene "
+                         "as UTF-8 (most editors: 'Save with encoding')") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -360,7 +374,7 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
             t = _gap(w, "charge", "thickness", c, i) / plies
         else:
             t = _gap(w, "charge", "ply_thickness", c, i)
-        mass = _positive(w, "charge", "mass", c, i, "kg") if "mass" in c else None
+        mass = _qty(w, "charge", "mass", c, "mass", i) if "mass" in c else None
         charge = Charge(outline, plies, t, mass, str(c.get("name", f"charge{i}")), shape)
         _check_inside(w, mould, charge, i)
         charges.append(charge)
@@ -375,14 +389,14 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
         prof = p["speed_profile"]
         if not (isinstance(prof, list) and len(prof) >= 2 and all(isinstance(q, list) and len(q) == 2 for q in prof)):
             raise w.error("press", "speed_profile", "expected a list of [gap_m, speed_m_per_s] pairs, at least two")
+        pairs = []
         for g, v in prof:
-            _in_range(w, "press", "speed_profile", g, _GAP_RANGE, "m (a gap)")
-            _in_range(w, "press", "speed_profile", v, _SPEED_RANGE, "m/s (a speed)")
-        profile = tuple((float(g), float(v)) for g, v in prof)
+            pairs.append((_checked(w, "press", "speed_profile", g, "gap"),
+                          _checked(w, "press", "speed_profile", v, "speed")))
+        profile = tuple(pairs)
     else:
-        speed = _positive(w, "press", "speed", p, None, "m/s")
-        _in_range(w, "press", "speed", speed, _SPEED_RANGE, "m/s")
-    force_limit = _positive(w, "press", "force_limit", p, None, "N") if "force_limit" in p else None
+        speed = _qty(w, "press", "speed", p, "speed")
+    force_limit = _qty(w, "press", "force_limit", p, "force", low=1e-6) if "force_limit" in p else None
     h0 = max(c.thickness for c in charges)
     if final_gap >= h0:
         raise w.error("press", "final_gap", f"the final gap {final_gap:g} m is not smaller than the charge "
@@ -396,11 +410,11 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
                       + _suggest(str(level), FIDELITIES))
     n = data.get("numerics", {})
     numerics = Numerics(
-        cell_size=_gap(w, "numerics", "cell_size", n, None, rng=_LENGTH_RANGE) if "cell_size" in n else None,
+        cell_size=_gap(w, "numerics", "cell_size", n, None, kind="length") if "cell_size" in n else None,
         cells_gap=_int(w, "numerics", "cells_gap", n, 10, 2),
-        courant=_positive(w, "numerics", "courant", n, None, "") if "courant" in n else 0.5,
+        courant=_qty(w, "numerics", "courant", n, "number", low=1e-4, high=50.0) if "courant" in n else 0.5,
         parallel=_int(w, "numerics", "parallel", n, 1, 1),
-        write_interval=_positive(w, "numerics", "write_interval", n, None, "s") if "write_interval" in n else None,
+        write_interval=_qty(w, "numerics", "write_interval", n, "time", low=1e-9) if "write_interval" in n else None,
         front=n.get("front", "spreading"),
         steps=_int(w, "numerics", "steps", n, 100, 2),
     )
@@ -432,59 +446,63 @@ def _suggest(word: str, choices) -> str:
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
-def _number(w, table, key, d, index=None):
+def _number(w, table, key, d, index=None, kind="number"):
+    """A number of the scene, or a string with a unit suffix of ``kind``, as SI float."""
     v = d.get(key)
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+    try:
+        q = parse_quantity(v, kind)
+    except QuantityError as e:
+        raise w.error(table, key, e.reason, index) from None
+    if not math.isfinite(q):
         raise w.error(table, key, f"expected a finite number, got {v!r}", index)
-    return float(v)
+    return q
 
 
-def _positive(w, table, key, d, index, unit):
+def _qty(w, table, key, d, kind, index=None, **kw):
+    """A required quantity ``key`` of ``d``, parsed and range-checked (:func:`smcflow.quantities.check`)."""
     if key not in d:
+        from smcflow.quantities import KINDS
+        unit = KINDS[kind].unit
         raise w.error(table, None, f"missing key '{key}'" + (f" ({unit})" if unit else ""), index)
-    v = _number(w, table, key, d, index)
-    if v <= 0:
-        raise w.error(table, key, f"expected a positive value{' in ' + unit if unit else ''}, got {v:g}", index)
-    return v
+    return _checked(w, table, key, d[key], kind, index, **kw)
 
 
-def _int(w, table, key, d, default, minimum):
+def _checked(w, table, key, v, kind, index=None, **kw):
+    try:
+        return check("", v, kind, **kw)
+    except QuantityError as e:
+        raise w.error(table, key, e.reason, index) from None
+
+
+def _int(w, table, key, d, default, minimum, maximum=None):
     v = d.get(key, default)
     if not isinstance(v, int) or isinstance(v, bool) or v < minimum:
         raise w.error(table, key, f"expected a whole number ≥ {minimum}, got {v!r}")
+    if maximum is not None and v > maximum:
+        raise w.error(table, key, f"expected at most {maximum}, got {v}: a run this large would not end "
+                      "in reasonable time; split it into several scenes")
     return v
 
 
-def _in_range(w, table, key, v, rng, unit, index=None):
-    lo, hi = rng
-    if not lo <= v <= hi:
-        hint = ""
-        if v > hi and lo <= v * 1e-3 <= hi:
-            hint = f"; {v:g} looks like millimetres: write {v * 1e-3:g}"
-        raise w.error(table, key, f"{v:g} is outside the plausible range [{lo:g}, {hi:g}] {unit}; "
-                      f"values are in SI units{hint}", index)
-
-
-def _gap(w, table, key, d, index=None, rng=_GAP_RANGE):
-    v = _positive(w, table, key, d, index, "m")
-    _in_range(w, table, key, v, rng, "m", index)
-    return v
+def _gap(w, table, key, d, index=None, kind="gap"):
+    return _qty(w, table, key, d, kind, index)
 
 
 def _length(w, table, key, d, index):
-    v = _positive(w, table, key, d, index, "m")
-    _in_range(w, table, key, v, _LENGTH_RANGE, "m", index)
-    return v
+    return _qty(w, table, key, d, "length", index)
 
 
 def _point(w, table, key, d, index, default=(0.0, 0.0)):
     v = d.get(key, list(default))
-    if not (isinstance(v, list) and len(v) == 2 and all(isinstance(q, (int, float)) and not isinstance(q, bool) for q in v)):
+    if not (isinstance(v, list) and len(v) == 2 and all(isinstance(q, (int, float, str)) and not isinstance(q, bool) for q in v)):
         raise w.error(table, key, f"expected a point [x, y] in m, got {v!r}", index)
+    out = []
     for q in v:
-        if abs(q) > _LENGTH_RANGE[1]:
-            _in_range(w, table, key, abs(q), (0.0, _LENGTH_RANGE[1]), "m", index)
-    return float(v[0]), float(v[1])
+        x = _number(w, table, key, {key: q}, index, "length")
+        if x != 0:
+            _checked(w, table, key, abs(x), "position", index)
+        out.append(x)
+    return out[0], out[1]
 
 
 def _outline(w, table, d, index) -> tuple[Outline, Shape]:
@@ -530,8 +548,7 @@ def _outline(w, table, d, index) -> tuple[Outline, Shape]:
         cx, cy = _point(w, table, "center", nd, index)
         if "radius" not in nd:
             raise w.error(table, "notches", "a notch needs radius = r (m)", index)
-        r = _number(w, table, "radius", nd, index)
-        _in_range(w, table, "notches", r, _LENGTH_RANGE, "m", index)
+        r = _checked(w, table, "notches", nd["radius"], "length", index)
         try:
             out = _ol.with_semicircular_notch(out, (cx, cy), r, outward=bool(nd.get("outward", False)))
         except InputError as e:
@@ -584,14 +601,8 @@ def _material(w, d: dict, base: Path) -> MaterialSource:
         if k == "name":
             overrides[k] = str(d[k])
             continue
-        v = _number(w, "material", k, d)
-        rng = {"mu": (1e-3, 1e9, "Pa s"), "HK": (0.0, 1e12, "Pa s"), "C": (0.0, 1.0, "(dimensionless)"),
-               "alpha": (1e-3, 1.0, "(dimensionless)"), "fiber_fraction": (1e-6, 2 / math.pi, "(volume fraction)"),
-               "density": (1.0, 1e5, "kg/m3")}.get(k, (1e-7, 1.0, "m"))
-        lo, hi, unit = rng
-        if not lo <= v <= hi:
-            _in_range(w, "material", k, v, (lo, hi), unit)
-        overrides[k] = v
+        kind, kw = _MATERIAL_KINDS[k]
+        overrides[k] = _qty(w, "material", k, d, kind, **kw)
     if "card" in d:
         if "records" in d:
             raise w.error("material", "records", "give either card or records, not both")
@@ -623,18 +634,22 @@ def _material(w, d: dict, base: Path) -> MaterialSource:
             raise w.error("material", "records", f"record file not found: {p}")
         paths.append(p)
     for key in ("compliance", "samples"):
+        if key in d and not isinstance(d[key], str):
+            raise w.error("material", key, f"expected a file name, got {d[key]!r}")
         if key in d and not _resolve(base, d[key]).is_file():
             raise w.error("material", key, f"file not found: {_resolve(base, d[key])}")
     for key in ("fiber_length", "bundle_width", "bundle_thickness"):
         if key not in d:
             raise w.error("material", None, f"calibrating from records needs '{key}' (m) for the bundle geometry")
-        _gap(w, "material", key, d, rng=(1e-7, 1.0))
+        _gap(w, "material", key, d, kind="fibre")
     if "fiber_fraction" not in d:
         raise w.error("material", None, "calibrating from records needs 'fiber_fraction' (volume fraction, 0-1)")
-    ff = _number(w, "material", "fiber_fraction", d)
-    if not 0 < ff < 1:
-        raise w.error("material", "fiber_fraction", f"expected a volume fraction in (0, 1), got {ff:g}")
+    _qty(w, "material", "fiber_fraction", d, "fraction", low=1e-6, high=1 - 1e-9)
     opts = {k: v for k, v in d.items() if k not in ("card", "records", "mu", "HK", "C", *flags)}
+    for k in opts:
+        if k in _MATERIAL_KINDS:
+            kind, kw = _MATERIAL_KINDS[k]
+            opts[k] = _qty(w, "material", k, d, kind, **kw)
     for key in ("compliance", "samples"):
         if key in opts:
             opts[key] = _resolve(base, opts[key])
@@ -650,7 +665,7 @@ def _mesostructure(w, d: dict) -> Mesostructure:
     if bundles > 200_000:
         raise w.error("mesostructure", "bundles", f"expected at most 200000 bundles, got {bundles}")
     return Mesostructure(bundles=bundles, size=size, seed=seed,
-                         realizations=_int(w, "mesostructure", "realizations", d, 1, 1))
+                         realizations=_int(w, "mesostructure", "realizations", d, 1, 1, _MAX_REALIZATIONS))
 
 
 def _ensemble(w, d: dict) -> Ensemble:
@@ -667,7 +682,7 @@ def _ensemble(w, d: dict) -> Ensemble:
     for v in speeds:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise w.error("ensemble", "speeds", f"expected numbers (m/s), got {v!r}")
-        _in_range(w, "ensemble", "speeds", float(v), _SPEED_RANGE, "m/s")
+        _checked(w, "ensemble", "speeds", v, "speed")
     sched = d.get("scheduler")
     if sched is not None and not (isinstance(sched, str) and re.match(r"^[a-z]+://\S+$", sched)):
         raise w.error("ensemble", "scheduler", f"expected a Dask scheduler address like 'tcp://host:8786', got {sched!r}")
@@ -675,6 +690,6 @@ def _ensemble(w, d: dict) -> Ensemble:
     if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
         raise w.error("ensemble", "seed", f"expected a whole number ≥ 0, got {seed!r}")
     workers = _int(w, "ensemble", "workers", d, 1, 1) if "workers" in d else None
-    n = _int(w, "ensemble", "realizations", d, max(1, len(speeds)), 1)
+    n = _int(w, "ensemble", "realizations", d, max(1, len(speeds)), 1, _MAX_REALIZATIONS)
     return Ensemble(realizations=n, seed=seed, vary=tuple(vary), speeds=tuple(float(v) for v in speeds),
                     scheduler=sched, workers=workers)
