@@ -53,7 +53,7 @@ KINDS: dict[str, Kind] = {
     "speed": Kind("m/s", 1e-7, 1.0,
                   {"m/s": 1.0, "mm/s": 1e-3, "cm/s": 1e-2, "um/s": 1e-6, "mm/min": 1e-3 / 60,
                    "m/min": 1 / 60},
-                  (("mm/s", "mm/s"), ("mm/min", "mm/min")), "a press speed"),
+                  (("millimetres per second", "mm/s"), ("millimetres per minute", "mm/min")), "a press speed"),
     "mass": Kind("kg", 1e-6, 1e3, {"kg": 1.0, "g": 1e-3, "mg": 1e-6, "t": 1e3},
                  (("grams", "g"),), "a charge mass"),
     "sample_mass": Kind("kg", 1e-4, 10.0, {"kg": 1.0, "g": 1e-3, "mg": 1e-6},

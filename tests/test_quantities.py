@@ -27,7 +27,7 @@ def test_parse_with_unit_suffix(text, kind, si):
     ("fiber_length", 50, "fibre", "50 looks like millimetres: write 0.05 or 50mm"),
     ("--mass", 95, "sample_mass", "95 looks like grams: write 0.095 or 95g"),
     ("--density", 1.86, "density", "1.86 looks like g/cm³: write 1860 or 1.86g/cm3"),
-    ("--speed", 2, "speed", "2 looks like mm/s: write 0.002 or 2mm/s"),
+    ("--speed", 2, "speed", "2 looks like millimetres per second: write 0.002 or 2mm/s"),
     ("fiber_fraction", 30, "fraction", "30 looks like a percentage: write 0.3 or 30%"),
 ])
 def test_implausible_values_say_which_unit_they_look_like(name, value, kind, advice):
