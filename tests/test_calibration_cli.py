@@ -34,7 +34,7 @@ def test_same_parameters_whatever_the_format(tmp_path):
     files = sorted(FORMATS.glob("35_*.csv"))
     assert len(files) == 6
     out = tmp_path / "out.json"
-    run([*files, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+    run([*files, "--samples", RECORDS / "samples.csv", "--films", "0.1mm", "--open-position", "150mm",
          "--compliance", FORMATS / "compliance_de_cp1252.csv", "--columns", PLAIN, "--json", out, "--quiet"])
     doc = json.loads(out.read_text())
     assert doc["failed"] == [] and len(doc["samples"]) == 6
@@ -46,7 +46,7 @@ def test_same_parameters_whatever_the_format(tmp_path):
     for f in files:
         lay = f.stem[3:]
         o = tmp_path / f"{lay}.json"
-        run([f, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+        run([f, "--samples", RECORDS / "samples.csv", "--films", "0.1mm", "--open-position", "150mm",
              "--compliance", FORMATS / f"compliance_{lay}.csv", "--columns", PLAIN, "--json", o, "--quiet"])
         s = json.loads(o.read_text())["samples"][0]
         for k in ("mu", "mu0", "k0", "h0", "R0"):
@@ -59,7 +59,7 @@ def test_batch_json_card_and_plots(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text('"Time","Extension","Load"\n"(sec)","(mm)","(kN)"\n' + "\n".join(f"{i},{-i},x" for i in range(20)))
     out, card = tmp_path / "lf.json", tmp_path / "lf.toml"
-    res = run([*files, bad, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+    res = run([*files, bad, "--samples", RECORDS / "samples.csv", "--films", "0.1mm", "--open-position", "150mm",
                "--compliance", d / "compliance.csv", *LF_GEOMETRY, "--eta-fm", "0.05", "--json", out,
                "--card", card, "--name", "LF-SMC-30", "--plots", tmp_path / "plots", "--quiet"])
     doc = json.loads(out.read_text())
@@ -86,7 +86,7 @@ def test_nothing_processed_exits_non_zero(tmp_path):
     empty = tmp_path / "empty.csv"
     empty.write_text("")
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
-    p = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", str(empty), "--mass", "95",
+    p = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", str(empty), "--mass", "95g",
                         "--density", "1860", "--json", str(tmp_path / "o.json"), "--quiet"],
                        capture_output=True, text=True, env=env)
     assert p.returncode == 2
@@ -95,7 +95,17 @@ def test_nothing_processed_exits_non_zero(tmp_path):
     p = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", str(FORMATS / "35_bluehill3.csv"),
                         "--mass", "0", "--density", "1860", "--json", str(tmp_path / "o.json")],
                        capture_output=True, text=True, env=env)
-    assert p.returncode == 2 and "--mass must be positive" in p.stderr
+    assert p.returncode == 2 and "--mass" in p.stderr and "expected a positive value" in p.stderr
+    # the unit rule: a bare number is SI, so the old habit of grams is caught with the fix
+    p = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", str(FORMATS / "35_bluehill3.csv"),
+                        "--mass", "95", "--density", "1.86", "--json", str(tmp_path / "o.json")],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 2 and "95 looks like grams: write 0.095 or 95g" in p.stderr
+    assert "Traceback" not in p.stderr and not (tmp_path / "o.json").exists()
+    p = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", str(FORMATS / "35_bluehill3.csv"),
+                        "--mass", "95g", "--density", "1.86", "--json", str(tmp_path / "o.json")],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 2 and "1.86 looks like g/cm³: write 1860" in p.stderr
 
 
 def test_material_from_fit(tmp_path):

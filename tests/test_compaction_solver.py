@@ -175,7 +175,7 @@ def test_vtk_export(tmp_path, small_stack):
 def test_cli_json(tmp_path):
     from click.testing import CliRunner
     from smcflow.cli.compact import command
-    out = CliRunner().invoke(command, ["--n", "60", "--size", "0.03", "--phi-target", "0.15", "--seed", "3", "--json",
+    out = CliRunner().invoke(command, ["--n", "60", "--size", "0.03", "--phi-target", "0.15", "--seed", "3", "--json", "-",
                                        "--vtk", str(tmp_path / "c.vtu")])
     assert out.exit_code == 0, out.output
     d = json.loads(out.output)
@@ -184,7 +184,7 @@ def test_cli_json(tmp_path):
         assert key in d
     assert d["phi_final"] == pytest.approx(0.15)
     assert (tmp_path / "c.vtu").exists()
-    bad = CliRunner().invoke(command, ["--model", "timoshenko", "--n", "60", "--size", "0.03", "--json"])
+    bad = CliRunner().invoke(command, ["--model", "timoshenko", "--n", "60", "--size", "0.03", "--json", "-"])
     assert bad.exit_code != 0 and "young" in str(bad.exception)
 
 

@@ -67,7 +67,7 @@ def test_layer_profile_plot(tmp_path):
 def test_cli_stack_json_fields():
     from smcflow.cli.stack import command
     r = CliRunner().invoke(command, ["--n", "600", "--length", "25e-3", "--width", "1e-3", "--thickness", "0.1e-3",
-                                     "--size", "50e-3", "--seed", "0", "--json"])
+                                     "--size", "50e-3", "--seed", "0", "--json", "-"])
     assert r.exit_code == 0, r.output
     d = json.loads(r.output)
     for k in ("n", "crossings", "layers", "phi_bulky", "phi_bulky_theory", "alpha", "alpha_theory", "seconds"):
@@ -81,14 +81,14 @@ def test_cli_stack_json_fields():
 def test_cli_shapes_and_vtk(shape, tmp_path):
     from smcflow.cli.stack import command
     out = tmp_path / "s.vtu"
-    r = CliRunner().invoke(command, ["--n", "200", "--size", "100e-3", "--shape", shape, "--vtk", str(out), "--json"])
+    r = CliRunner().invoke(command, ["--n", "200", "--size", "100e-3", "--shape", shape, "--vtk", str(out), "--json", "-"])
     assert r.exit_code == 0, r.output
     d = json.loads(r.output)
     assert d["n"] == 200 and d["shape"] == shape.split(":")[0] and out.exists()
 
 
 def test_cli_bad_input_is_a_clear_error_exit_2():
-    r = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "stack", "--gamma", "3", "--json"],
+    r = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "stack", "--gamma", "3", "--json", "-"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "gamma" in r.stderr and "[0, pi/2]" in r.stderr
     r = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "stack", "--shape", "blob"],

@@ -14,6 +14,7 @@ from pathlib import Path
 from smcflow.calibration import _sniff
 from smcflow.calibration.units import split_name_unit, to_si_factor
 from smcflow.errors import InputError
+from smcflow.quantities import check
 
 __all__ = ["SampleInfo", "read_samples_sheet"]
 
@@ -95,9 +96,12 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
         if mass_col >= len(r) or not r[mass_col].strip():
             raise InputError(f"{where}: line {i}, column {header[mass_col]!r}: missing mass")
         mass = num(r[mass_col], i, header[mass_col], "mass") * fm
+        # the one plausibility check of smcflow.quantities ("95 looks like grams")
+        check("", mass, "sample_mass", where=f"{where}: line {i}, column {header[mass_col]!r}")
         dens = None
         if dens_col is not None and dens_col < len(r) and r[dens_col].strip():
             dens = num(r[dens_col], i, header[dens_col], "density") * fd
+            check("", dens, "density", where=f"{where}: line {i}, column {header[dens_col]!r}")
         if name in out:
             raise InputError(f"{where}: line {i}: sample {name!r} is listed twice (first on line {out[name].line})")
         out[name] = SampleInfo(name=name, mass=mass, density=dens, line=i)

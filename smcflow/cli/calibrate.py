@@ -1,15 +1,17 @@
 """``smcflow calibrate``: fit the visco-friction model (4.13) to squeeze-flow records.
 
-Lab units on the command line (grams, millimetres, kg/m³; bundle geometry in metres as the
-material card); every value in the JSON output is SI.
+The unit rule of every smcflow command: a bare number is SI (kg, m, kg/m³), a unit suffix is
+accepted (``--mass 95g``, ``--films 0.1mm``, ``--open-position 150mm``). Before issue 16 this
+command took grams and millimetres; such a bare number is now out of range and the message says
+what to write ("95 looks like grams: write 0.095 or 95g"). Every value in the JSON output is SI.
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import click
 
+from smcflow.cli._options import OutputDir, OutputFile, json_option, quantity, quiet_option, write_json
 from smcflow.errors import InputError
 
 
@@ -17,28 +19,28 @@ from smcflow.errors import InputError
 @click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--samples", "sheet", type=click.Path(path_type=Path),
               help="Sample sheet CSV: name, mass (g) [, density (kg/m3)].")
-@click.option("--mass", type=float, help="Mass of every sample, grams (without a sheet).")
-@click.option("--density", type=float, help="Density, kg/m3 (when the sheet gives none).")
-@click.option("--films", type=float, default=0.0, show_default=True,
-              help="Total thickness of the protective films, mm.")
+@quantity("--mass", kind="sample_mass", help="Mass of every sample (without a sheet)")
+@quantity("--density", kind="density", help="Density (when the sheet gives none)")
+@quantity("--films", kind="gap", allow_zero=True, default=0.0, show_default=True,
+          help="Total thickness of the protective films")
 @click.option("--compliance", type=click.Path(path_type=Path),
               help="Compliance record (platens closed on no sample).")
-@click.option("--open-position", type=float,
-              help="Gap at the start of the record, mm (for stroke/extension channels).")
+@quantity("--open-position", kind="gap", help="Gap at the start of the record (for stroke/extension channels)")
 @click.option("--columns", help="Column mapping for plain CSV: time=COL[:UNIT],displacement=COL[:UNIT],force=COL[:UNIT].")
 @click.option("--displacement", type=click.Choice(["auto", "gap", "stroke", "extension"]), default="auto",
               show_default=True, help="What the displacement column measures.")
-@click.option("--fiber-length", type=float, help="Fibre length l_f, m.")
-@click.option("--bundle-width", type=float, help="Bundle width w_b, m.")
-@click.option("--bundle-thickness", type=float, help="Bundle thickness e_b, m.")
-@click.option("--fiber-fraction", type=float, help="Fibre volume fraction φ_f.")
-@click.option("--alpha", type=float, default=1.0, show_default=True, help="Angular factor α.")
-@click.option("--eta-fm", type=float, help="Friction constant η_fm, s, to derive G_f (thesis: 0.05).")
-@click.option("--plots", type=click.Path(path_type=Path), help="Folder for figures like Figs 4.14–4.26.")
-@click.option("--json", "json_out", required=True, type=click.Path(path_type=Path), help="Output JSON (SI).")
-@click.option("--card", type=click.Path(path_type=Path), help="Write the batch's material card (TOML).")
+@quantity("--fiber-length", kind="fibre", help="Fibre length l_f")
+@quantity("--bundle-width", kind="fibre", help="Bundle width w_b")
+@quantity("--bundle-thickness", kind="fibre", help="Bundle thickness e_b")
+@quantity("--fiber-fraction", kind="fraction", low=1e-6, high=0.999, help="Fibre volume fraction φ_f")
+@quantity("--alpha", kind="fraction", low=1e-3, default=1.0, show_default=True, help="Angular factor α")
+@quantity("--eta-fm", kind="time", low=1e-9, help="Friction constant η_fm, to derive G_f (thesis: 0.05 s)")
+@click.option("--plots", type=OutputDir(), help="Folder for figures like Figs 4.14–4.26.")
+@json_option("Output JSON (SI) to FILE (- for stdout).", required=True)
+@click.option("--card", type=OutputFile(suffixes=(".toml",), replace=(".toml",)),
+              help="Write the batch's material card (TOML).")
 @click.option("--name", default="calibrated", show_default=True, help="Material name for --card.")
-@click.option("--quiet", is_flag=True, help="No progress bar and no table.")
+@quiet_option()
 def command(files, sheet, mass, density, films, compliance, open_position, columns, displacement,
             fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha, eta_fm, plots,
             json_out, card, name, quiet):
@@ -56,20 +58,16 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
     if card is not None and geometry is None:
         raise InputError("--card needs the bundle geometry (--fiber-length, --bundle-width, "
                          "--bundle-thickness, --fiber-fraction)")
-    if mass is not None and not mass > 0:
-        raise InputError(f"--mass must be positive (grams), got {mass!r}")
-    result = calibrate_files(files, samples=sheet, mass=None if mass is None else mass * 1e-3,
-                             density=density, films=films * 1e-3, compliance=compliance,
-                             open_position=None if open_position is None else open_position * 1e-3,
+    result = calibrate_files(files, samples=sheet, mass=mass, density=density, films=films,
+                             compliance=compliance, open_position=open_position,
                              columns=columns, displacement=displacement, progress=not quiet)
     for f, n, reason in result.failed:
         click.echo(f"failed: {reason}", err=True)
     if not result.tests:
         raise InputError(f"no record could be processed ({len(result.failed)} failed); see the messages above")
     doc = batch_to_json(result, geometry, eta_fm)
-    json_out.parent.mkdir(parents=True, exist_ok=True)
-    json_out.write_text(json.dumps(doc, indent=2), encoding="utf-8")
-    if not quiet:
+    write_json(doc, json_out)
+    if not quiet and json_out != "-":
         click.echo(format_table(result.tests))
         if geometry is not None:
             d = doc["summary"]["derived"]
@@ -85,5 +83,6 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
         c.write(card)
         if not quiet:
             click.echo(f"material card: {card}")
-    click.echo(f"{len(result.tests)} record(s) fitted, {len(result.failed)} failed -> {json_out}")
+    click.echo(f"{len(result.tests)} record(s) fitted, {len(result.failed)} failed -> {json_out}",
+               err=json_out == "-")
     return 0

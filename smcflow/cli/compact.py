@@ -4,12 +4,13 @@ Lengths in m, moduli in Pa, forces in N (SI at the command line too).
 """
 from __future__ import annotations
 
-import json
 import time
 
 import click
 import numpy as np
 
+from smcflow.cli._options import (OutputFile, allow_large_option, check_size, json_option, quantity, quiet_option,
+                                  seed_option, write_json)
 from smcflow.errors import InputError
 
 
@@ -68,28 +69,35 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
 @click.command("compact")
 @click.option("--model", "model_kind", type=click.Choice(["shear", "bending", "timoshenko"]), default="shear",
               show_default=True, help="Beam kinematics, Eqs. (3.43), (3.42), (3.41).")
-@click.option("--n", type=int, default=600, show_default=True, help="Number of bundles.")
-@click.option("--length", type=float, default=25e-3, show_default=True, help="Bundle length, m.")
-@click.option("--width", type=float, default=1e-3, show_default=True, help="Bundle width, m.")
-@click.option("--thickness", type=float, default=0.1e-3, show_default=True, help="Bundle thickness, m.")
-@click.option("--size", type=float, default=50e-3, show_default=True, help="Side of the periodic domain, m.")
-@click.option("--shear-modulus", type=float, default=1e9, show_default=True, help="G, Pa.")
-@click.option("--young", type=float, default=None, help="E, Pa (bending, timoshenko).")
+@click.option("--n", type=click.IntRange(2), default=600, show_default=True, help="Number of bundles.")
+@quantity("--length", kind="fibre", default=25e-3, show_default=True, help="Bundle length")
+@quantity("--width", kind="fibre", default=1e-3, show_default=True, help="Bundle width")
+@quantity("--thickness", kind="fibre", default=0.1e-3, show_default=True, help="Bundle thickness")
+@quantity("--size", kind="length", default=50e-3, show_default=True, help="Side of the periodic domain")
+@quantity("--shear-modulus", kind="modulus", default=1e9, show_default=True, help="G")
+@quantity("--young", kind="modulus", default=None, help="E (bending, timoshenko)")
 @click.option("--section", type=click.Choice(["rectangle", "ellipse"]), default="rectangle", show_default=True)
-@click.option("--phi-target", type=float, default=0.30, show_default=True, help="Final volume fraction.")
-@click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--max-layer-gap", type=int, default=None,
+@quantity("--phi-target", kind="fraction", low=1e-6, high=1.0, default=0.30, show_default=True,
+          help="Final volume fraction")
+@seed_option()
+@click.option("--max-layer-gap", type=click.IntRange(1), default=None,
               help="Leave out crossings of bundles this many layers apart or more (the thesis listing uses 20); "
                    "the JSON then counts the dropped crossings that interpenetrate.")
-@click.option("--vtk", type=click.Path(dir_okay=False), default=None, help="Write the compacted stack (.vtu).")
-@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--vtk", type=OutputFile(suffixes=(".vtu",), replace=(".vtu",)), default=None,
+              help="Write the compacted stack (.vtu).")
+@json_option("Write the summary as JSON to FILE (- for stdout).")
+@quiet_option("No progress bar and no table.")
+@allow_large_option()
 def command(model_kind, n, length, width, thickness, size, shear_modulus, young, section, phi_target, seed,
-            max_layer_gap, vtk, as_json):
+            max_layer_gap, vtk, json_out, quiet, allow_large):
     """Compact a random stack between platens (exact event-driven path with contact release)."""
+    crossings = n * n * length * length / (np.pi * size * size)   # Buffon: expected crossings
+    check_size(f"compacting {n} bundles (~{crossings:.3g} crossings)", 4e3 * n + 6e3 * crossings, allow_large,
+               hint="the crossings grow as n² (l/size)²")
     out = run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
-              section=section, vtk=vtk, progress=not as_json, max_layer_gap=max_layer_gap)
-    if as_json:
-        click.echo(json.dumps(out))
-    else:
+              section=section, vtk=vtk, progress=not quiet and json_out != "-", max_layer_gap=max_layer_gap)
+    if json_out is not None:
+        write_json(out, json_out)
+    if not quiet and json_out != "-":
         for k, v in out.items():
             click.echo(f"{k:30s} {v}")

@@ -6,6 +6,7 @@ sub-command's heavy imports (numba, pyvista, OpenFOAM) are paid only when it run
 """
 from __future__ import annotations
 
+import errno
 import importlib
 import importlib.util
 import sys
@@ -55,18 +56,53 @@ def cli() -> None:
     """smcflow: SMC compression moulding from the fibre mesostructure to the press."""
 
 
-def main() -> None:
-    """Run the CLI; smcflow's own errors are printed as one clear message, exit code 2."""
+_NO_ARGS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Run the CLI. An ordinary mistake is printed as one ``error:`` line naming the option, key or
+    path and the fix, never as a traceback: smcflow's own errors and a bad option (exit 2), a file
+    that cannot be read or written (exit 1), memory exhausted (exit 1), Ctrl-C (exit 130)."""
     try:
-        rv = cli.main(standalone_mode=False)
-    except click.exceptions.Abort:
+        rv = cli.main(args=argv, standalone_mode=False)
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        click.echo("error: interrupted (Ctrl-C); `smcflow run SCENE --out DIR --resume` continues a run", err=True)
         sys.exit(130)
+    except _NO_ARGS_HELP as e:
+        click.echo(e.format_message(), err=True)
+        sys.exit(2)
+    except click.UsageError as e:
+        cmd = e.ctx.command_path if e.ctx is not None else "smcflow"
+        click.echo(f"error: {cmd}: {e.format_message()}", err=True)
+        click.echo(f"(see: {cmd} --help)", err=True)
+        sys.exit(e.exit_code)
     except click.ClickException as e:
-        e.show()
+        click.echo(f"error: {e.format_message()}", err=True)
         sys.exit(e.exit_code)
     except SmcflowError as e:
         click.echo(f"error: {e}", err=True)
         sys.exit(2)
+    except (PermissionError, IsADirectoryError, NotADirectoryError, FileNotFoundError, FileExistsError) as e:
+        path = e.filename or ""
+        fix = {PermissionError: "check the permissions or choose another folder",
+               IsADirectoryError: "give a file name, not a folder",
+               NotADirectoryError: "a part of the path is a file, not a folder",
+               FileNotFoundError: "check the path",
+               FileExistsError: "choose another name"}[type(e)]
+        click.echo(f"error: {path}: {e.strerror}; {fix}", err=True)
+        sys.exit(1)
+    except OSError as e:
+        if e.errno == errno.ENOSPC:
+            click.echo(f"error: {e.filename or ''}: no space left on the device; free space or choose "
+                       "another --out", err=True)
+        elif e.errno == errno.EROFS:
+            click.echo(f"error: {e.filename or ''}: read-only file system; choose another --out", err=True)
+        else:
+            click.echo(f"error: {e.filename + ': ' if e.filename else ''}{e.strerror or e}", err=True)
+        sys.exit(1)
+    except MemoryError:
+        click.echo("error: out of memory; make the job smaller (fewer bundles, cells or realizations)", err=True)
+        sys.exit(1)
     sys.exit(rv if isinstance(rv, int) else 0)
 
 

@@ -4,12 +4,14 @@ Sizes on the command line are in m (SI), angles in rad.
 """
 from __future__ import annotations
 
-import json
 import time
 
 import click
 
+from smcflow.cli._options import (PLOT_SUFFIXES, OutputFile, allow_large_option, check_size, json_option,
+                                  quantity, quiet_option, seed_option, write_json)
 from smcflow.errors import InputError
+from smcflow.quantities import check
 
 
 def _parse_shape(spec: str) -> tuple[str, float | None]:
@@ -17,12 +19,18 @@ def _parse_shape(spec: str) -> tuple[str, float | None]:
     if kind == "straight" and not value:
         return kind, None
     if kind in ("curved", "folded", "tape", "disk") and value:
-        try:
-            return kind, float(value)
-        except ValueError:
-            pass
+        return kind, check(f"--shape {kind}", value, "angle" if kind in ("curved", "folded") else "fibre")
     raise InputError(f"--shape: expected straight, curved:ANGLE, folded:ANGLE (rad), tape:WIDTH or "
                      f"disk:DIAMETER (m), got {spec!r}")
+
+
+def _memory_estimate(n: int, length: float, size: float) -> float:
+    """Bytes a stack needs, roughly: ~2 kB per bundle and ~200 B per crossing, with the expected
+    number of crossings of n isotropic segments of length l in a periodic square of side L,
+    n² l² / (π L²) (Buffon's needle)."""
+    import math
+    crossings = n * n * length * length / (math.pi * size * size)
+    return 2e3 * n + 200.0 * crossings
 
 
 def _jsonable(d: dict) -> dict:
@@ -38,26 +46,33 @@ def _jsonable(d: dict) -> dict:
 
 
 @click.command("stack")
-@click.option("--n", "n", type=int, default=600, show_default=True, help="Number of bundles (objects).")
-@click.option("--length", type=float, default=25e-3, show_default=True, help="Bundle length, m.")
-@click.option("--width", type=float, default=1e-3, show_default=True, help="Bundle width, m.")
-@click.option("--thickness", type=float, default=0.1e-3, show_default=True, help="Bundle thickness, m.")
-@click.option("--size", type=float, default=50e-3, show_default=True, help="Side of the periodic square, m.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random generator.")
-@click.option("--gamma", type=float, default=None, help="Orientations uniform on [-GAMMA, GAMMA], rad (default: isotropic).")
+@click.option("--n", "n", type=click.IntRange(1), default=600, show_default=True, help="Number of bundles (objects).")
+@quantity("--length", kind="fibre", default=25e-3, show_default=True, help="Bundle length")
+@quantity("--width", kind="fibre", default=1e-3, show_default=True, help="Bundle width")
+@quantity("--thickness", kind="fibre", default=0.1e-3, show_default=True, help="Bundle thickness")
+@quantity("--size", kind="length", default=50e-3, show_default=True, help="Side of the periodic square")
+@seed_option()
+@quantity("--gamma", kind="angle", low=0.0, high=3.1416, default=None,
+          help="Orientations uniform on [-GAMMA, GAMMA] (default: isotropic)")
 @click.option("--shape", default="straight", show_default=True,
               help="straight | curved:ANGLE | folded:ANGLE (rad) | tape:WIDTH | disk:DIAMETER (m).")
-@click.option("--vtk", "vtk", type=click.Path(dir_okay=False), default=None, help="Write the 3D reconstruction (.vtu or .vtp).")
-@click.option("--plot", type=click.Path(dir_okay=False), default=None, help="Write the N(z) profile plot (.png).")
-@click.option("--json", "as_json", is_flag=True, help="Print the descriptors as one JSON object.")
-def command(n, length, width, thickness, size, seed, gamma, shape, vtk, plot, as_json):
+@click.option("--vtk", "vtk", type=OutputFile(suffixes=(".vtu", ".vtp"), replace=(".vtu", ".vtp")), default=None,
+              help="Write the 3D reconstruction (.vtu or .vtp).")
+@click.option("--plot", type=OutputFile(suffixes=PLOT_SUFFIXES, replace=PLOT_SUFFIXES), default=None,
+              help="Write the N(z) profile plot (.png, .pdf, .svg).")
+@json_option("Write the descriptors as one JSON object to FILE (- for stdout).")
+@quiet_option("No summary lines.")
+@allow_large_option()
+def command(n, length, width, thickness, size, seed, gamma, shape, vtk, plot, json_out, quiet, allow_large):
     """Generate a random planar fibre-bundle stack and its descriptors."""
     import numpy as np
 
     from smcflow import mesostructure as ms
 
-    t0 = time.perf_counter()
     kind, value = _parse_shape(shape)
+    check_size(f"a stack of {n} bundles", _memory_estimate(n, length, size), allow_large,
+               hint="the crossings grow as n² (l/size)²")
+    t0 = time.perf_counter()
     if kind == "straight":
         st = ms.generate_stack(n, length, width, thickness, size, seed=seed, gamma=gamma)
     elif kind in ("curved", "folded"):
@@ -78,9 +93,9 @@ def command(n, length, width, thickness, size, seed, gamma, shape, vtk, plot, as
         ms.plot_layer_profile(st, plot)
         d["plot"] = str(plot)
     d = _jsonable(d)
-    if as_json:
-        click.echo(json.dumps(d))
-    else:
+    if json_out is not None:
+        write_json(d, json_out)
+    if not quiet and json_out != "-":
         theory = d.get("phi_bulky_theory")
         click.echo(f"{d['n']} {kind} objects on {size * 1e3:g} mm: {d['crossings']} crossings, {d['layers']} layers")
         click.echo(f"phi* = {d['phi_bulky']:.4f} (stack height), core {d['phi_bulky_core'] if d['phi_bulky_core'] is None else round(d['phi_bulky_core'], 4)}, "

@@ -1,0 +1,224 @@
+"""The command-line convention of smcflow, defined once (shared option decorators).
+
+Every sub-command uses these, so that a flag means the same everywhere:
+
+``--json FILE``   write the command's JSON document to FILE; ``-`` prints it on stdout. FILE must
+                  be a file path (not a folder) whose parent can be created; an existing file is
+                  replaced only when it is a ``.json`` file (never a record or a scene).
+``--out DIR``     the results folder of a command that writes several files. It must not be a
+                  file, nor lie under one, and must be writable. Files smcflow did not write
+                  there are never deleted or overwritten.
+``--quiet``       no progress bar and no table; errors are still printed.
+quantities        every length, speed, mass, density, viscosity ... option takes a bare number in
+                  SI units or a number with a unit suffix (``6.4mm``, ``95g``, ``0.5mm/s``,
+                  ``1000Pa.s``), and is range-checked by :func:`smcflow.quantities.check`
+                  ("50 looks like millimetres: write 0.05 or 50mm").
+``--seed N``      a whole number ≥ 0.
+``--allow-large`` run although the size estimate (memory, cells) exceeds what this machine has.
+
+A mistake in any of them is one ``error:`` line naming the option and the fix, before any work
+starts (:func:`smcflow.cli.main.main`).
+"""
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from smcflow.errors import InputError
+from smcflow.quantities import QuantityError, check, describe
+
+__all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
+           "seed_option", "allow_large_option", "write_json", "check_size", "available_memory",
+           "PLOT_SUFFIXES"]
+
+#: File types matplotlib writes without extra packages.
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp")
+
+
+class Quantity(click.ParamType):
+    """A physical quantity: bare SI number or number with a unit suffix, range-checked."""
+
+    name = "quantity"
+
+    def __init__(self, kind: str, **limits):
+        self.kind, self.limits = kind, limits
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            return value
+        try:
+            return check("", value, self.kind, **self.limits)
+        except QuantityError as e:
+            self.fail(e.reason, param, ctx)
+
+    def get_metavar(self, param, ctx=None):
+        return "VALUE"
+
+
+def _writable_parent(path: Path) -> str | None:
+    """Why a file or folder cannot be created at ``path`` (None when it can)."""
+    p = path.absolute()
+    for anc in [p, *p.parents]:
+        if anc.exists():
+            if anc != p and not anc.is_dir():
+                return f"{anc} is a file, not a folder"
+            target = anc if anc.is_dir() else anc.parent
+            if not os.access(target, os.W_OK | os.X_OK):
+                return f"{target} is not writable (read-only or no permission)"
+            return None
+    return None
+
+
+class OutputFile(click.ParamType):
+    """An output file: ``-`` (stdout, when ``dash``), else a path that is not a folder, whose parent
+    is (or can be made) a writable folder, with one of ``suffixes`` when given; an existing file is
+    replaced only if it has one of ``replace`` suffixes."""
+
+    name = "file"
+
+    def __init__(self, dash: bool = False, suffixes: tuple[str, ...] = (), replace: tuple[str, ...] | None = None):
+        self.dash, self.suffixes, self.replace = dash, suffixes, replace
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, Path):
+            value = str(value)
+        if self.dash and value == "-":
+            return "-"
+        if value.startswith("-"):
+            self.fail(f"expected a file name{' (or - for stdout)' if self.dash else ''}, got the option "
+                      f"{value!r}; give the file name right after the flag", param, ctx)
+        p = Path(value)
+        if p.is_dir() or value.endswith(("/", os.sep)):
+            self.fail(f"{value} is a folder; give a file name, e.g. {Path(value) / 'out.json'}"
+                      if not self.suffixes else f"{value} is a folder; give a file name", param, ctx)
+        if self.suffixes and p.suffix.lower() not in self.suffixes:
+            self.fail(f"{value}: unknown file type {p.suffix or '(none)'!r}; expected one of "
+                      + ", ".join(self.suffixes), param, ctx)
+        if p.exists() and self.replace is not None and p.suffix.lower() not in self.replace:
+            self.fail(f"{value} exists and is not a {'/'.join(self.replace)} file: smcflow does not overwrite "
+                      "it; give a new file name", param, ctx)
+        why = _writable_parent(p)
+        if why:
+            self.fail(f"cannot write {value}: {why}", param, ctx)
+        return p
+
+    def get_metavar(self, param, ctx=None):
+        return "FILE"
+
+
+class OutputDir(click.ParamType):
+    """A results folder: not a file, not under a file, writable (created when missing)."""
+
+    name = "dir"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, Path):
+            value = str(value)
+        if value.startswith("-"):
+            self.fail(f"expected a folder name, got the option {value!r}", param, ctx)
+        p = Path(value)
+        if p.exists() and not p.is_dir():
+            self.fail(f"{value} is a file; give a folder for the results", param, ctx)
+        why = _writable_parent(p)
+        if why:
+            self.fail(f"cannot write results in {value}: {why}; choose another --out folder", param, ctx)
+        return p
+
+    def get_metavar(self, param, ctx=None):
+        return "DIR"
+
+
+def quantity(*decls: str, kind: str, help: str = "", **kw):
+    """A quantity option of ``kind`` (see :data:`smcflow.quantities.KINDS`); its help text ends with
+    the unit rule ("m, or with a unit (mm, cm, ...)")."""
+    limits = {k: kw.pop(k) for k in ("low", "high", "allow_zero") if k in kw}
+    text = (help.rstrip(".") + ". " if help else "") + f"[{describe(kind)}]"
+    return click.option(*decls, type=Quantity(kind, **limits), help=text, **kw)
+
+
+def json_option(help: str = "Write the JSON document to FILE (- for stdout).", required: bool = False):
+    """``--json FILE`` (``-`` for stdout); the value is passed as ``json_out`` (Path, ``"-"`` or None)."""
+    return click.option("--json", "json_out", type=OutputFile(dash=True, replace=(".json",)),
+                        default=None, required=required, help=help)
+
+
+def out_option(help: str = "Results folder.", required: bool = False, default=None, show_default: bool = False):
+    """``--out DIR``: the results folder, passed as ``out_dir`` (Path or None)."""
+    return click.option("--out", "out_dir", type=OutputDir(), required=required, default=default,
+                        show_default=show_default, help=help)
+
+
+def quiet_option(help: str = "No progress bar and no table."):
+    """``--quiet``, passed as ``quiet``."""
+    return click.option("--quiet", is_flag=True, help=help)
+
+
+def seed_option(default: int = 0, help: str = "Seed of the random generator (a whole number ≥ 0)."):
+    """``--seed N``, N ≥ 0."""
+    return click.option("--seed", type=click.IntRange(0, 2 ** 63 - 1), default=default, show_default=True,
+                        help=help)
+
+
+def allow_large_option():
+    """``--allow-large``: run although the size estimate exceeds the machine."""
+    return click.option("--allow-large", is_flag=True,
+                        help="Run although the memory estimate exceeds the memory available on this machine.")
+
+
+def write_json(doc, target) -> str:
+    """Write ``doc`` as JSON to ``target`` (a path, or ``"-"`` for stdout); returns where it went."""
+    text = json.dumps(doc, indent=2, ensure_ascii=False)
+    if target == "-" or target is None:
+        click.echo(text)
+        return "stdout"
+    p = Path(target)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(text + "\n", encoding="utf-8")
+    return str(p)
+
+
+def available_memory() -> int:
+    """Bytes of memory available to a new job (``MemAvailable`` of /proc/meminfo; elsewhere the
+    physical memory)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 1 << 62
+
+
+def check_size(what: str, estimate_bytes: float, allow: bool, *, hint: str = "") -> None:
+    """Refuse a job whose memory estimate exceeds 80 % of the available memory, unless ``allow``.
+
+    Raises
+    ------
+    InputError
+        With the estimate, the memory available, and the override (``--allow-large``).
+    """
+    avail = available_memory()
+    if allow or estimate_bytes <= 0.8 * avail:
+        return
+    raise InputError(f"{what} needs about {estimate_bytes / 1e9:.3g} GB of memory, this machine has "
+                     f"{avail / 1e9:.3g} GB available{'; ' + hint if hint else ''}; make it smaller, or pass "
+                     "--allow-large to try anyway")
+
+
+def stdout_is_json(json_out) -> bool:
+    """Whether the JSON document goes to stdout (then nothing else may be printed there)."""
+    return json_out == "-"
+
+
+def echo(msg: str, quiet: bool = False, json_out=None) -> None:
+    """A human-readable line: on stdout, or on stderr when the JSON document takes stdout."""
+    if not quiet:
+        click.echo(msg, err=stdout_is_json(json_out) or not sys.stdout)
