@@ -5,26 +5,30 @@ Examples
 Newtonian verification against Stefan's law (charge filling the platens, R constant)::
 
     smcflow squeeze --fidelity resolved --mu 1000 --h0 6e-3 --h-end 2e-3 --R0 0.05 \\
-        --speed 1e-3 --json out.json --plot force.png
+        --speed 1e-3 --out stefan --plot stefan/force.png
 
 Visco-friction charge spreading with a free front (material card)::
 
     smcflow squeeze --fidelity resolved --material smcflow:LF-SMC-30 --h0 6.4e-3 \\
-        --h-end 1.8e-3 --R0 0.05 --speed 5e-4 --no-segregation --json out.json
+        --h-end 1.8e-3 --R0 50mm --speed 0.5mm/s --no-segregation --out lf30
 
-All values in SI units (m, m/s, Pa·s). ``OUT.json`` holds ``gap_m``, ``force_N`` and
+A bare number is in SI units (m, m/s, Pa·s); a unit suffix is accepted (``--R0 50mm``,
+``--speed 1mm/s``). A resolved run writes its OpenFOAM case to ``DIR/case`` under ``--out DIR``
+(or to ``--case``: a new or empty folder, or one an earlier ``smcflow squeeze`` wrote; files
+smcflow did not write are never deleted). ``OUT.json`` (default ``DIR/squeeze.json``) holds ``gap_m``, ``force_N`` and
 ``time_s`` arrays, the reference curve (``reference_force_N``: Stefan's law or Eq. (4.12)
 integrated) and its relative deviation.
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import click
 import numpy as np
 
+from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, check_size,
+                                  json_option, out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
 
 __all__ = ["command", "reference_force", "plot_force_gap", "plot_fields"]
@@ -41,6 +45,39 @@ def _load_card(ref: str):
     if not Path(path).is_file():
         raise InputError(f"--material: material card {ref} not found (expected a TOML file or smcflow:NAME)")
     return MaterialCard.read(path)
+
+
+#: The file that marks a case folder as written by ``smcflow squeeze`` (only such a folder is replaced).
+CASE_MARK = ".smcflow-squeeze-case"
+
+
+def _claim_case(out_dir, case_dir, setup, allow_large: bool) -> Path:
+    """The case folder of a resolved run, checked before anything is written, and locked for this
+    run until the command ends: DIR/case under ``--out DIR``, or ``--case``. A folder that holds
+    files smcflow did not write is refused (never deleted); the size is checked against the machine."""
+    from smcflow.foam.runner import folder_lock
+
+    if out_dir is None and case_dir is None:
+        raise InputError("squeeze --fidelity resolved writes an OpenFOAM case: give --out DIR "
+                         "(the case goes to DIR/case, the results to DIR/squeeze.json)")
+    case = Path(case_dir) if case_dir is not None else Path(out_dir) / "case"
+    if case.exists() and not case.is_dir():
+        raise InputError(f"{case}: is a file; the OpenFOAM case needs a folder")
+    if case.is_dir() and any(case.iterdir()) and not (case / CASE_MARK).is_file():
+        some = ", ".join(sorted(p.name for p in case.iterdir())[:3])
+        raise InputError(f"{case}: the folder holds files smcflow did not write ({some}, ...); smcflow never "
+                         "deletes them: give a new or empty folder" + (" with --case" if case_dir else
+                                                                        " with --out"))
+    cells = setup.n_radial * setup.cells_gap
+    if cells >= 2 ** 31 - 1:
+        raise InputError(f"--cells-gap/--cells-radial: {setup.n_radial} × {setup.cells_gap} = {cells:.3g} cells "
+                         "is beyond what OpenFOAM can index (2³¹); use fewer cells")
+    check_size(f"a squeeze case of {cells:.3g} cells ({setup.n_radial} radial × {setup.cells_gap} across the gap)",
+               2e3 * cells, allow_large, hint="OpenFOAM needs about 2 kB per cell")
+    lock_dir = Path(out_dir) if out_dir is not None else case.parent
+    name = ".smcflow.lock" if out_dir is not None else f".{case.name}.smcflow.lock"
+    click.get_current_context().with_resource(folder_lock(lock_dir, name))
+    return case
 
 
 def reference_force(gap: np.ndarray, *, mu: float, h0: float, R0: float, speed: float,
@@ -151,41 +188,43 @@ def _save_figure(fig, path, dpi) -> Path:
 @click.command("squeeze")
 @click.option("--fidelity", type=click.Choice(["resolved", "analytic"]), default="resolved",
               show_default=True, help="resolved: OpenFOAM (smcSqueezeFoam); analytic: closed form.")
-@click.option("--mu", type=float, default=None, help="Newtonian viscosity, Pa·s (without --material).")
+@quantity("--mu", kind="viscosity", default=None, help="Newtonian viscosity (without --material)")
 @click.option("--material", "material", default=None,
               help="Material card TOML (or smcflow:NAME): visco-friction charge.")
-@click.option("--h0", type=float, required=True, help="Initial gap, m.")
-@click.option("--h-end", "h_end", type=float, required=True, help="Final gap, m.")
-@click.option("--R0", "R0", type=float, required=True, help="Charge radius at h0, m.")
-@click.option("--speed", type=float, required=True, help="Closing speed, m/s.")
+@quantity("--h0", kind="gap", required=True, help="Initial gap")
+@quantity("--h-end", "h_end", kind="gap", required=True, help="Final gap")
+@quantity("--R0", "R0", kind="length", required=True, help="Charge radius at h0")
+@quantity("--speed", kind="speed", required=True, help="Closing speed")
 @click.option("--charge", type=click.Choice(["fill", "spread", "vof"]), default=None,
               help="fill: the charge fills the platens (R = R0); spread: the mesh spreads with "
                    "the charge, free front at its rim (R = R0 √(h0/h)); vof: charge disc inside "
                    "larger platens, front captured with VoF against air (qualitative: its "
                    "contact line lags). Default: fill for a Newtonian run, spread with --material.")
-@click.option("--platen-radius", type=float, default=None,
-              help="Platen radius of a --charge vof run, m (default 1.15 R0 √(h0/h_end)).")
-@click.option("--density", type=float, default=None, help="Charge density, kg/m³ (default card or 1900).")
+@quantity("--platen-radius", kind="length", default=None,
+          help="Platen radius of a --charge vof run (default 1.15 R0 √(h0/h_end))")
+@quantity("--density", kind="density", default=None, help="Charge density (default card or 1900 kg/m³)")
 @click.option("--no-friction", is_flag=True, help="Switch the fibre-network friction off.")
 @click.option("--no-evolution", is_flag=True, help="Freeze the mesostructure (C = 0).")
 @click.option("--no-segregation", is_flag=True, help="No fibre transport with 1 − p_seg.")
-@click.option("--cells-gap", type=int, default=20, show_default=True, help="Cells across the gap.")
-@click.option("--cells-radial", type=int, default=None, help="Cells along the radius.")
-@click.option("--steps", type=int, default=40, show_default=True,
+@click.option("--cells-gap", type=click.IntRange(2), default=20, show_default=True, help="Cells across the gap.")
+@click.option("--cells-radial", type=click.IntRange(1), default=None, help="Cells along the radius.")
+@click.option("--steps", type=click.IntRange(2), default=40, show_default=True,
               help="Time steps over the stroke (fixed Δt; VoF runs adapt Δt to the Courant number).")
-@click.option("--parallel", type=int, default=1, show_default=True, help="MPI ranks.")
-@click.option("--case", "case_dir", type=click.Path(file_okay=False), default="squeeze_case",
-              show_default=True, help="OpenFOAM case folder (kept).")
-@click.option("--json", "json_out", type=click.Path(dir_okay=False), default=None,
-              help="Write gap_m, force_N, time_s and the reference curve here.")
-@click.option("--plot", "plot_out", type=click.Path(dir_okay=False), default=None,
-              help="Force-vs-gap plot (PNG).")
+@click.option("--parallel", type=click.IntRange(1), default=1, show_default=True, help="MPI ranks.")
+@out_option("Results folder of a resolved run: the OpenFOAM case DIR/case and DIR/squeeze.json.")
+@click.option("--case", "case_dir", type=OutputDir(), default=None,
+              help="OpenFOAM case folder instead of DIR/case: a new or empty folder, or one an earlier "
+                   "smcflow squeeze wrote (then replaced); a folder holding other files is refused.")
+@json_option("Write gap_m, force_N, time_s and the reference curve to FILE (- for stdout).")
+@click.option("--plot", "plot_out", type=OutputFile(suffixes=PLOT_SUFFIXES, replace=PLOT_SUFFIXES), default=None,
+              help="Force-vs-gap plot (.png, .pdf, .svg).")
 @click.option("--vtk/--no-vtk", default=False, show_default=True,
               help="Convert the written times to VTK (foamToVTK).")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
+@quiet_option("No progress bar.")
+@allow_large_option()
 def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius, density,
             no_friction, no_evolution, no_segregation, cells_gap, cells_radial, steps, parallel,
-            case_dir, json_out, plot_out, vtk, quiet):
+            out_dir, case_dir, json_out, plot_out, vtk, quiet, allow_large):
     """Squeeze flow of a charge between a fixed and a moving platen (SI units)."""
     from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup
 
@@ -227,10 +266,20 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         out.update({"time_s": ((h0 - gap) / speed).tolist(), "gap_m": gap.tolist(),
                     "force_N": force.tolist()})
         ref_gap, ref_force = gap, force
+        if not quiet:
+            click.echo(f"analytic squeeze: force {force[0]:.6g} N at h0 = {h0:g} m, {force[-1]:.6g} N at "
+                       f"h_end = {h_end:g} m", err=json_out == "-")
     else:
         from smcflow.foam.squeeze import run_squeeze, squeeze_diagnostics
 
-        res = run_squeeze(setup, case_dir, parallel=parallel, progress=not quiet)
+        case_dir = _claim_case(out_dir, case_dir, setup, allow_large)
+        if json_out is None and out_dir is not None:
+            json_out = Path(out_dir) / "squeeze.json"
+        try:
+            res = run_squeeze(setup, case_dir, parallel=parallel, progress=not quiet)
+        finally:
+            if Path(case_dir).is_dir():   # the mark that lets a later run replace this case
+                (Path(case_dir) / CASE_MARK).write_text("written by smcflow squeeze\n")
         ref = reference_force(res.gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
                               card=ref_card, evolution=evolution)
         dev = res.force / ref - 1.0
@@ -257,9 +306,7 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         click.echo(f"resolved squeeze: {len(res.gap)} samples, final force {res.force[-1]:.6g} N; "
                    + (f"max |F/F_ref - 1| for R/h >= 10: {100 * msg:.3f} %" if msg is not None else ""))
     if json_out:
-        Path(json_out).parent.mkdir(parents=True, exist_ok=True)
-        Path(json_out).write_text(json.dumps(out, indent=1))
-        click.echo(f"wrote {json_out}")
+        click.echo(f"wrote {write_json(out, json_out)}", err=json_out == "-")
     if plot_out:
         plot_force_gap(plot_out, np.asarray(out["gap_m"]), np.asarray(out["force_N"]), ref_gap,
                        ref_force, label="closed form" if fidelity == "analytic" else "smcSqueezeFoam",

@@ -5,6 +5,13 @@ Every command writes its output to ``<case>/log.<name>`` (kept). A failed comman
 ``FOAM FATAL ERROR`` / ``FOAM FATAL IO ERROR`` block (or, for a crash without one, the signal
 and the stack trace / last lines of the log). Nothing is deleted on failure.
 
+Children die with their parent, whatever the signal: on Linux every command starts with
+``prctl(PR_SET_PDEATHSIG)`` (serial commands get SIGKILL, ``mpirun`` SIGTERM so that it stops its
+ranks first), so a SIGTERM, SIGKILL or crash of smcflow leaves no solver running and writing. On
+other systems (macOS, BSD) there is no such call: Ctrl-C and SIGTERM still stop the command (its
+process group is signalled), a SIGKILL of smcflow does not. :func:`folder_lock` keeps two runs
+out of one results folder (POSIX ``flock``; not on Windows).
+
 Parallel runs (``parallel=N > 1``) write ``system/decomposeParDict`` (``simple``), run
 ``decomposePar -force``, ``mpirun -np N <solver> -parallel`` (as root with the Open MPI
 variables of :data:`smcflow.foam.toolchain.MPI_ROOT_ENV`), then ``reconstructPar``.
@@ -25,7 +32,89 @@ from smcflow.errors import InputError, OpenFOAMError
 from smcflow.foam.dictionary import decompose_par_dict, read_foam_dict, write_foam_dict
 from smcflow.foam.toolchain import Toolchain, find_toolchain
 
-__all__ = ["RunResult", "run_utility", "run_solver", "fatal_message", "case_end_time"]
+__all__ = ["RunResult", "run_utility", "run_solver", "fatal_message", "case_end_time", "folder_lock",
+           "die_with_parent"]
+
+_PR_SET_PDEATHSIG = 1
+_LIBC = None
+
+
+def _libc():
+    global _LIBC
+    if _LIBC is None:
+        import ctypes
+        import ctypes.util
+        try:
+            _LIBC = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        except OSError:
+            _LIBC = False
+    return _LIBC
+
+
+def die_with_parent(sig: int = signal.SIGKILL):
+    """A ``preexec_fn`` for :class:`subprocess.Popen`: the child gets ``sig`` when its parent dies
+    (Linux ``prctl(PR_SET_PDEATHSIG)``), or None where the system has no such call.
+
+    The parent's pid is taken now, so a parent that died between ``fork`` and ``prctl`` is noticed
+    (the child then exits at once instead of running unattended).
+    """
+    import sys
+    if not sys.platform.startswith("linux"):
+        return None
+    libc = _libc()
+    if not libc:
+        return None
+    parent = os.getpid()
+
+    def preexec():
+        libc.prctl(_PR_SET_PDEATHSIG, int(sig), 0, 0, 0)
+        if os.getppid() != parent:
+            os._exit(1)
+    return preexec
+
+
+class folder_lock:
+    """Exclusive use of a results folder by one smcflow process (context manager).
+
+    The lock is ``flock`` on ``<folder>/.smcflow.lock`` (the file stays; the lock goes with the
+    process, also when it is killed). A second run on the same folder is refused with an
+    :class:`~smcflow.errors.InputError` naming the process that holds it. Where ``fcntl`` is
+    missing (Windows) nothing is locked.
+    """
+
+    def __init__(self, folder: str | Path, name: str = ".smcflow.lock"):
+        self.folder, self.name, self._fh = Path(folder), name, None
+
+    def __enter__(self):
+        try:
+            import fcntl
+        except ImportError:
+            return self
+        self.folder.mkdir(parents=True, exist_ok=True)
+        path = self.folder / self.name
+        fh = open(path, "a+", encoding="utf-8")
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or "another process"
+            fh.close()
+            raise InputError(f"{self.folder}: in use by another smcflow run ({holder}); wait for it to end "
+                             "or give another --out folder") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()}, since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+        fh.flush()
+        self._fh = fh
+        return self
+
+    def __exit__(self, *exc):
+        if self._fh is not None:
+            import fcntl
+            fcntl.flock(self._fh, fcntl.LOCK_UN)
+            self._fh.close()
+            self._fh = None
+        return False
 
 
 @dataclass(frozen=True)
@@ -141,8 +230,11 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
                    leave=False, bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]")
     with open(log, "w") as out:
         try:
+            # mpirun gets SIGTERM when smcflow dies, so that it stops its ranks; others SIGKILL
+            sig = signal.SIGTERM if parallel > 1 else signal.SIGKILL
             proc = subprocess.Popen(list(cmd), cwd=case, env=env, stdout=out,
-                                    stderr=subprocess.STDOUT, start_new_session=True)
+                                    stderr=subprocess.STDOUT, start_new_session=True,
+                                    preexec_fn=die_with_parent(sig))
         except OSError as e:
             if bar is not None:
                 bar.close()
