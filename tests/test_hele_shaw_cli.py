@@ -65,5 +65,7 @@ def test_mould_command_refuses_bad_scenes(tmp_path):
                                                                           "centre = [0.6, 0.05]"))
     p = _smcflow("mould", "--scene", "outside.toml", "--out", "o2", cwd=tmp_path)
     assert p.returncode == 2 and "outside the mould" in p.stderr
-    p = _smcflow("mould", "--final-gap", "7", "--out", "o3", cwd=tmp_path)
+    p = _smcflow("mould", "--final-gap", "7mm", "--out", "o3", cwd=tmp_path)
     assert p.returncode == 2 and "never squeezes" in p.stderr
+    p = _smcflow("mould", "--final-gap", "7", "--out", "o3", cwd=tmp_path)     # the unit rule: 7 m
+    assert p.returncode == 2 and "7 looks like millimetres: write 0.007 or 7mm" in p.stderr

@@ -383,7 +383,8 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
     finally:
         proc.wait(timeout=60)
     state = json.loads((out / "state.json").read_text())
-    assert state["status"] == "running"
+    assert state["status"] == "interrupted"               # Ctrl-C is recorded, with how to resume
+    assert "--resume" in (out / "run.log").read_text()
     last = max(float(d.name) for d in case.glob("[0-9]*") if d.is_dir())
     assert last < 9.0
     s = run_scene(p, out, progress=False, resume=True)

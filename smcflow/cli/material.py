@@ -5,6 +5,8 @@ from pathlib import Path
 
 import click
 
+from smcflow.cli._options import OutputFile, quantity
+
 
 @click.group(name="material")
 def command():
@@ -12,19 +14,20 @@ def command():
 
 
 @command.command(name="from-fit")
-@click.option("--mu", type=float, required=True, help="Viscosity μ, Pa·s.")
-@click.option("--mu0", type=float, required=True, help="Initial friction viscosity μ0#, Pa·s.")
-@click.option("--k0", type=float, required=True, help="Relaxation stiffness k0, Pa.")
-@click.option("--h0", type=float, required=True, help="Thickness at the start of the flow, m.")
-@click.option("--speed", type=float, required=True, help="Closing speed at the start of the flow, m/s.")
-@click.option("--fiber-length", type=float, required=True, help="Fibre length, m.")
-@click.option("--bundle-width", type=float, required=True, help="Bundle width, m.")
-@click.option("--bundle-thickness", type=float, required=True, help="Bundle thickness, m.")
-@click.option("--fiber-fraction", type=float, required=True, help="Fibre volume fraction.")
-@click.option("--density", type=float, required=True, help="Density, kg/m3.")
-@click.option("--alpha", type=float, default=1.0, show_default=True, help="Angular factor.")
+@quantity("--mu", kind="viscosity", required=True, help="Viscosity μ")
+@quantity("--mu0", kind="friction_viscosity", required=True, help="Initial friction viscosity μ0#")
+@quantity("--k0", kind="stress", required=True, help="Relaxation stiffness k0")
+@quantity("--h0", kind="gap", required=True, help="Thickness at the start of the flow")
+@quantity("--speed", kind="speed", required=True, help="Closing speed at the start of the flow")
+@quantity("--fiber-length", kind="fibre", required=True, help="Fibre length")
+@quantity("--bundle-width", kind="fibre", required=True, help="Bundle width")
+@quantity("--bundle-thickness", kind="fibre", required=True, help="Bundle thickness")
+@quantity("--fiber-fraction", kind="fraction", low=1e-6, high=0.999, required=True, help="Fibre volume fraction")
+@quantity("--density", kind="density", required=True, help="Density")
+@quantity("--alpha", kind="fraction", low=1e-3, default=1.0, show_default=True, help="Angular factor")
 @click.option("--name", default="calibrated", show_default=True, help="Material name.")
-@click.option("--out", required=True, type=click.Path(path_type=Path), help="Card to write (TOML).")
+@click.option("--card", "--out", "out", required=True, type=OutputFile(suffixes=(".toml",), replace=(".toml",)),
+              help="Card to write (TOML); --out is its former name.")
 def from_fit(mu, mu0, k0, h0, speed, fiber_length, bundle_width, bundle_thickness, fiber_fraction,
              density, alpha, name, out):
     """Card from μ, μ0#, k0: H·K = μ0#/ε0# (4.14), C = C0 (4.16)."""
@@ -43,6 +46,9 @@ def from_fit(mu, mu0, k0, h0, speed, fiber_length, bundle_width, bundle_thicknes
 def show(card):
     """Print a card and its derived descriptors."""
     from smcflow.rheology import MaterialCard
+    if str(card).startswith("smcflow:"):          # a shipped card, as in scenes and squeeze
+        from smcflow.scenes.scene import shipped_data
+        card = shipped_data(str(card))
     c = MaterialCard.read(card)
     click.echo(Path(card).read_text(encoding="utf-8"))
     click.echo(f"# derived: phi = {c.phi:.4g}, r = {c.r:.4g}, eps_hash = {c.eps_hash:.4g}, "

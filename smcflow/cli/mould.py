@@ -30,20 +30,25 @@ Either a small TOML file (SI units)::
     material = "LF-SMC-30"        # shipped card name or path of a card TOML
     writes = 10
 
-or the command-line options (mm and mm/s, converted to SI here), which build the thesis's plate
-mould by default. ``--out DIR`` receives ``summary.json`` (flow_length_m, charge_volume_m3,
+or the command-line options, which build the thesis's plate mould by default. In the file and on
+the command line a bare number is SI and a unit suffix is accepted (``--final-gap 3mm``,
+``--speed 2mm/s``, ``length = "800mm"``); before issue 16 the options took mm and mm/s, and such a
+bare number is now refused with the fix ("3 looks like millimetres: write 0.003 or 3mm"). ``--out DIR`` receives ``summary.json`` (flow_length_m, charge_volume_m3,
 final_gap_m, mould_width_m, charge_volume_error, seconds, ...), ``force.csv``, the PNG plots and
 the OpenFOAM case with VTK and ``case.foam``.
 """
 from __future__ import annotations
 
 import json
+import math
 import tomllib
 from pathlib import Path
 
 import click
 
+from smcflow.cli._options import OutputDir, quantity, quiet_option
 from smcflow.errors import InputError
+from smcflow.quantities import check, parse_quantity
 
 _TABLES = {
     "mould": {"length", "width", "notch_radius", "notch_centre", "notch_outward", "vertices"},
@@ -53,23 +58,36 @@ _TABLES = {
 }
 
 
+# the kind of each number of the mould TOML (smcflow.quantities: SI or a unit suffix, range-checked)
+_KINDS = {"length": "length", "width": "length", "radius": "length", "notch_radius": "length",
+          "x0": "position", "y0": "position", "ply_thickness": "gap", "final_gap": "gap", "start_gap": "gap",
+          "speed": "speed", "stop_time": "time", "cell_size": "length"}
+
+
 def _number(table: dict, key: str, where: str, default=None, positive: bool = True):
     if key not in table:
         if default is None:
             raise InputError(f"{where}: missing key {key!r}")
         return default
     v = table[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise InputError(f"{where}: {key} must be a number (SI units), got {v!r}")
-    if positive and not v > 0:
-        raise InputError(f"{where}: {key} must be positive, got {v!r}")
-    return float(v)
+    kind = _KINDS.get(key, "number")
+    if not positive:
+        x = parse_quantity(v, kind) if not isinstance(v, bool) else None
+        if x is None or not math.isfinite(x):
+            raise InputError(f"{where}: {key}: expected a finite number, got {v!r}")
+        if x != 0:
+            check(key, abs(x), kind, where=where)
+        return x
+    return check(key, v, kind, where=where)
 
 
 def _material(spec: str):
     from smcflow.rheology import DEFAULT_CARD_NAME, MaterialCard, default_card
     if spec in ("", DEFAULT_CARD_NAME):
         return default_card()
+    if spec.startswith("smcflow:"):               # a shipped card, as in scenes and squeeze
+        from smcflow.scenes.scene import shipped_data
+        return MaterialCard.read(shipped_data(spec))
     p = Path(spec)
     if p.suffix == ".toml" or p.exists():
         return MaterialCard.read(p)
@@ -154,8 +172,11 @@ def scene_from_toml(path: str | Path):
     if "speed_profile" in pt:
         prof = pt["speed_profile"]
         try:
-            times, speeds = zip(*[(float(a), float(b)) for a, b in prof])
-        except (TypeError, ValueError):
+            times, speeds = zip(*[(check("speed_profile time", a, "time", where=wp),
+                                   check("speed_profile speed", b, "speed", where=wp)) for a, b in prof])
+        except (TypeError, ValueError) as e:
+            if isinstance(e, InputError):
+                raise
             raise InputError(f"{wp}: speed_profile must be a list of [time (s), speed (m/s)] pairs") from None
         press = Press.speed_profile(start_gap, final_gap, times, speeds)
     else:
@@ -170,35 +191,40 @@ def scene_from_toml(path: str | Path):
 
 @click.command(name="mould", help=(
     "Fill a planar mould with the gap-averaged (Hele-Shaw) visco-friction solver smcHeleShawFoam. "
-    "Give a scene TOML (--scene, SI units; layout in docs/model_hele_shaw.md and smcflow/cli/mould.py) "
-    "or use the options (mm, mm/s) of the thesis's plate mould (800 x 600 mm, 600 x 200 mm charge). "
+    "Give a scene TOML (--scene; layout in docs/model_hele_shaw.md and smcflow/cli/mould.py) "
+    "or use the options of the thesis's plate mould (800 x 600 mm, 600 x 200 mm charge). A bare number "
+    "is SI; a unit suffix is accepted (--final-gap 3mm, --speed 2mm/s). "
     "--out DIR receives summary.json, force.csv, PNG plots and the OpenFOAM case with VTK/case.foam."))
 @click.option("--scene", "scene_file", type=click.Path(dir_okay=False), default=None,
               help="Mould scene TOML (SI units); overrides the plate-mould options below.")
-@click.option("--final-gap", type=float, default=3.0, show_default=True, help="Final gap, mm.")
-@click.option("--speed", type=float, default=2.0, show_default=True, help="Closing speed, mm/s.")
-@click.option("--plies", type=int, default=3, show_default=True, help="Plies of the 600 x 200 mm charge.")
-@click.option("--ply-thickness", type=float, default=2.0, show_default=True, help="Ply thickness, mm.")
+@quantity("--final-gap", kind="gap", default=3e-3, show_default=True, help="Final gap")
+@quantity("--speed", kind="speed", default=2e-3, show_default=True, help="Closing speed")
+@click.option("--plies", type=click.IntRange(1), default=3, show_default=True, help="Plies of the 600 x 200 mm charge.")
+@quantity("--ply-thickness", kind="gap", default=2e-3, show_default=True, help="Ply thickness")
 @click.option("--no-notch", is_flag=True, help="Plate without the semicircular notch.")
-@click.option("--stop-time", type=float, default=None, help="Stop at this time, s (short shot).")
-@click.option("--cell-size", type=float, default=5.0, show_default=True, help="Mesh cell size, mm.")
+@quantity("--stop-time", kind="time", low=1e-9, default=None, help="Stop at this time (short shot)")
+@quantity("--cell-size", kind="length", default=5e-3, show_default=True, help="Mesh cell size")
 @click.option("--friction", type=click.Choice(["evolving", "linearised", "none"]), default="evolving",
               show_default=True, help="Friction model of the fibrous network.")
 @click.option("--material", default="", help="Material card TOML or shipped name (default LF-SMC-30).")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True, help="Output folder.")
+@click.option("--out", "out_dir", type=OutputDir(), required=True, help="Output folder.")
 @click.option("--no-vtk", is_flag=True, help="Skip foamToVTK and case.foam.")
-@click.option("--no-progress", is_flag=True, help="No progress bar.")
+@click.option("--no-progress", is_flag=True, help="No progress bar (same as --quiet).")
+@quiet_option("No progress bar.")
 def command(scene_file, final_gap, speed, plies, ply_thickness, no_notch, stop_time, cell_size, friction,
-            material, out_dir, no_vtk, no_progress):
+            material, out_dir, no_vtk, no_progress, quiet):
     from smcflow.foam.hele_shaw import plate_mould_scene, run
 
     if scene_file:
         scene = scene_from_toml(scene_file)
     else:
-        scene = plate_mould_scene(final_gap=final_gap * 1e-3, speed=speed * 1e-3, cell_size=cell_size * 1e-3,
-                                  plies=plies, ply_thickness=ply_thickness * 1e-3, notch=not no_notch,
+        scene = plate_mould_scene(final_gap=final_gap, speed=speed, cell_size=cell_size,
+                                  plies=plies, ply_thickness=ply_thickness, notch=not no_notch,
                                   material=_material(material), stop_time=stop_time, friction=friction)
-    res = run(scene, out_dir, progress=not no_progress, vtk=not no_vtk)
+    from smcflow.foam.runner import folder_lock
+
+    with folder_lock(out_dir):
+        res = run(scene, out_dir, progress=not (no_progress or quiet), vtk=not no_vtk)
     s = res.summary
     click.echo(json.dumps({k: s[k] for k in ("flow_length_m", "flow_length_mass_conservation_m",
                                              "charge_volume_m3", "charge_volume_error", "final_gap_m",

@@ -5,13 +5,14 @@ import json
 
 import click
 
+from smcflow.cli._options import json_option, out_option, quiet_option, write_json
 from smcflow.scenes.fidelity import choose_fidelity
 
 
 @click.command("run")
 @click.argument("scene_file", type=click.Path(dir_okay=False))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
-              help="Results folder (default: the scene's [outputs] dir, else results/<scene name>).")
+@out_option("Results folder (default: the scene's [outputs] dir, else results/<scene name>). Files "
+            "smcflow did not write there are never overwritten; one run at a time per folder.")
 @click.option("--fidelity", type=click.Choice(["auto", "analytic", "hele-shaw", "resolved"]), default=None,
               help="Override the scene's [fidelity] level.")
 @click.option("--resume", is_flag=True, help="Continue an interrupted run from its last write time.")
@@ -20,8 +21,9 @@ from smcflow.scenes.fidelity import choose_fidelity
               help="Run the scene's [ensemble] (realizations/sweep) instead of one run.")
 @click.option("--scheduler", default=None, help="Dask scheduler address for --ensemble (default: local processes).")
 @click.option("--dry-run", is_flag=True, help="Validate, choose the model, say why, and stop.")
-@click.option("--quiet", is_flag=True, help="No progress output.")
-def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, scheduler, dry_run, quiet):
+@json_option("Write the run's summary (or the dry run's choice) as JSON to FILE (- for stdout).")
+@quiet_option("No progress output.")
+def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, scheduler, dry_run, json_out, quiet):
     """Run SCENE_FILE: calibrate, describe the mesostructure, choose the model, solve, post-process."""
     from pathlib import Path
 
@@ -30,7 +32,11 @@ def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, schedule
     scene = load_scene(scene_file)
     if dry_run:
         choice = choose_fidelity(scene, fidelity)
-        click.echo(json.dumps({"scene": scene.name, **choice.as_dict()}, indent=2, ensure_ascii=False))
+        doc = {"scene": scene.name, **choice.as_dict()}
+        if json_out is not None:
+            write_json(doc, json_out)
+        if json_out != "-":
+            click.echo(json.dumps(doc, indent=2, ensure_ascii=False))
         return
     out = Path(out_dir) if out_dir else (scene.outputs.dir or Path("results") / scene.name)
     if ensemble:
@@ -47,9 +53,16 @@ def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, schedule
             summary = run_ensemble(scene, out, executor=ex, progress=not quiet)
         finally:
             ex.close()
-        click.echo(json.dumps({k: summary[k] for k in ("scene", "executor", "members", "bands", "seconds")}, indent=2))
+        if json_out is not None:
+            write_json(summary, json_out)
+        if json_out != "-":
+            click.echo(json.dumps({k: summary[k] for k in ("scene", "executor", "members", "bands", "seconds")},
+                                  indent=2))
         return
     summary = run_scene(scene, out, resume=resume, post_only=post_only, progress=not quiet, level=fidelity)
-    click.echo(json.dumps({k: summary[k] for k in ("scene", "fidelity_used", "fidelity_reason", "max_force_N",
-                                                   "final_gap_m", "seconds")}, indent=2, ensure_ascii=False))
+    if json_out is not None:
+        write_json(summary, json_out)
+    if json_out != "-":
+        click.echo(json.dumps({k: summary[k] for k in ("scene", "fidelity_used", "fidelity_reason", "max_force_N",
+                                                       "final_gap_m", "seconds")}, indent=2, ensure_ascii=False))
     click.echo(f"results: {out}/summary.json", err=True)

@@ -8,7 +8,6 @@ part is kept and merged, then :func:`smcflow.foam.hele_shaw.post_process` runs a
 """
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -77,14 +76,15 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         mesh = plane_mesh(ms.mould, ms.cell_size)
         volume0 = float(hs.read_field(case, "0", "alpha", mesh.n_cells).sum()) * ms.press.start_gap * mesh.dx ** 2
         hist = case / "postProcessing" / "heleShaw" / "history.dat"
-        first = None
-        if hist.is_file():
-            first = case / "postProcessing" / "heleShaw" / f"history_until_{done[-1]}.dat"
-            shutil.copyfile(hist, first)
-        update_foam_dict(case / "system" / "controlDict", {"startFrom": "latestTime"})
-        run_solver(case, hs.SOLVER, parallel=1, progress=progress, end_time=ms.end_time, toolchain=tc)
-        if first is not None:
-            _merge_history(first, hist, float(done[-1]))
+        if last >= ms.end_time * (1 - 1e-9):
+            # interrupted after the solver (e.g. in foamToVTK): its history is complete, do not rerun
+            log("hele-shaw: the solver had reached the end time; post-processing again")
+        else:
+            before = _history_before(hist, last)
+            update_foam_dict(case / "system" / "controlDict", {"startFrom": "latestTime"})
+            run_solver(case, hs.SOLVER, parallel=1, progress=progress, end_time=ms.end_time, toolchain=tc)
+            if before is not None:
+                _merge_history(before, hist, last)
         res = hs.post_process(ms, case, mesh, volume0, hdir, vtk=scene.outputs.vtk, plots=False, toolchain=tc)
     else:
         res = hs.run(ms, hdir, progress=progress, vtk=scene.outputs.vtk, plots=False, toolchain=tc)
@@ -114,6 +114,8 @@ def _rows(path: Path) -> np.ndarray:
     """Complete numeric rows of a history file (a killed run may leave a truncated last line)."""
     rows = [ln.split() for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     n = max((len(r) for r in rows), default=0)
+    if n == 0:                      # an empty history (a restart that wrote nothing yet)
+        return np.zeros((0, 0))
     good = []
     for r in rows:
         if len(r) == n:
@@ -124,12 +126,50 @@ def _rows(path: Path) -> np.ndarray:
     return np.array(good, float).reshape(-1, n)
 
 
+def _header(path: Path) -> str:
+    return "".join(ln for ln in path.read_text().splitlines(keepends=True) if ln.startswith("#")) \
+        if path.is_file() else ""
+
+
+def _join(a: np.ndarray, b: np.ndarray, t_split: float) -> np.ndarray:
+    """Rows of ``a`` up to ``t_split``, then rows of ``b`` after it (either may be empty)."""
+    tol = t_split * (1 + 1e-12)
+    parts = [x for x in (a[a[:, 0] <= tol] if a.size else a, b[b[:, 0] > tol] if b.size else b) if x.size]
+    if not parts:
+        return np.zeros((0, 0))
+    n = max(p.shape[1] for p in parts)
+    return np.vstack([p for p in parts if p.shape[1] == n])
+
+
+def _write_rows(path: Path, header: str, rows: np.ndarray) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(header + "\n".join(" ".join(f"{v:.12g}" for v in row) for row in rows) + "\n")
+    tmp.replace(path)   # atomic: an interruption leaves the old file or the new one, never half of it
+
+
+def _history_before(hist: Path, t_restart: float) -> Path | None:
+    """The solver's history up to a restart time, accumulated over every earlier part of the run in
+    ``history_before_resume.dat`` (the solver starts ``history.dat`` anew on each restart). A part
+    that left an empty or shorter ``history.dat`` never replaces rows already kept."""
+    before = hist.with_name("history_before_resume.dat")
+    kept = _rows(before) if before.is_file() else np.zeros((0, 0))
+    cur = _rows(hist) if hist.is_file() else np.zeros((0, 0))
+    if not kept.size and not cur.size:
+        return None
+    if cur.size and kept.size and kept.shape[1] == cur.shape[1]:
+        rows = np.vstack([kept[kept[:, 0] < cur[0, 0] * (1 - 1e-12)], cur])
+    else:
+        rows = cur if cur.size else kept
+    rows = rows[rows[:, 0] <= t_restart * (1 + 1e-12)] if rows.size else rows
+    _write_rows(before, _header(before) or _header(hist), rows)
+    return before
+
+
 def _merge_history(first: Path, hist: Path, t_restart: float) -> None:
     """History of the first part up to the restart time, then the resumed part."""
-    a, b = _rows(first), _rows(hist)
-    header = "".join(ln for ln in first.read_text().splitlines(keepends=True) if ln.startswith("#"))
-    merged = np.vstack([a[a[:, 0] <= t_restart * (1 + 1e-12)], b[b[:, 0] > t_restart * (1 + 1e-12)]])
-    hist.write_text(header + "\n".join(" ".join(f"{v:.12g}" for v in row) for row in merged) + "\n")
+    a, b = _rows(first), _rows(hist) if hist.is_file() else np.zeros((0, 0))
+    merged = _join(a, b, t_restart)
+    _write_rows(hist, _header(first) or _header(hist), merged)
 
 
 def _front_history(scene, ms, case: Path, mesh) -> list[tuple[float, float]]:

@@ -80,9 +80,15 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
 
-        log(f"resolved: resuming from the last write time t = {done[-1]:g} s")
-        update_foam_dict(case / "system" / "controlDict", {"startFrom": "latestTime"})
-        run_solver(case, sq.SOLVER, parallel=scene.numerics.parallel, progress=progress, toolchain=tc)
+        from smcflow.foam.runner import case_end_time
+
+        if last >= case_end_time(case)[1] * (1 - 1e-9):
+            # interrupted after the solver (e.g. in foamToVTK): nothing to solve again
+            log("resolved: the solver had reached the end time; post-processing again")
+        else:
+            log(f"resolved: resuming from the last write time t = {done[-1]:g} s")
+            update_foam_dict(case / "system" / "controlDict", {"startFrom": "latestTime"})
+            run_solver(case, sq.SOLVER, parallel=scene.numerics.parallel, progress=progress, toolchain=tc)
         res = sq.read_squeeze_result(setup, case)
     else:
         res = sq.run_squeeze(setup, case, parallel=scene.numerics.parallel, progress=progress, toolchain=tc)

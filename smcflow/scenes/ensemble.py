@@ -273,6 +273,30 @@ def force_bands(curves: Sequence[tuple[np.ndarray, np.ndarray]], n_grid: int = 2
     return Bands(grid, F.mean(axis=0), std, F.min(axis=0), F.max(axis=0), len(F))
 
 
+_ENSEMBLE_NAMES = ("material.toml", "ensemble.json", "ensemble_bands.csv", "plots")
+
+
+def _claim_ensemble_folder(out: Path, scene: Scene) -> None:
+    """Refuse a folder where a file the ensemble writes exists but is not smcflow's (no
+    ``ensemble.json`` of an earlier ensemble there); then mark the folder as an ensemble's."""
+    from smcflow.scenes.pipeline import check_results_folder
+
+    marker = out / "ensemble.json"
+    ours = False
+    if marker.is_file():
+        try:
+            ours = isinstance(json.loads(marker.read_text(encoding="utf-8")), dict)
+        except (ValueError, UnicodeDecodeError):
+            ours = False
+        if not ours:
+            raise InputError(f"{marker}: not written by smcflow; smcflow never overwrites it: give another --out")
+    if not ours:
+        check_results_folder(out, scene, written=_ENSEMBLE_NAMES)
+    out.mkdir(parents=True, exist_ok=True)
+    if not ours:
+        marker.write_text(json.dumps({"scene": scene.name, "status": "running"}, indent=2))
+
+
 def run_ensemble(scene: Scene | str | Path, out_dir: str | Path, *, executor: Executor | None = None,
                  standard_errors: dict | None = None, progress: bool = True) -> dict:
     """Run a scene's ensemble and aggregate it.
@@ -301,7 +325,7 @@ def run_ensemble(scene: Scene | str | Path, out_dir: str | Path, *, executor: Ex
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    _claim_ensemble_folder(out, scene)
     members = ensemble_members(scene, out, standard_errors=standard_errors)
     own = executor is None
     if own:

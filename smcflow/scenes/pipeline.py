@@ -37,7 +37,7 @@ from smcflow.scenes.material import resolve_material
 from smcflow.scenes.postprocess import write_plots
 from smcflow.scenes.scene import Scene, load_scene
 
-__all__ = ["run_scene", "solve_level", "LEVELS"]
+__all__ = ["run_scene", "solve_level", "LEVELS", "scene_hash", "check_results_folder", "OWN_NAMES"]
 
 LEVELS = ("analytic", "hele-shaw", "resolved")
 STATE_JSON = "state.json"
@@ -129,14 +129,82 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     out = Path(out_dir)
+    choice = None
     if not post_only:
         # an explicit level that does not fit the scene fails here, before anything is written
         choice = choose_fidelity(scene, level)
+    check_results_folder(out, scene, written=OWN_NAMES)
+    from smcflow.foam.runner import folder_lock
+
+    with folder_lock(out):
+        return _run_locked(scene, out, choice, resume=resume, post_only=post_only, progress=progress,
+                           level=level)
+
+
+#: What smcflow writes at the top of a results folder; anything else there is the user's.
+OWN_NAMES = ("summary.json", "force.csv", "level.json", "plots", "vtk", "case", "material.toml", "scene.toml",
+             "run.log", STATE_JSON, "calibration.json", "hele-shaw", "resolved", ".smcflow.lock")
+
+
+def scene_hash(scene: Scene) -> str:
+    """SHA-256 of what a scene says: its TOML data with sorted keys (comments and layout do not
+    count), or the validated object for a scene built in code. A resumed run must have the same."""
+    import hashlib
+    import tomllib
+
+    if scene.source is not None and Path(scene.source).is_file():
+        data = tomllib.loads(Path(scene.source).read_text(encoding="utf-8"))
+        text = json.dumps(data, sort_keys=True, default=str)
+    else:
+        text = repr(scene)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def check_results_folder(out: Path, scene: Scene | None, written=OWN_NAMES) -> None:
+    """Refuse a results folder where a file smcflow would write exists but is not smcflow's.
+
+    A folder is smcflow's when it holds the ``state.json`` of an earlier run; otherwise any of the
+    names ``written`` found there belongs to the user (e.g. ``--out .`` next to a hand-written
+    ``material.toml``) and is never overwritten. The scene file itself may be there.
+    """
+    if not out.is_dir():
+        if out.exists():
+            raise InputError(f"{out}: is a file; --out needs a folder for the results")
+        return
+    st = out / STATE_JSON
+    if st.is_file():
+        try:
+            if "status" in json.loads(st.read_text(encoding="utf-8")):
+                return
+        except (ValueError, UnicodeDecodeError):
+            pass
+        raise InputError(f"{st}: not a state file of smcflow; smcflow never overwrites it: give another --out folder")
+    for name in written:
+        p = out / name
+        if not (p.exists() or p.is_symlink()):
+            continue
+        if scene is not None and scene.source is not None and p.resolve() == Path(scene.source).resolve():
+            continue
+        raise InputError(f"{p}: exists and was not written by smcflow (there is no {STATE_JSON} of an earlier run "
+                         f"in {out}); smcflow never overwrites it: give another --out folder, e.g. "
+                         f"{out / 'results'}")
+
+
+def _run_locked(scene: Scene, out: Path, choice, *, resume: bool, post_only: bool, progress: bool,
+                level: str | None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     log = _Log(out / "run.log", progress)
     t_start = time.perf_counter()
     state_path = out / STATE_JSON
     state = json.loads(state_path.read_text()) if state_path.is_file() else {}
+    digest = scene_hash(scene)
+    if (resume or post_only) and state and state.get("scene_sha256", digest) != digest:
+        raise InputError(f"{out}: holds a run of another scene (scene hash {state['scene_sha256'][:12]}, this "
+                         f"scene {digest[:12]}); --resume and --post-only continue the same scene only: give "
+                         "another --out, or run without --resume to start this scene over")
+    if resume and state and choice is not None and state.get("level") not in (None, choice.level):
+        raise InputError(f"{out}: the interrupted run used fidelity {state['level']}, this one would use "
+                         f"{choice.level}; resume with --fidelity {state['level']}, or run without --resume")
 
     if post_only:
         if state.get("status") != "complete":
@@ -162,7 +230,10 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     else:
         rm = resolve_material(scene.material, speed=scene.press.speed, log=log)
         card = rm.card
-        card.write(out / "material.toml")
+        if scene.material.card is not None and Path(scene.material.card).resolve() == (out / "material.toml").resolve():
+            log(f"material: the scene's card is {out / 'material.toml'} itself; left as it is")
+        else:
+            card.write(out / "material.toml")
         mat = {"origin": rm.origin, "standard_errors": rm.standard_errors}
         if rm.calibration is not None:
             (out / "calibration.json").write_text(json.dumps(rm.calibration, indent=2, default=_json_default))
@@ -172,18 +243,31 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     # 3. model choice (made above)
     log(f"fidelity: {choice.level}: {choice.reason}")
     state = {"status": "running", "level": choice.level, "requested": level or scene.fidelity,
-             "choice": choice.as_dict(), "material": mat,
+             "choice": choice.as_dict(), "material": mat, "scene_sha256": digest,
              "descriptors": desc.as_dict(), "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
-    state_path.write_text(json.dumps(state, indent=2, default=_json_default))
+    _write_state(state_path, state)
     # 4. solve
     t0 = time.perf_counter()
-    res = solve_level(choice.level, scene, card, out, resume=resume, progress=progress, log=log)
+    try:
+        res = solve_level(choice.level, scene, card, out, resume=resume, progress=progress, log=log)
+    except KeyboardInterrupt:
+        state.update(status="interrupted", interrupted=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
+        _write_state(state_path, state)
+        log(f"interrupted; continue with: smcflow run {scene.source or 'SCENE.toml'} --out {out} --resume")
+        raise
     seconds = time.perf_counter() - t0
     write_level(out, res)
     state.update(status="complete", seconds_solve=seconds)
-    state_path.write_text(json.dumps(state, indent=2, default=_json_default))
+    _write_state(state_path, state)
     log(f"solved in {seconds:.2f} s: max force {float(np.max(res.force)):.6g} N")
     return _finish(out, scene, state, res, log, seconds, t_start)
+
+
+def _write_state(path: Path, state: dict) -> None:
+    """Write ``state.json`` atomically (an interruption leaves the old or the new state, never half)."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(state, indent=2, default=_json_default))
+    tmp.replace(path)
 
 
 def _check_masses(scene: Scene, card: MaterialCard, tol: float = 0.05) -> None:
