@@ -143,7 +143,7 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
 
 #: What smcflow writes at the top of a results folder; anything else there is the user's.
 OWN_NAMES = ("summary.json", "force.csv", "level.json", "plots", "vtk", "case", "material.toml", "scene.toml",
-             "run.log", STATE_JSON, "calibration.json", "hele-shaw", "resolved", ".smcflow.lock")
+             "run.log", STATE_JSON, "calibration.json", "hele-shaw", "resolved")
 
 
 def scene_hash(scene: Scene) -> str:
@@ -165,7 +165,8 @@ def check_results_folder(out: Path, scene: Scene | None, written=OWN_NAMES) -> N
 
     A folder is smcflow's when it holds the ``state.json`` of an earlier run; otherwise any of the
     names ``written`` found there belongs to the user (e.g. ``--out .`` next to a hand-written
-    ``material.toml``) and is never overwritten. The scene file itself may be there.
+    ``material.toml``) and is never overwritten. The scene file and its material card may be there
+    (they are read, not written).
     """
     if not out.is_dir():
         if out.exists():
@@ -183,8 +184,9 @@ def check_results_folder(out: Path, scene: Scene | None, written=OWN_NAMES) -> N
         p = out / name
         if not (p.exists() or p.is_symlink()):
             continue
-        if scene is not None and scene.source is not None and p.resolve() == Path(scene.source).resolve():
-            continue
+        inputs = [] if scene is None else [q for q in (scene.source, scene.material.card) if q is not None]
+        if any(p.resolve() == Path(q).resolve() for q in inputs):
+            continue          # the scene's own file or card: read, never written (see _run_locked)
         raise InputError(f"{p}: exists and was not written by smcflow (there is no {STATE_JSON} of an earlier run "
                          f"in {out}); smcflow never overwrites it: give another --out folder, e.g. "
                          f"{out / 'results'}")

@@ -1,0 +1,211 @@
+"""Nothing lost (issue 16): smcflow never deletes or overwrites what it did not write, a resumed run is
+the same scene, every interruption point resumes, one run per results folder, no orphaned child."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from smcflow.errors import InputError
+from smcflow.scenes import run_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = dict(os.environ, PYTHONPATH=str(ROOT))
+
+SCENE = """
+[mould]
+shape = "disc"
+radius = 0.15
+
+[[charge]]
+shape = "disc"
+radius = 0.05
+plies = 3
+ply_thickness = 2e-3
+
+[press]
+speed = {speed}
+final_gap = 2e-3
+
+[material]
+card = "{card}"
+segregation = false
+
+[fidelity]
+level = "analytic"
+
+[outputs]
+vtk = false
+plots = false
+"""
+
+
+def _scene(folder: Path, speed="1e-3", card="smcflow:LF-SMC-30", name="scene.toml") -> Path:
+    p = folder / name
+    p.write_text(textwrap.dedent(SCENE.format(speed=speed, card=card)))
+    return p
+
+
+def _smcflow(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "smcflow.cli.main", *map(str, args)], cwd=cwd, env=ENV,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_resume_refuses_another_scene(tmp_path):
+    out = tmp_path / "run"
+    run_scene(_scene(tmp_path), out, progress=False)
+    state = json.loads((out / "state.json").read_text())
+    state["status"] = "interrupted"                       # as if stopped before the end
+    (out / "state.json").write_text(json.dumps(state))
+    edited = _scene(tmp_path, speed="2e-3", name="edited.toml")
+    with pytest.raises(InputError, match="holds a run of another scene"):
+        run_scene(edited, out, progress=False, resume=True)
+    with pytest.raises(InputError, match="another scene"):
+        run_scene(edited, out, progress=False, post_only=True)
+    # a comment does not make another scene
+    same = tmp_path / "commented.toml"
+    same.write_text("# a comment\n" + _scene(tmp_path).read_text())
+    assert run_scene(same, out, progress=False, resume=True)["max_force_N"] > 0
+
+
+def test_out_dot_keeps_the_users_own_files(tmp_path):
+    from smcflow.scenes.scene import shipped_data
+
+    card_text = "# my own card, with my comments\n" + shipped_data("smcflow:LF-SMC-30").read_text()
+    (tmp_path / "material.toml").write_text(card_text)
+    _scene(tmp_path, card="material.toml")
+    p = _smcflow("run", "scene.toml", "--out", ".", "--quiet", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "material.toml").read_text() == card_text        # read, never rewritten
+    assert (tmp_path / "summary.json").is_file()
+    # a file of the user's with a name smcflow writes, in a folder of no earlier run: refused, untouched
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "force.csv").write_text("my measurements\n")
+    p = _smcflow("run", tmp_path / "scene.toml", "--out", other, cwd=tmp_path)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert [ln for ln in p.stderr.splitlines() if ln.startswith("error:")] == [p.stderr.splitlines()[0]]
+    assert "force.csv: exists and was not written by smcflow" in p.stderr
+    assert (other / "force.csv").read_text() == "my measurements\n" and sorted(os.listdir(other)) == ["force.csv"]
+
+
+def test_one_run_per_results_folder(tmp_path):
+    from smcflow.foam.runner import folder_lock
+
+    out = tmp_path / "run"
+    with folder_lock(out):
+        p = _smcflow("run", _scene(tmp_path), "--out", out, cwd=tmp_path)
+        assert p.returncode == 2 and "in use by another smcflow run (pid" in p.stderr
+        with pytest.raises(InputError, match="in use by another smcflow run"):
+            with folder_lock(out):
+                pass
+    with folder_lock(out):                                 # released with its holder
+        pass
+
+
+def test_squeeze_never_deletes_a_folder_it_did_not_write(tmp_path):
+    case = tmp_path / "mine"
+    case.mkdir()
+    (case / "notes.txt").write_text("keep me")
+    args = ("squeeze", "--mu", "1000", "--h0", "6mm", "--h-end", "2mm", "--R0", "50mm", "--speed", "1mm/s")
+    p = _smcflow(*args, "--case", case, cwd=tmp_path)
+    assert p.returncode == 2 and "holds files smcflow did not write (notes.txt" in p.stderr
+    assert sorted(os.listdir(case)) == ["notes.txt"]
+    p = _smcflow(*args, cwd=tmp_path)                      # no default ./squeeze_case any more
+    assert p.returncode == 2 and "give --out DIR" in p.stderr and os.listdir(tmp_path) == ["mine"]
+
+
+CHILD = """
+import subprocess, sys, time
+from smcflow.foam.runner import die_with_parent
+p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"], preexec_fn=die_with_parent(),
+                     start_new_session=True)
+print(p.pid, flush=True)
+time.sleep(120)
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux only")
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_children_die_with_their_parent(sig):
+    parent = subprocess.Popen([sys.executable, "-c", CHILD], env=ENV, stdout=subprocess.PIPE, text=True)
+    child = int(parent.stdout.readline())
+    assert _alive(child)
+    parent.send_signal(sig)
+    parent.wait(10)
+    t0 = time.time()
+    while _alive(child) and time.time() - t0 < 10:
+        time.sleep(0.05)
+    assert not _alive(child), "the child outlived its parent"
+
+
+HS_SCENE = """
+[mould]
+shape = "disc"
+radius = 0.12
+
+[[charge]]
+shape = "disc"
+radius = 0.05
+plies = 3
+ply_thickness = 2.1333e-3
+
+[press]
+speed = 0.5e-3
+final_gap = 1.8e-3
+
+[material]
+card = "smcflow:LF-SMC-30"
+segregation = false
+
+[fidelity]
+level = "hele-shaw"
+
+[numerics]
+cell_size = 5e-3
+write_interval = 0.5
+"""
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+def test_ctrl_c_in_foam_to_vtk_resumes_and_keeps_the_history(tmp_path):
+    """Interrupted after the solver, while foamToVTK converts: --resume (twice) post-processes again,
+    never reruns the solver and never replaces the force history with an empty one."""
+    p = tmp_path / "hs.toml"
+    p.write_text(textwrap.dedent(HS_SCENE))
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "smcflow.cli.main", "run", str(p), "--out", str(out), "--quiet"],
+                            env=ENV, stderr=subprocess.PIPE, text=True)
+    log = out / "hele-shaw" / "case" / "log.foamToVTK"
+    t0 = time.time()
+    while not log.is_file() and proc.poll() is None and time.time() - t0 < 300:
+        time.sleep(0.02)
+    if proc.poll() is not None:
+        pytest.fail("the run ended before foamToVTK started")
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 130 and "Traceback" not in err and "--resume" in err
+    assert json.loads((out / "state.json").read_text())["status"] == "interrupted"
+    hist = out / "hele-shaw" / "case" / "postProcessing" / "heleShaw" / "history.dat"
+    rows = len(hist.read_text().splitlines())
+    for _ in range(2):
+        s = run_scene(p, out, progress=False, resume=True)
+        assert len(hist.read_text().splitlines()) == rows
+    assert "the solver had reached the end time" in (out / "run.log").read_text()
+    ref = run_scene(p, tmp_path / "ref", progress=False)
+    assert s["max_force_N"] == pytest.approx(ref["max_force_N"], rel=1e-9)
