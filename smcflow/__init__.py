@@ -1,6 +1,6 @@
 """smcflow: statistical-mechanics visco-friction modelling of SMC compression moulding.
 
-Layers (DESIGN.md §2): ``geometry`` and ``mesostructure`` (Ch. 2), ``compaction`` and
+Layers (docs/design.md §2): ``geometry`` and ``mesostructure`` (Ch. 2), ``compaction`` and
 ``statmech`` (Ch. 3), ``rheology`` and ``calibration`` (Ch. 4–5), ``foam`` (OpenFOAM),
 ``scenes`` (user-facing scene files), ``cli`` (the ``smcflow`` command).
 """

@@ -1,6 +1,6 @@
 """The named errors of smcflow.
 
-Every message says what was expected, what came, and what to do (DESIGN.md §5.6).
+Every message says what was expected, what came, and what to do (docs/design.md §5.6).
 """
 from __future__ import annotations
 

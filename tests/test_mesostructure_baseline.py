@@ -15,7 +15,16 @@ import pytest
 
 from smcflow.mesostructure import stack_bundles
 
+import os
+
 BASELINE = Path(__file__).resolve().parents[2] / "shared" / "baselines" / "thesis_appendix_I.py"
+
+# The thesis's listing is reference material kept beside the repository (../shared), not in it: a
+# fresh clone skips these tests with the reason; in CI (CI set) the listing must be there and they run.
+pytestmark = pytest.mark.skipif(
+    not BASELINE.is_file() and not os.environ.get("CI"),
+    reason=f"the thesis's Appendix I listing is not at {BASELINE} (reference material outside the "
+           "repository; CI provides it)")
 
 # runs the unmodified baseline source up to its mesh step and saves its crossing table
 _RUN_STACKING = r'''

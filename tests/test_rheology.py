@@ -169,7 +169,7 @@ def test_tables_4_8_and_4_9_from_table_means(key):
 
 
 def test_lf_smc_30_check_values():
-    # DESIGN §3: Table 4.2 means give C0 ≈ 0.79 and k0/(η0K) ≈ 0.34 (Tables 4.8/4.9: 0.80, 0.35)
+    # docs/design.md §3: Table 4.2 means give C0 ≈ 0.79 and k0/(η0K) ≈ 0.34 (Tables 4.8/4.9: 0.80, 0.35)
     card = card_from_fit("LF-SMC-30", 1310, 21.7e6, 1300e3, 6.4e-3, 0.5e-3, density=1860, **LF)
     assert card.C == pytest.approx(0.79, abs=0.005)
     assert relaxation_ratio(21.7e6, 1300e3, 0.5 / 6.4, card.phi, card.r) == pytest.approx(0.34, abs=0.005)

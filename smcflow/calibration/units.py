@@ -1,4 +1,4 @@
-"""Units found in testing-machine exports, and their factors to SI (the I/O boundary, DESIGN §5.5).
+"""Units found in testing-machine exports, and their factors to SI (the I/O boundary, docs/design.md §5.5).
 
 Accepted spellings are those Instron Bluehill, Shimadzu Trapezium X and Zwick/testXpert-style
 localized exports write: ``(sec)``, ``s``, ``[s]``, ``mm``, ``(kN)``, ``kgf``, ``lbf``, ``µm`` ...

@@ -1,6 +1,6 @@
 """Mesoscale compaction: beam FE between overlap nodes with unilateral contacts (thesis §3.2–3.4).
 
-See DESIGN.md §2–3: beam elements (3.41)–(3.43), mesh and constraints (3.15)–(3.17), the exact
+See docs/design.md §2–3: beam elements (3.41)–(3.43), mesh and constraints (3.15)–(3.17), the exact
 event-driven path (3.20)–(3.26) with contact release, VTK export.
 """
 from smcflow.compaction.beam import (MODELS, BeamModel, bundle_stiffness, cantilever_flexibility,

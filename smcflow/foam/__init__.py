@@ -1,4 +1,4 @@
-"""OpenFOAM layer (DESIGN.md §2, §4): toolchain discovery and bootstrap, case dictionaries,
+"""OpenFOAM layer (docs/design.md §2, §4): toolchain discovery and bootstrap, case dictionaries,
 runner (serial and MPI) with progress and clear errors, and result readers.
 
 ``toolchain``   :func:`find_toolchain` -> :class:`Toolchain` (run/build environments, solvers, MPI)

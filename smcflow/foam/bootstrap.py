@@ -1,6 +1,6 @@
 """Bootstrap of the OpenFOAM toolchain and the project's solvers (cached, idempotent).
 
-What :func:`bootstrap` does (DESIGN.md §4):
+What :func:`bootstrap` does (docs/design.md §4):
 
 1. A sourced OpenFOAM development environment (``wmake`` on ``PATH``, ``WM_PROJECT_DIR`` set)
    is used as it is: only step 7 runs.

@@ -1,7 +1,7 @@
 """Reading OpenFOAM results back: forces function object, fields via foamToVTK/meshio, case.foam.
 
 * Platen forces come from the ``forces`` function object (full double precision text), never
-  from float32 VTK files (DESIGN.md §4). In v1912 it writes
+  from float32 VTK files (docs/design.md §4). In v1912 it writes
   ``postProcessing/<name>/<startTime>/force.dat`` with tab-separated vector columns
   ``Time (total) (pressure) (viscous) [(porous)]``; a restarted run opens a new
   ``<startTime>`` folder (and ``force_<t>.dat`` if the file exists). Older ESI versions wrote

@@ -1,6 +1,6 @@
 """Discovery of the OpenFOAM toolchain: where OpenFOAM is, how to run it, how to build against it.
 
-Two kinds of installation are recognised (DESIGN.md §4):
+Two kinds of installation are recognised (docs/design.md §4):
 
 ``sourced``
     A full OpenFOAM development environment is active in the calling shell: ``wmake`` is on
@@ -40,7 +40,7 @@ __all__ = [
 ]
 
 #: Environment that lets Open MPI's ``mpirun`` start as root (CI) and place more ranks than
-#: cores on a 2-core machine (DESIGN.md §4).
+#: cores on a 2-core machine (docs/design.md §4).
 MPI_ROOT_ENV: Mapping[str, str] = {
     "OMPI_ALLOW_RUN_AS_ROOT": "1",
     "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",

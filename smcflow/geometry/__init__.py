@@ -1,6 +1,6 @@
 """Integral-geometry descriptors of random stacks (thesis §2.3): r, α, c, φ*, populations.
 
-See DESIGN.md §2–3.
+See docs/design.md §2–3.
 """
 from smcflow.geometry.angular_factor import (angular_factor, angular_factor_cos, angular_factor_density,
                                              angular_factor_sin_gamma, angular_factor_uniform)

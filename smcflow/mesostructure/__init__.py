@@ -1,6 +1,6 @@
 """Random planar mesostructures of fibre bundles (thesis §2.4): generator, shapes, export.
 
-See DESIGN.md §2.
+See docs/design.md §2.
 """
 from smcflow.mesostructure.descriptors import core_layers, layer_profile, measure_descriptors
 from smcflow.mesostructure.generator import generate_stack, stack_bundles

@@ -3,7 +3,7 @@
 Scene files (TOML) are validated into :class:`Scene` objects (:func:`load_scene`), the fidelity
 level is chosen by explicit rules (:func:`choose_fidelity`), and :func:`run_scene` runs the
 whole pipeline into a results folder. Ensembles and sweeps run through one executor interface
-(:func:`make_executor`: local processes, or a Dask cluster). See DESIGN.md §2.
+(:func:`make_executor`: local processes, or a Dask cluster). See docs/design.md §2.
 """
 from smcflow.scenes.descriptors import Descriptors, scene_descriptors
 from smcflow.scenes.ensemble import (Bands, DaskExecutor, Executor, LocalExecutor, Member, ensemble_members,

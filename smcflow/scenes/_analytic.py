@@ -3,7 +3,7 @@
 Force from :func:`smcflow.rheology.squeeze_force_analytic` (Eq. (4.12) with ε# evolving by
 (5.3)–(5.4), first order (4.13)); front radius R = R0 √(h0/h) (4.7); the regime ratio of the
 two terms of (4.12), M̄ = (3/2)(R/h)² μ/μ#, which is the platen average of the local
-M(r) = 3 μ (R² − r²)/(h² μ#) built from the local squeeze pressure (DESIGN.md §3, issue 6), and
+M(r) = 3 μ (R² − r²)/(h² μ#) built from the local squeeze pressure (docs/design.md §3, issue 6), and
 p_seg = (M + 1) e^(−M) (5.2).
 """
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Which model answers a scene: the fidelity choice rules.
 
 Three levels share one material model (thesis §4.3.5.2, §5.2) and all reduce to Eq. (4.12) /
-(4.13) in the homogeneous radial squeeze (DESIGN.md §4):
+(4.13) in the homogeneous radial squeeze (docs/design.md §4):
 
 ``analytic``
     The closed form of the homogeneous radial squeeze, Eq. (4.12) with ε# evolving by

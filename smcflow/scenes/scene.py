@@ -2,7 +2,7 @@
 
 A scene is a TOML file with the tables ``[scene]``, ``[mould]``, ``[[charge]]``, ``[press]``,
 ``[material]``, ``[fidelity]``, ``[numerics]`` and ``[outputs]``. Every length is in metres,
-every speed in m/s, every mass in kg (SI, DESIGN.md §5.5). Optional tables ``[mesostructure]``
+every speed in m/s, every mass in kg (SI, docs/design.md §5.5). Optional tables ``[mesostructure]``
 (a random stack measured for φ* and α) and ``[ensemble]`` (realizations, sweeps, executor) follow.
 A file reference ``"smcflow:NAME"`` points to data shipped with smcflow (``smcflow:LF-SMC-30`` is
 the default material card, ``smcflow:records/*.csv`` the example records); other references are

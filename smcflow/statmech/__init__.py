@@ -1,6 +1,6 @@
 """Statistical mechanics of contact forces in fibre stacks (thesis §3.4.2.1, App. 3.B).
 
-See DESIGN.md §3: mean force f#(λ; Ψ) (3.31)/(3.33), packing stress Σ(λ; Ψ) (3.39)/(3.40),
+See docs/design.md §3: mean force f#(λ; Ψ) (3.31)/(3.33), packing stress Σ(λ; Ψ) (3.39)/(3.40),
 exponential force law (3.27)/(3.149), Gamma law of sums (3.150), fits of simulated forces and the
 contact stiffness K of (4.2).
 """
