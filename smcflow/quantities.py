@@ -173,7 +173,14 @@ def describe(kind: str) -> str:
     k = _kind(kind)
     if not k.units:
         return "a number"
-    return f"{k.unit or 'dimensionless'}, or with a unit ({_fmt_units(k)})"
+    si = _norm_unit(k.unit)
+    seen, shown = set(), []
+    for u in sorted(k.units, key=lambda u: k.units[u]):
+        if not u.isascii() or "^" in u or u == si or k.units[u] in seen and k.units[u] == 1.0:
+            continue
+        seen.add(k.units[u])
+        shown.append(u)
+    return f"{k.unit or 'dimensionless'}; or {', '.join(shown[:5])}"
 
 
 def _hint(v: float, k: Kind) -> str:

@@ -23,6 +23,8 @@ from pathlib import Path
 import click
 import numpy as np
 
+from smcflow.cli._options import out_option, quiet_option
+
 __all__ = ["command", "run_stefan_demo"]
 
 #: The verification case of issue 2 (SI units).
@@ -82,16 +84,17 @@ def run_stefan_demo(out: str | Path, *, cells_gap: int = 20, parallel: int = 1,
 
 
 @click.command("demo")
-@click.option("--out", "out", type=click.Path(file_okay=False), default="results/demo",
-              show_default=True, help="Output folder.")
-@click.option("--cells-gap", type=int, default=20, show_default=True,
+@out_option("Output folder.", default="results/demo", show_default=True)
+@click.option("--cells-gap", type=click.IntRange(2, 400), default=20, show_default=True,
               help="Cells across the gap of the Stefan verification.")
-@click.option("--parallel", type=int, default=1, show_default=True, help="MPI ranks of the Stefan verification.")
-@click.option("--quiet", is_flag=True, help="No progress bar.")
-def command(out, cells_gap, parallel, quiet):
+@click.option("--parallel", type=click.IntRange(1), default=1, show_default=True,
+              help="MPI ranks of the Stefan verification.")
+@quiet_option("No progress bar.")
+def command(out_dir, cells_gap, parallel, quiet):
     """Run the embedded default job end to end: the default scene, then the Stefan verification."""
     from smcflow.scenes import default_scene_path, run_scene
 
+    out = out_dir
     scene = default_scene_path()
     click.echo(f"[1/2] pipeline on the embedded default scene {scene}")
     summary = run_scene(scene, out, progress=not quiet)

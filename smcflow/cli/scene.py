@@ -5,6 +5,7 @@ import json
 
 import click
 
+from smcflow.cli._options import json_option, quiet_option, write_json
 from smcflow.scenes.templates import TEMPLATES
 
 
@@ -32,7 +33,9 @@ def list_():
 @command.command("check")
 @click.argument("scene_file", type=click.Path(dir_okay=False))
 @click.option("--fidelity", type=click.Choice(["auto", "analytic", "hele-shaw", "resolved"]), default=None)
-def check(scene_file, fidelity):
+@json_option("Also write the result as JSON to FILE (- for stdout only).")
+@quiet_option("Print nothing; the exit code says whether the scene is valid.")
+def check(scene_file, fidelity, json_out, quiet):
     """Validate SCENE_FILE (and its material card) and say which model would run and why (nothing runs)."""
     from smcflow.rheology import MaterialCard
     from smcflow.scenes import choose_fidelity, load_scene
@@ -43,6 +46,9 @@ def check(scene_file, fidelity):
         if scene.material.overrides:
             card.replace(**scene.material.overrides)
     choice = choose_fidelity(scene, fidelity)
-    click.echo(json.dumps({"scene": scene.name, "valid": True, "charges": len(scene.charges),
-                           "h0_m": scene.h0, "final_gap_m": scene.press.final_gap,
-                           "charge_volume_m3": scene.charge_volume, **choice.as_dict()}, indent=2, ensure_ascii=False))
+    doc = {"scene": scene.name, "valid": True, "charges": len(scene.charges), "h0_m": scene.h0,
+           "final_gap_m": scene.press.final_gap, "charge_volume_m3": scene.charge_volume, **choice.as_dict()}
+    if json_out is not None:
+        write_json(doc, json_out)
+    if not quiet and json_out != "-":
+        click.echo(json.dumps(doc, indent=2, ensure_ascii=False))

@@ -1,0 +1,199 @@
+"""One CLI convention and no traceback for ordinary mistakes (issue 16).
+
+A matrix of bad inputs and faults runs through the real entry point (a subprocess each) and every
+case must end with a non-zero exit, exactly one ``error:`` line, no ``Traceback``, nothing changed
+outside ``--out``, and no child process left behind.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = dict(os.environ, PYTHONPATH=str(ROOT))
+RECORD = ROOT / "smcflow" / "data" / "records" / "formats" / "35_bluehill3.csv"
+SQ = ("squeeze", "--mu", "1000", "--h0", "6e-3", "--h-end", "2e-3", "--R0", "0.05", "--speed", "1e-3")
+
+GOOD_SCENE = """
+[mould]
+shape = "disc"
+radius = 0.15
+
+[[charge]]
+shape = "disc"
+radius = 0.05
+plies = 3
+ply_thickness = 2e-3
+
+[press]
+{press}
+final_gap = 2e-3
+
+[material]
+card = "smcflow:LF-SMC-30"
+segregation = false
+{extra}
+"""
+
+
+def _smcflow(*args, cwd, timeout=300):
+    return subprocess.run([sys.executable, "-m", "smcflow.cli.main", *map(str, args)], cwd=cwd, env=ENV,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def _snapshot(folder: Path, skip: Path | None) -> dict:
+    out = {}
+    for p in sorted(folder.rglob("*")):
+        if skip is not None and (p == skip or skip in p.parents):
+            continue
+        out[str(p.relative_to(folder))] = (hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() and
+                                            not p.is_symlink() else "dir")
+    return out
+
+
+def _processes_under(folder: Path) -> list[str]:
+    """Processes whose command line or working folder lies under ``folder``."""
+    found = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit() or int(d.name) == os.getpid():
+            continue
+        try:
+            cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            cwd = os.readlink(d / "cwd")
+        except OSError:
+            continue
+        if str(folder) in cmd or cwd.startswith(str(folder)):
+            found.append(f"{d.name}: {cmd[:120]}")
+    return found
+
+
+def _setup(tmp: Path) -> None:
+    (tmp / "afile").write_text("a file, not a folder\n")
+    (tmp / "notes.txt").write_text("the user's own notes\n")
+    (tmp / "mine").mkdir()
+    (tmp / "mine" / "keep.txt").write_text("keep me\n")
+    (tmp / "old.csv").write_text("t,x,f\n0,0,0\n")
+    (tmp / "latin1.toml").write_bytes(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
+                                      .encode() + "# caf\xe9\n".encode("latin-1"))
+    (tmp / "string_profile.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
+        press='speed_profile = [[6e-3, "fast"], [2e-3, 1e-3]]', extra="")))
+    (tmp / "huge_ensemble.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
+        press="speed = 1e-3", extra="\n[ensemble]\nrealizations = 100000000\n")))
+    (tmp / "mm_scene.toml").write_text(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
+                                       .replace("radius = 0.05", "radius = 50"))
+    from smcflow.scenes.scene import shipped_data
+    (tmp / "card50.toml").write_text(shipped_data("smcflow:LF-SMC-30").read_text()
+                                     .replace("fiber_length = 0.05", "fiber_length = 50"))
+
+
+FIT = ("material", "from-fit", "--mu", "1310", "--mu0", "21.7e6", "--k0", "1300e3", "--h0", "6.4e-3",
+       "--speed", "0.5e-3", "--bundle-width", "1e-3", "--bundle-thickness", "1e-4", "--fiber-fraction", "0.3",
+       "--density", "1860", "--card", "out/card.toml")
+
+# (arguments, text the error line must hold); "out" is the only folder a case may write to
+CASES = [
+    (("calibrate", RECORD, "--mass", "95", "--density", "1860", "--json", "out/o.json"), "95 looks like grams"),
+    (("calibrate", RECORD, "--mass", "0.095", "--density", "1.86", "--json", "out/o.json"), "looks like g/cm³"),
+    (("calibrate", RECORD, "--mass", "95g", "--json", "--quiet"), "give the file name right after the flag"),
+    (("calibrate", RECORD, "--mass", "95g", "--films", "nan", "--json", "out/o.json"), "--films"),
+    (("calibrate", RECORD, "--mass", "95g", "--json", "old.csv"), "smcflow does not overwrite it"),
+    ((*SQ[:-4], "--R0", "50", "--speed", "1e-3", "--fidelity", "analytic"), "50 looks like millimetres"),
+    ((*SQ, "--fidelity", "analytic", "--json", "."), "is a folder"),
+    ((*SQ, "--fidelity", "analytic", "--plot", "out/f.txt"), "unknown file type '.txt'"),
+    ((*SQ, "--fidelity", "analytic", "--json", "afile/o.json"), "afile is a file"),
+    ((*SQ, "--out", "afile/sub"), "afile is a file"),
+    ((*SQ, "--out", "/proc/smcflow-test"), "/proc"),
+    ((*SQ, "--cells-gap", "100000", "--out", "out"), "cells"),
+    ((*SQ, "--case", "mine"), "holds files smcflow did not write"),
+    ((*SQ,), "give --out DIR"),
+    (("stack", "--seed", "-1"), "--seed"),
+    (("stack", "--n", "100000000"), "--allow-large"),
+    (("stack", "--n", "1e8"), "--n"),
+    (("stack", "--plot", "out/p.bmpx"), "unknown file type"),
+    (("compact", "--n", "1000000"), "--allow-large"),
+    (("run", "latin1.toml", "--out", "out"), "not a UTF-8 text file"),
+    (("run", "string_profile.toml", "--out", "out"), "speed_profile"),
+    (("run", "huge_ensemble.toml", "--out", "out", "--ensemble"), "realizations"),
+    (("run", "mm_scene.toml", "--out", "out"), "50 looks like millimetres"),
+    (("run", "missing.toml", "--out", "out"), "scene file not found"),
+    (("scene", "check", "mm_scene.toml"), "looks like millimetres"),
+    ((*FIT, "--fiber-length", "50"), "50 looks like millimetres"),
+    (("material", "show", "card50.toml"), "fiber_length"),
+    (("mould", "--final-gap", "3", "--out", "out"), "3 looks like millimetres"),
+    (("mould", "--speed", "fast", "--out", "out"), "--speed"),
+]
+
+
+def test_bad_inputs_give_one_error_line_and_change_nothing(tmp_path):
+    _setup(tmp_path)
+    failures = []
+    for args, expected in CASES:
+        before = _snapshot(tmp_path, tmp_path / "out")
+        p = _smcflow(*args, cwd=tmp_path)
+        errors = [ln for ln in p.stderr.splitlines() if ln.startswith("error:")]
+        problems = []
+        if p.returncode == 0:
+            problems.append("exit code 0")
+        if len(errors) != 1:
+            problems.append(f"{len(errors)} error: lines")
+        if "Traceback" in p.stderr + p.stdout:
+            problems.append("a traceback")
+        if errors and expected not in errors[0]:
+            problems.append(f"no {expected!r} in the error line")
+        if _snapshot(tmp_path, tmp_path / "out") != before:
+            problems.append("files outside --out changed")
+        left = _processes_under(tmp_path)
+        if left:
+            problems.append(f"processes left: {left}")
+        if problems:
+            failures.append(f"{' '.join(map(str, args))}: {', '.join(problems)}\n{p.stderr}")
+    assert not failures, "\n\n".join(failures)
+
+
+def test_json_convention(tmp_path):
+    p = _smcflow("stack", "--n", "50", "--json", "-", cwd=tmp_path)
+    assert p.returncode == 0 and json.loads(p.stdout)["n"] == 50           # '-': the document alone
+    p = _smcflow("stack", "--n", "50", "--json", "s.json", "--quiet", cwd=tmp_path)
+    assert p.returncode == 0 and p.stdout == "" and json.loads((tmp_path / "s.json").read_text())["n"] == 50
+    p = _smcflow("squeeze", "--fidelity", "analytic", "--mu", "1000", "--h0", "6mm", "--h-end", "2mm",
+                 "--R0", "50mm", "--speed", "1mm/s", "--json", "-", cwd=tmp_path)
+    d = json.loads(p.stdout)
+    assert d["parameters"]["R0_m"] == pytest.approx(0.05) and d["parameters"]["speed_m_s"] == pytest.approx(1e-3)
+    assert "analytic squeeze: force" in p.stderr                           # it says its result
+
+
+def test_cli_reference_is_generated_from_the_code():
+    from smcflow.cli._reference import cli_reference
+
+    assert (ROOT / "docs" / "cli.md").read_text(encoding="utf-8") == cli_reference(), \
+        "docs/cli.md is stale: python -m smcflow.cli._reference > docs/cli.md"
+
+
+@pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_killed_smcflow_leaves_no_solver_running(tmp_path, sig):
+    proc = subprocess.Popen([sys.executable, "-m", "smcflow.cli.main", *SQ, "--steps", "4000", "--out", "o",
+                             "--quiet"], cwd=tmp_path, env=ENV, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    log = tmp_path / "o" / "case" / "log.smcSqueezeFoam"
+    t0 = time.time()
+    while not (log.is_file() and log.stat().st_size > 0) and time.time() - t0 < 120:
+        if proc.poll() is not None:
+            pytest.fail("smcflow ended before the solver started")
+        time.sleep(0.05)
+    assert any("smcSqueezeFoam" in p for p in _processes_under(tmp_path))
+    proc.send_signal(sig)
+    proc.wait(30)
+    t0 = time.time()
+    while _processes_under(tmp_path) and time.time() - t0 < 10:
+        time.sleep(0.1)
+    assert not _processes_under(tmp_path)
