@@ -179,10 +179,12 @@ def test_cli_reference_is_generated_from_the_code():
 
 
 @pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
-def test_killed_smcflow_leaves_no_solver_running(tmp_path, sig):
+@pytest.mark.parametrize("sig, ranks", [(signal.SIGKILL, 1), (signal.SIGTERM, 1), (signal.SIGKILL, 2)])
+def test_killed_smcflow_leaves_no_solver_running(tmp_path, sig, ranks):
+    """SIGKILL or SIGTERM of smcflow while its solver runs (serial, or mpirun with 2 ranks): no solver
+    process is left writing into the case."""
     proc = subprocess.Popen([sys.executable, "-m", "smcflow.cli.main", *SQ, "--steps", "4000", "--out", "o",
-                             "--quiet"], cwd=tmp_path, env=ENV, stdout=subprocess.DEVNULL,
+                             "--parallel", str(ranks), "--quiet"], cwd=tmp_path, env=ENV, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     log = tmp_path / "o" / "case" / "log.smcSqueezeFoam"
     t0 = time.time()
@@ -190,6 +192,7 @@ def test_killed_smcflow_leaves_no_solver_running(tmp_path, sig):
         if proc.poll() is not None:
             pytest.fail("smcflow ended before the solver started")
         time.sleep(0.05)
+    time.sleep(1.0)                                   # the ranks of mpirun start after the log
     assert any("smcSqueezeFoam" in p for p in _processes_under(tmp_path))
     proc.send_signal(sig)
     proc.wait(30)
