@@ -91,8 +91,8 @@ def main(argv=None) -> int:
             base.append(ours[-1] + time.perf_counter() - t0)
             t0 = time.perf_counter()
             subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", *map(str, files),
-                            "--samples", str(sheet), "--films", "0.1", "--compliance", str(comp),
-                            "--open-position", "150", "--json", str(tmp / "out.json"), "--quiet"],
+                            "--samples", str(sheet), "--films", "0.1mm", "--compliance", str(comp),
+                            "--open-position", "150mm", "--json", str(tmp / "out.json"), "--quiet"],
                            check=True, capture_output=True)
             cli.append(time.perf_counter() - t0)
         assert not res.failed and len(res.tests) == a.records, res.failed

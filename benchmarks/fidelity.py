@@ -176,14 +176,14 @@ def compaction_study(n: int, phi: float) -> list[dict]:
     for model, extra in (("shear", []), ("timoshenko", ["--young", "6e12"])):
         cmd = [str(exe), "compact", "--model", model, "--n", str(n), "--length", "25e-3", "--width", "1e-3",
                "--thickness", "0.1e-3", "--size", f"{50e-3 * math.sqrt(n / 600):.6g}", "--shear-modulus", "1e9",
-               "--phi-target", str(phi), "--seed", "0", "--json", *extra]
+               "--phi-target", str(phi), "--seed", "0", "--json", "-", *extra]
         t0 = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True)
         wall = time.perf_counter() - t0
         if p.returncode != 0:
             out.append({"model": model, "error": (p.stderr.strip().splitlines() or ["failed"])[-1], "wall_s": wall})
             continue
-        d = json.loads(p.stdout.strip().splitlines()[-1])
+        d = json.loads(p.stdout)
         err = abs(d["mean_contact_force_N"] / d["mean_contact_force_theory_N"] - 1)
         out.append({"model": model, "wall_s": wall, "seconds": d["seconds"], "events": d["events"],
                     "phi_final": d["phi_final"], "mean_force_N": d["mean_contact_force_N"],
