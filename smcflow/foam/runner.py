@@ -196,6 +196,14 @@ def _log_tail(log: Path, nbytes: int = 2_000_000) -> str:
         return fh.read().decode(errors="replace")
 
 
+def _stderr_is_terminal() -> bool:
+    import sys
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
 def _check_case(case: str | Path) -> Path:
     case = Path(case).resolve()
     if not case.is_dir():
@@ -223,7 +231,12 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
     env = dict(env, PWD=str(case))  # else OpenFOAM warns "PWD is not the cwd()" on every stack line
     last: float | None = None
     bar = None
-    if progress and progress_total is not None:
+    plain = progress and progress_total is not None and not _stderr_is_terminal()
+    if plain:
+        # a bar redrawn with carriage returns would fill a log file: plain lines when not a terminal
+        import sys
+        print(f"{what} t={progress_total[0]:g}/{progress_total[1]:g} s: started", file=sys.stderr, flush=True)
+    if progress and progress_total is not None and not plain:
         from tqdm import tqdm
         start, end = progress_total
         bar = tqdm(total=max(end - start, 0.0), desc=f"{what} t={start:g}/{end:g} s",
@@ -279,6 +292,10 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
     finally:
         if bar is not None:
             bar.close()
+    if plain:
+        import sys
+        print(f"{what} t={last if last is not None else progress_total[0]:g}/{progress_total[1]:g} s: "
+              f"ended (exit code {proc.returncode})", file=sys.stderr, flush=True)
     text = _log_tail(log)
     fatal = fatal_message(text)
     if proc.returncode != 0 or fatal:

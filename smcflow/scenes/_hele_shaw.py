@@ -85,6 +85,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
             run_solver(case, hs.SOLVER, parallel=1, progress=progress, end_time=ms.end_time, toolchain=tc)
             if before is not None:
                 _merge_history(before, hist, last)
+        log("hele-shaw: post-processing (history, fronts" + (", foamToVTK)" if scene.outputs.vtk else ")"))
         res = hs.post_process(ms, case, mesh, volume0, hdir, vtk=scene.outputs.vtk, plots=False, toolchain=tc)
     else:
         res = hs.run(ms, hdir, progress=progress, vtk=scene.outputs.vtk, plots=False, toolchain=tc)

@@ -95,6 +95,8 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     t, gap, force = np.asarray(res.time), np.asarray(res.gap), np.asarray(res.force)
     keep = np.concatenate([[True], np.diff(t) > 0])        # a restart may repeat its start time
     t, gap, force = t[keep], gap[keep], force[keep]
+    if scene.outputs.vtk:
+        log("resolved: converting the written times to VTK (foamToVTK) and reading the fronts")
     vtks = foam_to_vtk(case, toolchain=tc) if scene.outputs.vtk else {}
     fronts, vol = _fronts(vtks, setup)
     scalars = {"cells": setup.n_radial * setup.cells_gap, "cells_gap": setup.cells_gap,

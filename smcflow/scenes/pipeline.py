@@ -259,6 +259,7 @@ def _run_locked(scene: Scene, out: Path, choice, *, resume: bool, post_only: boo
         raise
     seconds = time.perf_counter() - t0
     write_level(out, res)
+    log("post-processing: summary and plots")
     state.update(status="complete", seconds_solve=seconds)
     _write_state(state_path, state)
     log(f"solved in {seconds:.2f} s: max force {float(np.max(res.force)):.6g} N")
