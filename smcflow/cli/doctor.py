@@ -12,6 +12,8 @@ import sys
 
 import click
 
+from smcflow.cli._options import quiet_option
+
 __all__ = ["command", "PYTHON_PACKAGES"]
 
 #: (import name, distribution name) of the Python packages smcflow needs at run time.
@@ -34,7 +36,8 @@ def _first_line(cmd: list[str], env: dict[str, str] | None = None) -> str:
 
 @click.command("doctor")
 @click.option("--no-mpi-run", is_flag=True, help="Do not launch `mpirun -np 2 true` to test MPI.")
-def command(no_mpi_run: bool) -> None:
+@quiet_option("Print only the problems (and nothing when all is well); the exit code says which.")
+def command(no_mpi_run: bool, quiet: bool) -> None:
     """Check the OpenFOAM toolchain, compiled solvers, MPI and Python packages."""
     from smcflow.errors import OpenFOAMError
     from smcflow.foam.bootstrap import pending_steps
@@ -48,14 +51,18 @@ def command(no_mpi_run: bool) -> None:
 
     problems: list[str] = []
 
+    def say(text: str) -> None:
+        if not quiet:
+            click.echo(text)
+
     def ok(label: str, text: str) -> None:
-        click.echo(f"  [ok]   {label:<18} {text}")
+        say(f"  [ok]   {label:<18} {text}")
 
     def bad(label: str, text: str, fix: str) -> None:
         click.echo(f"  [FAIL] {label:<18} {text}\n         fix: {fix}")
         problems.append(label)
 
-    click.echo("OpenFOAM")
+    say("OpenFOAM")
     try:
         tc = find_toolchain()
     except OpenFOAMError as e:
@@ -76,11 +83,11 @@ def command(no_mpi_run: bool) -> None:
             bad("build env", "no headers/wmake (Debian's package has none)", "smcflow bootstrap")
         ok("FOAM_USER_APPBIN", str(tc.user_appbin))
 
-    click.echo("Solvers (solvers/*/Make/files)")
+    say("Solvers (solvers/*/Make/files)")
     sdir = solvers_source_dir()
     expected = expected_solvers(sdir)
     if not expected:
-        click.echo(f"  [--]   {'declared':<18} none in {sdir}")
+        say(f"  [--]   {'declared':<18} none in {sdir}")
     for name in expected:
         if tc is not None and tc.has_solver(name):
             ok(name, str(tc.user_appbin / name))
@@ -90,7 +97,7 @@ def command(no_mpi_run: bool) -> None:
             and all(tc.has_solver(n) for n in expected):
         bad("solver sources", "changed since the last build", "smcflow bootstrap")
 
-    click.echo("MPI")
+    say("MPI")
     if tc is None or tc.mpirun is None:
         bad("mpirun", "not found", "apt-get install openmpi-bin")
     else:
@@ -103,7 +110,7 @@ def command(no_mpi_run: bool) -> None:
                 bad("mpirun -np 2", out.splitlines()[-1] if out else "failed",
                     "check Open MPI; as root export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
-    click.echo(f"Python {sys.version.split()[0]} ({sys.executable})")
+    say(f"Python {sys.version.split()[0]} ({sys.executable})")
     for mod, dist in PYTHON_PACKAGES:
         if importlib.util.find_spec(mod) is None:
             bad(dist, "not importable", f"{sys.executable} -m pip install {dist}   (or make setup)")
@@ -117,4 +124,4 @@ def command(no_mpi_run: bool) -> None:
     if problems:
         click.echo(f"\n{len(problems)} problem(s): {', '.join(problems)}")
         sys.exit(1)
-    click.echo("\nall good")
+    say("\nall good")
