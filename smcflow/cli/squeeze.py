@@ -259,6 +259,8 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
                                 "material": material, "friction": friction is not None,
                                 "evolution": bool(friction and friction.evolution),
                                 "segregation": bool(friction and friction.segregation)}}
+    if json_out is None and out_dir is not None:       # a results folder always gets the document
+        json_out = Path(out_dir) / "squeeze.json"
     if fidelity == "analytic":
         gap = np.linspace(h0, h_end, 201)
         force = reference_force(gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
@@ -273,8 +275,6 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         from smcflow.foam.squeeze import run_squeeze, squeeze_diagnostics
 
         case_dir = _claim_case(out_dir, case_dir, setup, allow_large)
-        if json_out is None and out_dir is not None:
-            json_out = Path(out_dir) / "squeeze.json"
         try:
             res = run_squeeze(setup, case_dir, parallel=parallel, progress=not quiet)
         finally:

@@ -1,8 +1,10 @@
 """Scene files: "this material, this charge, this mould, this press" as validated objects.
 
 A scene is a TOML file with the tables ``[scene]``, ``[mould]``, ``[[charge]]``, ``[press]``,
-``[material]``, ``[fidelity]``, ``[numerics]`` and ``[outputs]``. Every length is in metres,
-every speed in m/s, every mass in kg (SI, docs/design.md §5.5). Optional tables ``[mesostructure]``
+``[material]``, ``[fidelity]``, ``[numerics]`` and ``[outputs]``. A bare number is SI (lengths in
+m, speeds in m/s, masses in kg, docs/design.md §6); a string with a unit suffix is accepted
+(``radius = "150mm"``, ``speed = "1mm/s"``) and every value is range-checked by
+:func:`smcflow.quantities.check`. Optional tables ``[mesostructure]``
 (a random stack measured for φ* and α) and ``[ensemble]`` (realizations, sweeps, executor) follow.
 A file reference ``"smcflow:NAME"`` points to data shipped with smcflow (``smcflow:LF-SMC-30`` is
 the default material card, ``smcflow:records/*.csv`` the example records); other references are
