@@ -90,6 +90,8 @@ def _setup(tmp: Path) -> None:
         press="speed = 1e-3", extra="\n[ensemble]\nrealizations = 100000000\n")))
     (tmp / "mm_scene.toml").write_text(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
                                        .replace("radius = 0.05", "radius = 50"))
+    (tmp / "fine_mesh.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
+        press="speed = 1e-3", extra='\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = 2e-6\n')))
     from smcflow.scenes.scene import shipped_data
     (tmp / "card50.toml").write_text(shipped_data("smcflow:LF-SMC-30").read_text()
                                      .replace("fiber_length = 0.05", "fiber_length = 50"))
@@ -130,6 +132,8 @@ CASES = [
     (("material", "show", "card50.toml"), "fiber_length"),
     (("mould", "--final-gap", "3", "--out", "out"), "3 looks like millimetres"),
     (("mould", "--speed", "fast", "--out", "out"), "--speed"),
+    (("mould", "--cell-size", "10um", "--out", "out"), "cells"),
+    (("run", "fine_mesh.toml", "--out", "out"), "cells"),
 ]
 
 

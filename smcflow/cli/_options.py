@@ -32,7 +32,7 @@ from smcflow.errors import InputError
 from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
-           "seed_option", "allow_large_option", "write_json", "check_size", "available_memory",
+           "seed_option", "allow_large_option", "write_json", "check_size", "check_plane_cells", "available_memory",
            "PLOT_SUFFIXES"]
 
 #: File types matplotlib writes without extra packages.
@@ -211,6 +211,17 @@ def check_size(what: str, estimate_bytes: float, allow: bool, *, hint: str = "")
     raise InputError(f"{what} needs about {estimate_bytes / 1e9:.3g} GB of memory, this machine has "
                      f"{avail / 1e9:.3g} GB available{'; ' + hint if hint else ''}; make it smaller, or pass "
                      "--allow-large to try anyway")
+
+
+def check_plane_cells(area: float, cell_size: float, allow: bool) -> None:
+    """Refuse a plane mesh of more cells than OpenFOAM can index, or than fit in memory (about
+    3 kB per cell for the gap-averaged solver), before any work starts."""
+    cells = area / cell_size ** 2
+    if cells >= 2 ** 31 - 1:
+        raise InputError(f"cell size {cell_size:g} m over {area:g} m² makes {cells:.3g} cells, beyond what "
+                         "OpenFOAM can index (2³¹); use a larger cell size")
+    check_size(f"a plane mesh of {cells:.3g} cells (cell size {cell_size:g} m)", 3e3 * cells, allow,
+               hint="use a larger cell size")
 
 
 def stdout_is_json(json_out) -> bool:

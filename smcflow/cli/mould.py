@@ -46,7 +46,7 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import OutputDir, quantity, quiet_option
+from smcflow.cli._options import OutputDir, allow_large_option, check_plane_cells, quantity, quiet_option
 from smcflow.errors import InputError
 from smcflow.quantities import check, parse_quantity
 
@@ -211,8 +211,9 @@ def scene_from_toml(path: str | Path):
 @click.option("--no-vtk", is_flag=True, help="Skip foamToVTK and case.foam.")
 @click.option("--no-progress", is_flag=True, help="No progress bar (same as --quiet).")
 @quiet_option("No progress bar.")
+@allow_large_option()
 def command(scene_file, final_gap, speed, plies, ply_thickness, no_notch, stop_time, cell_size, friction,
-            material, out_dir, no_vtk, no_progress, quiet):
+            material, out_dir, no_vtk, no_progress, quiet, allow_large):
     from smcflow.foam.hele_shaw import plate_mould_scene, run
 
     if scene_file:
@@ -221,6 +222,7 @@ def command(scene_file, final_gap, speed, plies, ply_thickness, no_notch, stop_t
         scene = plate_mould_scene(final_gap=final_gap, speed=speed, cell_size=cell_size,
                                   plies=plies, ply_thickness=ply_thickness, notch=not no_notch,
                                   material=_material(material), stop_time=stop_time, friction=friction)
+    check_plane_cells(scene.mould.area, scene.cell_size, allow_large)
     from smcflow.foam.runner import folder_lock
 
     with folder_lock(out_dir):

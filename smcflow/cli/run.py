@@ -5,8 +5,18 @@ import json
 
 import click
 
-from smcflow.cli._options import json_option, out_option, quiet_option, write_json
+from smcflow.cli._options import (allow_large_option, check_plane_cells, json_option, out_option, quiet_option,
+                                  write_json)
 from smcflow.scenes.fidelity import choose_fidelity
+
+
+def _check_size(scene, fidelity, allow_large: bool) -> None:
+    """The gap-averaged level's plane mesh, estimated before any work starts."""
+    level = choose_fidelity(scene, fidelity).level
+    if level == "hele-shaw":
+        xmin, ymin, xmax, ymax = scene.mould.bounds
+        dx = scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0   # as scenes/_hele_shaw.py
+        check_plane_cells(scene.mould.area, dx, allow_large)
 
 
 @click.command("run")
@@ -23,7 +33,9 @@ from smcflow.scenes.fidelity import choose_fidelity
 @click.option("--dry-run", is_flag=True, help="Validate, choose the model, say why, and stop.")
 @json_option("Write the run's summary (or the dry run's choice) as JSON to FILE (- for stdout).")
 @quiet_option("No progress output.")
-def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, scheduler, dry_run, json_out, quiet):
+@allow_large_option()
+def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, scheduler, dry_run, json_out, quiet,
+            allow_large):
     """Run SCENE_FILE: calibrate, describe the mesostructure, choose the model, solve, post-process."""
     from pathlib import Path
 
@@ -39,6 +51,8 @@ def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, schedule
             click.echo(json.dumps(doc, indent=2, ensure_ascii=False))
         return
     out = Path(out_dir) if out_dir else (scene.outputs.dir or Path("results") / scene.name)
+    if not post_only:
+        _check_size(scene, fidelity, allow_large)
     if ensemble:
         import dataclasses
 
