@@ -16,12 +16,12 @@ The exit status is non-zero only when every file failed.
 """
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 import click
 
+from smcflow.cli._options import json_option, write_json
 from smcflow.errors import InputError
 
 __all__ = ["command", "records_document", "format_records"]
@@ -78,31 +78,16 @@ def format_records(doc: dict) -> str:
     return "\n".join(lines)
 
 
-def _write_json(doc: dict, target: str) -> None:
-    text = json.dumps(doc, indent=2, ensure_ascii=False)
-    if target == "-":
-        click.echo(text)
-        return
-    p = Path(target)
-    if p.is_dir():
-        raise InputError(f"--json {target}: is a folder; give a file path such as records.json")
-    if p.exists() and p.suffix.lower() != ".json":
-        raise InputError(f"--json {target}: exists and is not a .json file; it is not replaced "
-                         "(give a new path ending in .json)")
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(text + "\n", encoding="utf-8")
-
-
 @click.command(name="records")
 @click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
 @click.option("--columns", help="Column mapping: time=COL[:UNIT],displacement=COL[:UNIT],force=COL[:UNIT]; "
                                 "an empty COL keeps the column found by name (time=:s).")
-@click.option("--json", "json_out", metavar="FILE", help="Write the JSON document to FILE ('-': standard output).")
+@json_option()
 def command(files, columns, json_out):
     """Show what smcflow reads from each record FILE (columns, units, SI ranges), before fitting."""
     doc = records_document(files, columns)
     if json_out is not None:
-        _write_json(doc, json_out)
+        write_json(doc, json_out)
     if json_out != "-":
         click.echo(format_records(doc))
     if doc["failed"] and not doc["records"]:
