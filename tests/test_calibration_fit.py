@@ -31,7 +31,11 @@ def _flow(key, p, rate=50.0):
     v = np.interp(t, d["t"], d["v"])
     R = p.R0 * np.sqrt(p.h0 / h)
     e = v / h
-    F = (1.5 * (R / h) ** 2 * p.mu * e + p.mu0 * e[0] - p.k0 * np.log(p.h0 / h)) * np.pi * R ** 2
+    # the evolution law along the sagging speed: H K ε# ε̇ = (μ0# − k0 ε/ε̇0) e^(−ε) ε̇ (docs/model.md);
+    # it was μ0# ε̇0 − k0 ε (4.13) before the law was chosen, which holds at constant speed only
+    eps = np.log(p.h0 / h)
+    F = (1.5 * (R / h) ** 2 * p.mu * e + np.maximum(p.mu0 - p.k0 * eps / e[0], 0.0) * np.exp(-eps) * e
+         ) * np.pi * R ** 2
     return t, h, v, F
 
 
@@ -43,9 +47,11 @@ def test_noise_free_recovery(key, p):
     # exact strain rate: the linear least squares is exact (1e-9)
     f = fit_flow_phase(h, v / h, F / (np.pi * R ** 2), p.h0, p.R0, v[0] / p.h0)
     np.testing.assert_allclose(f.values, true, rtol=1e-9)
-    # strain rate recomputed from the gap, as from a record: within 0.5 % (the bound)
+    # strain rate recomputed from the gap, as from a record: within 1 %. (0.5 % before the
+    # evolution law: the friction term now carries the measured ε̇, so the 3e-4 edge bias of the
+    # smoothed velocity reaches μ where friction is 30× the viscous stress, HP-SMC-26 at 1 mm/s.)
     fp = fit_flow(t, h, F, p.h0, p.R0)
-    np.testing.assert_allclose(fp.fit.values, true, rtol=5e-3)
+    np.testing.assert_allclose(fp.fit.values, true, rtol=1e-2)
 
 
 def test_noisy_recovery_within_three_standard_errors():
@@ -94,7 +100,12 @@ def batches():
 def test_full_records_recover_table_values(batches):
     # whole raw records (approach, compaction, flow, hold, opening; compliance, films, noise):
     # the P0–P3 construction puts h0 within 3 % of the flow start used to synthesize them, and
-    # μ, μ0#, k0 come back within 6 % of Tables 4.2–4.6
+    # μ0#, k0 come back within 6 % of Tables 4.2–4.6, μ within 6 % where the viscous stress is at
+    # least a fifth of the total at the end of the flow. Where it is less (HP-SMC-26 at 1 mm/s:
+    # 5 %), μ is within 30 %: the shipped compliance records close at the test speed at 50 Hz,
+    # 20 µm a sample, which leaves ~8 µm of the seating curve unresolved; with the evolution law
+    # that gap offset reaches the friction term (∝ ε̇ = v/h) and, through it, the small μ.
+    # (Before the law, μ0# ε̇0 − k0 ε did not depend on the measured gap, and μ was within 6 %.)
     for key, res in batches.items():
         assert not res.failed, res.failed
         params = {p.label: p for p in S.SERIES[key].samples}
@@ -102,7 +113,11 @@ def test_full_records_recover_table_values(batches):
         for t in res.tests:
             p = params[t.name]
             assert t.h0 == pytest.approx(p.h0, rel=0.03)
-            np.testing.assert_allclose(t.fit.values, [p.mu, p.mu0, p.k0], rtol=0.06)
+            np.testing.assert_allclose(t.fit.values[1:], [p.mu0, p.k0], rtol=0.06)
+            h, e = t.h[-1], t.eps_dot[-1]
+            visc = 1.5 * (t.R[-1] / h) ** 2 * p.mu * e
+            share = visc / t.stress[-1]
+            assert t.fit.mu == pytest.approx(p.mu, rel=0.06 if share > 0.2 else 0.30), (t.name, share)
             assert t.time[t.segments.i3] > t.time[t.segments.i2] > t.time[t.segments.i1] > t.time[t.segments.i0]
 
 

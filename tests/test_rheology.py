@@ -11,10 +11,11 @@ from scipy.integrate import solve_ivp
 
 from smcflow.errors import InputError
 from smcflow.rheology import (C0, M, MaterialCard, R0, aspect_ratio, bundle_fraction, card_from_fit,
-                              default_card, eps_hash, eta0_K, evolved_eps_hash, friction_coefficient,
-                              mu_hash, p_seg, radius, relaxation_ratio, shear_modulus_from_K, sigma_hash,
-                              squeeze_force_analytic, squeeze_stress, squeeze_stress_first_order,
-                              state_rates, stiffness_K, tau_hash)
+                              default_card, eps_hash, eta0_K, friction_coefficient, friction_stress,
+                              kappa_from_C, mu_hash, network_strain, p_seg, radius, relaxation_ratio,
+                              shear_modulus_from_K, sigma_hash, squeeze_force_analytic,
+                              squeeze_force_history, squeeze_stress, squeeze_stress_evolved,
+                              squeeze_stress_first_order, stiffness_K, tau_hash)
 from smcflow.calibration.synthetic import SERIES
 
 LF = dict(fiber_length=0.05, bundle_width=1e-3, bundle_thickness=1e-4, fiber_fraction=0.30)
@@ -106,40 +107,75 @@ def test_frozen_mesostructure_is_eq_4_12():
                                  rel=1e-12)
 
 
-def test_evolution_first_order_is_eq_4_13():
-    # the evolved model's first order in ε is (4.13) with k0 = η0 K C − τ0# (Eq. 4.16):
-    # the difference is O(ε²) (ratio of errors at ε and ε/2 is 4 within 5 %)
-    card = lf_card()
+# k0 > 0 (Table 4.2), −τ0# < k0 < 0 (Table 4.4), k0 < −τ0# (C < 0), k0 large enough that the
+# network lets go during the stroke
+K0_CASES = {"relaxing": 1300e3, "growing": -400e3, "growing_C_negative": -2.5e6, "released": 2.2e6}
+
+
+@pytest.mark.parametrize("case", sorted(K0_CASES))
+def test_evolution_law_is_eq_4_13_exactly(case):
+    # the card from (μ, μ0#, k0) reproduces (4.13) over the whole constant-speed stroke at every ε,
+    # not only to first order (rtol 1e-12), with τ# = max(μ0# ε̇0 − k0 ε, 0) once the network lets go
+    k0 = K0_CASES[case]
     h0, r0, v = 6.4e-3, 51.3e-3, 0.5e-3
+    card = card_from_fit("LF", 1310, 21.7e6, k0, h0, v, density=1860, **LF)
     ed0 = v / h0
-    k0 = eta0_K(card.mu_hash, ed0, card.phi, card.r) * card.C - card.mu_hash * ed0
-    assert C0(card.mu_hash, k0, ed0, card.phi, card.r) == pytest.approx(card.C, rel=1e-12)
-    errs = []
-    for eps_end in (0.02, 0.01):
-        t, h, F = squeeze_force_analytic(card, h0, r0, h0 * math.exp(-eps_end), v, evolution=True, n=3)
-        R = r0 * np.sqrt(h0 / h)
-        s1 = squeeze_stress_first_order(card.mu, card.mu_hash, k0, R, h, v / h, np.log(h0 / h), ed0)
-        errs.append(abs(F[-1] / (np.pi * R[-1] ** 2) - s1[-1]))
-    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.05)
+    assert card.kappa == pytest.approx(k0 / (card.HK * ed0), rel=1e-12)
+    assert (card.C < 0) == (k0 < -21.7e6 * ed0)
+    t, h, F = squeeze_force_analytic(card, h0, r0, 1.8e-3, v, evolution=True, n=401)
+    R = r0 * np.sqrt(h0 / h)
+    eps = np.log(h0 / h)
+    tau = np.maximum(21.7e6 * ed0 - k0 * eps, 0.0)
+    s1 = 1.5 * (R / h) ** 2 * card.mu * v / h + tau
+    np.testing.assert_allclose(F, np.pi * R ** 2 * s1, rtol=1e-12)
+    if k0 > 0:
+        np.testing.assert_allclose(F, np.pi * R ** 2 * np.maximum(
+            squeeze_stress_first_order(card.mu, 21.7e6, k0, R, h, v / h, eps, ed0),
+            1.5 * (R / h) ** 2 * card.mu * v / h), rtol=1e-12)
+    assert (tau[-1] == 0.0) == (case == "released")
+    # the same stress from (μ, μ0#, k0) directly: the model the calibration fits
+    np.testing.assert_allclose(squeeze_stress_evolved(card.mu, 21.7e6, k0, R, h, v / h, eps, ed0), s1, rtol=1e-12)
 
 
-def test_state_evolution_integrates_to_closed_form():
-    # (5.3)–(5.4) integrated numerically (rtol 1e-10) = closed form ε# = (ε0# − αrCε)⁺, τ# = HK ε# ε̇
+def test_evolution_law_along_a_sagging_speed():
+    # along any gap history: τ# = H K ε# ε̇ with the measured ε̇ (not ε̇0 e^ε), and
+    # H K ε# ε̇ = (μ0# − k0 ε/ε̇0)⁺ e^(−ε) ε̇ from (μ0#, k0)
     card = lf_card()
-    ar, ed0 = card.alpha * card.r, 0.5 / 6.4
+    h0, r0 = 6.4e-3, 51.3e-3
+    h = np.linspace(h0, 1.8e-3, 300)
+    x = (h0 - h) / (h0 - 1.8e-3)
+    v = 0.5e-3 * (1 - 0.06 * x ** 2)
+    e = v / h
+    eps = np.log(h0 / h)
+    F = squeeze_force_history(card, h, e, h0, r0)
+    R = r0 * np.sqrt(h0 / h)
+    k0 = card.HK * e[0] * card.kappa
+    tau = np.maximum(card.mu_hash - k0 * eps / e[0], 0) * np.exp(-eps) * e
+    np.testing.assert_allclose(F, np.pi * R ** 2 * (1.5 * (R / h) ** 2 * card.mu * e + tau), rtol=1e-12)
+    np.testing.assert_allclose(friction_stress(eps, e, card.HK, card.eps_hash, card.kappa), tau, rtol=1e-12)
+    # frozen mesostructure: μ# = H K ε0#
+    F0 = squeeze_force_history(card, h, e, h0, r0, evolution=False)
+    np.testing.assert_allclose(F0, np.pi * R ** 2 * squeeze_stress(card.mu, card.mu_hash, R, h, e), rtol=1e-12)
 
-    def rhs(e, y):
-        return state_rates(y[0], y[1], card.HK, card.C, ar)
 
-    e_end = 0.5                                    # before the contacts are released (ε ≈ 0.566)
-    sol = solve_ivp(rhs, (0, e_end), [ed0, card.eps_hash, card.HK * card.eps_hash * ed0],
-                    rtol=1e-11, atol=1e-12, dense_output=True)
+def test_law_slope_and_state_ode():
+    # dε#/dε at contact is −α r C (the relation (5.4) writes), and ε# obeys dε#/dε = −κ e^(−ε) − ε#
+    # (integrated numerically, rtol 1e-10, equals the closed form); κ = α r C − ε0#
+    card = lf_card()
+    ar, e0 = card.alpha * card.r, card.eps_hash
+    kappa = kappa_from_C(card.C, ar, e0)
+    assert kappa == pytest.approx(card.kappa, rel=1e-14)
+    d = 1e-7
+    slope = (network_strain(d, e0, kappa) - network_strain(0.0, e0, kappa)) / d
+    assert slope == pytest.approx(-ar * card.C, rel=1e-5)
+    e_end = 0.9 * e0 / kappa
+    sol = solve_ivp(lambda e, y: [-kappa * np.exp(-e) - y[0]], (0, e_end), [e0], rtol=1e-11, atol=1e-12,
+                    dense_output=True)
     e = np.linspace(0, e_end, 11)
-    ed, eh, tau = sol.sol(e)
-    np.testing.assert_allclose(ed, ed0 * np.exp(e), rtol=1e-8)
-    np.testing.assert_allclose(eh, evolved_eps_hash(card.eps_hash, card.C, e, ar), rtol=1e-8)
-    np.testing.assert_allclose(tau, tau_hash(card.HK, eh, ed), rtol=1e-8)
-    assert evolved_eps_hash(card.eps_hash, card.C, 1.0, ar) == 0.0
+    np.testing.assert_allclose(sol.sol(e)[0], network_strain(e, e0, kappa), rtol=1e-8)
+    assert network_strain(1.01 * e0 / kappa, e0, kappa) == 0.0
+    # κ < 0 (C < ε0#/(α r)): ε# e^ε grows, ε# stays positive
+    assert np.all(network_strain(np.linspace(0, 3, 7), e0, -2.0) > 0)
 
 
 @settings(max_examples=30, deadline=None)

@@ -1,14 +1,20 @@
-"""Least-squares identification of μ, μ0#, k0 on the flow phase (thesis §4.3.5, Eq. (4.13)).
+"""Least-squares identification of μ, μ0#, k0 on the flow phase (thesis §4.3.5, Eqs. (4.12)–(4.13)).
 
-Σ = (3/2)(R/h)² μ ε̇ + μ0# ε̇0 − k0 ε is linear in (μ, μ0#, k0): the non-linear least-squares
-problem of the thesis converges in one Gauss–Newton step, which is solved here directly (QR of
-the column-scaled Jacobian). Standard errors and correlations come from the Jacobian:
+The model is the stress (4.12) along the record's own gap history h(t), with the evolution law
+of :mod:`smcflow.rheology.evolution` (docs/model.md, "Evolution law"):
+
+    Σ = (3/2)(R/h)² μ ε̇ + H K ε# ε̇,    H K ε# ε̇ = (μ0# − k0 ε/ε̇0)⁺ e^(−ε) ε̇,
+
+with ε = ln(h0/h), ε̇ = −ḣ/h measured, ε̇0 the strain rate at h0. It is linear in (μ, μ0#, k0)
+where the network holds (μ0# ε̇0 > k0 ε) and reduces to (4.13), μ0# ε̇0 − k0 ε, at constant speed;
+where the network has let go (κ > 0 and ε > ε0#/κ) the friction columns vanish. The active set is
+found by a few refits (it is fixed after one or two). Each linear problem is solved directly
+(QR of the column-scaled Jacobian). Standard errors and correlations come from the Jacobian:
 cov = (JᵀJ)⁻¹ M (JᵀJ)⁻¹ with M = Σ_ij w_|i−j| r_i r_j J_i J_jᵀ (White's heteroscedasticity-robust
 form for lag 0, Newey–West with Bartlett weights otherwise), times n/(n − 3): the force noise
 grows with the force, so residuals do not share one variance. The uncertainty of ε̇0 (measured,
-not fitted) is added to that of μ0#, which enters only as μ0# ε̇0; the effect of the gap noise
-on the recomputed strain rate is added by :func:`smcflow.calibration.process_record`
-(:meth:`FlowFit.with_covariance`).
+not fitted) is added to that of μ0#; the effect of the gap noise on the recomputed strain rate is
+added by :func:`smcflow.calibration.process_record` (:meth:`FlowFit.with_covariance`).
 """
 from __future__ import annotations
 
@@ -17,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.rheology.squeeze import squeeze_stress_first_order
+from smcflow.rheology.squeeze import squeeze_stress_evolved
 
 __all__ = ["FlowFit", "fit_flow_phase", "solve_flow_phase", "model_stress", "jacobian", "PARAMETERS"]
 
@@ -26,7 +32,7 @@ PARAMETERS = ("mu", "mu0", "k0")
 
 @dataclass(frozen=True)
 class FlowFit:
-    """Fitted parameters of Eq. (4.13) with their uncertainties, SI units.
+    """Fitted parameters of the evolution-law model (4.12)/(4.13) with their uncertainties, SI units.
 
     Attributes
     ----------
@@ -68,10 +74,27 @@ class FlowFit:
         return np.array([self.mu, self.mu0, self.k0])
 
 
-def jacobian(h: np.ndarray, eps_dot: np.ndarray, h0: float, R0: float, eps_dot0: float) -> np.ndarray:
-    """∂Σ/∂(μ, μ0#, k0) of Eq. (4.13), shape (n, 3)."""
+def jacobian(h: np.ndarray, eps_dot: np.ndarray, h0: float, R0: float, eps_dot0: float,
+             active: np.ndarray | None = None) -> np.ndarray:
+    """∂Σ/∂(μ, μ0#, k0) of the evolution-law model, shape (n, 3).
+
+    Columns (3/2)(R/h)² ε̇, e^(−ε) ε̇ and −ε e^(−ε) ε̇/ε̇0 (docs/model.md, "Evolution law"); at
+    constant speed the last two are ε̇0 and −ε, those of Eq. (4.13). ``active`` (bool, n) marks the
+    samples where the network holds; elsewhere the friction columns are zero.
+    """
+    h = np.asarray(h, float)
+    e = np.asarray(eps_dot, float)
     R = R0 * np.sqrt(h0 / h)
-    return np.column_stack([1.5 * (R / h) ** 2 * eps_dot, np.full_like(h, eps_dot0), -np.log(h0 / h)])
+    eps = np.log(h0 / h)
+    w = np.exp(-eps) * e
+    if active is not None:
+        w = np.where(active, w, 0.0)
+    return np.column_stack([1.5 * (R / h) ** 2 * e, w, -eps * w / eps_dot0])
+
+
+def _holds(p: np.ndarray, h: np.ndarray, h0: float, eps_dot0: float) -> np.ndarray:
+    """Where the network still carries friction: μ0# ε̇0 − k0 ε > 0 (ε# > 0)."""
+    return p[1] * eps_dot0 - p[2] * np.log(h0 / np.asarray(h, float)) > 0
 
 
 def _corr(cov: np.ndarray, se: np.ndarray) -> np.ndarray:
@@ -92,18 +115,32 @@ def _hac_meat(Js: np.ndarray, res: np.ndarray, lag: int) -> np.ndarray:
     return meat
 
 
+def _lstsq(h, eps_dot, stress, h0, R0, eps_dot0, iterations: int = 6):
+    """Least squares with the active set of the network found by refitting."""
+    active = None
+    for _ in range(iterations):
+        J = jacobian(h, eps_dot, h0, R0, eps_dot0, active)
+        scale = np.linalg.norm(J, axis=0)
+        scale = np.where(scale > 0, scale, 1.0)
+        p, *_ = np.linalg.lstsq(J / scale, stress, rcond=None)
+        p = p / scale
+        new = _holds(p, h, h0, eps_dot0)
+        if active is not None and np.array_equal(new, active) or (active is None and new.all()):
+            break
+        active = new
+    return p, active
+
+
 def solve_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,
                      eps_dot0: float) -> np.ndarray:
-    """(μ, μ0#, k0) of Eq. (4.13) by least squares, without uncertainties (for resampling)."""
-    J = jacobian(h, eps_dot, h0, R0, eps_dot0)
-    scale = np.linalg.norm(J, axis=0)
-    p, *_ = np.linalg.lstsq(J / scale, stress, rcond=None)
-    return p / scale
+    """(μ, μ0#, k0) of the evolution-law model by least squares, without uncertainties (for resampling)."""
+    return _lstsq(np.asarray(h, float), np.asarray(eps_dot, float), np.asarray(stress, float),
+                  h0, R0, eps_dot0)[0]
 
 
 def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,
                    eps_dot0: float, eps_dot0_se: float = 0.0, lag: int | None = None) -> FlowFit:
-    """Fit Eq. (4.13) to the measured compression stress of the flow phase.
+    """Fit the evolution-law model ((4.13) at constant speed) to the flow-phase stress.
 
     Parameters
     ----------
@@ -139,10 +176,13 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
     n = h.size
     if n < 4:
         raise InputError(f"flow phase has {n} samples; at least 4 are needed to fit 3 parameters")
-    J = jacobian(h, e, h0, R0, eps_dot0)
+    if not (np.isfinite(eps_dot0) and eps_dot0 > 0):
+        raise InputError(f"flow phase: the strain rate at its start must be positive, got {eps_dot0!r} 1/s")
+    _, active = _lstsq(h, e, s, h0, R0, eps_dot0)
+    J = jacobian(h, e, h0, R0, eps_dot0, active)
     scale = np.linalg.norm(J, axis=0)
     if np.any(scale == 0):
-        raise InputError("flow phase is degenerate (no strain or no strain rate)")
+        raise InputError("flow phase is degenerate (no strain, no strain rate, or no friction left)")
     Js = J / scale
     q, r = np.linalg.qr(Js)
     if abs(np.linalg.det(r)) < 1e-12:
@@ -167,7 +207,7 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
 
 def model_stress(fit: FlowFit, h: np.ndarray, eps_dot: np.ndarray, h0: float, R0: float,
                  eps_dot0: float) -> np.ndarray:
-    """Σ of Eq. (4.13) with the fitted parameters, Pa."""
+    """Σ of the evolution-law model with the fitted parameters, Pa (Eq. (4.13) at constant speed)."""
     h = np.asarray(h, float)
     R = R0 * np.sqrt(h0 / h)
-    return squeeze_stress_first_order(fit.mu, fit.mu0, fit.k0, R, h, eps_dot, np.log(h0 / h), eps_dot0)
+    return squeeze_stress_evolved(fit.mu, fit.mu0, fit.k0, R, h, eps_dot, np.log(h0 / h), eps_dot0)

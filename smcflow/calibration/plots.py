@@ -21,7 +21,7 @@ def _plt():
 def _contributions(t):
     f = t.fit
     visc = 1.5 * (t.R / t.h) ** 2 * f.mu * t.eps_dot
-    fric = f.mu0 * t.eps_dot0 - f.k0 * t.eps
+    fric = model_stress(t.fit, t.h, t.eps_dot, t.h0, t.R0, t.eps_dot0) - visc
     return visc, fric
 
 
@@ -37,7 +37,7 @@ def plot_test(test, outdir: str | Path) -> Path:
     fl = slice(s.i2, s.i3 + 1)
     ax[0].plot(test.gap[fl] * 1e3, test.force[fl] * 1e-3, color="C0", lw=2, label="flow phase P2–P3")
     model = model_stress(test.fit, test.h, test.eps_dot, test.h0, test.R0, test.eps_dot0)
-    ax[0].plot(test.h * 1e3, model * np.pi * test.R ** 2 * 1e-3, "k--", lw=1, label="model (4.13)")
+    ax[0].plot(test.h * 1e3, model * np.pi * test.R ** 2 * 1e-3, "k--", lw=1, label="model (4.12) + evolution law")
     for i, lab in zip((s.i0, s.i1, s.i2, s.i3), ("P0", "P1", "P2", "P3")):
         ax[0].plot(test.gap[i] * 1e3, test.force[i] * 1e-3, "o", ms=4)
         ax[0].annotate(lab, (test.gap[i] * 1e3, test.force[i] * 1e-3), textcoords="offset points", xytext=(4, 4))
@@ -45,12 +45,12 @@ def plot_test(test, outdir: str | Path) -> Path:
     ax[0].set(xlabel="gap h (mm)", ylabel="force (kN)", title=f"{test.name}: force vs gap")
     ax[0].legend(fontsize=8)
     ax[1].plot(test.eps, test.stress * 1e-6, color="C0", lw=2, label="measured Σ = F/(πR²)")
-    ax[1].plot(test.eps, model * 1e-6, "k--", lw=1, label="fit (4.13)")
+    ax[1].plot(test.eps, model * 1e-6, "k--", lw=1, label="fit (evolution law; (4.13) at constant speed)")
     ax[1].set(xlabel="log strain ε = ln(h0/h)", ylabel="stress Σ (MPa)", title="stress vs strain")
     ax[1].legend(fontsize=8)
     visc, fric = _contributions(test)
     ax[2].plot(test.eps, visc * 1e-6, label="viscous (3/2)(R/h)²με̇")
-    ax[2].plot(test.eps, fric * 1e-6, label="friction μ0#ε̇0 − k0ε")
+    ax[2].plot(test.eps, fric * 1e-6, label="friction HK ε# ε̇ = (μ0# − k0ε/ε̇0)⁺e^(−ε)ε̇")
     ax[2].plot(test.eps, (visc + fric) * 1e-6, "k--", lw=1, label="sum")
     ax[2].set(xlabel="log strain ε", ylabel="stress (MPa)", title="contributions")
     ax[2].legend(fontsize=8)

@@ -16,7 +16,7 @@ from smcflow.calibration.compliance import Compliance
 from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phase
 from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
-from smcflow.calibration.velocity import _window, closing_velocity, initial_velocity, smoothed
+from smcflow.calibration.velocity import _window, closing_velocity, flow_velocity, smoothed
 from smcflow.errors import InputError
 from smcflow.rheology.squeeze import R0 as _R0
 
@@ -134,11 +134,12 @@ class FlowPhase:
 def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: float,
              velocity_window: float = 0.5, initial_span: float = 1.0,
              rng: np.random.Generator | None = None, replicates: int = 32) -> FlowPhase:
-    """Recompute the strain rate of a flow phase and fit Eq. (4.13) with honest uncertainties.
+    """Recompute the strain rate of a flow phase and fit the evolution-law model with honest uncertainties.
 
-    The stress is Σ = F/(πR²) with R = R0 √(h0/h) (4.7)–(4.8), ε̇ = −ḣ/h with ḣ from a local
-    quadratic fit over ``velocity_window`` and ε̇0 from a one-sided cubic fit over
-    ``initial_span``. The gap noise σ_h (from the residual of the smoothed gap) perturbs ε̇ in a
+    The stress is Σ = F/(πR²) with R = R0 √(h0/h) (4.7)–(4.8), ε̇ = −ḣ/h and ε̇0 with ḣ from one
+    Chebyshev fit of h(t) over the phase (:func:`smcflow.calibration.velocity.flow_velocity`);
+    ``velocity_window`` sets the local smoothing that estimates the gap noise, ``initial_span`` is
+    kept for compatibility (unused). The gap noise σ_h perturbs ε̇ in a
     correlated way that the Jacobian covariance cannot see; it is propagated by refitting
     ``replicates`` copies of the gap with N(0, σ_h²) noise added (explicit ``rng``), and the
     sample covariance of those fits is added to the fit's.
@@ -164,20 +165,18 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
     h = np.asarray(h, float)
     F = np.asarray(force, float)
     rng = np.random.default_rng(0) if rng is None else rng
-    span = min(initial_span, 0.25 * (t[-1] - t[0]))
 
-    v = closing_velocity(t, h, velocity_window)
-    v0, v0_se = initial_velocity(t, h, span)
+    # the friction term of the law carries ε̇ itself: one smooth fit of h(t) over the phase
+    v, v0, v0_se, degree = flow_velocity(t, h)
     R = R0 * np.sqrt(h0 / h)
     fit = fit_flow_phase(h, v / h, F / (np.pi * R ** 2), h0, R0, v0 / h0)
     w = _window(t, velocity_window)
     centre = float(savgol_coeffs(w, 2)[w // 2]) if w <= len(h) else 0.0
     sigma = float(np.std(h - smoothed(t, h, velocity_window))) / np.sqrt(max(1.0 - centre, 1e-6))
     if replicates and sigma > 0:
-        # the smoothing and the fits of v0 are linear in the gap: all replicates at once
+        # the polynomial fit is linear in the gap: all replicates at once, same degree
         H = h[:, None] + sigma * rng.standard_normal((h.size, int(replicates)))
-        V = closing_velocity(t, H, velocity_window)
-        V0, _ = initial_velocity(t, H, span)
+        V, V0, _, _ = flow_velocity(t, H, degree=degree)
         est = np.array([solve_flow_phase(H[:, k], V[:, k] / H[:, k],
                                          F / (np.pi * R0 ** 2 * h0 / H[:, k]), h0, R0, V0[k] / h0)
                         for k in range(H.shape[1])])

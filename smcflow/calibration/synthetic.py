@@ -1,6 +1,7 @@
 """Synthetic squeeze-test records from the thesis's fitted parameters (Tables 4.2–4.6).
 
-**Everything written here is synthetic**: the force follows the visco-friction model (4.13) with
+**Everything written here is synthetic**: the force follows the visco-friction model (4.12) with
+the evolution law (docs/model.md; (4.13) at constant speed) along the record's own speed, with
 each specimen's μ, μ0#, k0, h0, R0 from Tables 4.2–4.6, on a machine whose behaviour follows
 the thesis protocol (§4.3.4): approach at 15 mm/s from the 150 mm open position, deceleration
 to the test speed at 9 mm, closing speed slightly below the command and falling at the end
@@ -24,6 +25,7 @@ from scipy.special import ndtr
 
 from smcflow.calibration import _writers
 from smcflow.errors import InputError
+from smcflow.rheology.squeeze import squeeze_stress_evolved
 
 __all__ = ["SampleParams", "Series", "Machine", "SERIES", "flow_phase", "raw_record",
            "compliance_record", "write_example_records", "sample_mass", "main"]
@@ -130,13 +132,14 @@ def sample_mass(p: SampleParams, density: float) -> float:
 
 
 def _stress(p: SampleParams, h, eps_dot, eps_dot0):
+    """Σ (4.12) with the evolution law along the given strain rate ((4.13) at constant speed), and R."""
     R = p.R0 * np.sqrt(p.h0 / h)
-    return 1.5 * (R / h) ** 2 * p.mu * eps_dot + p.mu0 * eps_dot0 - p.k0 * np.log(p.h0 / h), R
+    return squeeze_stress_evolved(p.mu, p.mu0, p.k0, R, h, eps_dot, np.log(p.h0 / h), eps_dot0), R
 
 
 def flow_phase(p: SampleParams, speed: float, h_end: float = 1.8e-3, n: int = 1500,
                speed_drop: float = 0.06) -> dict:
-    """Noise-free flow phase P2–P3 of the model (4.13) for one specimen.
+    """Noise-free flow phase P2–P3 of the model (4.12) with the evolution law for one specimen.
 
     The closing speed is v(h) = speed·(1 − speed_drop·x²), x the fraction of the flow stroke
     done (Fig. 4.11), integrated exactly for h(t).

@@ -2,14 +2,17 @@
 
 The platen does not move at the commanded speed: the velocity is the time derivative of the
 measured gap, taken by a local quadratic least-squares fit (Savitzky–Golay) over a short window so
-that encoder noise is not amplified.
+that encoder noise is not amplified. Over the flow phase, where the friction stress of the evolution
+law is proportional to the strain rate itself, the velocity is the derivative of one smooth
+polynomial fit of the whole phase (:func:`flow_velocity`): a local window's edge noise (a few % of
+the speed at 50 Hz and 1 µm) would otherwise reach the friction term directly.
 """
 from __future__ import annotations
 
 import numpy as np
 from scipy.signal import savgol_filter
 
-__all__ = ["closing_velocity", "initial_velocity", "smoothed"]
+__all__ = ["closing_velocity", "initial_velocity", "smoothed", "flow_velocity"]
 
 
 def _window(t: np.ndarray, window: float) -> int:
@@ -81,3 +84,68 @@ def initial_velocity(t: np.ndarray, gap: np.ndarray, span: float = 1.0) -> tuple
     s2 = float(res[0]) / dof if res.size else 0.0
     cov = s2 * np.linalg.inv(A.T @ A)
     return float(-c[-2] / tau[-1]), float(np.sqrt(max(cov[-2, -2], 0.0)) / tau[-1])
+
+
+def flow_velocity(t: np.ndarray, gap: np.ndarray, degree: int | None = None,
+                  max_degree: int = 8) -> tuple[np.ndarray, float, float, int]:
+    """Closing velocity over a flow phase from one Chebyshev least-squares fit of the gap h(t).
+
+    The press's speed varies slowly over a flow phase (a sag of a few % towards its end), so one
+    polynomial in t over the whole phase follows it while averaging the encoder noise over every
+    sample. The degree (2 … ``max_degree``) is chosen by the Bayesian information criterion
+    unless given.
+
+    Parameters
+    ----------
+    t : ndarray (n,)
+        Time, s, increasing.
+    gap : ndarray (n,) or (n, k)
+        Gap h, m (columns: replicates on the same time base, fitted with the same degree).
+    degree : int, optional
+        Polynomial degree (default: BIC on the first column).
+    max_degree : int, default 8
+        Largest degree tried.
+
+    Returns
+    -------
+    v : ndarray
+        −ḣ, m/s, same shape as ``gap``.
+    v0 : float or ndarray
+        −ḣ(t[0]).
+    v0_se : float
+        Standard error of v0 from the fit residuals (first column), m/s.
+    degree : int
+        Degree used.
+    """
+    from numpy.polynomial import chebyshev as C
+
+    t = np.asarray(t, float)
+    h = np.asarray(gap, float)
+    n = t.size
+    span = float(t[-1] - t[0])
+    x = 2.0 * (t - t[0]) / span - 1.0
+    h1 = h if h.ndim == 1 else h[:, 0]
+    top = int(max(1, min(max_degree, n - 3)))
+    if degree is None:
+        best = None
+        for d in range(min(2, top), top + 1):
+            rss = float(np.sum((C.chebval(x, C.chebfit(x, h1, d)) - h1) ** 2))
+            bic = n * np.log(max(rss / n, 1e-300)) + (d + 1) * np.log(n)
+            if best is None or bic < best[0]:
+                best = (bic, d)
+        degree = best[1]
+    degree = int(min(degree, top))
+    coef = C.chebfit(x, h, degree)
+    dcoef = C.chebder(coef) * (2.0 / span)
+    v = -C.chebval(x, dcoef)
+    v = v.T if h.ndim > 1 else v
+    # standard error of v(t0) from the residual variance and the design matrix
+    A = C.chebvander(x, degree)
+    c1 = coef if h.ndim == 1 else coef[:, 0]
+    res = h1 - A @ c1
+    s2 = float(res @ res) / max(n - degree - 1, 1)
+    gd = np.array([C.chebval(-1.0, C.chebder(np.eye(degree + 1)[k])) for k in range(degree + 1)]) * (2.0 / span)
+    cov = s2 * np.linalg.pinv(A.T @ A)
+    v0_se = float(np.sqrt(max(gd @ cov @ gd, 0.0)))
+    v0 = v[0] if h.ndim == 1 else v[0, :]
+    return v, (float(v0) if h.ndim == 1 else v0), v0_se, degree

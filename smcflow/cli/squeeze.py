@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import click
@@ -148,6 +149,14 @@ def _save_figure(fig, path, dpi) -> Path:
     return path
 
 
+@dataclass(frozen=True)
+class _ClosedForm:
+    """Mechanism switches of an analytic run: the closed form has no fibre transport."""
+
+    evolution: bool
+    segregation: bool = False
+
+
 @click.command("squeeze")
 @click.option("--fidelity", type=click.Choice(["resolved", "analytic"]), default="resolved",
               show_default=True, help="resolved: OpenFOAM (smcSqueezeFoam); analytic: closed form.")
@@ -198,7 +207,10 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
     charge = charge or ("spread" if card is not None else "fill")
     fill = charge == "fill"
     friction = None
-    if card is not None and not no_friction:
+    if card is not None and not no_friction and fidelity == "analytic":
+        # the closed form needs no solver set-up and takes the card as it is (any sign of C)
+        friction = _ClosedForm(evolution=not no_evolution)
+    elif card is not None and not no_friction:
         friction = FrictionSetup.from_card(card, evolution=not no_evolution,
                                            segregation=not no_segregation)
     if friction is not None and fill:

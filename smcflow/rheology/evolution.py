@@ -1,16 +1,16 @@
-"""Evolution of the fibrous mesostructure during the flow (thesis Eqs. (4.15)–(4.16), (5.3)–(5.4)).
+"""Evolution of the fibrous mesostructure during the flow (thesis Eqs. (4.13)–(4.16), (5.3)).
 
-The evolution coefficient of Eq. (4.16), C = (τ# + k)/(η K), is, with τ# = η σ# and
-η ∝ ε̇ at constant closing speed (4.44), C = −(1/K) ∂σ#/∂ε = −(1/(α r)) ∂ε#/∂ε. We keep this
-definition — it is the one of Tables 4.8–4.9, which lie in [0, 1] — so that the state evolution
-(5.3)–(5.4) reads
+The one evolution law of smcflow (docs/model.md, "Evolution law"):
 
-    dε̇ = ε̇ dε,    dε# = −α r C dε,    dτ# = H K (ε# − α r C) dε̇   (as long as ε# > 0),
+    ε# = (ε0# − κ ε)⁺ e^(−ε),    τ# = H K ε# ε̇ (4.10),    κ = α r C − ε0# = k0 / (H K ε̇0),
 
-and its first order in ε is exactly the calibrated model (4.13) with k0 = η0 K C − τ0#.
-(The thesis writes |dε#/dε| in (5.4) and C in (4.16) for the same symbol; the two differ by the
-factor α r. With the calibrated values, |dε#/dε| = α r C would be ≈ 31 for LF-SMC-30.)
-SI units.
+with ε the material's own logarithmic strain since the start of the flow and C the evolution
+coefficient of Eq. (4.16), C0 = (τ0# + k0)/(η0 K), η0 = H ε̇0 α r (Table 4.8). At constant closing
+speed (5.3) gives ε̇ = ε̇0 e^ε and the law reproduces the calibrated model (4.13),
+τ# = μ0# ε̇0 − k0 ε, *exactly* at every ε (not only to first order). Its slope at contact is
+dε#/dε = −(κ + ε0#) = −α r C, the relation (5.4) writes with the symbol C; afterwards
+dε#/dε = −κ e^(−ε) − ε#, so the thesis's "constant C in [0, 1]" of §5.2 does not hold and is
+not used. SI units.
 """
 from __future__ import annotations
 
@@ -18,8 +18,7 @@ import numpy as np
 
 from smcflow.rheology.descriptors import eps_hash as _eps_hash
 
-__all__ = ["C0", "eta0_K", "relaxation_ratio", "evolved_eps_hash", "state_rates",
-           "kappa_from_C", "network_strain", "friction_stress"]
+__all__ = ["C0", "eta0_K", "relaxation_ratio", "kappa_from_C", "network_strain", "friction_stress"]
 
 
 def eta0_K(mu0_hash: float, eps_dot0: float, phi: float, r: float, alpha: float = 1.0) -> float:
@@ -85,59 +84,6 @@ def relaxation_ratio(mu0_hash: float, k0: float, eps_dot0: float, phi: float, r:
         k0/(η0 K), dimensionless (Table 4.9: 0.35 for LF-SMC-30 at 0.5 mm/s).
     """
     return k0 / eta0_K(mu0_hash, eps_dot0, phi, r, alpha)
-
-
-def evolved_eps_hash(eps_hash0: float, C: float, eps: float | np.ndarray,
-                     alpha_r: float) -> float | np.ndarray:
-    """Mesostructure strain along the flow, integral of (5.4): ε# = (ε0# − α r C ε)⁺.
-
-    Parameters
-    ----------
-    eps_hash0 : float
-        ε# at the start of the flow (Eq. (4.1)).
-    C : float
-        Evolution coefficient (Eq. (4.16)); 0 freezes the mesostructure.
-    eps : float or ndarray
-        Logarithmic compression strain ε = ln(h0/h).
-    alpha_r : float
-        Product α r.
-
-    Returns
-    -------
-    float or ndarray
-        ε# ≥ 0.
-    """
-    return np.maximum(eps_hash0 - alpha_r * C * np.asarray(eps, float), 0.0)[()]
-
-
-def state_rates(eps_dot: float, eps_hash: float, HK: float, C: float,
-                alpha_r: float) -> tuple[float, float, float]:
-    """Derivatives with respect to ε of the state (ε̇, ε#, τ#), Eqs. (5.3)–(5.4).
-
-    dε̇/dε = ε̇ (5.3); dε#/dε = −α r C while ε# > 0, else 0; dτ#/dε = H K (ε# − α r C) ε̇ (5.4)
-    (zero once the contacts are released, ε# = 0).
-
-    Parameters
-    ----------
-    eps_dot : float
-        Strain rate, 1/s.
-    eps_hash : float
-        Current ε#.
-    HK : float
-        H·K, Pa·s.
-    C : float
-        Evolution coefficient (Eq. (4.16)).
-    alpha_r : float
-        Product α r.
-
-    Returns
-    -------
-    tuple of float
-        (dε̇/dε, dε#/dε, dτ#/dε).
-    """
-    if eps_hash <= 0.0:
-        return eps_dot, 0.0, 0.0
-    return eps_dot, -alpha_r * C, HK * (eps_hash - alpha_r * C) * eps_dot
 
 
 # --- The evolution law carried through the whole chain (docs/model.md, "Evolution law") -------

@@ -36,6 +36,7 @@ from smcflow.errors import InputError
 from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction
 from smcflow.rheology.descriptors import eps_hash as _eps_hash
 from smcflow.rheology.evolution import C0 as _C0
+from smcflow.rheology.evolution import kappa_from_C as _kappa
 from smcflow.rheology.friction import mu_hash as _mu_hash
 
 __all__ = ["MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME"]
@@ -66,7 +67,10 @@ class MaterialCard:
         Product H·K of the friction parameter and the mesostructure stiffness, Pa·s
         (μ# = H K ε#, Eq. (4.11)).
     C : float
-        Evolution coefficient (Eq. (4.16)); 0 freezes the mesostructure, C > 0 relaxes it.
+        Evolution coefficient C0 of Eq. (4.16), any sign. The evolution law
+        ε# = (ε0# − κ ε)⁺ e^(−ε) uses κ = α r C − ε0# (:attr:`kappa`): C > ε0#/(α r) relaxes the
+        friction (k0 > 0), a smaller C makes it grow (k0 < 0), C < 0 makes ε# e^ε grow
+        (k0 < −τ0#). One law for every sign (docs/model.md, "Evolution law").
     fiber_length, bundle_width, bundle_thickness : float
         Bundle geometry l_f, w_b, e_b, m.
     fiber_fraction : float
@@ -131,6 +135,11 @@ class MaterialCard:
     def eps_hash(self) -> float:
         """Initial mesostructure compaction strain ε# = (φ α r − 1)⁺, Eq. (4.1)."""
         return float(_eps_hash(self.phi, self.r, self.alpha))
+
+    @property
+    def kappa(self) -> float:
+        """Evolution rate κ = α r C − ε0# = k0/(H K ε̇0) of the law ε# = (ε0# − κ ε)⁺ e^(−ε)."""
+        return float(_kappa(self.C, self.alpha * self.r, self.eps_hash))
 
     @property
     def mu_hash(self) -> float:
@@ -217,7 +226,10 @@ def card_from_fit(name: str, mu: float, mu0_hash: float, k0: float, h0: float, s
     """Material card from fitted squeeze-flow parameters (thesis §4.3.7.2).
 
     H·K = μ0# / ε0# (Eqs. (4.11), (4.14)), C = C0 = (τ0# + k0)/(η0 K) (Eq. (4.16)) with
-    ε̇0 = v / h0.
+    ε̇0 = v / h0 and η0 = H ε̇0 α r. The card's evolution law then has κ = α r C − ε0# =
+    k0/(H K ε̇0), and reproduces (4.13) with these μ, μ0#, k0 over the whole constant-speed
+    stroke at speed v. Any sign of k0 is accepted (k0 < 0: the friction grows; k0 < −τ0#:
+    C < 0), with the same law.
 
     Parameters
     ----------

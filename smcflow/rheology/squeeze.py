@@ -1,9 +1,10 @@
 """Radial squeeze flow of a cylindrical SMC charge between parallel platens (thesis §4.3.5, App. 4.B).
 
 Charge radius from volume conservation (4.6)–(4.7), compression stress of the visco-friction
-model (4.12), its first-order form (4.13)/(4.47), and the closed-form platen force at constant
-closing speed with or without the mesostructure evolution (5.3)–(5.4). SI units; compression is
-positive (strain, strain rate, stress, force).
+model (4.12), its first-order form (4.13)/(4.47), the same stress along any gap history with the
+evolution law of :mod:`smcflow.rheology.evolution` (which equals (4.13) at constant speed), and
+the closed-form platen force. SI units; compression is positive (strain, strain rate, stress,
+force).
 """
 from __future__ import annotations
 
@@ -13,13 +14,14 @@ import numpy as np
 
 from smcflow.errors import InputError
 from smcflow.rheology._checks import positive
-from smcflow.rheology.evolution import evolved_eps_hash
+from smcflow.rheology.evolution import friction_stress, kappa_from_C
 from smcflow.rheology.friction import mu_hash as _mu_hash
 
 if TYPE_CHECKING:  # pragma: no cover
     from smcflow.rheology.material_card import MaterialCard
 
-__all__ = ["R0", "radius", "squeeze_stress", "squeeze_stress_first_order", "squeeze_force_analytic"]
+__all__ = ["R0", "radius", "squeeze_stress", "squeeze_stress_first_order", "squeeze_stress_evolved",
+           "squeeze_force_analytic", "squeeze_force_history"]
 
 
 def R0(mass: float, density: float, h0: float) -> float:
@@ -127,6 +129,47 @@ def squeeze_stress_first_order(mu: float, mu0_hash: float, k0: float, R: float |
             - k0 * np.asarray(eps, float))[()]
 
 
+def squeeze_stress_evolved(mu: float, mu0_hash: float, k0: float, R: float | np.ndarray,
+                           h: float | np.ndarray, eps_dot: float | np.ndarray, eps: float | np.ndarray,
+                           eps_dot0: float) -> float | np.ndarray:
+    """Compression stress (4.12) along any gap history, with the evolution law, from (μ, μ0#, k0).
+
+    Σ = (3/2)(R/h)² μ ε̇ + τ#, τ# = H K ε# ε̇ with ε# = (ε0# − κ ε)⁺ e^(−ε) (docs/model.md,
+    "Evolution law"). With μ0# = H K ε0# (4.11) and κ = k0/(H K ε̇0), H K scales out:
+
+        τ# = (μ0# − k0 ε / ε̇0)⁺ e^(−ε) ε̇,
+
+    so Σ is linear in (μ, μ0#, k0) wherever the network holds (μ0# ε̇0 > k0 ε), and equals (4.13),
+    μ0# ε̇0 − k0 ε, at constant speed (ε̇ = ε̇0 e^ε). This is the model the calibration fits.
+
+    Parameters
+    ----------
+    mu, mu0_hash : float
+        Viscosity μ and initial friction viscosity μ0#, Pa·s.
+    k0 : float
+        Relaxation stiffness, Pa (any sign; k0 < 0: the friction grows).
+    R, h : float or ndarray
+        Charge radius and gap, m.
+    eps_dot : float or ndarray
+        ε̇ = −ḣ/h, 1/s (the record's own, not necessarily ε̇0 e^ε).
+    eps : float or ndarray
+        ε = ln(h0/h), the strain since the start of the flow.
+    eps_dot0 : float
+        Strain rate at the start of the flow, 1/s (> 0): it converts k0 into κ.
+
+    Returns
+    -------
+    float or ndarray
+        Σ, Pa.
+    """
+    R = np.asarray(R, float)
+    h = np.asarray(h, float)
+    e = np.asarray(eps_dot, float)
+    # friction_stress with H K = 1: ε0# → μ0#, κ → k0/ε̇0 (the law is homogeneous in H K)
+    tau = friction_stress(eps, e, 1.0, mu0_hash, k0 / positive("eps_dot0", eps_dot0))
+    return (1.5 * (R / h) ** 2 * mu * e + tau)[()]
+
+
 def squeeze_force_analytic(card: "MaterialCard", h0: float, R0: float, h_end: float, speed: float,
                            evolution: bool = True, n: int = 2001
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -135,10 +178,11 @@ def squeeze_force_analytic(card: "MaterialCard", h0: float, R0: float, h_end: fl
     The gap closes as h(t) = h0 − v t, so ε̇ = v/h, ε = ln(h0/h) and R = R0 √(h0/h) (4.7).
     The stress is Eq. (4.12) with μ# = H K ε# (4.11):
 
-    - ``evolution=False``: the mesostructure is frozen (C = 0), μ# = H K ε0#;
-    - ``evolution=True``: ε# evolves by (5.3)–(5.4), ε# = (ε0# − α r C ε)⁺ (see
-      :func:`smcflow.rheology.evolved_eps_hash`), whose first order in ε is Eq. (4.13) with
-      k0 = η0 K C − τ0# (Eq. (4.16)).
+    - ``evolution=False``: the mesostructure is frozen, μ# = H K ε0#;
+    - ``evolution=True``: ε# follows the evolution law, ε# = (ε0# − κ ε)⁺ e^(−ε) with
+      κ = α r C − ε0# (:func:`smcflow.rheology.network_strain`), which makes the friction stress
+      exactly Eq. (4.13), τ# = μ0# ε̇0 − k0 ε with k0 = H K ε̇0 κ = η0 K C − τ0# (Eq. (4.16)), at
+      every ε (down to zero where the network lets go, ε = ε0#/κ for κ > 0).
 
     The force is F = Σ π R² (Eq. (4.8)). In the Newtonian limit (H K = 0) this is Stefan's law
     F = 3 π μ R⁴ v / (2 h³).
@@ -178,10 +222,46 @@ def squeeze_force_analytic(card: "MaterialCard", h0: float, R0: float, h_end: fl
     t = np.linspace(0.0, (h0 - h_end) / speed, int(n))
     gap = h0 - speed * t
     gap[-1] = h_end
-    eps = np.log(h0 / gap)
     eps_dot = speed / gap
-    R = R0 * np.sqrt(h0 / gap)
-    C = card.C if evolution else 0.0
-    eh = evolved_eps_hash(card.eps_hash, C, eps, card.alpha * card.r)
-    sigma = squeeze_stress(card.mu, _mu_hash(card.HK, eh), R, gap, eps_dot)
-    return t, gap, sigma * np.pi * R ** 2
+    return t, gap, squeeze_force_history(card, gap, eps_dot, h0, R0, evolution=evolution)
+
+
+def squeeze_force_history(card: "MaterialCard", h: np.ndarray, eps_dot: np.ndarray, h0: float,
+                          R0: float, evolution: bool = True) -> np.ndarray:
+    """Platen force of a homogeneous radial squeeze along a given gap history, closed form.
+
+    F = π R² Σ (4.8) with Σ of Eq. (4.12), R = R0 √(h0/h) (4.7), ε = ln(h0/h) and the card's
+    evolution law τ# = H K ε# ε̇, ε# = (ε0# − κ ε)⁺ e^(−ε) (or ε# = ε0# if ``evolution`` is off).
+    The gap need not close at constant speed: this is what a card predicts for a measured
+    record's own h(t) (the round trip of ``smcflow calibrate --check``).
+
+    Parameters
+    ----------
+    card : MaterialCard
+    h : ndarray
+        Gap (sample thickness), m (> 0).
+    eps_dot : ndarray
+        Compression strain rate −ḣ/h at those gaps, 1/s.
+    h0, R0 : float
+        Gap and charge radius at the start of the flow, m.
+    evolution : bool, default True
+        Evolve the mesostructure, or freeze it at ε0#.
+
+    Returns
+    -------
+    ndarray
+        Force, N.
+    """
+    h = np.asarray(h, float)
+    if np.any(h <= 0):
+        raise InputError("squeeze_force_history: the gap h must be positive (m)")
+    e = np.asarray(eps_dot, float)
+    R = R0 * np.sqrt(h0 / h)
+    eps = np.log(h0 / h)
+    if evolution:
+        kappa = kappa_from_C(card.C, card.alpha * card.r, card.eps_hash)
+        tau = friction_stress(eps, e, card.HK, card.eps_hash, kappa)
+    else:
+        tau = _mu_hash(card.HK, card.eps_hash) * e
+    sigma = squeeze_stress(card.mu, 0.0, R, h, e) + tau
+    return sigma * np.pi * R ** 2

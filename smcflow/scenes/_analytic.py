@@ -1,7 +1,8 @@
 """The ``analytic`` level: the homogeneous radial squeeze in closed form (internal).
 
-Force from :func:`smcflow.rheology.squeeze_force_analytic` (Eq. (4.12) with ε# evolving by
-(5.3)–(5.4), first order (4.13)); front radius R = R0 √(h0/h) (4.7); the regime ratio of the
+Force from :func:`smcflow.rheology.squeeze_force_analytic` (Eq. (4.12) with ε# evolving by the
+law ε# = (ε0# − κε)⁺ e^(−ε), κ = αrC − ε0#, which is (4.13) exactly at constant speed;
+docs/model.md, "Evolution law"); front radius R = R0 √(h0/h) (4.7); the regime ratio of the
 two terms of (4.12), M̄ = (3/2)(R/h)² μ/μ#, which is the platen average of the local
 M(r) = 3 μ (R² − r²)/(h² μ#) built from the local squeeze pressure (DESIGN.md §3, issue 6), and
 p_seg = (M + 1) e^(−M) (5.2).
@@ -12,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from smcflow.rheology import evolved_eps_hash, mu_hash, p_seg, radius, squeeze_force_analytic
+from smcflow.rheology import mu_hash, network_strain, p_seg, radius, squeeze_force_analytic
 from smcflow.scenes._level import LevelResult
 
 
@@ -34,13 +35,13 @@ def solve(scene, card, out: Path, *, progress: bool = True, log=print, n: int = 
     R0, h0 = charge.shape.radius, charge.thickness
     h_end, v = scene.press.final_gap, scene.press.speed
     evolution = scene.material.evolution
-    log(f"analytic: Eq. (4.12) with evolution {'on (5.3)-(5.4)' if evolution else 'off (C = 0)'}, "
+    log(f"analytic: Eq. (4.12) with evolution {'on (law of Eq. (4.13))' if evolution else 'off (eps# frozen)'}, "
         f"h0 = {h0:g} m -> {h_end:g} m at {v:g} m/s, R0 = {R0:g} m")
     t, gap, force = squeeze_force_analytic(card, h0, R0, h_end, v, evolution=evolution, n=n)
     R = np.asarray(radius(gap, h0, R0))
     eps = np.log(h0 / gap)
-    C = card.C if evolution else 0.0
-    eh = np.asarray(evolved_eps_hash(card.eps_hash, C, eps, card.alpha * card.r))
+    eh = (np.asarray(network_strain(eps, card.eps_hash, card.kappa)) if evolution
+          else np.full_like(eps, card.eps_hash))
     muh = np.asarray(mu_hash(card.HK, eh))
     with np.errstate(divide="ignore"):
         M_avg = np.where(muh > 0, 1.5 * (R / gap) ** 2 * card.mu / np.where(muh > 0, muh, 1.0), np.inf)
@@ -68,7 +69,8 @@ def solve(scene, card, out: Path, *, progress: bool = True, log=print, n: int = 
         "eps_hash_final": float(eh[-1]),
         "phi_final": card.phi,
         "stopped": stopped,
-        "model": "Eq. (4.12) closed form, " + ("evolution (5.3)-(5.4)" if evolution else "C = 0"),
+        "model": "Eq. (4.12) closed form, " + ("evolution law, (4.13) at constant speed" if evolution
+                                                else "eps# frozen"),
     }
     fields = _write_vtk(out, R[-1], gap[-1], card, float(muh[-1]), v / gap[-1], float(eh[-1])) if scene.outputs.vtk else ()
     return LevelResult(t, gap, force, R, scalars, None, fields,
