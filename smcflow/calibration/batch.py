@@ -1,6 +1,7 @@
 """Batch calibration: many records → per-sample and series tables like Tables 4.2–4.6.
 
-One bad record does not stop the batch: it is listed with its reason under ``failed``.
+One bad record does not stop the batch: it is listed with its reason under ``failed`` — so is an
+implausible fit (:mod:`smcflow.calibration.plausibility`), which stays out of the means and the card.
 Derived parameters (§4.3.7.2): H·K = μ0#/ε0# (4.14), C0 (4.16), k0/(η0K) (Table 4.9),
 G_f = H·K/(φ_m η_fm (e_b/w_b)³) (4.14) for a given η_fm, and the initial-stress regression of
 §4.2.5. SI units.
@@ -15,6 +16,7 @@ import numpy as np
 
 from smcflow.calibration.compliance import Compliance, compliance_from_record
 from smcflow.calibration.initial_stress import initial_stress_regression
+from smcflow.calibration.plausibility import DEFAULT_LIMITS, Limits
 from smcflow.calibration.records import SPECIMEN_KEYS, read_records
 from smcflow.calibration.samples_sheet import SampleInfo, read_samples_sheet
 from smcflow.calibration.squeeze_test import SqueezeTest, process_record
@@ -85,7 +87,8 @@ def calibrate_files(paths, samples: str | Path | dict | None = None, mass: float
                     density: float | None = None, films: float = 0.0,
                     compliance: str | Path | Compliance | None = None,
                     open_position: float | None = None, columns=None, displacement: str = "auto",
-                    progress: bool = False) -> BatchResult:
+                    progress: bool = False, diameter: float | None = None,
+                    limits: Limits | None = DEFAULT_LIMITS) -> BatchResult:
     """Process and fit every record of every file.
 
     Parameters
@@ -110,6 +113,11 @@ def calibrate_files(paths, samples: str | Path | dict | None = None, mass: float
         ``auto``, ``gap``, ``stroke`` or ``extension``.
     progress : bool
         Show a tqdm progress bar.
+    diameter : float, optional
+        Charge diameter, m (every sample), for the h0 plausibility check.
+    limits : Limits or None
+        Plausibility limits: a test that fails them goes under ``failed`` with the reasons, is
+        left out of the means and never reaches a card (None: no checks).
 
     Returns
     -------
@@ -158,7 +166,8 @@ def calibrate_files(paths, samples: str | Path | dict | None = None, mass: float
                     raise InputError(f"{rec.source}: no density for {rec.name!r} (sheet column "
                                      "'density (kg/m3)' or --density)")
                 tests.append(process_record(rec, m, rho, films=films, compliance=comp,
-                                            open_position=open_position, displacement=displacement))
+                                            open_position=open_position, displacement=displacement,
+                                            diameter=diameter, limits=limits))
             except InputError as e:
                 failed.append((rec.source, rec.name, str(e)))
     return BatchResult(tests=tests, failed=failed)

@@ -75,14 +75,34 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
         F = -F
     i3 = int(np.argmax(F))
     fmax = F[i3]
-    n0 = max(len(F) // 20, 5)
-    noise = float(np.std(F[:n0])) if i3 > n0 else 0.0
-    thr = max(10.0 * noise, 0.0005 * fmax)
+    # the load cell's offset and drift: the force just before the contact is the zero (a baseline
+    # from the start of a long record would carry the drift of the whole approach into δ(F))
+    t = np.asarray(record.time, float)
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    low = np.nonzero(F[: i3 + 1] < 0.01 * fmax)[0]
+    n = max(10, int(round(1.0 / dt)))
+    if low.size:
+        ie = int(low[-1])
+        pre = F[max(0, ie - 2 * n): max(1, ie - n)]
+    else:
+        pre = F[:0]
+    if pre.size >= 5:
+        F = F - float(np.median(pre))
+        fmax = F[i3]
+        noise = float(1.4826 * np.median(np.abs(np.diff(pre))) / np.sqrt(2.0))
+        k_noise = 5.0          # a clean zero: five standard deviations of the noise
+    else:
+        n0 = max(len(F) // 20, 5)
+        noise = float(np.std(F[:n0])) if i3 > n0 else 0.0
+        k_noise = 10.0
+    thr = max(k_noise * noise, 0.0005 * fmax)
     above = np.nonzero(F[: i3 + 1] > thr)[0]
     if fmax <= 0 or above.size < 10:
         raise InputError(f"{record.source}: compliance record {record.name!r} has no loading branch "
                          "(the force never rises above the noise)")
-    ic = int(above[0])
+    # the loading branch is the last run above the threshold that ends at the force maximum
+    under = np.nonzero(F[: i3 + 1] <= thr)[0]
+    ic = int(under[-1]) + 1 if under.size else int(above[0])
     Fl = F[ic:i3 + 1]
     xl = x[ic:i3 + 1]
     sign = 1.0 if xl[-1] >= xl[0] else -1.0          # stroke grows, gap shrinks
@@ -95,11 +115,17 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
     fb = (np.bincount(idx, Fl, bins)[ok] / cnt[ok])
     db = (np.bincount(idx, d, bins)[ok] / cnt[ok])
     db = np.maximum.accumulate(db)
-    # deflection is counted from the first loaded sample, already past contact: a quadratic
-    # through the first loaded samples, extrapolated to F = 0, gives the deflection at contact
-    m = min(4, Fl.size)
-    if m >= 3:
-        icpt = float(np.polyval(np.polyfit(Fl[:m], d[:m], 2), 0.0))
+    # deflection is counted from the first loaded sample, already past contact: a straight line
+    # through the loaded samples below 3× the threshold (at least four), extrapolated to F = 0,
+    # gives the deflection at contact (a quadratic through four samples is unstable when the
+    # force noise exceeds the force step between samples, as in a slow, finely sampled record).
+    # A record so fast that few samples fall there keeps the quadratic through the first four.
+    m = int(np.count_nonzero(Fl <= 3.0 * thr))
+    if m >= 8:
+        icpt = float(np.polyval(np.polyfit(Fl[:m], d[:m], 1), 0.0))
+        db = db - min(icpt, db[0])
+    elif min(4, Fl.size) >= 3:
+        icpt = float(np.polyval(np.polyfit(Fl[:4], d[:4], 2), 0.0))
         db = db - min(icpt, db[0])
     force = np.concatenate([[0.0], fb])
     defl = np.concatenate([[0.0], np.maximum(db, 0.0)])

@@ -1,13 +1,21 @@
 """Points P0–P3 that isolate the flow phase of a squeeze test (thesis §4.3.5.1, Fig. 4.12).
 
-- P1: first peak of the time derivative of the force, smoothed by a rolling average;
-- P0: last point before P1 where the smoothed derivative is below 10 % of its P1 value;
-- P2 = P1 + (P1 − P0) (the peak is taken symmetric about the inflection at P1);
+- P1: the compaction peak of the time derivative of the force, smoothed by a rolling average:
+  the first peak whose prominence is at least half the largest prominence before P3 (a full
+  record also has the ply-seating bumps before it, noise wiggles and the rising rate of the
+  flow after it, which is not a peak); its time is the vertex of a parabola through the top of
+  the peak (sub-sample);
+- P0: the last point before P1 where the smoothed derivative is below 10 % of its P1 value,
+  interpolated between samples, then corrected for the widening of the peak by the smoothing
+  itself (the box filters' variances add to the peak's: docs/calibration.md);
+- P2 = P1 + (P1 − P0) (the peak is taken symmetric about the inflection at P1), a time between
+  samples (``t2``); the flow phase starts at the first sample at or after it;
 - P3: the force maximum at the end of the compression: the largest force within 0.1 s of the
   sample where the platen stops (its smoothed closing velocity falls below half the speed it had
   when the force first reached 10 % of its maximum). Without a gap channel, the force maximum.
 
-Before P0 the platen does not touch the charge, P0–P2 compacts it, P2–P3 is the flow.
+Before P0 the platen does not touch the charge, P0–P2 compacts it, P2–P3 is the flow. The force
+before the contact gives the load cell's offset (``force_offset``), subtracted by the caller.
 """
 from __future__ import annotations
 
@@ -15,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import uniform_filter1d
-from scipy.signal import find_peaks, peak_prominences
+from scipy.signal import find_peaks
 
 from smcflow.errors import InputError
 
@@ -29,9 +37,13 @@ class Segments:
     Attributes
     ----------
     i0, i1, i2, i3 : int
-        Indices of P0 (contact), P1 (inflection), P2 (start of flow), P3 (force maximum).
+        Indices of P0 (contact), P1 (inflection), P2 (first sample of the flow), P3 (force maximum).
     force_rate : ndarray
         Rolling-average dF/dt, N/s.
+    t0, t1, t2 : float
+        Times of P0, P1, P2 between samples, s.
+    force_offset : float
+        Median force before the contact (load-cell offset), N.
     """
 
     i0: int
@@ -39,6 +51,10 @@ class Segments:
     i2: int
     i3: int
     force_rate: np.ndarray
+    t0: float | None = None
+    t1: float | None = None
+    t2: float | None = None
+    force_offset: float = 0.0
 
 
 def _end_of_compression(t: np.ndarray, F: np.ndarray, gap: np.ndarray, window: float) -> int:
@@ -50,9 +66,28 @@ def _end_of_compression(t: np.ndarray, F: np.ndarray, gap: np.ndarray, window: f
         return int(np.argmax(F))
     stop = np.nonzero(v[ic:] < 0.5 * vref)[0]      # half-speed crossing of the smoothed velocity
     istop = ic + int(stop[0]) if stop.size else len(F) - 1
-    k = max(1, int(round(0.1 / np.median(np.diff(t)))))
+    k = max(2, int(round(0.1 / np.median(np.diff(t)))))
     lo, hi = max(ic, istop - k), min(len(F), istop + k + 1)
     return lo + int(np.argmax(F[lo:hi]))
+
+
+def _vertex(t: np.ndarray, y: np.ndarray, i: int) -> float:
+    """Time of the top of a peak: vertex of a least-squares parabola through its upper fifth."""
+    lo = i
+    while lo > 0 and y[lo - 1] >= 0.8 * y[i]:
+        lo -= 1
+    hi = i
+    while hi < len(y) - 1 and y[hi + 1] >= 0.8 * y[i]:
+        hi += 1
+    lo, hi = min(lo, i - 1), max(hi, i + 1)
+    if lo < 0 or hi >= len(y):
+        return float(t[i])
+    tt = t[lo:hi + 1] - t[i]
+    a, b, _ = np.polyfit(tt, y[lo:hi + 1], 2)
+    if a >= 0:
+        return float(t[i])
+    tv = -b / (2 * a)
+    return float(t[i] + np.clip(tv, tt[0], tt[-1]))
 
 
 def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float = 0.1,
@@ -70,7 +105,8 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     level : float, default 0.1
         Fraction of the P1 peak that defines P0 (10 % in the thesis).
     min_flow_points : int, default 20
-        Fewest samples between P2 and P3 accepted as a flow phase.
+        Fewest samples between P2 and P3 accepted as a flow phase (at least 8 at low sample
+        rates: a 10 Hz record of a 5 s flow has 50).
     where : str
         Record description for error messages.
     gap : ndarray, optional
@@ -93,30 +129,51 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     dt = float(np.median(np.diff(t)))
     nwin = max(3, int(round(window / dt)))
     rate = uniform_filter1d(np.gradient(F, t), nwin, mode="nearest")
-    seg = rate[: i3 + 1]
-    n0 = max(i3 // 10, 5)
-    noise = float(np.std(seg[:n0]))
-    top = float(np.max(seg))
-    peaks, _ = find_peaks(seg, height=max(8.0 * noise, 0.03 * top))
-    i1 = None
-    if peaks.size:
-        prom = peak_prominences(seg, peaks)[0]
-        for p, pr in zip(peaks, prom):
-            # a real peak stands out of the noise, not just a wiggle on the rising flank
-            if pr >= max(0.2 * seg[p], 10.0 * noise) and p < i3 - 2:
-                i1 = int(p)
-                break
-    if i1 is None:
+    # the rate up to P3 from the samples up to P3 only: a window reaching past the stop would
+    # bend the rising rate of the flow down into a false peak just before P3
+    seg = uniform_filter1d(np.gradient(F[: i3 + 1], t[: i3 + 1]), nwin, mode="nearest")
+    rate = np.concatenate([seg, rate[i3 + 1:]])
+    # noise of the smoothed rate: a robust scale of its sample-to-sample changes, over the part
+    # of the record where the force is still small (approach)
+    quiet = np.nonzero(F[: i3 + 1] < 0.02 * F[i3] + (F[: i3 + 1].min() if i3 else 0.0))[0]
+    ref = seg[quiet] if quiet.size > 10 else seg[: max(i3 // 10, 5)]
+    noise = float(1.4826 * np.median(np.abs(ref - np.median(ref)))) if ref.size else 0.0
+    peaks, props = find_peaks(seg, height=max(6.0 * noise, 0.0), prominence=max(6.0 * noise, 1e-300))
+    # a peak whose right flank runs to P3 is the end of the rising flow rate bent down by the
+    # stop (or by the last samples before it), not the compaction
+    keep = (peaks < i3 - max(2, nwin // 2)) & (props["right_bases"] < i3 - nwin - 1)
+    peaks, prom = peaks[keep], props["prominences"][keep]
+    if peaks.size == 0:
         raise InputError(f"{where}: no flow phase: the force rate has no compaction peak before the "
                          "force maximum (is this a compliance record, or was the test stopped early?)")
+    # the first peak that stands out like the largest one (ply seating, noise and the rate of
+    # the flow are lower or no peak at all)
+    i1 = int(peaks[np.nonzero(prom >= 0.5 * prom.max())[0][0]])
     below = np.nonzero(seg[:i1] < level * seg[i1])[0]
     if below.size == 0:
         raise InputError(f"{where}: no flow phase: the record starts during the compaction "
                          f"(force rate never below {level:.0%} of its peak before P1)")
     i0 = int(below[-1])
-    t2 = 2.0 * t[i1] - t[i0]
+    # P0 between samples, P1 at the vertex of the peak
+    y0, y1 = seg[i0], seg[i0 + 1]
+    thr = level * seg[i1]
+    t0 = float(t[i0] + (t[i0 + 1] - t[i0]) * (thr - y0) / (y1 - y0)) if y1 != y0 else float(t[i0])
+    t1 = _vertex(t, seg, i1)
+    # the central difference (a box of 2 dt on dF/dt) and the rolling mean (nwin samples) widen
+    # the peak: their variances add to its own; undo it for a peak of Gaussian-like flanks
+    var = (4.0 + nwin ** 2 - 1.0) * dt * dt / 12.0
+    half = t1 - t0
+    half = float(np.sqrt(max(half * half - 2.0 * np.log(1.0 / level) * var, 0.25 * half * half)))
+    t0 = t1 - half
+    t2 = t1 + half
     i2 = int(np.searchsorted(t, t2))
-    if i2 >= i3 - min_flow_points:
-        raise InputError(f"{where}: no flow phase: P2 (t = {t2:.3g} s) is within {min_flow_points} samples "
+    need = max(8, min(int(min_flow_points), int(0.5 * (i3 - i1))))
+    if i2 >= i3 - need:
+        raise InputError(f"{where}: no flow phase: P2 (t = {t2:.3g} s) is within {need} samples "
                          f"of the force maximum P3 (t = {t[i3]:.3g} s)")
-    return Segments(i0=i0, i1=i1, i2=i2, i3=i3, force_rate=rate)
+    # load-cell offset: the force well before the contact
+    pre = np.nonzero(t < t0 - 2.0 * half - 0.5)[0]
+    pre = pre[-max(5, int(round(2.0 / dt))):] if pre.size else pre
+    offset = float(np.median(F[pre])) if pre.size >= 5 else 0.0
+    return Segments(i0=i0, i1=i1, i2=i2, i3=i3, force_rate=rate, t0=t0, t1=t1, t2=t2,
+                    force_offset=offset)

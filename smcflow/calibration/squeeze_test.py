@@ -3,7 +3,8 @@
 Steps: compressive sign; displacement channel → platen gap (a gap, a stroke from the open
 position, or a negative extension from it); compliance correction h += δ(F); film thickness
 subtracted; closing velocity recomputed from the gap; P0–P3; h0 = h(P2), R0 from mass and
-density (4.6); R (4.7), Σ = F/(πR²) (4.8), ε = ln(h0/h), ε̇ = −ḣ/h; fit of (4.13).
+density (4.6); R (4.7), Σ = F/(πR²) (4.8), ε = ln(h0/h), ε̇ = −ḣ/h; fit of the evolution-law
+model ((4.13) at constant speed); plausibility checks (a fit that is no result is an error).
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from scipy.signal import savgol_coeffs
 
 from smcflow.calibration.compliance import Compliance
 from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phase
+from smcflow.calibration.plausibility import DEFAULT_LIMITS, Limits, check_plausible
 from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
 from smcflow.calibration.velocity import _window, closing_velocity, flow_velocity, smoothed
@@ -190,8 +192,9 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
                    compliance: Compliance | None = None, open_position: float | None = None,
                    displacement: str = "auto", velocity_window: float = 0.5,
                    rate_window: float = 0.3, initial_span: float = 1.0,
-                   rng: np.random.Generator | None = None) -> SqueezeTest:
-    """Process one squeeze-test record and fit Eq. (4.13) on its flow phase.
+                   rng: np.random.Generator | None = None, diameter: float | None = None,
+                   limits: Limits | None = DEFAULT_LIMITS) -> SqueezeTest:
+    """Process one squeeze-test record and fit the evolution-law model ((4.13) at constant speed).
 
     Parameters
     ----------
@@ -215,6 +218,10 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
         Length (s) of the one-sided fit giving the velocity at P2 (ε̇0).
     rng : numpy.random.Generator, optional
         Noise source of the uncertainty propagation (see :func:`fit_flow`).
+    diameter : float, optional
+        Charge diameter, m, for the h0 plausibility check.
+    limits : Limits or None
+        Plausibility limits (:mod:`smcflow.calibration.plausibility`); None skips the checks.
 
     Returns
     -------
@@ -223,7 +230,7 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     Raises
     ------
     InputError
-        Non-positive mass/density, no flow phase, a non-positive gap.
+        Non-positive mass/density, no flow phase, a non-positive gap, an implausible fit.
     """
     where = f"{record.source}" + (f" [{record.name}]" if record.name not in record.source else "")
     try:
@@ -241,18 +248,26 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     F = np.asarray(record.force, float)
     if F[np.argmax(np.abs(F))] < 0:
         F = -F
-    gap = platen_gap(record, F, open_position, displacement)
-    if compliance is not None:
-        gap = gap + compliance.deflection_at(np.maximum(F, 0.0))
-    gap = gap - films
+    reading = platen_gap(record, F, open_position, displacement)
+
+    def corrected(force):
+        g = reading + compliance.deflection_at(np.maximum(force, 0.0)) if compliance is not None else reading
+        return g - films
+
+    gap = corrected(F)
     seg = segment(t, F, window=rate_window, where=where, gap=gap)
+    # the load cell's offset (force before the contact) is no stress: remove it, then correct
+    # the gap for the compliance with the offset-free force
+    F = F - seg.force_offset
+    gap = corrected(F)
     v = closing_velocity(t, gap, velocity_window)
     sl = slice(seg.i2, seg.i3 + 1)
     h = gap[sl]
     if np.any(h <= 0):
         raise InputError(f"{where}: the corrected gap is not positive in the flow phase "
                          f"(min {h.min() * 1e3:.3g} mm): check --films, --compliance and --open-position")
-    h0 = float(gap[seg.i2])
+    # h0 at P2 itself, between samples
+    h0 = float(np.interp(seg.t2, t, gap)) if seg.t2 is not None else float(gap[seg.i2])
     R0 = _R0(mass, density, h0)
     eps = np.log(h0 / h)
     # the flow phase's velocity from the flow phase alone: a window straddling P3, where the
@@ -268,7 +283,10 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     eps_dot0, v0, fit = fp.eps_dot0, fp.v0, fp.fit
     dt = float(np.median(np.diff(t)))
     h0_se = float(np.hypot(v0 * dt / np.sqrt(12.0), fp.gap_noise))
-    return SqueezeTest(name=record.name, source=record.source, time=t, gap=gap, force=F, velocity=v,
+    test = SqueezeTest(name=record.name, source=record.source, time=t, gap=gap, force=F, velocity=v,
                        segments=seg, h0=h0, R0=R0, h0_se=h0_se, R0_se=0.5 * R0 * h0_se / h0,
                        eps_dot0=eps_dot0, speed0=float(v0), mass=mass, density=density,
                        h=h, eps=eps, eps_dot=eps_dot, R=R, stress=stress, fit=fit)
+    if limits is not None:
+        check_plausible(test, diameter, limits, where)
+    return test

@@ -1,4 +1,8 @@
-"""``smcflow calibrate``: fit the visco-friction model (4.13) to squeeze-flow records.
+"""``smcflow calibrate``: fit the visco-friction model to squeeze-flow records, and check the round trip.
+
+The model is (4.12) with the evolution law (docs/model.md), i.e. (4.13) at constant speed, fitted
+along each record's own closing speed. ``--check`` re-simulates each record with the card of its
+own fit at the closed-form level along its measured gap history.
 
 Lab units on the command line (grams, millimetres, kg/m³; bundle geometry in metres as the
 material card); every value in the JSON output is SI.
@@ -38,11 +42,21 @@ from smcflow.errors import InputError
 @click.option("--json", "json_out", required=True, type=click.Path(path_type=Path), help="Output JSON (SI).")
 @click.option("--card", type=click.Path(path_type=Path), help="Write the batch's material card (TOML).")
 @click.option("--name", default="calibrated", show_default=True, help="Material name for --card.")
+@click.option("--diameter", type=float,
+              help="Charge diameter, mm: h0 must agree with mass/(density·π D²/4) within 15 %.")
+@click.option("--check", is_flag=True,
+              help="Round trip: re-simulate each record with the card of its own fit (closed form, "
+                   "along its measured gap history) and report the force error over its flow phase; "
+                   "plots record vs model vs simulation into --plots (or next to --json).")
 @click.option("--quiet", is_flag=True, help="No progress bar and no table.")
 def command(files, sheet, mass, density, films, compliance, open_position, columns, displacement,
             fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha, eta_fm, plots,
-            json_out, card, name, quiet):
-    """Fit μ, μ0#, k0 (Eq. 4.13) to squeeze-flow records FILE... and write OUT.json."""
+            json_out, card, name, diameter, check, quiet):
+    """Fit μ, μ0#, k0 (Eq. 4.13 at constant speed) to squeeze-flow records FILE... and write OUT.json.
+
+    Fits with μ ≤ 0 or μ0# ≤ 0, h0 off mass/(density·π D²/4) by more than 15 % (with --diameter),
+    a flow phase under 30 % of the P0–P3 stroke, or R² < 0.9 are listed as failed, left out of
+    the means and of the card."""
     from smcflow.calibration.batch import (BundleGeometry, batch_to_json, calibrate_files,
                                            card_from_batch, format_table)
 
@@ -53,6 +67,9 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
             raise InputError("bundle geometry needs all of --fiber-length, --bundle-width, "
                              "--bundle-thickness and --fiber-fraction")
         geometry = BundleGeometry(fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha)
+    if check and geometry is None:
+        raise InputError("--check needs the bundle geometry (--fiber-length, --bundle-width, "
+                         "--bundle-thickness, --fiber-fraction) to build each record's card")
     if card is not None and geometry is None:
         raise InputError("--card needs the bundle geometry (--fiber-length, --bundle-width, "
                          "--bundle-thickness, --fiber-fraction)")
@@ -61,12 +78,22 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
     result = calibrate_files(files, samples=sheet, mass=None if mass is None else mass * 1e-3,
                              density=density, films=films * 1e-3, compliance=compliance,
                              open_position=None if open_position is None else open_position * 1e-3,
-                             columns=columns, displacement=displacement, progress=not quiet)
+                             columns=columns, displacement=displacement, progress=not quiet,
+                             diameter=None if diameter is None else diameter * 1e-3)
     for f, n, reason in result.failed:
         click.echo(f"failed: {reason}", err=True)
     if not result.tests:
         raise InputError(f"no record could be processed ({len(result.failed)} failed); see the messages above")
     doc = batch_to_json(result, geometry, eta_fm)
+    checks = []
+    if check:
+        from smcflow.calibration.round_trip import plot_round_trip, round_trip
+        cdir = plots if plots is not None else json_out.parent / (json_out.stem + "_check")
+        for t in result.tests:
+            rt = round_trip(t, geometry, density)
+            checks.append(rt)
+            plot_round_trip(rt, cdir)
+        doc["check"] = [dict(rt.to_dict(), file=t.source) for rt, t in zip(checks, result.tests)]
     json_out.parent.mkdir(parents=True, exist_ok=True)
     json_out.write_text(json.dumps(doc, indent=2), encoding="utf-8")
     if not quiet:
@@ -85,5 +112,9 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
         c.write(card)
         if not quiet:
             click.echo(f"material card: {card}")
+    for rt in checks:
+        click.echo(f"check {rt.name}: max |F_sim/F_record - 1| = {100 * rt.max_error:.2f} % over the "
+                   f"flow phase ({rt.time.size} samples; record smoothed over 0.5 s), "
+                   f"sim vs fit {100 * rt.model_error:.1e} %")
     click.echo(f"{len(result.tests)} record(s) fitted, {len(result.failed)} failed -> {json_out}")
     return 0
