@@ -34,7 +34,7 @@ def plot_test(test, outdir: str | Path) -> Path:
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
     sl = slice(s.i0, s.i3 + 1)
     ax[0].plot(test.gap[sl] * 1e3, test.force[sl] * 1e-3, color="0.6", lw=1, label="record")
-    fl = slice(s.i2, s.i3 + 1)
+    fl = slice(s.i2, s.i2 + test.h.size)
     ax[0].plot(test.gap[fl] * 1e3, test.force[fl] * 1e-3, color="C0", lw=2, label="flow phase P2–P3")
     model = model_stress(test.fit, test.h, test.eps_dot, test.h0, test.R0, test.eps_dot0)
     ax[0].plot(test.h * 1e3, model * np.pi * test.R ** 2 * 1e-3, "k--", lw=1, label="model (4.12) + evolution law")
@@ -76,7 +76,7 @@ def plot_batch(tests, outdir: str | Path, title: str = "batch") -> Path:
         c = f"C{k % 10}"
         s = t.segments
         ax[0].plot(t.gap[s.i0:s.i3 + 1] * 1e3, t.force[s.i0:s.i3 + 1] * 1e-3, color=c, lw=0.8, alpha=0.5)
-        ax[0].plot(t.h * 1e3, t.force[s.i2:s.i3 + 1] * 1e-3, color=c, lw=2, label=t.name)
+        ax[0].plot(t.h * 1e3, t.force[s.i2:s.i2 + t.h.size] * 1e-3, color=c, lw=2, label=t.name)
         m = model_stress(t.fit, t.h, t.eps_dot, t.h0, t.R0, t.eps_dot0)
         ax[1].plot(t.eps, t.stress * 1e-6, color=c, lw=2, label=t.name)
         ax[1].plot(t.eps, m * 1e-6, "k--", lw=0.8)

@@ -80,14 +80,14 @@ RANGES = {
     "gap_noise": (0.3e-6, 2e-6),        # m, white
     "gap_drift": (-0.1e-6, 0.1e-6),     # m/s, thermal
     "rate": (10.0, 1000.0),             # Hz, log-uniform
-    "dwell": (0.5, 3.0),                # s at the open position
+    "dwell": (0.5, 2.0),                # s at the open position
     "pause_probability": 0.5,           # a pause during the approach
     "pause": (0.5, 5.0),                # s
-    "hold": (5.0, 20.0),                # s
+    "hold": (3.0, 12.0),                # s
     "stop_time": (0.05, 0.3),           # s for the servo to stop the platen
     "residual": (0.3, 0.7),             # force kept at rest after the stop, × force at P3
     "relaxation_time": (0.5, 4.0),      # s
-    "viscous_share": 0.2,               # floor of the viscous share of the stress at the end
+    "viscous_share": 0.35,              # floor of the viscous share of the stress at the end
 }
 
 _LAYOUTS = ("bluehill3", "bluehill_universal", "de_cp1252", "cz_cp1250", "shimadzu")
@@ -371,24 +371,26 @@ def press_record(spec: PressSpec, rng: np.random.Generator) -> dict:
                       "eps_dot0": spec.eps_dot0, "stopped": stopped}}
 
 
-def compliance_record(spec: PressSpec, rng: np.random.Generator, speed: float = 0.05e-3) -> dict:
+def compliance_record(spec: PressSpec, rng: np.random.Generator, speed: float = 0.1e-3) -> dict:
     """The same machine closed on no sample, slowly (``speed``), to its force limit and back.
 
-    Reading = −δ(F) past contact (plus the same noise and drift as the test); force from δ(F).
-    Sampled at the record's rate, at least 10 Hz.
+    Approach at the record's approach speed to 0.3 mm above contact, then ``speed`` through the
+    loading; reading = −δ(F) past contact (plus the same noise and drift as the test); force from
+    δ(F). Sampled at the record's rate.
     """
     dt = 1.0 / spec.rate
-    t_app = (spec.open_position - 1e-3) / spec.approach_speed
+    above = 0.3e-3
+    t_app = (spec.open_position - above) / spec.approach_speed
     Fg = np.linspace(0.0, spec.max_force, 4001)
     dg = spec.deflection(Fg)
-    t_slow = (1e-3 + dg[-1]) / speed
-    t_back = (dg[-1] + 1e-3) / 0.1e-3
+    t_slow = (above + dg[-1]) / speed
+    t_back = (dg[-1] + 1e-3) / 1e-3
     t = np.arange(0.0, spec.dwell + t_app + t_slow + t_back, dt)
     c = np.where(t < spec.dwell, spec.open_position,
                  spec.open_position - spec.approach_speed * (t - spec.dwell))
-    c = np.where(t >= spec.dwell + t_app, 1e-3 - speed * (t - spec.dwell - t_app), c)
+    c = np.where(t >= spec.dwell + t_app, above - speed * (t - spec.dwell - t_app), c)
     tb = spec.dwell + t_app + t_slow
-    c = np.where(t >= tb, -dg[-1] + 0.1e-3 * (t - tb), c)
+    c = np.where(t >= tb, -dg[-1] + 1e-3 * (t - tb), c)
     F = np.interp(np.maximum(-c, 0.0), dg, Fg)
     return {"t": t,
             "reading": c + spec.gap_drift * t + spec.gap_noise * rng.standard_normal(t.size),

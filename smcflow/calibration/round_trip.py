@@ -86,8 +86,9 @@ def round_trip(test, geometry, density: float | None = None, smooth: float = 0.5
                          geometry.fiber_fraction, density if density is not None else test.density,
                          geometry.alpha, description=f"round trip of {test.source}")
     s = test.segments
-    t = test.time[s.i2:s.i3 + 1]
-    F = test.force[s.i2:s.i3 + 1]
+    fl = slice(s.i2, s.i2 + test.h.size)          # the fitted flow phase (it ends just before P3)
+    t = test.time[fl]
+    F = test.force[fl]
     sim = squeeze_force_history(card, test.h, test.eps_dot, test.h0, test.R0)
     model = model_stress(f, test.h, test.eps_dot, test.h0, test.R0, test.eps_dot0) * np.pi * test.R ** 2
     Fs = smoothed(t, F, smooth) if t.size > 5 else F

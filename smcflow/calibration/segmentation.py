@@ -139,9 +139,9 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     ref = seg[quiet] if quiet.size > 10 else seg[: max(i3 // 10, 5)]
     noise = float(1.4826 * np.median(np.abs(ref - np.median(ref)))) if ref.size else 0.0
     peaks, props = find_peaks(seg, height=max(6.0 * noise, 0.0), prominence=max(6.0 * noise, 1e-300))
-    # a peak whose right flank runs to P3 is the end of the rising flow rate bent down by the
-    # stop (or by the last samples before it), not the compaction
-    keep = (peaks < i3 - max(2, nwin // 2)) & (props["right_bases"] < i3 - nwin - 1)
+    # a peak in the last window + 0.5 s before P3 is the rising flow rate bent down by the stop
+    # (the servo slows the platen before P3), not the compaction
+    keep = peaks < i3 - nwin - max(2, int(round(0.5 / dt)))
     peaks, prom = peaks[keep], props["prominences"][keep]
     if peaks.size == 0:
         raise InputError(f"{where}: no flow phase: the force rate has no compaction peak before the "
@@ -149,6 +149,22 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     # the first peak that stands out like the largest one (ply seating, noise and the rate of
     # the flow are lower or no peak at all)
     i1 = int(peaks[np.nonzero(prom >= 0.5 * prom.max())[0][0]])
+    # a low force in a noisy record: P0 sits at 10 % of the peak, so the rate's noise must be well
+    # below that — smooth more (up to the peak's own half-width) and find the peak again there
+    b0 = np.nonzero(seg[:i1] < level * seg[i1])[0]
+    pre = F[: int(b0[-1]) + 1] if b0.size else F[:0]
+    if pre.size > 20 and seg[i1] > 0:
+        sig_f = float(1.4826 * np.median(np.abs(np.diff(pre[-int(round(5.0 / dt)):]))) / np.sqrt(2.0))
+        w_need = np.sqrt(2.0) * sig_f / (0.02 * seg[i1])
+        half0 = float(t[i1] - t[int(b0[-1])])
+        w2 = min(w_need, 1.5 * half0)
+        if w2 > nwin * dt * 1.2:
+            nwin = max(3, int(round(w2 / dt)))
+            seg = uniform_filter1d(np.gradient(F[: i3 + 1], t[: i3 + 1]), nwin, mode="nearest")
+            rate = np.concatenate([seg, rate[i3 + 1:]])
+            k = max(1, int(round(half0 / dt)))
+            lo, hi = max(0, i1 - k), min(i3 - 1, i1 + k)
+            i1 = lo + int(np.argmax(seg[lo:hi + 1]))
     below = np.nonzero(seg[:i1] < level * seg[i1])[0]
     if below.size == 0:
         raise InputError(f"{where}: no flow phase: the record starts during the compaction "

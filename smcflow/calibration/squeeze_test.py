@@ -261,7 +261,13 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     F = F - seg.force_offset
     gap = corrected(F)
     v = closing_velocity(t, gap, velocity_window)
-    sl = slice(seg.i2, seg.i3 + 1)
+    # the fit ends a little before P3: at P3 the servo is already slowing the platen down, a
+    # step in ε̇ that one smooth h(t) cannot follow and that would reach μ through the samples
+    # that identify it (the most viscous, at the end)
+    dt = float(np.median(np.diff(t)))
+    i_end = int(np.searchsorted(t, t[seg.i3] - max(0.1, 1.5 * dt), side="right")) - 1
+    i_end = max(i_end, seg.i2 + 8)
+    sl = slice(seg.i2, i_end + 1)
     h = gap[sl]
     if np.any(h <= 0):
         raise InputError(f"{where}: the corrected gap is not positive in the flow phase "
@@ -281,7 +287,6 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     R = R0 * np.sqrt(h0 / h)
     stress = F[sl] / (np.pi * R ** 2)
     eps_dot0, v0, fit = fp.eps_dot0, fp.v0, fp.fit
-    dt = float(np.median(np.diff(t)))
     h0_se = float(np.hypot(v0 * dt / np.sqrt(12.0), fp.gap_noise))
     test = SqueezeTest(name=record.name, source=record.source, time=t, gap=gap, force=F, velocity=v,
                        segments=seg, h0=h0, R0=R0, h0_se=h0_se, R0_se=0.5 * R0 * h0_se / h0,
