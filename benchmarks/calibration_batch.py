@@ -3,8 +3,8 @@
 Side by side in one run:
 
 - ``smcflow``: :func:`smcflow.calibration.batch.calibrate_files` (reading every layout, compliance,
-  films, P0–P3, strain-rate recomputation, direct solve of (4.13), Jacobian + propagated standard
-  errors), and the ``smcflow calibrate`` command itself (process start-up included);
+  films, P0–P3, strain-rate recomputation, direct solve of (4.12) with the evolution law ((4.13) at
+  constant speed), Jacobian + propagated standard errors, plausibility), and the ``smcflow calibrate`` command itself (process start-up included);
 - ``baseline``: the same records fitted the way a lab script does it — the same processed flow
   phase handed to ``scipy.optimize.curve_fit`` (Levenberg–Marquardt, finite-difference Jacobian,
   ``pcov`` standard errors).
@@ -56,13 +56,14 @@ def make_records(out: Path, n: int, seed: int = 1) -> tuple[list[Path], Path, Pa
 
 
 def baseline_fit(tests):
-    """curve_fit (LM, numerical Jacobian) of (4.13) on each processed flow phase."""
+    """curve_fit (LM, numerical Jacobian) of the same model on each processed flow phase."""
     out = []
     for t in tests:
         def model(x, mu, mu0, k0):
             h, e = x
             R = t.R0 * np.sqrt(t.h0 / h)
-            return 1.5 * (R / h) ** 2 * mu * e + mu0 * t.eps_dot0 - k0 * np.log(t.h0 / h)
+            eps = np.log(t.h0 / h)          # (4.12) with the evolution law along the record's speed
+            return 1.5 * (R / h) ** 2 * mu * e + np.maximum(mu0 - k0 * eps / t.eps_dot0, 0) * np.exp(-eps) * e
         p0 = [1e2, 1e6, 1e5]
         popt, pcov = curve_fit(model, np.vstack([t.h, t.eps_dot]), t.stress, p0=p0, maxfev=20000)
         out.append((popt, np.sqrt(np.diag(pcov))))

@@ -111,3 +111,58 @@ def test_material_from_fit(tmp_path):
     assert c.HK * c.eps_hash == pytest.approx(21.7e6, rel=1e-12)       # μ0# = H K ε0# (4.14)
     res = CliRunner().invoke(material, ["show", str(out)])
     assert res.exit_code == 0 and "eps_hash = 17.51" in res.output
+
+
+SERIES_GEOMETRY = {"LF-SMC-30_0.5mm_s": LF_GEOMETRY,
+                   "CF-SMC-50_1mm_s": ["--fiber-length", "0.05", "--bundle-width", "0.005",
+                                       "--bundle-thickness", "0.0005", "--fiber-fraction", "0.50"],
+                   "HP-SMC-26_1mm_s": ["--fiber-length", "0.025", "--bundle-width", "0.001",
+                                       "--bundle-thickness", "0.0001", "--fiber-fraction", "0.26"]}
+
+
+@pytest.mark.parametrize("series", sorted(SERIES_GEOMETRY))
+def test_check_round_trip_reproduces_the_shipped_records(tmp_path, series):
+    # record → fit → card → closed form along the record's own h(t): within 5 % over the flow
+    # phase (issue 13; measured ≤ 0.9 % on every shipped record), and the card carries the fit
+    # exactly (1e-9); one plot per record
+    d = RECORDS / series
+    files = [f for f in sorted(d.glob("*.csv")) if f.name != "compliance.csv"]
+    out = tmp_path / "o.json"
+    res = run([*files, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+               "--compliance", d / "compliance.csv", *SERIES_GEOMETRY[series], "--json", out, "--check",
+               "--quiet"])
+    doc = json.loads(out.read_text())
+    assert len(doc["check"]) == len(files) and doc["failed"] == []
+    for c in doc["check"]:
+        assert c["max_error"] < 0.05 and c["model_error"] < 1e-9, c
+    assert len(list((tmp_path / "o_check").glob("*_check.png"))) == len(files)
+    assert res.output.count("check ") == len(files)
+
+
+def test_implausible_fits_are_failed_not_averaged(tmp_path):
+    # a diameter that disagrees with the mass and density: every test under `failed` with the
+    # reason, no mean, no card; μ ≤ 0 from a fit is refused the same way
+    import dataclasses
+
+    from smcflow.calibration.batch import calibrate_files
+    from smcflow.calibration.plausibility import check_plausible, implausibilities
+    from smcflow.errors import InputError
+    d = RECORDS / "LF-SMC-30_0.5mm_s"
+    files = [f for f in sorted(d.glob("*.csv")) if f.name != "compliance.csv"]
+    r = calibrate_files(files, samples=RECORDS / "samples.csv", films=1e-4, compliance=d / "compliance.csv",
+                        open_position=0.150, diameter=0.080)
+    assert not r.tests and len(r.failed) == len(files)
+    assert all("implausible" in why and "disagrees with mass" in why for _, _, why in r.failed)
+    ok = calibrate_files(files[:1], samples=RECORDS / "samples.csv", films=1e-4,
+                         compliance=d / "compliance.csv", open_position=0.150, diameter=0.1026)
+    assert len(ok.tests) == 1
+    t = ok.tests[0]
+    bad = dataclasses.replace(t, fit=dataclasses.replace(t.fit, mu=-9e12))
+    assert any("μ = -9e+12" in s for s in implausibilities(bad))
+    with pytest.raises(InputError, match="implausible calibration"):
+        check_plausible(bad)
+    p = CliRunner().invoke(calibrate, [str(a) for a in (*files, "--samples", RECORDS / "samples.csv", "--films",
+                                                         "0.1", "--open-position", "150", "--compliance",
+                                                         d / "compliance.csv", "--diameter", "80", "--json",
+                                                         tmp_path / "x.json", "--quiet")])
+    assert p.exit_code != 0 and "no record could be processed" in str(p.exception or p.output)

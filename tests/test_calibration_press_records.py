@@ -84,7 +84,7 @@ def test_generator_covers_the_stated_ranges(outcomes):
 
 def test_full_records_calibrate_or_are_refused_with_a_reason(outcomes):
     # none physically impossible: every accepted fit has μ > 0, μ0# > 0, finite k0, an h0 within
-    # 15 % of m/(ρπD²/4) and R² ≥ 0.9; every refusal says why; and most records come back
+    # 15 % of m/(ρπD²/4) and R² ≥ 0.5; every refusal says why; and most records come back
     # within the issue's tolerances (the 97 % floor itself: test below)
     good = 0
     for spec, test, reason in outcomes:
@@ -93,16 +93,16 @@ def test_full_records_calibrate_or_are_refused_with_a_reason(outcomes):
                                or "degenerate" in reason), reason
             continue
         f = test.fit
-        assert f.mu > 0 and f.mu0 > 0 and np.isfinite(f.k0) and f.r2 >= 0.9
+        assert f.mu > 0 and f.mu0 > 0 and np.isfinite(f.k0) and f.r2 >= 0.5
         assert abs(test.h0 / (spec.mass / (spec.density * np.pi * spec.R0 ** 2)) - 1) <= 0.15
         good += _within(spec, f)
-    assert good / len(outcomes) >= 0.85, good
+    assert good / len(outcomes) >= 0.90, good
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 floor not met yet: ≈ 88 % of the records come back "
-                   "within 10 %/5 %/15 % (the rest: ~4 % refused, ~8 % outside the tolerances without "
-                   "a refusal, mostly CF-SMC-50 records of 1–2 kN with 30–60 N of noise, where the "
-                   "film uncertainty and P2 move μ or μ0# by 5–13 %)")
+@pytest.mark.xfail(strict=True, reason="issue 13 floor not met yet: 91.5 % of the 200 records come back "
+                   "within 10 %/5 %/15 % (1 % refused, 7.5 % outside the tolerances without a refusal: "
+                   "mostly μ off by 10–40 % on CF-SMC-50 and low-rate records, where the film "
+                   "uncertainty and the few samples at the end of the flow carry μ)")
 def test_issue_floor_97_percent_within_tolerance_rest_refused(outcomes):
     good = sum(test is not None and _within(spec, test.fit) for spec, test, _ in outcomes)
     silent = sum(test is not None and not _within(spec, test.fit) for spec, test, _ in outcomes)

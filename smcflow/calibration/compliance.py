@@ -119,9 +119,12 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
     # through the loaded samples below 3× the threshold (at least four), extrapolated to F = 0,
     # gives the deflection at contact (a quadratic through four samples is unstable when the
     # force noise exceeds the force step between samples, as in a slow, finely sampled record).
-    # A record so fast that few samples fall there keeps the quadratic through the first four.
-    m = int(np.count_nonzero(Fl <= 3.0 * thr))
-    if m >= 8:
+    # A record so fast that the force steps between samples dwarf the noise keeps the quadratic
+    # through the first four (it follows the seating curve's bend where a line cannot).
+    m = max(3, int(np.count_nonzero(Fl <= 3.0 * thr)))
+    step = float(np.median(np.diff(Fl[:min(Fl.size, 8)]))) if Fl.size > 2 else 0.0
+    quiet = step > 20.0 * noise
+    if not quiet and m <= Fl.size and np.ptp(Fl[:m]) > 0:
         icpt = float(np.polyval(np.polyfit(Fl[:m], d[:m], 1), 0.0))
         db = db - min(icpt, db[0])
     elif min(4, Fl.size) >= 3:

@@ -25,7 +25,8 @@ import numpy as np
 from smcflow.errors import InputError
 from smcflow.rheology.squeeze import squeeze_stress_evolved
 
-__all__ = ["FlowFit", "fit_flow_phase", "solve_flow_phase", "model_stress", "jacobian", "PARAMETERS"]
+__all__ = ["FlowFit", "fit_flow_phase", "solve_flow_phase", "solve_flow_phases", "model_stress", "jacobian",
+           "PARAMETERS"]
 
 PARAMETERS = ("mu", "mu0", "k0")
 
@@ -136,6 +137,31 @@ def solve_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0:
     """(μ, μ0#, k0) of the evolution-law model by least squares, without uncertainties (for resampling)."""
     return _lstsq(np.asarray(h, float), np.asarray(eps_dot, float), np.asarray(stress, float),
                   h0, R0, eps_dot0)[0]
+
+
+def solve_flow_phases(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,
+                      eps_dot0: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
+    """(μ, μ0#, k0) for many replicates at once (columns of ``h``, ``eps_dot``, ``stress``), shape (k, 3).
+
+    The network's active set is held fixed (that of the unperturbed fit); each replicate's
+    column-scaled normal equations are solved together (3 × 3 each).
+    """
+    h = np.asarray(h, float)
+    e = np.asarray(eps_dot, float)
+    S = np.asarray(stress, float)
+    ed0 = np.asarray(eps_dot0, float)
+    R2 = R0 * R0 * h0 / h
+    eps = np.log(h0 / h)
+    w = np.exp(-eps) * e
+    if active is not None:
+        w = np.where(np.asarray(active)[:, None], w, 0.0)
+    J = np.stack([1.5 * R2 / h ** 2 * e, w, -eps * w / ed0[None, :]], axis=-1)     # (n, k, 3)
+    scale = np.sqrt(np.einsum("nki,nki->ki", J, J))
+    scale = np.where(scale > 0, scale, 1.0)
+    Js = J / scale[None]
+    A = np.einsum("nki,nkj->kij", Js, Js)
+    b = np.einsum("nki,nk->ki", Js, S)
+    return np.linalg.solve(A, b[..., None])[..., 0] / scale
 
 
 def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,

@@ -33,13 +33,15 @@ class Limits:
         Largest relative difference between h0 (gap at P2) and m/(ρ π D²/4).
     min_flow_fraction : float, default 0.3
         Smallest share of the P0–P3 stroke that the flow phase P2–P3 must cover.
-    min_r2 : float, default 0.9
-        Smallest coefficient of determination of the stress fit.
+    min_r2 : float, default 0.5
+        Smallest coefficient of determination of the stress fit. Not higher: where the friction
+        relaxes while the viscous stress grows, the stress of a flow phase is nearly flat and R²
+        of a fit within 1 % of the truth can be 0.7 (docs/calibration.md).
     """
 
     h0_tolerance: float = 0.15
     min_flow_fraction: float = 0.3
-    min_r2: float = 0.9
+    min_r2: float = 0.5
 
     def __post_init__(self):
         for f in ("h0_tolerance", "min_flow_fraction", "min_r2"):

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.signal import savgol_coeffs
 
 from smcflow.calibration.compliance import Compliance
-from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phase
+from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phase, solve_flow_phases
 from smcflow.calibration.plausibility import DEFAULT_LIMITS, Limits, check_plausible
 from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
@@ -179,9 +179,9 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
         # the polynomial fit is linear in the gap: all replicates at once, same degree
         H = h[:, None] + sigma * rng.standard_normal((h.size, int(replicates)))
         V, V0, _, _ = flow_velocity(t, H, degree=degree)
-        est = np.array([solve_flow_phase(H[:, k], V[:, k] / H[:, k],
-                                         F / (np.pi * R0 ** 2 * h0 / H[:, k]), h0, R0, V0[k] / h0)
-                        for k in range(H.shape[1])])
+        active = fit.mu0 * (v0 / h0) - fit.k0 * np.log(h0 / h) > 0
+        est = solve_flow_phases(H, V / H, F[:, None] / (np.pi * R0 ** 2 * h0 / H), h0, R0, V0 / h0,
+                                active=None if active.all() else active)
         fit = fit.with_covariance(np.cov(est.T))
     else:
         fit = fit.with_covariance(np.diag([0.0, (fit.mu0 * v0_se / v0) ** 2, 0.0]))

@@ -55,7 +55,7 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
     """Fit μ, μ0#, k0 (Eq. 4.13 at constant speed) to squeeze-flow records FILE... and write OUT.json.
 
     Fits with μ ≤ 0 or μ0# ≤ 0, h0 off mass/(density·π D²/4) by more than 15 % (with --diameter),
-    a flow phase under 30 % of the P0–P3 stroke, or R² < 0.9 are listed as failed, left out of
+    a flow phase under 30 % of the P0–P3 stroke, or R² < 0.5 are listed as failed, left out of
     the means and of the card."""
     from smcflow.calibration.batch import (BundleGeometry, batch_to_json, calibrate_files,
                                            card_from_batch, format_table)
