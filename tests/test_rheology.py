@@ -247,3 +247,31 @@ def test_card_bad_values():
         MaterialCard.read("/nonexistent/card.toml")
     with pytest.raises(InputError, match="not in contact"):
         card_from_fit("x", 1, 1e6, 1e5, 5e-3, 5e-4, 0.01, 1e-2, 1e-3, 0.1, 1800)
+
+
+@pytest.mark.parametrize("k0", [1300e3, -400e3, -2.5e6])
+def test_squeeze_cli_analytic_reproduces_eq_4_13_from_a_fitted_card(tmp_path, k0):
+    # `smcflow material from-fit` then `smcflow squeeze --fidelity analytic --material card.toml`:
+    # (4.13) over the whole constant-speed stroke, for k0 > 0, −τ0# < k0 < 0 and k0 < −τ0# (C < 0)
+    import json
+
+    from click.testing import CliRunner
+
+    from smcflow.cli.material import command as material
+    from smcflow.cli.squeeze import command as squeeze
+    card = tmp_path / "card.toml"
+    geo = ["--fiber-length", "0.05", "--bundle-width", "0.001", "--bundle-thickness", "0.0001",
+           "--fiber-fraction", "0.30", "--density", "1860"]
+    r = CliRunner().invoke(material, ["from-fit", "--mu", "1310", "--mu0", "21.7e6", "--k0", str(k0), "--h0",
+                                      "6.4e-3", "--speed", "0.5e-3", *geo, "--out", str(card)])
+    assert r.exit_code == 0, r.output
+    out = tmp_path / "s.json"
+    r = CliRunner().invoke(squeeze, ["--fidelity", "analytic", "--material", str(card), "--h0", "6.4e-3",
+                                     "--h-end", "1.8e-3", "--R0", "0.0513", "--speed", "0.5e-3", "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    d = json.loads(out.read_text())
+    h, F = np.array(d["gap_m"]), np.array(d["force_N"])
+    R = 0.0513 * np.sqrt(6.4e-3 / h)
+    ref = np.pi * R ** 2 * (1.5 * (R / h) ** 2 * 1310 * 0.5e-3 / h
+                            + np.maximum(21.7e6 * 0.5e-3 / 6.4e-3 - k0 * np.log(6.4e-3 / h), 0.0))
+    np.testing.assert_allclose(F, ref, rtol=1e-9)
