@@ -3,7 +3,8 @@
 Steps: compressive sign; displacement channel → platen gap (a gap, a stroke from the open
 position, or a negative extension from it); compliance correction h += δ(F); film thickness
 subtracted; closing velocity recomputed from the gap; P0–P3; h0 = h(P2), R0 from mass and
-density (4.6); R (4.7), Σ = F/(πR²) (4.8), ε = ln(h0/h), ε̇ = −ḣ/h; fit of (4.13).
+density (4.6); R (4.7), Σ = F/(πR²) (4.8), ε = ln(h0/h), ε̇ = −ḣ/h; fit of the evolution-law
+model ((4.13) at constant speed); plausibility checks (a fit that is no result is an error).
 """
 from __future__ import annotations
 
@@ -14,10 +15,11 @@ from scipy.signal import savgol_coeffs
 
 from smcflow.calibration.compliance import Compliance
 from smcflow.calibration.displacement_kinds import KINDS, decide_kind, to_platen_gap
-from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phase
+from smcflow.calibration.fit import FlowFit, fit_flow_phase, solve_flow_phases
+from smcflow.calibration.plausibility import DEFAULT_LIMITS, Limits, check_plausible
 from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
-from smcflow.calibration.velocity import _window, closing_velocity, initial_velocity, smoothed
+from smcflow.calibration.velocity import _window, closing_velocity, flow_velocity, smoothed
 from smcflow.errors import InputError
 from smcflow.rheology.squeeze import R0 as _R0
 
@@ -120,11 +122,12 @@ class FlowPhase:
 def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: float,
              velocity_window: float = 0.5, initial_span: float = 1.0,
              rng: np.random.Generator | None = None, replicates: int = 32) -> FlowPhase:
-    """Recompute the strain rate of a flow phase and fit Eq. (4.13) with honest uncertainties.
+    """Recompute the strain rate of a flow phase and fit the evolution-law model with honest uncertainties.
 
-    The stress is Σ = F/(πR²) with R = R0 √(h0/h) (4.7)–(4.8), ε̇ = −ḣ/h with ḣ from a local
-    quadratic fit over ``velocity_window`` and ε̇0 from a one-sided cubic fit over
-    ``initial_span``. The gap noise σ_h (from the residual of the smoothed gap) perturbs ε̇ in a
+    The stress is Σ = F/(πR²) with R = R0 √(h0/h) (4.7)–(4.8), ε̇ = −ḣ/h and ε̇0 with ḣ from one
+    Chebyshev fit of h(t) over the phase (:func:`smcflow.calibration.velocity.flow_velocity`);
+    ``velocity_window`` sets the local smoothing that estimates the gap noise, ``initial_span`` is
+    kept for compatibility (unused). The gap noise σ_h perturbs ε̇ in a
     correlated way that the Jacobian covariance cannot see; it is propagated by refitting
     ``replicates`` copies of the gap with N(0, σ_h²) noise added (explicit ``rng``), and the
     sample covariance of those fits is added to the fit's.
@@ -150,23 +153,21 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
     h = np.asarray(h, float)
     F = np.asarray(force, float)
     rng = np.random.default_rng(0) if rng is None else rng
-    span = min(initial_span, 0.25 * (t[-1] - t[0]))
 
-    v = closing_velocity(t, h, velocity_window)
-    v0, v0_se = initial_velocity(t, h, span)
+    # the friction term of the law carries ε̇ itself: one smooth fit of h(t) over the phase
+    v, v0, v0_se, degree = flow_velocity(t, h)
     R = R0 * np.sqrt(h0 / h)
     fit = fit_flow_phase(h, v / h, F / (np.pi * R ** 2), h0, R0, v0 / h0)
     w = _window(t, velocity_window)
     centre = float(savgol_coeffs(w, 2)[w // 2]) if w <= len(h) else 0.0
     sigma = float(np.std(h - smoothed(t, h, velocity_window))) / np.sqrt(max(1.0 - centre, 1e-6))
     if replicates and sigma > 0:
-        # the smoothing and the fits of v0 are linear in the gap: all replicates at once
+        # the polynomial fit is linear in the gap: all replicates at once, same degree
         H = h[:, None] + sigma * rng.standard_normal((h.size, int(replicates)))
-        V = closing_velocity(t, H, velocity_window)
-        V0, _ = initial_velocity(t, H, span)
-        est = np.array([solve_flow_phase(H[:, k], V[:, k] / H[:, k],
-                                         F / (np.pi * R0 ** 2 * h0 / H[:, k]), h0, R0, V0[k] / h0)
-                        for k in range(H.shape[1])])
+        V, V0, _, _ = flow_velocity(t, H, degree=degree)
+        active = fit.mu0 * (v0 / h0) - fit.k0 * np.log(h0 / h) > 0
+        est = solve_flow_phases(H, V / H, F[:, None] / (np.pi * R0 ** 2 * h0 / H), h0, R0, V0 / h0,
+                                active=None if active.all() else active)
         fit = fit.with_covariance(np.cov(est.T))
     else:
         fit = fit.with_covariance(np.diag([0.0, (fit.mu0 * v0_se / v0) ** 2, 0.0]))
@@ -177,8 +178,9 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
                    compliance: Compliance | None = None, open_position: float | None = None,
                    displacement: str = "auto", velocity_window: float = 0.5,
                    rate_window: float = 0.3, initial_span: float = 1.0,
-                   rng: np.random.Generator | None = None) -> SqueezeTest:
-    """Process one squeeze-test record and fit Eq. (4.13) on its flow phase.
+                   rng: np.random.Generator | None = None, diameter: float | None = None,
+                   limits: Limits | None = DEFAULT_LIMITS) -> SqueezeTest:
+    """Process one squeeze-test record and fit the evolution-law model ((4.13) at constant speed).
 
     Parameters
     ----------
@@ -202,6 +204,10 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
         Length (s) of the one-sided fit giving the velocity at P2 (ε̇0).
     rng : numpy.random.Generator, optional
         Noise source of the uncertainty propagation (see :func:`fit_flow`).
+    diameter : float, optional
+        Charge diameter, m, for the h0 plausibility check.
+    limits : Limits or None
+        Plausibility limits (:mod:`smcflow.calibration.plausibility`); None skips the checks.
 
     Returns
     -------
@@ -210,7 +216,7 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     Raises
     ------
     InputError
-        Non-positive mass/density, no flow phase, a non-positive gap.
+        Non-positive mass/density, no flow phase, a non-positive gap, an implausible fit.
     """
     where = f"{record.source}" + (f" [{record.name}]" if record.name not in record.source else "")
     try:
@@ -228,18 +234,32 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     F = np.asarray(record.force, float)
     if F[np.argmax(np.abs(F))] < 0:
         F = -F
-    gap = platen_gap(record, F, open_position, displacement)
-    if compliance is not None:
-        gap = gap + compliance.deflection_at(np.maximum(F, 0.0))
-    gap = gap - films
+    reading = platen_gap(record, F, open_position, displacement)
+
+    def corrected(force):
+        g = reading + compliance.deflection_at(np.maximum(force, 0.0)) if compliance is not None else reading
+        return g - films
+
+    gap = corrected(F)
     seg = segment(t, F, window=rate_window, where=where, gap=gap)
+    # the load cell's offset (force before the contact) is no stress: remove it, then correct
+    # the gap for the compliance with the offset-free force
+    F = F - seg.force_offset
+    gap = corrected(F)
     v = closing_velocity(t, gap, velocity_window)
-    sl = slice(seg.i2, seg.i3 + 1)
+    # the fit ends a little before P3: at P3 the servo is already slowing the platen down, a
+    # step in ε̇ that one smooth h(t) cannot follow and that would reach μ through the samples
+    # that identify it (the most viscous, at the end)
+    dt = float(np.median(np.diff(t)))
+    i_end = int(np.searchsorted(t, t[seg.i3] - max(0.1, 1.5 * dt), side="right")) - 1
+    i_end = max(i_end, seg.i2 + 8)
+    sl = slice(seg.i2, i_end + 1)
     h = gap[sl]
     if np.any(h <= 0):
         raise InputError(f"{where}: the corrected gap is not positive in the flow phase "
                          f"(min {h.min() * 1e3:.3g} mm): check --films, --compliance and --open-position")
-    h0 = float(gap[seg.i2])
+    # h0 at P2 itself, between samples
+    h0 = float(np.interp(seg.t2, t, gap)) if seg.t2 is not None else float(gap[seg.i2])
     R0 = _R0(mass, density, h0)
     eps = np.log(h0 / h)
     # the flow phase's velocity from the flow phase alone: a window straddling P3, where the
@@ -253,9 +273,11 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     R = R0 * np.sqrt(h0 / h)
     stress = F[sl] / (np.pi * R ** 2)
     eps_dot0, v0, fit = fp.eps_dot0, fp.v0, fp.fit
-    dt = float(np.median(np.diff(t)))
     h0_se = float(np.hypot(v0 * dt / np.sqrt(12.0), fp.gap_noise))
-    return SqueezeTest(name=record.name, source=record.source, time=t, gap=gap, force=F, velocity=v,
+    test = SqueezeTest(name=record.name, source=record.source, time=t, gap=gap, force=F, velocity=v,
                        segments=seg, h0=h0, R0=R0, h0_se=h0_se, R0_se=0.5 * R0 * h0_se / h0,
                        eps_dot0=eps_dot0, speed0=float(v0), mass=mass, density=density,
                        h=h, eps=eps, eps_dot=eps_dot, R=R, stress=stress, fit=fit)
+    if limits is not None:
+        check_plausible(test, diameter, limits, where)
+    return test
