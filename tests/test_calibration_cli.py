@@ -138,7 +138,7 @@ def test_check_round_trip_reproduces_the_shipped_records(tmp_path, series):
     d = RECORDS / series
     files = [f for f in sorted(d.glob("*.csv")) if f.name != "compliance.csv"]
     out = tmp_path / "o.json"
-    res = run([*files, "--samples", RECORDS / "samples.csv", "--films", "0.1", "--open-position", "150",
+    res = run([*files, "--samples", RECORDS / "samples.csv", "--films", "0.1mm", "--open-position", "150mm",
                "--compliance", d / "compliance.csv", *SERIES_GEOMETRY[series], "--json", out, "--check",
                "--quiet"])
     doc = json.loads(out.read_text())
@@ -172,7 +172,7 @@ def test_implausible_fits_are_failed_not_averaged(tmp_path):
     with pytest.raises(InputError, match="implausible calibration"):
         check_plausible(bad)
     p = CliRunner().invoke(calibrate, [str(a) for a in (*files, "--samples", RECORDS / "samples.csv", "--films",
-                                                         "0.1", "--open-position", "150", "--compliance",
-                                                         d / "compliance.csv", "--diameter", "80", "--json",
+                                                         "0.1mm", "--open-position", "150mm", "--compliance",
+                                                         d / "compliance.csv", "--diameter", "80mm", "--json",
                                                          tmp_path / "x.json", "--quiet")])
     assert p.exit_code != 0 and "no record could be processed" in str(p.exception or p.output)
