@@ -178,8 +178,9 @@ level = "hele-shaw"
 
 [numerics]
 cell_size = 5e-3
-write_interval = 0.5
+write_interval = 0.1
 """
+# (many write times, so that foamToVTK lasts long enough to be interrupted)
 
 
 @pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
@@ -194,7 +195,7 @@ def test_ctrl_c_in_foam_to_vtk_resumes_and_keeps_the_history(tmp_path):
     log = out / "hele-shaw" / "case" / "log.foamToVTK"
     t0 = time.time()
     while not log.is_file() and proc.poll() is None and time.time() - t0 < 300:
-        time.sleep(0.02)
+        time.sleep(0.005)
     if proc.poll() is not None:
         pytest.fail("the run ended before foamToVTK started")
     proc.send_signal(signal.SIGINT)

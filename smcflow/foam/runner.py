@@ -51,12 +51,13 @@ def _libc():
     return _LIBC
 
 
-def die_with_parent(sig: int = signal.SIGKILL):
+def die_with_parent(sig: int = signal.SIGKILL, mask=None):
     """A ``preexec_fn`` for :class:`subprocess.Popen`: the child gets ``sig`` when its parent dies
     (Linux ``prctl(PR_SET_PDEATHSIG)``), or None where the system has no such call.
 
     The parent's pid is taken now, so a parent that died between ``fork`` and ``prctl`` is noticed
-    (the child then exits at once instead of running unattended).
+    (the child then exits at once instead of running unattended). ``mask``: the signal mask the
+    child restores before ``exec`` (see :func:`_start`).
     """
     import sys
     if not sys.platform.startswith("linux"):
@@ -67,10 +68,40 @@ def die_with_parent(sig: int = signal.SIGKILL):
     parent = os.getpid()
 
     def preexec():
+        if mask is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         libc.prctl(_PR_SET_PDEATHSIG, int(sig), 0, 0, 0)
         if os.getppid() != parent:
             os._exit(1)
     return preexec
+
+
+def _start(cmd: Sequence[str], sig: int, **kw) -> subprocess.Popen:
+    """Start a child that dies with smcflow (:func:`die_with_parent`), without losing a Ctrl-C.
+
+    Python runs its at-fork hooks when a ``preexec_fn`` is given, and a KeyboardInterrupt raised in
+    one of them is printed and dropped. SIGINT is therefore blocked while the child is forked (the
+    child restores the mask before ``exec``) and delivered when ``Popen`` has returned: then the
+    child exists and is stopped with its process group.
+    """
+    if die_with_parent(sig) is None or not hasattr(signal, "pthread_sigmask"):
+        return subprocess.Popen(list(cmd), **kw)
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        proc = subprocess.Popen(list(cmd), preexec_fn=die_with_parent(sig, old), **kw)
+    except BaseException:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        raise
+    try:
+        pending = signal.SIGINT in signal.sigpending()
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)   # a pending Ctrl-C is raised here
+        if pending:
+            raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait()
+        raise
+    return proc
 
 
 class folder_lock:
@@ -245,9 +276,8 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
         try:
             # mpirun gets SIGTERM when smcflow dies, so that it stops its ranks; others SIGKILL
             sig = signal.SIGTERM if parallel > 1 else signal.SIGKILL
-            proc = subprocess.Popen(list(cmd), cwd=case, env=env, stdout=out,
-                                    stderr=subprocess.STDOUT, start_new_session=True,
-                                    preexec_fn=die_with_parent(sig))
+            proc = _start(cmd, sig, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT,
+                          start_new_session=True)
         except OSError as e:
             if bar is not None:
                 bar.close()
