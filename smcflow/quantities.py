@@ -143,7 +143,7 @@ def parse_quantity(value, kind: str) -> float:
         low = value.strip().lower()
         if low in ("nan", "inf", "+inf", "-inf", "infinity"):
             return float(low)
-        eg = f"; e.g. 6.4mm or 0.0064" if k.unit == "m" else ""
+        eg = "; e.g. 6.4mm or 0.0064" if k.unit == "m" else ""
         why = (f"expected a number{' with an optional unit (' + _fmt_units(k) + ')' if k.units else ''}"
                f", got {value!r}{eg}")
         raise QuantityError(why, why)
