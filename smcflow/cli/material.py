@@ -16,7 +16,7 @@ def command():
 @command.command(name="from-fit")
 @quantity("--mu", kind="viscosity", required=True, help="Viscosity μ")
 @quantity("--mu0", kind="friction_viscosity", required=True, help="Initial friction viscosity μ0#")
-@quantity("--k0", kind="stress", required=True, help="Relaxation stiffness k0")
+@quantity("--k0", kind="stress", low=-1e10, required=True, help="Relaxation stiffness k0 (either sign: k0 < 0, the friction grows)")
 @quantity("--h0", kind="gap", required=True, help="Thickness at the start of the flow")
 @quantity("--speed", kind="speed", required=True, help="Closing speed at the start of the flow")
 @quantity("--fiber-length", kind="fibre", required=True, help="Fibre length")
