@@ -52,7 +52,7 @@ _SECTIONS = {
 _UNITS = {"density": "kg/m3", "mu": "Pa s", "HK": "Pa s", "C": "-", "fiber_length": "m",
           "bundle_width": "m", "bundle_thickness": "m", "fiber_fraction": "-", "alpha": "-"}
 _OPTIONAL = {"description", "alpha"}
-_KINDS = {"density": "density", "mu": "viscosity", "HK": "friction_viscosity", "C": "fraction",
+_KINDS = {"density": "density", "mu": "viscosity", "HK": "friction_viscosity", "C": "number",
           "fiber_length": "fibre", "bundle_width": "fibre", "bundle_thickness": "fibre",
           "fiber_fraction": "fraction", "alpha": "fraction"}
 
