@@ -3,7 +3,8 @@
 See DESIGN.md §2–3.
 """
 from smcflow.geometry.angular_factor import (angular_factor, angular_factor_cos, angular_factor_density,
-                                             angular_factor_sin_gamma, angular_factor_uniform)
+                                             angular_factor_sin_gamma, angular_factor_uniform,
+                                             angular_factor_uniform_std)
 from smcflow.geometry.aspect_ratio import (aspect_ratio, aspect_ratio_elliptical, aspect_ratio_planar,
                                            aspect_ratio_surface, aspect_ratio_tape, generalised_dimensions)
 from smcflow.geometry.population import (bidisperse_fractions, measuring_operator, phase_equilibrium,
@@ -17,7 +18,7 @@ from smcflow.geometry.volume_fraction import (bulky_fraction, bulky_fraction_con
 
 __all__ = [
     "angular_factor", "angular_factor_cos", "angular_factor_density", "angular_factor_uniform",
-    "angular_factor_sin_gamma",
+    "angular_factor_uniform_std", "angular_factor_sin_gamma",
     "aspect_ratio", "aspect_ratio_planar", "aspect_ratio_surface", "aspect_ratio_elliptical", "aspect_ratio_tape",
     "generalised_dimensions",
     "shape_parameter_convex", "shape_parameter_tape", "shape_parameter_from_crossings",
