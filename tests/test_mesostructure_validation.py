@@ -219,12 +219,14 @@ def test_volume_fraction_scales_as_one_over_alpha(gamma):
     assert _stated(f"phi-2.18-trend-{gamma}") == pytest.approx(100 * (ratio / a - 1), abs=100 * 4 * se / a + 0.05)
 
 
-def test_disks_within_3_percent_of_one_over_two_pi():
+def test_disks_meet_eq_2_20_and_its_error_is_the_stated_one():
     # Eq. (2.20); D = 10 mm on L = 100 mm (Fig. 2.30), ~100 layers
-    phi = np.mean([generate_disk_stack(2000, 10e-3, 0.1e-3, 100e-3, seed=k).descriptors["phi_bulky_core"]
-                   for k in range(R)])
-    print(f"\ndisks: core phi* = {phi:.5f} vs 1/(2 pi) = {bulky_fraction_disks():.5f}")
+    phi, se = _mean_se([generate_disk_stack(2000, 10e-3, 0.1e-3, 100e-3, seed=k).descriptors["phi_bulky_core"]
+                        for k in range(R)])
+    err = phi / bulky_fraction_disks() - 1
+    print(f"\ndisks: core phi* = {phi:.5f} +- {se:.5f} vs 1/(2 pi) = {bulky_fraction_disks():.5f}: {100 * err:+.2f} %")
     assert phi == pytest.approx(1 / (2 * np.pi), rel=0.03)
+    assert _stated("phi-2.20-disks") == pytest.approx(100 * err, abs=100 * 4 * se / bulky_fraction_disks() + 0.05)
 
 
 # ~~~ tapes: the thesis's contour crossings, an exact overlap test, and the error of (2.23) ~~~
