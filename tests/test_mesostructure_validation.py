@@ -41,7 +41,8 @@ LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
 
 
 def _load_baseline():
-    spec = importlib.util.spec_from_file_location("thesis_stacking", ROOT / "benchmarks" / "baselines" / "thesis_stacking.py")
+    path = ROOT / "benchmarks" / "baselines" / "thesis_stacking.py"
+    spec = importlib.util.spec_from_file_location("thesis_stacking", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -107,7 +108,8 @@ def thesis_fibres():
 @pytest.mark.parametrize("g", [np.pi / 2, 1.2, np.pi / 4, np.pi / 8, 0.05, 1e-4, 0.99e-4])
 def test_exact_alpha_is_eq_2_16_of_the_uniform_law(g):
     # Eq. (2.16) by quadrature of the triangular law of θ − θ' (no closed form used) ...
-    direct = np.pi / 2 * 2 * quad(lambda d: np.sin(d) * (2 * g - d), 0, 2 * g, epsabs=1e-16, epsrel=1e-12)[0] / (4 * g * g)
+    integral = quad(lambda d: np.sin(d) * (2 * g - d), 0, 2 * g, epsabs=1e-16, epsrel=1e-12)[0]
+    direct = np.pi / 2 * 2 * integral / (4 * g * g)
     assert angular_factor_uniform(g) == pytest.approx(direct, rel=1e-9)
     # ... and by the double integral of the density on [0, π) (a different code path; its grid
     # resolves the edges of the law to O(grid⁻¹) of γ, so only for γ not small)
@@ -190,8 +192,8 @@ def test_same_bundles_same_layers_as_the_thesis_generator():
 
 def test_core_fraction_is_the_thesis_generators():
     ours, base = fibres("pi/2"), thesis_fibres()
-    for name, a, b in (("phi*", ours["phi"], base["phi"]),
-                       ("phi* alpha r", ours["phi"] * ours["alpha"] * ours["r"], base["phi"] * base["alpha"] * base["r"])):
+    par = [f["phi"] * f["alpha"] * f["r"] for f in (ours, base)]
+    for name, a, b in (("phi*", ours["phi"], base["phi"]), ("phi* alpha r", *par)):
         (ma, sa), (mb, sb) = _mean_se(a), _mean_se(b)
         print(f"\n{name}: smcflow {ma:.5f} +- {sa:.5f} ({R} seeds), thesis generator {mb:.5f} +- {sb:.5f} ({RB} seeds)")
         assert abs(ma - mb) < 4 * np.hypot(sa, sb)
@@ -213,7 +215,8 @@ def test_volume_fraction_scales_as_one_over_alpha(gamma):
     # Fig. 2.25 (orange): phi*(random) / phi*(gamma) against alpha(gamma), Eq. (2.18)
     ratio = fibres("pi/2")["phi"].mean() / fibres(gamma)["phi"].mean()
     a = fibres(gamma)["alpha"].mean()
-    se = ratio * np.hypot(*(np.std(fibres(k)["phi"], ddof=1) / np.sqrt(R) / fibres(k)["phi"].mean() for k in ("pi/2", gamma)))
+    rel_se = [np.std(fibres(k)["phi"], ddof=1) / np.sqrt(R) / fibres(k)["phi"].mean() for k in ("pi/2", gamma)]
+    se = ratio * np.hypot(*rel_se)
     print(f"\ngamma = {gamma}: phi*(pi/2)/phi*(gamma) = {ratio:.4f} +- {se:.4f}, alpha = {a:.4f}: "
           f"{100 * (ratio / a - 1):+.2f} +- {100 * se / a:.2f} %")
     assert _stated(f"phi-2.18-trend-{gamma}") == pytest.approx(100 * (ratio / a - 1), abs=100 * 4 * se / a + 0.05)
