@@ -16,7 +16,7 @@ Reproduces, with smcflow's generator, the validation studies of thesis §2.4.4:
 
 What it shows (numbers in ``summary.json``): the descriptors' *trends* follow Eq. (2.18)
 (φ* ∝ c/α), disks converge to 1/(2π) to better than 1 %, and in the core of fibre stacks
-φ* α r ≈ 0.925 rather than 1 — the same with the thesis's own Appendix I generator — so the
+φ* α r ≈ 0.93 (0.933 ± 0.007 over 30 stacks, docs/mesostructure.md) rather than 1 — the same with the thesis's own Appendix I generator — so the
 mean-field Eq. (2.18) is ~7 % high for slender objects; tapes go from ≈ 1.00 of Eq. (2.23)
 at l/w = 2 to ≈ 0.90 at l/w = 50 (on a domain of 10 tape lengths; smaller periodic domains
 pack tapes denser).

@@ -111,7 +111,7 @@ def main():
             r = realization(n_, size if a.smoke else 50e-3, shear, 200 + seed)
             rows.append((n_, r["mean"], r["theory"], r["phi0"]))
     out["fig3_21_number"] = rows
-    # Fig 3.22: angular factor α = sin γ (uniform law on [−γ, γ])
+    # Fig 3.22: angular factor, the thesis's α = sin γ (2.35) for the uniform law on [−γ, γ]
     rows = []
     for gamma in np.arcsin(np.linspace(0.3, 1.0, 2 if a.smoke else 4 if a.quick else 8)):
         r = realization(n if a.quick else 600, size, shear, 300, gamma=float(gamma))

@@ -126,7 +126,7 @@ def generate_stack(n: int, length: Size = 25e-3, width: Size = 1e-3, thickness: 
     """Generate a random planar stack of straight bundles on a periodic square (§2.4.2).
 
     Centres are uniform on ``[0, size)²``, orientations isotropic (default), uniform on
-    [−γ, γ] (``gamma``, α = sin γ, Eq. (2.35)) or drawn from a density ψ(θ) (``orientation``).
+    [−γ, γ] (``gamma``, α = π(2γ − sin 2γ)/(4γ²); Eq. (2.35) approximates it by sin γ) or drawn from a density ψ(θ) (``orientation``).
     Random numbers are drawn in this order: x, y, θ, then any sampled dimension.
 
     Parameters

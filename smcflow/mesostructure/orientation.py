@@ -2,7 +2,8 @@
 
 Orientations are returned in [0, π) (a straight bundle is the same object at θ and θ + π).
 The angular factor of each law is in :mod:`smcflow.geometry.angular_factor`; for the uniform
-law on [−γ, γ] it is α = sin γ, Eq. (2.35).
+law on [−γ, γ] it is α = π(2γ − sin 2γ)/(4γ²) over all pairs (Eq. (2.16)); the thesis's
+Eq. (2.35), α = sin γ, is 2.7 % low at γ = π/4 (docs/mesostructure.md).
 """
 from __future__ import annotations
 
@@ -23,7 +24,8 @@ def sample_isotropic(rng: np.random.Generator, n: int) -> np.ndarray:
 def sample_uniform(rng: np.random.Generator, n: int, gamma: float) -> np.ndarray:
     """``n`` orientations uniform on [−γ, γ] about the x axis, wrapped into [0, π), rad.
 
-    Eq. (2.35): the angular factor of this law is α = sin γ.
+    The angular factor of this law is α = π(2γ − sin 2γ)/(4γ²) (Eq. (2.16) over all pairs;
+    Eq. (2.35)'s sin γ approximates it, docs/mesostructure.md).
 
     Raises
     ------
