@@ -1,8 +1,8 @@
 """Verification of the gap-averaged solver smcHeleShawFoam against closed forms (docs/model_hele_shaw.md).
 
 * quarter disc (the two mould walls through the centre are symmetry planes in the gap-averaged
-  model): platen force vs Eq. (4.12) with the evolving mesostructure, Eq. (4.13) with the
-  linearised one, and Stefan's law when H K = 0 — within 2 % over the stroke;
+  model): platen force vs Eq. (4.13), which the evolving law reproduces exactly at constant
+  speed, Eq. (4.12) with the frozen mesostructure, and Stefan's law when H K = 0 — within 2 % over the stroke;
 * long strip in a channel: the plane-strain squeeze law F/W = 8 μ (−ḣ) a³/h³ within 2 %;
 * mesh convergence of the Newtonian disc (RMS error over the stroke falls with refinement);
 * the thesis's plate mould at 5 mm cells: volume conserved to 0.1 %, flow length = V/(W h) to 2 %;
@@ -41,11 +41,11 @@ def _relative_error(result, reference):
     return 4 * h["force"][sel] / reference(h["time"][sel], h["gap"][sel]) - 1
 
 
-@pytest.mark.parametrize("friction", ["none", "evolving", "linearised"])
+@pytest.mark.parametrize("friction", ["none", "frozen", "evolving"])
 def test_quarter_disc_matches_4_12_and_4_13(friction, tmp_path):
     card = default_card() if friction != "none" else dataclasses.replace(default_card(), HK=0.0)
     res = run(_quarter_disc(card, friction, 2.5e-3), tmp_path, progress=False, vtk=False, plots=False)
-    if friction == "linearised":
+    if friction == "evolving":
         eps_dot0 = SPEED / H0
         k0 = card.HK * eps_dot0 * (card.alpha * card.r * card.C - card.eps_hash)  # Eq. (4.16)
 
@@ -54,7 +54,7 @@ def test_quarter_disc_matches_4_12_and_4_13(friction, tmp_path):
             return np.pi * R**2 * squeeze_stress_first_order(card.mu, card.mu_hash, k0, R, h, SPEED / h,
                                                              np.log(H0 / h), eps_dot0)
     else:
-        te, _, Fe = squeeze_force_analytic(card, H0, R0, H_END, SPEED, evolution=(friction == "evolving"))
+        te, _, Fe = squeeze_force_analytic(card, H0, R0, H_END, SPEED, evolution=False)
 
         def reference(t, h):
             return np.interp(t, te, Fe)

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from smcflow.calibration.synthetic import SERIES
-from smcflow.cli.squeeze import reference_force
 from smcflow.foam.squeeze import (FrictionSetup, SqueezeSetup, read_internal_field, read_squeeze_log,
                                   run_squeeze, squeeze_diagnostics, write_times)
 from smcflow.rheology import card_from_fit, default_card
+from smcflow.rheology.evolution import friction_stress, kappa_from_C
 
 pytestmark = pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
 
@@ -44,14 +44,27 @@ def _run(tmp_path, key, h_end, evolution, segregation=False, cells_gap=12, steps
     return card, s, run_squeeze(s, tmp_path / name, progress=False, parallel=parallel)
 
 
+def _law_force(card, s, gap, evolution):
+    """Closed form of the homogeneous spreading squeeze with the solvers' law: Eq. (4.12),
+    F = πR²[(3/2)(R/h)² μ ε̇ + τ#], R = R0 √(h0/h) (4.7), ε̇ = v/h, τ# of
+    :func:`smcflow.rheology.evolution.friction_stress` (ε# = ε0# frozen without evolution)."""
+    gap = np.asarray(gap, float)
+    R = s.R0 * np.sqrt(s.h0 / gap)
+    eps, eps_dot = np.log(s.h0 / gap), s.speed / gap
+    e0 = card.eps_hash
+    kappa = kappa_from_C(card.C, card.alpha * card.r, e0) if evolution else None
+    tau = (friction_stress(eps, eps_dot, card.HK, e0, kappa) if evolution
+           else card.HK * e0 * eps_dot)
+    return np.pi * R**2 * (1.5 * (R / gap) ** 2 * card.mu * eps_dot + tau)
+
+
 @pytest.mark.parametrize("key, h_end", CASES)
 @pytest.mark.parametrize("evolution", [False, True], ids=["C=0", "evolution"])
 def test_homogeneous_squeeze_matches_closed_form_within_3_percent(tmp_path, key, h_end, evolution):
     """|F/F_(4.12) − 1| ≤ 3 % over the stroke (16 cells across the gap; once the friction
     has relaxed, ε# = 0, what is left is the viscous mesh error at R/h up to 53)."""
     card, s, r = _run(tmp_path, key, h_end, evolution, cells_gap=16)
-    ref = reference_force(r.gap, mu=card.mu, h0=s.h0, R0=s.R0, speed=s.speed, fill=False,
-                          card=card, evolution=evolution)
+    ref = _law_force(card, s, r.gap, evolution)
     dev = r.force / ref - 1.0
     assert np.all(np.isfinite(r.force))
     assert np.max(np.abs(dev)) <= 0.03, dev
@@ -107,8 +120,7 @@ def test_segregation_conserves_fibres_and_makes_a_resin_rich_front(tmp_path):
     assert phi.max() > phi0                       # accumulation
     assert phi[ps > 0.5].mean() > phi[ps < 0.5].mean()
     # the segregating charge needs more force than the homogeneous model (4.12)
-    ref = reference_force(r.gap, mu=card.mu, h0=s.h0, R0=s.R0, speed=s.speed, fill=False,
-                          card=card, evolution=True)
+    ref = _law_force(card, s, r.gap, True)
     assert r.force[-1] > ref[-1]
 
 

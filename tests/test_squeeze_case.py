@@ -65,7 +65,10 @@ def test_written_case_holds_the_setup(tmp_path):
     assert float(tp["charge"]["nu"]) * float(tp["charge"]["rho"]) == pytest.approx(1000.0)
     sp = read_foam_dict(case / "constant" / "squeezeProperties")
     assert sp["freeSurface"] in (True, "yes", "on", "true")
-    assert float(sp["friction"]["HK"]) == 2e6 and float(sp["friction"]["C"]) == 0.5
+    fp = read_foam_dict(case / "constant" / "frictionProperties")
+    assert fp["frictionModel"] == "evolving" and float(fp["C"]) == 0.5
+    assert "[1 -1 -1 0 0 0 0] 2000000.0" in (case / "constant" / "frictionProperties").read_text()
+    assert sp["fibres"]["segregation"] in (True, "yes", "on", "true")
     cd = read_foam_dict(case / "system" / "controlDict")
     assert float(cd["endTime"]) == pytest.approx(4.0)
     assert cd["functions"]["forces"]["p"] == "pPlaten"

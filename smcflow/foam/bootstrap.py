@@ -16,8 +16,10 @@ What :func:`bootstrap` does (DESIGN.md §4):
    are extracted to ``<cache>/openfoam-<version>/``.
 6. wmake's tools are built (``make -C wmake/src``) and the ``lnInclude`` folders of every
    ``src/`` library are made (``wmakeLnInclude -u``).
-7. ``solvers/Allwmake`` is run in the build environment; executables go to
-   ``FOAM_USER_APPBIN`` (``<cache>/bin`` with Debian's package).
+7. ``solvers/Allwmake`` is run in the build environment: first the libraries (the friction
+   model class ``libsmcFrictionModels`` both solvers link) into ``FOAM_USER_LIBBIN``
+   (``<cache>/lib``), then the executables into ``FOAM_USER_APPBIN`` (``<cache>/bin`` with
+   Debian's package).
 
 Each step leaves a stamp in ``<cache>/openfoam-<version>/.smcflow-stamps``. Step 7 (stamp in
 ``<cache>/stamps``, log in ``<cache>/logs/solvers-Allwmake.log``) is redone only when the
@@ -46,6 +48,7 @@ from smcflow.foam.toolchain import (
     cache_dir,
     debian_build_env,
     debian_source_tree,
+    expected_libraries,
     expected_solvers,
     find_toolchain,
     solvers_source_dir,
@@ -482,11 +485,13 @@ def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
     if not toolchain.can_build:
         raise OpenFOAMError("no build environment (wmake + headers); run `smcflow bootstrap`")
     expected = expected_solvers(sdir)
+    libraries = expected_libraries(sdir)
     digest = solvers_hash(sdir, f"{toolchain.kind}:{toolchain.version}:{toolchain.source_dir}")
     cache = Path(cache) if cache is not None else cache_dir()
     stamp = _solver_stamp(toolchain.user_appbin, cache)
     up_to_date = (stamp.is_file() and stamp.read_text().strip() == digest
-                  and all((toolchain.user_appbin / e).is_file() for e in expected))
+                  and all((toolchain.user_appbin / e).is_file() for e in expected)
+                  and all((toolchain.user_libbin / lib).is_file() for lib in libraries))
     if up_to_date and not force:
         _say(progress, f"solvers up to date: {', '.join(expected) or '(none declared)'}")
         return expected
@@ -504,7 +509,8 @@ def build_solvers(toolchain: Toolchain, solvers_dir: Path | None = None, *,
     # from an earlier build may still be there: compiler/linker errors count as failure too
     errors = [ln for ln in proc.stdout.splitlines()
               if re.search(r"(\berror:|undefined reference|Error \d+\s*$)", ln)]
-    missing = [e for e in expected if not (toolchain.user_appbin / e).is_file()]
+    missing = ([e for e in expected if not (toolchain.user_appbin / e).is_file()]
+               + [lib for lib in libraries if not (toolchain.user_libbin / lib).is_file()])
     if proc.returncode != 0 or missing or errors:
         what = (f"missing after the build: {', '.join(missing)}" if missing
                 else f"exit code {proc.returncode}, {len(errors)} error line(s)")
@@ -545,7 +551,8 @@ def pending_steps(cache: Path | None = None, solvers_dir: Path | None = None) ->
             digest = solvers_hash(sdir, f"{tc.kind}:{tc.version}:{tc.source_dir}")
             stamp = _solver_stamp(tc.user_appbin, cache)
             if not (stamp.is_file() and stamp.read_text().strip() == digest
-                    and all(tc.has_solver(e) for e in expected_solvers(sdir))):
+                    and all(tc.has_solver(e) for e in expected_solvers(sdir))
+                    and all((tc.user_libbin / lib).is_file() for lib in expected_libraries(sdir))):
                 steps.append("solvers")
     return steps
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from smcflow.errors import InputError, OpenFOAMError
 from smcflow.rheology import MaterialCard, default_card
+from smcflow.foam.friction import write_friction_properties
 from smcflow.scenes.mesh2d import PlaneMesh, plane_mesh, write_polymesh
 from smcflow.scenes.outline import Outline, cell_fractions, contains, rectangle, with_semicircular_notch
 
@@ -29,7 +30,11 @@ __all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
            "write_case", "run", "post_process", "read_history", "read_field", "time_dirs",
            "plate_mould_scene"]
 
-FRICTION_MODELS = ("evolving", "linearised", "none")
+#: Friction of the scene: ``evolving`` (the law of smcflow.rheology.evolution, which reproduces
+#: the calibrated (4.13) exactly at constant speed), ``frozen`` (ε# = ε0#), ``none`` (Newtonian);
+#: written to ``constant/frictionProperties`` as the C++ models evolving / frozen / frictionless.
+FRICTION_MODELS = ("evolving", "frozen", "none")
+_CPP_MODEL = {"evolving": "evolving", "frozen": "frozen", "none": "frictionless"}
 SOLVER = "smcHeleShawFoam"
 
 
@@ -178,7 +183,8 @@ class MouldScene:
     cell_size : float
         Mesh cell side, m.
     friction : str
-        ``"evolving"`` (Eqs. (4.11), (5.4)), ``"linearised"`` (Eq. (4.13)) or ``"none"`` (Newtonian).
+        ``"evolving"`` (ε# = (ε0# − κε)⁺ e^(−ε), :func:`smcflow.rheology.evolution.network_strain`;
+        (4.13) exactly at constant speed), ``"frozen"`` (ε# = ε0#) or ``"none"`` (Newtonian).
     stop_time : float or None
         Stop before the end of the stroke (short shot), s.
     n_writes : int
@@ -202,6 +208,10 @@ class MouldScene:
         object.__setattr__(self, "charges", tuple(self.charges))
         if not self.charges:
             raise InputError("scene: at least one charge is needed")
+        if self.friction == "linearised":
+            raise InputError("scene: friction 'linearised' is gone: 'evolving' now reproduces the "
+                             "calibrated (4.13) exactly at constant speed and stays a local law "
+                             "(τ# ∝ ε̇, never negative); use friction = \"evolving\"")
         if self.friction not in FRICTION_MODELS:
             raise InputError(f"scene: friction must be one of {', '.join(FRICTION_MODELS)}, got {self.friction!r}")
         if self.flow_axis not in ("x", "y"):
@@ -380,26 +390,11 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     _write_scalar_field(case, "contact", "[0 0 0 0 0 0 0]", contact)
 
     alpha_r = card.alpha * card.r
-    # strain rate when the thickest charge is touched, for the first-order model (4.13)
-    h_contact = float(thickness.max())
-    t_contact = float(np.interp(-h_contact, -scene.press.gaps, scene.press.times))
-    dt_probe = 1e-6 * scene.press.end_time
-    rate = float((scene.press.gap(t_contact) - scene.press.gap(t_contact + dt_probe)) / dt_probe)
-    eps_dot0 = rate / h_contact
-    eps0 = card.eps_hash
-    # k0 = eta0 K C - tau0# (Eq. (4.16)) with eta0 K = H K eps_dot0 alpha r, tau0# = H K eps0# eps_dot0
-    k0 = card.HK * eps_dot0 * (alpha_r * card.C - eps0)
     (case / "constant" / "smcProperties").write_text(
         _foam_header("dictionary", "smcProperties", "constant")
         + f"// material card {card.name}; SI units\n"
-        f"mu              {card.mu:.12g};   // Pa s (Eq. (4.12))\n"
-        f"HK              {card.HK:.12g};   // Pa s (Eq. (4.11))\n"
-        f"C               {card.C:.12g};   // evolution coefficient (Eq. (4.16))\n"
-        f"alphaR          {alpha_r:.12g};   // alpha r (Eqs. (2.16), (4.33))\n"
-        f"frictionModel   {scene.friction};\n"
-        "linearisedCoeffs\n{\n"
-        f"    epsDot0     {eps_dot0:.12g};   // 1/s, strain rate at first contact\n"
-        f"    k0          {k0:.12g};   // Pa, k0 = eta0 K C - tau0# (Eq. (4.16))\n}}\n")
+        f"mu              [1 -1 -1 0 0 0 0] {card.mu!r};   // Pa s (Eq. (4.12))\n")
+    write_friction_properties(case, _CPP_MODEL[scene.friction], card.HK, alpha_r, card.C)
     rows = "\n".join(f"    ({t:.12g} {h:.12g})" for t, h in zip(scene.press.times, scene.press.gaps))
     (case / "constant" / "pressProperties").write_text(
         _foam_header("dictionary", "pressProperties", "constant")

@@ -42,6 +42,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.foam.friction import write_friction_properties
 from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, raw, uniform, update_foam_dict,
                                      write_foam_dict)
 
@@ -88,14 +89,21 @@ class FrictionSetup:
     alpha_r : float
         Angular factor times bundle aspect ratio α r (Eq. (4.33)); ε# = (φ α r − 1)⁺ (4.1).
     C : float
-        Evolution coefficient of Eq. (4.16) (dε#/dε = −α r C while flowing, (5.4)).
+        Evolution coefficient of Eq. (4.16) (the card's ``C``), any sign: the solver's
+        ``evolving`` friction model carries ε# = (ε0# − κε)⁺ e^(−ε) with κ = α r C − ε0#
+        (:func:`smcflow.rheology.evolution.network_strain`).
     evolution : bool
-        Evolve the mesostructure with C (off: μ# constant, the C = 0 limit of (4.12)).
+        Evolve the network strain with C (off: the ``frozen`` model, ε# = ε0#, μ# constant).
     segregation : bool
-        Transport the fibre fraction with the flowing fraction 1 − p_seg (5.2).
+        Transport the fibre fraction with the flowing fraction 1 − p_seg (5.2); the law of
+        every cell stays the same, from its local bundle fraction.
     phi_max : float
         Packing limit of the bundle fraction, φ ≤ φmax (bundles fill the volume at 1); the
         segregation transport keeps 0 ≤ φ ≤ φmax (docs/model.md §4).
+    slip : bool
+        With segregation, let the segregated states slip behind the matrix (the default);
+        off, the fibres ride with the flowing states only and the run equals the one
+        without segregation (a verification switch).
     """
 
     HK: float
@@ -105,14 +113,16 @@ class FrictionSetup:
     evolution: bool = True
     segregation: bool = False
     phi_max: float = 1.0
+    slip: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.HK) and self.HK >= 0):
             raise InputError(f"friction HK: expected H·K >= 0 in Pa·s, got {self.HK!r}")
         _positive("friction phi0 (bundle volume fraction)", self.phi0)
         _positive("friction alpha_r (α r)", self.alpha_r)
-        if not (math.isfinite(self.C) and self.C >= 0):
-            raise InputError(f"friction C: expected an evolution coefficient >= 0, got {self.C!r}")
+        if not math.isfinite(self.C):
+            raise InputError(f"friction C: expected a finite evolution coefficient (any sign), "
+                             f"got {self.C!r}")
         if not (math.isfinite(self.phi_max) and self.phi0 < self.phi_max <= 1.0):
             raise InputError(f"friction phi_max: expected a packing limit in (phi0, 1] = "
                              f"({self.phi0:g}, 1], got {self.phi_max!r}")
@@ -121,6 +131,11 @@ class FrictionSetup:
     def eps_hash0(self) -> float:
         """Initial mesostructure strain ε0# = (φ α r − 1)⁺, Eq. (4.1)."""
         return max(self.phi0 * self.alpha_r - 1.0, 0.0)
+
+    @property
+    def model(self) -> str:
+        """Name of the solver's friction model (``constant/frictionProperties``)."""
+        return "evolving" if self.evolution else "frozen"
 
     @classmethod
     def from_card(cls, card: "MaterialCard", *, evolution: bool = True,
@@ -408,13 +423,15 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
         "air": {"nu": setup.air_viscosity / setup.air_density, "rho": setup.air_density},
     })
 
-    fr: dict = {"active": friction is not None}
-    if friction is not None:
-        fr.update({"HK": friction.HK, "phi0": friction.phi0, "alphaR": friction.alpha_r,
-                   "evolution": bool(friction.evolution), "C": friction.C,
-                   "segregation": bool(friction.segregation), "phiMax": friction.phi_max})
+    if friction is None:
+        write_friction_properties(case, "frictionless")
+        fibres: dict = {"segregation": False}
+    else:
+        write_friction_properties(case, friction.model, friction.HK, friction.alpha_r, friction.C)
+        fibres = {"phi0": friction.phi0, "segregation": bool(friction.segregation),
+                  "slip": bool(friction.slip), "phiMax": friction.phi_max}
     update_foam_dict(case / "constant" / "squeezeProperties",
-                     {"freeSurface": setup.free_surface, "friction": fr,
+                     {"freeSurface": setup.free_surface, "fibres": fibres,
                       "platenMotion": {"type": "affine", "speed": setup.speed,
                                        "spreading": bool(setup.spread)}})
     if setup.free_surface:

@@ -34,6 +34,7 @@ __all__ = [
     "cache_dir",
     "solvers_source_dir",
     "expected_solvers",
+    "expected_libraries",
     "mpi_works",
     "MPI_ROOT_ENV",
     "DEBIAN_PROJECT_DIR",
@@ -97,6 +98,36 @@ def expected_solvers(solvers_dir: Path | None = None) -> tuple[str, ...]:
                 continue
             for m in _EXE_RE.finditer(files.read_text(errors="replace")):
                 names.add(m.group(1).rstrip("/").split("/")[-1])
+    return tuple(sorted(names))
+
+
+_LIB_RE = re.compile(r"^\s*LIB\s*=\s*(\S+)", re.MULTILINE)
+
+
+def expected_libraries(solvers_dir: Path | None = None) -> tuple[str, ...]:
+    """File names of the shared libraries that ``solvers/`` builds (``LIB =`` in ``Make/files``).
+
+    ``solvers/frictionModels`` declares ``LIB = $(FOAM_USER_LIBBIN)/libsmcFrictionModels``, the
+    friction model class both solvers link; it is built first by ``solvers/Allwmake``.
+
+    Parameters
+    ----------
+    solvers_dir : Path, optional
+        Folder to scan; default :func:`solvers_source_dir`.
+
+    Returns
+    -------
+    tuple of str
+        Sorted file names, e.g. ``("libsmcFrictionModels.so",)``.
+    """
+    root = Path(solvers_dir) if solvers_dir is not None else solvers_source_dir()
+    names = set()
+    if root.is_dir():
+        for files in root.rglob("Make/files"):
+            if "lnInclude" in files.parts:
+                continue
+            for m in _LIB_RE.finditer(files.read_text(errors="replace")):
+                names.add(m.group(1).rstrip("/").split("/")[-1] + ".so")
     return tuple(sorted(names))
 
 

@@ -41,7 +41,8 @@ def mould_scene(scene, card, cell_size: float | None = None):
     press = press_table(scene)
     T = press.end_time
     n_writes = max(1, int(round(T / scene.numerics.write_interval))) if scene.numerics.write_interval else 10
-    friction = "none" if card.HK == 0 else "evolving"
+    evolution = getattr(getattr(scene, "material", None), "evolution", True)
+    friction = "none" if card.HK == 0 else ("evolving" if evolution else "frozen")
     return hs.MouldScene(mould=scene.mould.outline, charges=charges, press=press, material=card, cell_size=dx,
                          friction=friction, n_writes=n_writes)
 

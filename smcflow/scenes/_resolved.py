@@ -41,7 +41,7 @@ def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | Non
                          f"final gap (Eq. (4.7)); the resolved solver needs platens larger than that, got {Rm:g} m")
     friction = None
     if card.HK > 0:
-        friction = FrictionSetup.from_card(card, evolution=scene.material.evolution and card.C > 0,
+        friction = FrictionSetup.from_card(card, evolution=scene.material.evolution,
                                            segregation=scene.material.segregation)
     n = scene.numerics
     T = (h0 - h_end) / scene.press.speed

@@ -1,8 +1,17 @@
 // Fields and parameters of the gap-averaged (Hele-Shaw) visco-friction model.
 // SI units. See docs/model_hele_shaw.md for the equations and their thesis sources.
 
+// The gap-averaged pressure solve loops over faces of this processor only
+if (Pstream::parRun())
+{
+    FatalErrorInFunction
+        << "smcHeleShawFoam runs serially only (its front and face loops are not"
+        << " parallel): run it without -parallel (smcflow does)." << exit(FatalError);
+}
+
 Info<< "Reading constant/smcProperties\n" << endl;
 
+// Read once at the start: the viscosity is cached into the pressure conductance
 IOdictionary smcProperties
 (
     IOobject
@@ -10,48 +19,37 @@ IOdictionary smcProperties
         "smcProperties",
         runTime.constant(),
         mesh,
-        IOobject::MUST_READ_IF_MODIFIED,
+        IOobject::MUST_READ,
         IOobject::NO_WRITE
     )
 );
 
-// Viscosity mu of the compound, Pa s (Eq. (4.12))
-const scalar mu(readScalar(smcProperties.lookup("mu")));
-if (mu <= 0)
+// Viscosity mu of the compound, Pa s (Eq. (4.12)); dimensions checked if given
+const scalar mu(dimensionedScalar("mu", dimPressure*dimTime, smcProperties).value());
+if (!(mu > 0))
 {
     FatalIOErrorInFunction(smcProperties)
         << "mu = " << mu << " Pa s: the gap flow needs a viscosity > 0"
         << exit(FatalIOError);
 }
-// Friction parameter times mesostructure stiffness H K, Pa s (Eq. (4.11))
-const scalar HK(readScalar(smcProperties.lookup("HK")));
-// Evolution coefficient C (Eq. (4.16)); d eps# = -alpha r C d eps (Eq. (5.4))
-const scalar Cevol(readScalar(smcProperties.lookup("C")));
-// Product alpha r of the angular factor and the bundle aspect ratio (Eqs. (2.16), (4.33))
-const scalar alphaR(readScalar(smcProperties.lookup("alphaR")));
 
-// frictionModel: none (Newtonian), evolving (Eqs. (4.11), (5.4)), linearised (Eq. (4.13))
-const word frictionModel(smcProperties.lookup("frictionModel"));
-if
+// Friction of the fibre network: the run-time selected model of libsmcFrictionModels,
+// constant/frictionProperties (the same dictionary as smcSqueezeFoam's)
+IOdictionary frictionProperties
 (
-    frictionModel != "none"
- && frictionModel != "evolving"
- && frictionModel != "linearised"
-)
-{
-    FatalIOErrorInFunction(smcProperties)
-        << "frictionModel " << frictionModel
-        << " unknown; expected none, evolving or linearised"
-        << exit(FatalIOError);
-}
-scalar epsDot0(0);
-scalar k0(0);
-if (frictionModel == "linearised")
-{
-    const dictionary& lin = smcProperties.subDict("linearisedCoeffs");
-    epsDot0 = readScalar(lin.lookup("epsDot0"));
-    k0 = readScalar(lin.lookup("k0"));
-}
+    IOobject
+    (
+        "frictionProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
+);
+autoPtr<frictionModel> frictionLawPtr(frictionModel::New(frictionProperties));
+const frictionModel& frictionLaw = frictionLawPtr();
+frictionLaw.describe(Info);
+Info<< endl;
 
 Info<< "Reading constant/pressProperties\n" << endl;
 

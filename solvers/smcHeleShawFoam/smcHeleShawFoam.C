@@ -17,7 +17,7 @@ Description
          cells, p = 0 on the free front                            (pEqn.H)
       3. volume balance of the fill fraction alpha                (alphaEqn.H)
       4. transport of the material state (eps, phi, charge label)  (stateEqn.H)
-      5. friction stress tau#, regime M and p_seg                  (frictionModel.H)
+      5. friction stress tau#, regime M and p_seg                  (frictionUpdate.H)
       6. platen force and history                                  (platenForce.H)
     The run ends at endTime or when the mould is full.
 
@@ -31,6 +31,7 @@ Description
 #include "Function1.H"
 #include "OFstream.H"
 #include "UPtrList.H"
+#include "frictionModel.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -74,7 +75,7 @@ int main(int argc, char *argv[])
 
         #include "gapUpdate.H"
         #include "pEqn.H"
-        #include "frictionModel.H"
+        #include "frictionUpdate.H"
         #include "platenForce.H"
         #include "alphaEqn.H"
         #include "stateEqn.H"

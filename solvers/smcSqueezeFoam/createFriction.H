@@ -1,54 +1,60 @@
-// Visco-friction model of the fibre network (thesis Eqs. (4.1), (4.10)-(4.11),
-// (5.1)-(5.4)); constant/squeezeProperties, sub-dictionary "friction".
-//   tau#  = H K eps# epsDot             friction stress, Eq. (4.10)-(4.11)
-//   eps#  = (phi alpha r - 1)+          mesostructure strain, Eq. (4.1)
-//   deps#/deps = -alpha r C             evolution while flowing, Eq. (5.4) with
-//                                       C of Eq. (4.16) (smcflow.rheology.evolution)
+// Friction of the fibre network: the run-time selected model of
+// libsmcFrictionModels (constant/frictionProperties, the same dictionary as
+// smcHeleShawFoam's), applied to the local state of every cell:
+//   tau#  = H K eps# epsDot             friction stress, Eqs. (4.10)-(4.11)
+//   eps#  = model(eps, phi)             network strain from the strain since
+//                                       contact eps and the bundle fraction phi
 //   M     = p+ / tau#                   local viscous / friction stress, Eq. (5.1)
 //   pSeg  = (M + 1) exp(-M)             fraction of states that cannot flow, Eq. (5.2)
-const dictionary& frictionDict = squeezeProperties.subOrEmptyDict("friction");
-
-const Switch friction(frictionDict.lookupOrDefault<Switch>("active", false));
-const Switch evolution
+// The fibres (squeezeProperties, sub-dictionary "fibres"): bundle fraction
+// phi0 at contact, segregation transport (fibreEqn.H) and its packing limit.
+// Segregation moves the fibres; it never changes the law they obey.
+IOdictionary frictionProperties
 (
-    friction && frictionDict.lookupOrDefault<Switch>("evolution", false)
+    IOobject
+    (
+        "frictionProperties",
+        runTime.constant(),
+        mesh,
+        IOobject::MUST_READ,
+        IOobject::NO_WRITE
+    )
 );
+autoPtr<frictionModel> frictionLawPtr(frictionModel::New(frictionProperties));
+const frictionModel& frictionLaw = frictionLawPtr();
+
+const dictionary& fibreDict = squeezeProperties.subOrEmptyDict("fibres");
+
+const bool friction(frictionLaw.active());
 const Switch segregation
 (
-    friction && frictionDict.lookupOrDefault<Switch>("segregation", false)
+    friction && fibreDict.lookupOrDefault<Switch>("segregation", false)
 );
+// slip of the segregated states (off: the fibres ride with the flowing states only,
+// a verification switch: segregation then equals no segregation)
+const Switch segregationSlip(fibreDict.lookupOrDefault<Switch>("slip", true));
 
-// H K [Pa s], initial bundle fraction phi0 (Eq. (4.32)), alpha r (Eq. (4.33)), C (Eq. (4.16))
-const scalar HK(friction ? frictionDict.get<scalar>("HK") : 0);
-const scalar phi0(friction ? frictionDict.get<scalar>("phi0") : 0);
-const scalar alphaR(friction ? frictionDict.get<scalar>("alphaR") : 0);
-const scalar Cevol(evolution ? frictionDict.get<scalar>("C") : 0);
-const scalar Mmax(frictionDict.lookupOrDefault<scalar>("Mmax", 1e3));
-// packing limit of the bundle fraction (segregation transport), Eq. (4.32): phi <= 1
-const scalar phiMax(frictionDict.lookupOrDefault<scalar>("phiMax", 1.0));
+// initial bundle fraction phi0 (Eq. (4.32)) and its packing limit phi <= phiMax <= 1
+const scalar phi0(friction ? fibreDict.get<scalar>("phi0") : 0);
+const scalar phiMax(fibreDict.lookupOrDefault<scalar>("phiMax", 1.0));
 
-if
-(
-    friction
- && (HK < 0 || phi0 <= 0 || alphaR <= 0 || Cevol < 0 || phiMax <= phi0 || phiMax > 1)
-)
+if (friction && (phi0 <= 0 || phiMax <= phi0 || phiMax > 1))
 {
-    FatalIOErrorInFunction(frictionDict)
-        << "friction: expected HK >= 0 [Pa s], phi0 > 0, alphaR > 0, C >= 0,"
-        << " phi0 < phiMax <= 1; got HK = "
-        << HK << ", phi0 = " << phi0 << ", alphaR = " << alphaR << ", C = " << Cevol
-        << ", phiMax = " << phiMax
-        << exit(FatalIOError);
+    FatalIOErrorInFunction(fibreDict)
+        << "fibres: expected 0 < phi0 < phiMax <= 1; got phi0 = " << phi0
+        << ", phiMax = " << phiMax << exit(FatalIOError);
 }
-
-// Homogeneous mesostructure state (used when segregation transport is off)
-scalar epsHashUniform = max(phi0*alphaR - 1, 0.0);
 
 if (friction)
 {
-    Info<< "Fibre network friction: HK = " << HK << " Pa s, eps#0 = "
-        << epsHashUniform << ", evolution " << evolution << " (C = " << Cevol
-        << "), segregation " << segregation << endl;
+    frictionLaw.describe(Info);
+    Info<< nl << "Fibres: phi0 = " << phi0 << ", eps#0 = "
+        << frictionLaw.epsHash0(phi0) << ", segregation " << segregation
+        << " (slip " << segregationSlip << ")" << endl;
+}
+else
+{
+    Info<< "No fibre-network friction (Newtonian charge)" << endl;
 }
 
 // Patch types of the diagnostic fields: zero gradient, constraint types kept
@@ -75,8 +81,18 @@ auto diagField = [&](const word& name, const dimensionSet& dims)
     );
 };
 
-autoPtr<volScalarField> epsHashPtr, tauHashPtr, MPtr, pSegPtr, pPlatenPtr;
-autoPtr<volScalarField> phiFibrePtr, phiArPtr;
+// Logarithmic strain of the material since contact, eps = ln(h_contact/h): the charge
+// fills the gap, so it touches both platens from the start and eps = ln(h0/h) everywhere
+volScalarField eps
+(
+    IOobject("eps", runTime.timeName(), mesh, IOobject::READ_IF_PRESENT, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar("zero", dimless, Zero),
+    diagTypes
+);
+scalar epsPlaten(gMax(eps.primitiveField()));
+
+autoPtr<volScalarField> epsHashPtr, tauHashPtr, MPtr, pSegPtr, pPlatenPtr, phiFibrePtr;
 
 if (friction)
 {
@@ -91,37 +107,32 @@ if (friction)
         dimensionedScalar("zero", dimPressure, Zero),
         sumTypes
     );
-}
 
-if (segregation)
-{
-    // Fibre bundle fraction phi per cell volume and the product phi alpha r,
-    // carried by the flowing fibres; they start homogeneous in the charge.
-    // Zero-gradient boundaries: no fibre crosses them (fibreEqn.H).
-    auto fibreField = [&](const word& name, const scalar value)
+    // Fibre bundle fraction phi per cell volume (phiFibre, the name smcHeleShawFoam uses):
+    // homogeneous phi0 in the charge at the start, transported by fibreEqn.H with
+    // segregation.  Zero-gradient boundaries: no fibre crosses them (fibreEqn.H).
+    IOobject io("phiFibre", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE);
+    if (io.typeHeaderOk<volScalarField>(true))
     {
-        IOobject io(name, runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE);
-        if (io.typeHeaderOk<volScalarField>(true))
-        {
-            return autoPtr<volScalarField>::New(io, mesh);
-        }
+        phiFibrePtr = autoPtr<volScalarField>::New(io, mesh);
+    }
+    else
+    {
         io.readOpt() = IOobject::NO_READ;
-        auto f = autoPtr<volScalarField>::New
+        phiFibrePtr = autoPtr<volScalarField>::New
         (
             io, mesh, dimensionedScalar("zero", dimless, Zero), diagTypes
         );
-        f.ref() == value*alpha1;
-        f.ref().correctBoundaryConditions();
-        return f;
-    };
-
-    phiFibrePtr = fibreField("phiFibre", phi0);
-    phiArPtr = fibreField("phiAr", phi0*alphaR);
+        phiFibrePtr.ref() == phi0*alpha1;
+        phiFibrePtr.ref().correctBoundaryConditions();
+    }
 }
 
 const dimensionedScalar smallAlpha("smallAlpha", dimless, 1e-3);
 
-// Local state from eps#: tau#, M, pSeg and the mixture stress on the platens
+// Local state from the model: eps#, tau#, M, pSeg and the mixture stress on the platens.
+// The model sees the charge's own bundle fraction phi/alpha (phi0 without segregation);
+// a cell holds charge (touching both platens) when alpha > smallAlpha.
 auto updateFriction = [&]()
 {
     volScalarField& epsHash = epsHashPtr.ref();
@@ -129,44 +140,36 @@ auto updateFriction = [&]()
     volScalarField& M = MPtr.ref();
     volScalarField& pSeg = pSegPtr.ref();
 
-    // intrinsic friction stress of the charge, Eqs. (4.10)-(4.11)
-    const volScalarField tauCharge(HK*epsHash*max(epsDot, 0.0)*dimensionedScalar("one", dimPressure, 1.0));
-
-    tauHash == alpha1*tauCharge;
-
-    // Eq. (5.1): local viscous (matrix pressure) over friction stress
-    const dimensionedScalar tauTiny("tauTiny", dimPressure, VSMALL);
-    // no friction (eps# = 0, or no compression): suspension, M = Mmax
-    M == min
+    const scalarField& a = alpha1.primitiveField();
+    const scalarField contact(pos(a - smallAlpha.value()));
+    const scalarField phiCharge
     (
-        max(p, dimensionedScalar("zero", dimPressure, Zero))/max(tauCharge, tauTiny)
-      + Mmax*neg0(tauCharge - tauTiny),
-        dimensionedScalar("Mmax", dimless, Mmax)
+        segregation
+      ? scalarField(phiFibrePtr().primitiveField()/max(a, smallAlpha.value()))
+      : scalarField(a.size(), phi0)
     );
+    scalarField tauCharge(a.size(), Zero);
 
-    // Eq. (5.2)
-    pSeg == (M + 1)*exp(-M);
+    frictionLaw.correct
+    (
+        eps.primitiveField(), phiCharge, epsDot, p.primitiveField(), contact,
+        epsHash.primitiveFieldRef(), tauCharge,
+        M.primitiveFieldRef(), pSeg.primitiveFieldRef()
+    );
+    // outside the charge no network: eps# = 0
+    epsHash.primitiveFieldRef() *= contact;
+    // the mixture stress carries the charge's friction by its volume fraction
+    tauHash.primitiveFieldRef() = a*tauCharge;
+
+    epsHash.correctBoundaryConditions();
+    tauHash.correctBoundaryConditions();
+    M.correctBoundaryConditions();
+    pSeg.correctBoundaryConditions();
 
     pPlatenPtr.ref() == p + tauHash;
 };
 
-auto updateEpsHashFromFibres = [&]()
-{
-    volScalarField& epsHash = epsHashPtr.ref();
-    epsHash ==
-        pos(alpha1 - smallAlpha)
-       *max(phiArPtr()/max(alpha1, smallAlpha) - 1, dimensionedScalar("zero", dimless, Zero));
-};
-
 if (friction)
 {
-    if (segregation)
-    {
-        updateEpsHashFromFibres();
-    }
-    else
-    {
-        epsHashPtr.ref() == epsHashUniform*pos(alpha1 - smallAlpha);
-    }
     updateFriction();
 }

@@ -16,10 +16,15 @@
 //      by the flow.  Bounded when the slip Courant number is <= 1.
 // Both parts are face fluxes (what leaves one cell enters its neighbour), sub-
 // cycled so that each Courant number stays <= 0.9: the fibre volume is
-// conserved to round-off.  The same fluxes carry q = phi alpha r.
+// conserved to round-off.
+//
+// Segregation moves the fibres and nothing else: the network strain of every
+// cell follows the same law as without segregation (the friction model of
+// createFriction.H), from the local bundle fraction phi/alpha and the strain
+// since contact.  With the slip part off (fibres: slip off), or pSeg = 0, the
+// fibres stay homogeneous and the run equals the one without segregation.
 {
     volScalarField& phiFibre = phiFibrePtr.ref();
-    volScalarField& phiAr = phiArPtr.ref();
     const volScalarField& pSeg = pSegPtr();
 
     const surfaceScalarField meshPhi(fvc::meshPhi(U));
@@ -32,7 +37,11 @@
     }
 
     const surfaceScalarField phiMix("phiMix", phiAbs - meshPhi);
-    surfaceScalarField phiSlip("phiSlip", fvc::interpolate(pSeg)*(phiC - phiAbs));
+    surfaceScalarField phiSlip
+    (
+        "phiSlip",
+        (segregationSlip ? 1.0 : 0.0)*fvc::interpolate(pSeg)*(phiC - phiAbs)
+    );
     forAll(phiSlip.boundaryField(), patchi)
     {
         if (!phiSlip.boundaryField()[patchi].coupled())
@@ -107,15 +116,10 @@
 
         // 1. with the mixture
         surfaceScalarField Fphi("Fphi", phiMix*mixUp.interpolate(phiFibre));
-        surfaceScalarField Fq("Fq", phiMix*mixUp.interpolate(phiAr));
         boundaryFlux(Fphi);
-        boundaryFlux(Fq);
         phiFibre.primitiveFieldRef() =
             (phiFibre.primitiveField()*Vk - tau*netOut(Fphi))/Vk1;
-        phiAr.primitiveFieldRef() =
-            (phiAr.primitiveField()*Vk - tau*netOut(Fq))/Vk1;
         phiFibre.correctBoundaryConditions();
-        phiAr.correctBoundaryConditions();
 
         // 2. slip of the segregated states, receiver limited at the packing limit
         const surfaceScalarField room
@@ -123,20 +127,9 @@
             max(1 - acceptor.interpolate(phiFibre)/phiMax, zero)
         );
         const surfaceScalarField Sphi(phiSlip*donor.interpolate(phiFibre)*room);
-        const surfaceScalarField Sq(phiSlip*donor.interpolate(phiAr)*room);
         phiFibre.primitiveFieldRef() -= tau*netOut(Sphi)/Vk1;
-        phiAr.primitiveFieldRef() -= tau*netOut(Sq)/Vk1;
         phiFibre.correctBoundaryConditions();
-        phiAr.correctBoundaryConditions();
     }
-
-    // phi alpha r relaxes with the flowing states while in contact, Eq. (5.4):
-    // d(phi alpha r)/d eps = -alpha r C (1 - pSeg)
-    phiAr.primitiveFieldRef() -=
-        (1 - pSeg.primitiveField())*alpha1.primitiveField()
-       *pos(epsHash.primitiveField())*(alphaR*Cevol*dEps);
-    phiAr.max(0.0);
-    phiAr.correctBoundaryConditions();
 
     Info<< "Fibres: " << nSub << " sub-cycles (Courant " << courant
         << "), total volume = " << gSum(phiFibre.primitiveField()*Vn)

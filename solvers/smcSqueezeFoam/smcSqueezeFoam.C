@@ -35,6 +35,7 @@ Description
 #include "incompressibleTwoPhaseMixture.H"
 #include "OFstream.H"
 #include "upwind.H"
+#include "frictionModel.H"
 
 // * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
@@ -115,7 +116,7 @@ int main(int argc, char *argv[])
 
         if (friction)
         {
-            #include "frictionModel.H"
+            #include "frictionUpdate.H"
         }
 
         #include "writeDiagnostics.H"
