@@ -168,7 +168,10 @@ def _save_figure(fig, path, dpi) -> Path:
 @click.option("--density", type=float, default=None, help="Charge density, kg/m³ (default card or 1900).")
 @click.option("--no-friction", is_flag=True, help="Switch the fibre-network friction off.")
 @click.option("--no-evolution", is_flag=True, help="Freeze the mesostructure (C = 0).")
-@click.option("--no-segregation", is_flag=True, help="No fibre transport with 1 − p_seg.")
+@click.option("--no-segregation/--segregation", "no_segregation", default=True, show_default=True,
+              help="Segregation transport of the fibres with the flowing fraction 1 − p_seg. Off "
+                   "by default: a card is calibrated under the no-segregation assumption (4.9), and "
+                   "the closed-form comparison holds only without it.")
 @click.option("--cells-gap", type=int, default=20, show_default=True, help="Cells across the gap.")
 @click.option("--cells-radial", type=int, default=None, help="Cells along the radius.")
 @click.option("--steps", type=int, default=40, show_default=True,
@@ -213,6 +216,8 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
                          cells_gap=cells_gap, cells_radial=cells_radial, steps=steps)
     ref_card = card if friction is not None else None
     evolution = friction.evolution if friction is not None else False
+    # the closed forms assume a homogeneous charge (4.9): no comparison with segregation on
+    reference_valid = not (friction is not None and friction.segregation)
 
     out: dict = {"fidelity": fidelity, "charge": charge,
                  "parameters": {"mu_Pa_s": visc, "h0_m": h0, "h_end_m": h_end, "R0_m": R0,
@@ -237,10 +242,13 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         R_of_h = R0 if fill else R0 * np.sqrt(h0 / res.gap)
         sel = (R_of_h / res.gap) >= 10
         out.update({"time_s": res.time.tolist(), "gap_m": res.gap.tolist(),
-                    "force_N": res.force.tolist(), "reference_force_N": ref.tolist(),
-                    "reference": "Stefan's law (4.30)" if ref_card is None else "Eq. (4.12)",
-                    "relative_deviation": dev.tolist(),
-                    "max_abs_deviation_R_over_h_ge_10": float(np.max(np.abs(dev[sel]))) if sel.any() else None,
+                    "force_N": res.force.tolist(),
+                    "reference_force_N": ref.tolist() if reference_valid else None,
+                    "reference": (None if not reference_valid else
+                                  "Stefan's law (4.30)" if ref_card is None else "Eq. (4.12)"),
+                    "relative_deviation": dev.tolist() if reference_valid else None,
+                    "max_abs_deviation_R_over_h_ge_10": (float(np.max(np.abs(dev[sel])))
+                                                         if sel.any() and reference_valid else None),
                     "case_dir": str(Path(case_dir).resolve()),
                     "case_foam": str((Path(case_dir) / "case.foam").resolve()),
                     "cells": setup.n_radial * setup.cells_gap, "parallel": parallel})
@@ -254,8 +262,13 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         ref_force = reference_force(ref_gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
                                     card=ref_card, evolution=evolution)
         msg = out["max_abs_deviation_R_over_h_ge_10"]
-        click.echo(f"resolved squeeze: {len(res.gap)} samples, final force {res.force[-1]:.6g} N; "
-                   + (f"max |F/F_ref - 1| for R/h >= 10: {100 * msg:.3f} %" if msg is not None else ""))
+        line = f"resolved squeeze: {len(res.gap)} samples, final force {res.force[-1]:.6g} N; "
+        if not reference_valid:
+            line += ("no closed-form comparison: (4.12) holds for a homogeneous charge (4.9), "
+                     "and segregation moves the fibres")
+        elif msg is not None:
+            line += f"max |F/F_ref - 1| for R/h >= 10: {100 * msg:.3f} %"
+        click.echo(line)
     if json_out:
         Path(json_out).parent.mkdir(parents=True, exist_ok=True)
         Path(json_out).write_text(json.dumps(out, indent=1))
@@ -263,7 +276,8 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
     if plot_out:
         plot_force_gap(plot_out, np.asarray(out["gap_m"]), np.asarray(out["force_N"]), ref_gap,
                        ref_force, label="closed form" if fidelity == "analytic" else "smcSqueezeFoam",
-                       ref_label="Stefan's law" if ref_card is None else "Eq. (4.12)")
+                       ref_label=("Stefan's law" if ref_card is None else "Eq. (4.12)")
+                       + ("" if reference_valid else " (homogeneous charge, not this run)"))
         click.echo(f"wrote {plot_out}")
         if fidelity == "resolved" and friction is not None:
             from smcflow.foam.squeeze import write_times
