@@ -52,3 +52,27 @@ def test_unknown_platen_patch_is_a_fatal_error(tmp_path):
     with pytest.raises(OpenFOAMError) as e:
         run_solver(case, SOLVER, progress=False)
     assert "lid" in e.value.fatal and "not a patch" in e.value.fatal
+
+
+def test_unconverged_step_is_a_fatal_error_quoting_the_step(tmp_path):
+    """Issue 15: a step that misses creepingFlow.pressureTolerance is never written."""
+    from smcflow.foam.dictionary import update_foam_dict
+
+    case = _meshed_case(tmp_path / "stall")
+    update_foam_dict(case / "system" / "fvSolution",
+                     {"creepingFlow": {"nOuterCorrectors": 2, "pressureTolerance": 1e-14}})
+    with pytest.raises(OpenFOAMError) as e:
+        run_solver(case, SOLVER, progress=False)
+    assert "not converged at step 1" in e.value.fatal and "t = " in e.value.fatal
+    written = [p for p in case.iterdir() if p.is_dir() and p.name not in ("0", "constant", "system")
+               and p.name.replace(".", "").replace("e-", "").isdigit()]
+    assert written == []
+
+
+def test_unknown_friction_model_is_a_fatal_error(tmp_path):
+    case = _meshed_case(tmp_path / "nomodel")
+    fp = case / "constant" / "frictionProperties"
+    fp.write_text(fp.read_text().replace("frictionModel frictionless", "frictionModel sticky"))
+    with pytest.raises(OpenFOAMError) as e:
+        run_solver(case, SOLVER, progress=False)
+    assert "sticky" in e.value.fatal and "evolving" in e.value.fatal

@@ -33,9 +33,12 @@ def _one_cell(tmp_path, fr: FrictionSetup, name: str):
     text = bm.read_text()
     assert "(2 1 2)" in text
     bm.write_text(text.replace("(2 1 2)", "(1 1 1)"))
-    # GAMG needs a coarse level: one cell takes a Krylov solver
+    # GAMG needs a coarse level: one cell takes a Krylov solver. One cell cannot carry the
+    # lubrication pressure profile, so its creeping-flow loop has no meaningful tolerance; the
+    # friction law under test does not depend on it (τ# needs only ε, ε̇ and φ)
     update_foam_dict(case / "system" / "fvSolution",
-                     {"solvers": {"p": {"solver": "PCG", "preconditioner": "DIC"}}})
+                     {"solvers": {"p": {"solver": "PCG", "preconditioner": "DIC"}},
+                      "creepingFlow": {"pressureTolerance": 1.0}})
     tc = find_toolchain()
     run_utility(case, "blockMesh", [], tc)
     run_solver(case, "smcSqueezeFoam", progress=False, toolchain=tc)

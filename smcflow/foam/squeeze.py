@@ -496,7 +496,7 @@ def run_squeeze(setup: SqueezeSetup, case_dir: str | Path, *, parallel: int = 1,
 
 _LOG_COLUMNS = ("time", "gap", "eps_dot", "charge_volume", "wetted_platen_area", "fibre_volume",
                 "mean_p_seg", "max_p_seg", "segregated_fraction", "platen_mean_M",
-                "max_tau_hash", "min_phi_fibre", "max_phi_fibre")
+                "max_tau_hash", "min_phi_fibre", "max_phi_fibre", "residual")
 
 
 def read_squeeze_log(case_dir: str | Path) -> dict[str, np.ndarray]:
@@ -507,7 +507,8 @@ def read_squeeze_log(case_dir: str | Path) -> dict[str, np.ndarray]:
     dict of ndarray
         Columns ``time, gap, eps_dot, charge_volume, wetted_platen_area, fibre_volume,
         mean_p_seg, max_p_seg, segregated_fraction, platen_mean_M, max_tau_hash,
-        min_phi_fibre, max_phi_fibre`` (wedge volumes and areas, SI units).
+        min_phi_fibre, max_phi_fibre, residual`` (wedge volumes and areas, SI units;
+        ``residual`` is the converged |dp|/|p| of the step's creeping-flow loop).
     """
     from smcflow.foam.results import time_dirs
 
@@ -542,7 +543,9 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
     * ``charge_volume_drift``, ``fibre_volume_drift``: relative change since the first step;
     * ``mean_p_seg``, ``max_p_seg``: charge-averaged and maximum p_seg (5.2);
     * ``segregated_fraction``: volume fraction of the charge with M < 1 (5.1);
-    * ``platen_mean_M``: M averaged over the wetted moving platen.
+    * ``platen_mean_M``: M averaged over the wetted moving platen;
+    * ``worst_residual``: the largest converged |dp|/|p| of any step (a step above the
+      solver's ``pressureTolerance`` is never written: the run fails instead).
     """
     log = read_squeeze_log(case_dir)
     wf = setup.wedge_fraction
@@ -564,6 +567,7 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
         "segregated_fraction": log["segregated_fraction"].tolist(),
         "platen_mean_M": log["platen_mean_M"].tolist(),
         "max_tau_hash_Pa": log["max_tau_hash"].tolist(),
+        "worst_residual": float(np.max(log["residual"])),
     }
     if setup.friction is not None:
         out["fibre_volume_m3"] = Vf.tolist()

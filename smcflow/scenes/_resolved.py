@@ -102,6 +102,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         ft, fr = zip(*fronts)
         front = np.interp(t, ft, fr)
         scalars["front_radius_final_m"] = float(fr[-1])
+    scalars["worst_residual"] = float(np.max(sq.read_squeeze_log(case)["residual"]))
     scalars.update(_field_stats(vtks))
     t, gap, force, front = cut_at_force_limit(scene.press.force_limit, t, gap, force, front, scalars)
     return LevelResult(t, gap, force, front, scalars, case, tuple(vtks.values()))

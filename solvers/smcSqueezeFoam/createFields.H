@@ -61,6 +61,8 @@ const scalar pressureTolerance
     creepingDict.lookupOrDefault<scalar>("pressureTolerance", 1e-6)
 );
 scalar dpRel = GREAT;
+// worst accepted |dp|/|p| of the run (squeeze.dat, last column)
+scalar worstResidual = 0;
 // relative mobility of across-gap pressure modes (convergence rate only)
 const scalar gapMobility
 (

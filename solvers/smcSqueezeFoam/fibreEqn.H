@@ -1,16 +1,22 @@
 // Segregation transport, bounded in [0, phiMax] and conservative.
 //
-// The fibres move with the flowing fraction (1 - pSeg) of the local states
-// (Eq. (5.2)); the segregated fraction pSeg follows only the through-thickness
-// compaction u_c = -epsDot (z - z0) e_z of the platens:
-//     u_f = (1 - pSeg) u + pSeg u_c = u + pSeg (u_c - u).
+// The network follows the plug (mean, gap-averaged) kinematics of the squeeze, not the
+// no-slip parabola of the matrix (App. 4.B, docs/model.md section 2):
+//     u_plug = epsDot ((x - (x.e_z) e_z)/2 - (z - z0) e_z)
+// (r ~ sqrt(h0/h) in the plane, affine through the thickness).  The flowing fraction
+// (1 - pSeg) of the local states (Eq. (5.2)) moves with u_plug; the segregated fraction
+// pSeg follows only the through-thickness compaction u_c = -epsDot (z - z0) e_z:
+//     u_f = (1 - pSeg) u_plug + pSeg u_c = u_plug + pSeg (u_c - u_plug).
 // The fibre flux is split accordingly (docs/model.md, section 4):
-//   1. mixture part   phiMix  = phi_abs - phi_mesh (divergence free):
-//      explicit upwind, a convex combination of old values, so it keeps
-//      0 <= phi <= phiMax by itself;
-//   2. slip part      phiSlip = pSeg_f (phi_c - phi_abs): the segregated fibres
-//      lag behind the matrix.  It is not divergence free (that is the
-//      accumulation), so its face flux is receiver limited,
+//   1. plug part  phiPlug, relative to the mesh: zero on the spreading mesh (it moves
+//      with u_plug), the radial part epsDot/2 (x_plane . S_f) on the affine mesh (it
+//      moves with the z part only).  Its divergence balances the cell volume change,
+//      so explicit upwind is a convex combination of old values: 0 <= phi <= phiMax.
+//      With platenMotion dynamicMesh (any mould shape) no plug field is known: the
+//      fibres ride the mixture flux phi_abs - phi_mesh there.
+//   2. slip part  phiSlip = pSeg_f (phi_c - phi_plug,abs): the segregated fibres
+//      lag behind.  It is not divergence free (that is the accumulation), so its face
+//      flux is receiver limited,
 //          F = phiSlip phi_donor (1 - phi_acceptor/phiMax)+,
 //      which vanishes as the acceptor cell packs: a packed network is carried
 //      by the flow.  Bounded when the slip Courant number is <= 1.
@@ -28,19 +34,37 @@
     const volScalarField& pSeg = pSegPtr();
 
     const surfaceScalarField meshPhi(fvc::meshPhi(U));
+    const dimensionedScalar rate("epsDot", dimless/dimTime, epsDot);
+    const dimensionedScalar z0("fixedLevel", dimLength, fixedLevel);
+
+    // absolute compaction flux of u_c: the affine mesh moves with it exactly
     surfaceScalarField phiC("phiC", meshPhi);
     if (spreading)
     {
-        const surfaceScalarField zf((mesh.Cf() & gapDir) - fixedLevel*dimensionedScalar("one", dimLength, 1.0));
-        phiC = (-epsDot*dimensionedScalar("perSecond", dimless/dimTime, 1.0))*zf
-              *(mesh.Sf() & gapDir);
+        phiC = -rate*((mesh.Cf() & gapDir) - z0)*(mesh.Sf() & gapDir);
     }
 
-    const surfaceScalarField phiMix("phiMix", phiAbs - meshPhi);
+    // plug flux relative to the mesh (phiMix: the part the flowing states ride)
+    surfaceScalarField phiMix("phiMix", phiAbs - meshPhi);
+    if (affineMotion)
+    {
+        const surfaceVectorField xPlane(mesh.Cf() - (mesh.Cf() & gapDir)*gapDir);
+        phiMix = spreading ? 0*meshPhi : 0.5*rate*(xPlane & mesh.Sf());
+        // wedge, empty and symmetry planes carry no flux
+        forAll(phiMix.boundaryField(), patchi)
+        {
+            if (polyPatch::constraintType(mesh.boundary()[patchi].type()))
+            {
+                phiMix.boundaryFieldRef()[patchi] = Zero;
+            }
+        }
+    }
+    const surfaceScalarField phiPlugAbs("phiPlugAbs", phiMix + meshPhi);
+
     surfaceScalarField phiSlip
     (
         "phiSlip",
-        (segregationSlip ? 1.0 : 0.0)*fvc::interpolate(pSeg)*(phiC - phiAbs)
+        (segregationSlip ? 1.0 : 0.0)*fvc::interpolate(pSeg)*(phiC - phiPlugAbs)
     );
     forAll(phiSlip.boundaryField(), patchi)
     {
@@ -50,7 +74,7 @@
         }
     }
     const surfaceScalarField minusPhiSlip("minusPhiSlip", -phiSlip);
-    // upwind, not a run-time scheme: boundedness of the mixture part needs it
+    // upwind, not a run-time scheme: boundedness of the plug part needs it
     const upwind<scalar> mixUp(mesh, phiMix);
     const upwind<scalar> donor(mesh, phiSlip);
     const upwind<scalar> acceptor(mesh, minusPhiSlip);
@@ -114,7 +138,7 @@
         const scalarField Vk(Vo + (scalar(k)/nSub)*(Vn - Vo));
         const scalarField Vk1(Vo + (scalar(k + 1)/nSub)*(Vn - Vo));
 
-        // 1. with the mixture
+        // 1. with the plug kinematics
         surfaceScalarField Fphi("Fphi", phiMix*mixUp.interpolate(phiFibre));
         boundaryFlux(Fphi);
         phiFibre.primitiveFieldRef() =

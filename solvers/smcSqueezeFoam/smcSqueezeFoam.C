@@ -89,7 +89,12 @@ int main(int argc, char *argv[])
 
         #include "extrapolateStart.H"
 
-        // --- Creeping-flow outer loop: momentum, then pressure (pEqn.H)
+        // --- Creeping-flow outer loop: momentum, then pressure (pEqn.H).
+        // A step that does not reach pressureTolerance is never accepted: the
+        // run stops with a fatal error that quotes the step (the moving mesh
+        // cannot be taken back to cut the step; rerun with more steps or a
+        // looser pressureTolerance, see docs/openfoam.md).
+        bool converged = false;
         for (label outer = 0; outer < nOuterCorrectors; ++outer)
         {
             if (freeSurface && outer == 0)
@@ -104,15 +109,22 @@ int main(int argc, char *argv[])
             {
                 Info<< "Creeping flow converged in " << outer + 1
                     << " iterations, |dp|/|p| = " << dpRel << endl;
+                converged = true;
                 break;
             }
-            if (outer == nOuterCorrectors - 1)
-            {
-                Warning
-                    << "Creeping flow not converged in " << nOuterCorrectors
-                    << " iterations: |dp|/|p| = " << dpRel << endl;
-            }
         }
+        if (!converged)
+        {
+            FatalErrorInFunction
+                << "creeping flow not converged at step " << runTime.timeIndex()
+                << " (t = " << runTime.value() << " s, gap = " << gap
+                << " m): |dp|/|p| = " << dpRel << " after " << nOuterCorrectors
+                << " iterations, tolerance " << pressureTolerance << nl
+                << "    Raise creepingFlow.nOuterCorrectors or pressureTolerance in"
+                << " system/fvSolution, or take more time steps."
+                << exit(FatalError);
+        }
+        worstResidual = max(worstResidual, dpRel);
 
         if (friction)
         {
