@@ -436,6 +436,11 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
                                        "spreading": bool(setup.spread)}})
     if setup.free_surface:
         update_foam_dict(case / "0" / "alpha.charge", {"internalField": nonuniform(_initial_alpha(setup))})
+    else:
+        # no VoF: α is not solved and the rim is the charge's own front (spreading mesh) or
+        # outlet; a fixed 0 there would show a false front at the rim in ParaView (issue 15)
+        update_foam_dict(case / "0" / "alpha.charge",
+                         {"boundaryField": {"outlet": {"type": "zeroGradient"}}})
     write_case_foam(case)
     return case
 

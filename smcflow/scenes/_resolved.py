@@ -122,7 +122,12 @@ def _fronts(vtks: dict, setup) -> tuple[list, list]:
         cen = np.concatenate([m.points[b.data].mean(axis=1) for b in m.cells])
         r = np.hypot(cen[:, 0], cen[:, 1])
         vol = np.concatenate([_cell_volumes(m.points, b) for b in m.cells])
-        fronts.append((tt, front_position(r, fill, vol)))
+        if setup.free_surface:
+            fronts.append((tt, front_position(r, fill, vol)))
+        else:
+            # the spreading mesh's rim is the front: its radius, not a cell centre half a cell
+            # inside it (issue 15)
+            fronts.append((tt, float(np.hypot(m.points[:, 0], m.points[:, 1]).max())))
         vols.append(float((np.clip(fill, 0, 1) * vol).sum()))
     return fronts, vols
 
