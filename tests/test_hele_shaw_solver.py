@@ -276,3 +276,26 @@ def test_spreading_squeeze_matches_the_resolved_solver(tmp_path):
     n = hs.summary["n_cells"]
     alpha, p_seg = (read_field(hs.case_dir, last, f, n) for f in ("alpha", "pSeg"))
     assert p_seg[alpha > 0].max() >= 0.9 and d["max_p_seg"][-1] >= 0.9
+
+
+def test_written_regime_fields_obey_5_2_in_every_cell(tmp_path):
+    """Issue 15: the model class's rules, written the same way everywhere. A 3-ply disc touched
+    at the start and a 1-ply disc the platen reaches only at h = 2 mm: at a write time between,
+    the untouched disc and the empty mould carry no friction (τ# = 0) and are written as the
+    friction-free limit M = Mmax = 1e3, p_seg = (M + 1) e^(−M) = 0 — never M = 0 with p_seg = 0
+    against (5.2). Everywhere p_seg = (M + 1) e^(−M) to 1e-9 and 0 ≤ p_seg ≤ 1."""
+    from smcflow.foam.hele_shaw import read_field, time_dirs
+
+    charges = (Charge(disc(0.06, 0.06, 0.02, "thick"), plies=3), Charge(disc(0.2, 0.06, 0.03, "thin"), plies=1))
+    sc = MouldScene(rectangle(0, 0, 0.28, 0.12, "box"), charges, Press.constant_speed(6e-3, 2.5e-3, 3e-3),
+                    cell_size=5e-3, n_writes=2)
+    res = run(sc, tmp_path, progress=False, vtk=False, plots=False)
+    case, n = res.case_dir, res.summary["n_cells"]
+    last = time_dirs(case)[-1]
+    M, ps, tau, contact = (read_field(case, last, f, n) for f in ("M", "pSeg", "tauHash", "contact"))
+    np.testing.assert_allclose(ps, (M + 1) * np.exp(-M), rtol=0, atol=1e-9)
+    assert ps.min() >= 0 and ps.max() <= 1
+    idle = contact <= 1e-12
+    assert idle.sum() > 10                                       # the thin disc and the empty mould
+    assert np.all(tau[idle] == 0) and np.all(M[idle] == 1e3) and np.all(ps[idle] == 0)
+    assert np.all(tau[~idle] > 0)
