@@ -36,11 +36,14 @@ from smcflow.foam.results import (
     vtk_times,
     write_case_foam,
 )
+from smcflow.foam.friction import FRICTION_MODELS, friction_properties, write_friction_properties
 from smcflow.foam.runner import RunResult, fatal_message, run_solver, run_utility
-from smcflow.foam.toolchain import Toolchain, cache_dir, expected_solvers, find_toolchain, mpi_works
+from smcflow.foam.toolchain import (Toolchain, cache_dir, expected_libraries, expected_solvers,
+                                    find_toolchain, mpi_works)
 
 __all__ = [
-    "Toolchain", "find_toolchain", "cache_dir", "expected_solvers", "mpi_works",
+    "Toolchain", "find_toolchain", "cache_dir", "expected_solvers", "expected_libraries", "mpi_works",
+    "FRICTION_MODELS", "friction_properties", "write_friction_properties",
     "pending_steps",
     "foam_dict_text", "write_foam_dict", "read_foam_dict", "update_foam_dict", "copy_case_template",
     "vector", "dimensions", "uniform", "nonuniform", "raw",
