@@ -41,7 +41,7 @@ def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | Non
                          f"final gap (Eq. (4.7)); the resolved solver needs platens larger than that, got {Rm:g} m")
     friction = None
     if card.HK > 0:
-        friction = FrictionSetup.from_card(card, evolution=scene.material.evolution and card.C > 0,
+        friction = FrictionSetup.from_card(card, evolution=scene.material.evolution,
                                            segregation=scene.material.segregation)
     n = scene.numerics
     T = (h0 - h_end) / scene.press.speed
@@ -110,6 +110,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         ft, fr = zip(*fronts)
         front = np.interp(t, ft, fr)
         scalars["front_radius_final_m"] = float(fr[-1])
+    scalars["worst_residual"] = float(np.max(sq.read_squeeze_log(case)["residual"]))
     scalars.update(_field_stats(vtks))
     t, gap, force, front = cut_at_force_limit(scene.press.force_limit, t, gap, force, front, scalars)
     return LevelResult(t, gap, force, front, scalars, case, tuple(vtks.values()))
@@ -129,7 +130,12 @@ def _fronts(vtks: dict, setup) -> tuple[list, list]:
         cen = np.concatenate([m.points[b.data].mean(axis=1) for b in m.cells])
         r = np.hypot(cen[:, 0], cen[:, 1])
         vol = np.concatenate([_cell_volumes(m.points, b) for b in m.cells])
-        fronts.append((tt, front_position(r, fill, vol)))
+        if setup.free_surface:
+            fronts.append((tt, front_position(r, fill, vol)))
+        else:
+            # the spreading mesh's rim is the front: its radius, not a cell centre half a cell
+            # inside it (issue 15)
+            fronts.append((tt, float(np.hypot(m.points[:, 0], m.points[:, 1]).max())))
         vols.append(float((np.clip(fill, 0, 1) * vol).sum()))
     return fronts, vols
 

@@ -1,38 +1,71 @@
 // Segregation transport, bounded in [0, phiMax] and conservative.
 //
-// The fibres move with the flowing fraction (1 - pSeg) of the local states
-// (Eq. (5.2)); the segregated fraction pSeg follows only the through-thickness
-// compaction u_c = -epsDot (z - z0) e_z of the platens:
-//     u_f = (1 - pSeg) u + pSeg u_c = u + pSeg (u_c - u).
+// The network follows the plug (mean, gap-averaged) kinematics of the squeeze, not the
+// no-slip parabola of the matrix (App. 4.B, docs/model.md section 2):
+//     u_plug = epsDot ((x - (x.e_z) e_z)/2 - (z - z0) e_z)
+// (r ~ sqrt(h0/h) in the plane, affine through the thickness).  The flowing fraction
+// (1 - pSeg) of the local states (Eq. (5.2)) moves with u_plug; the segregated fraction
+// pSeg follows only the through-thickness compaction u_c = -epsDot (z - z0) e_z:
+//     u_f = (1 - pSeg) u_plug + pSeg u_c = u_plug + pSeg (u_c - u_plug).
 // The fibre flux is split accordingly (docs/model.md, section 4):
-//   1. mixture part   phiMix  = phi_abs - phi_mesh (divergence free):
-//      explicit upwind, a convex combination of old values, so it keeps
-//      0 <= phi <= phiMax by itself;
-//   2. slip part      phiSlip = pSeg_f (phi_c - phi_abs): the segregated fibres
-//      lag behind the matrix.  It is not divergence free (that is the
-//      accumulation), so its face flux is receiver limited,
+//   1. plug part  phiPlug, relative to the mesh: zero on the spreading mesh (it moves
+//      with u_plug), the radial part epsDot/2 (x_plane . S_f) on the affine mesh (it
+//      moves with the z part only).  Its divergence balances the cell volume change,
+//      so explicit upwind is a convex combination of old values: 0 <= phi <= phiMax.
+//      With platenMotion dynamicMesh (any mould shape) no plug field is known: the
+//      fibres ride the mixture flux phi_abs - phi_mesh there.
+//   2. slip part  phiSlip = pSeg_f (phi_c - phi_plug,abs): the segregated fibres
+//      lag behind.  It is not divergence free (that is the accumulation), so its face
+//      flux is receiver limited,
 //          F = phiSlip phi_donor (1 - phi_acceptor/phiMax)+,
 //      which vanishes as the acceptor cell packs: a packed network is carried
 //      by the flow.  Bounded when the slip Courant number is <= 1.
 // Both parts are face fluxes (what leaves one cell enters its neighbour), sub-
 // cycled so that each Courant number stays <= 0.9: the fibre volume is
-// conserved to round-off.  The same fluxes carry q = phi alpha r.
+// conserved to round-off.
+//
+// Segregation moves the fibres and nothing else: the network strain of every
+// cell follows the same law as without segregation (the friction model of
+// createFriction.H), from the local bundle fraction phi/alpha and the strain
+// since contact.  With the slip part off (fibres: slip off), or pSeg = 0, the
+// fibres stay homogeneous and the run equals the one without segregation.
 {
     volScalarField& phiFibre = phiFibrePtr.ref();
-    volScalarField& phiAr = phiArPtr.ref();
     const volScalarField& pSeg = pSegPtr();
 
     const surfaceScalarField meshPhi(fvc::meshPhi(U));
+    const dimensionedScalar rate("epsDot", dimless/dimTime, epsDot);
+    const dimensionedScalar z0("fixedLevel", dimLength, fixedLevel);
+
+    // absolute compaction flux of u_c: the affine mesh moves with it exactly
     surfaceScalarField phiC("phiC", meshPhi);
     if (spreading)
     {
-        const surfaceScalarField zf((mesh.Cf() & gapDir) - fixedLevel*dimensionedScalar("one", dimLength, 1.0));
-        phiC = (-epsDot*dimensionedScalar("perSecond", dimless/dimTime, 1.0))*zf
-              *(mesh.Sf() & gapDir);
+        phiC = -rate*((mesh.Cf() & gapDir) - z0)*(mesh.Sf() & gapDir);
     }
 
-    const surfaceScalarField phiMix("phiMix", phiAbs - meshPhi);
-    surfaceScalarField phiSlip("phiSlip", fvc::interpolate(pSeg)*(phiC - phiAbs));
+    // plug flux relative to the mesh (phiMix: the part the flowing states ride)
+    surfaceScalarField phiMix("phiMix", phiAbs - meshPhi);
+    if (affineMotion)
+    {
+        const surfaceVectorField xPlane(mesh.Cf() - (mesh.Cf() & gapDir)*gapDir);
+        phiMix = spreading ? 0*meshPhi : 0.5*rate*(xPlane & mesh.Sf());
+        // wedge, empty and symmetry planes carry no flux
+        forAll(phiMix.boundaryField(), patchi)
+        {
+            if (polyPatch::constraintType(mesh.boundary()[patchi].type()))
+            {
+                phiMix.boundaryFieldRef()[patchi] = Zero;
+            }
+        }
+    }
+    const surfaceScalarField phiPlugAbs("phiPlugAbs", phiMix + meshPhi);
+
+    surfaceScalarField phiSlip
+    (
+        "phiSlip",
+        (segregationSlip ? 1.0 : 0.0)*fvc::interpolate(pSeg)*(phiC - phiPlugAbs)
+    );
     forAll(phiSlip.boundaryField(), patchi)
     {
         if (!phiSlip.boundaryField()[patchi].coupled())
@@ -41,7 +74,7 @@
         }
     }
     const surfaceScalarField minusPhiSlip("minusPhiSlip", -phiSlip);
-    // upwind, not a run-time scheme: boundedness of the mixture part needs it
+    // upwind, not a run-time scheme: boundedness of the plug part needs it
     const upwind<scalar> mixUp(mesh, phiMix);
     const upwind<scalar> donor(mesh, phiSlip);
     const upwind<scalar> acceptor(mesh, minusPhiSlip);
@@ -105,17 +138,12 @@
         const scalarField Vk(Vo + (scalar(k)/nSub)*(Vn - Vo));
         const scalarField Vk1(Vo + (scalar(k + 1)/nSub)*(Vn - Vo));
 
-        // 1. with the mixture
+        // 1. with the plug kinematics
         surfaceScalarField Fphi("Fphi", phiMix*mixUp.interpolate(phiFibre));
-        surfaceScalarField Fq("Fq", phiMix*mixUp.interpolate(phiAr));
         boundaryFlux(Fphi);
-        boundaryFlux(Fq);
         phiFibre.primitiveFieldRef() =
             (phiFibre.primitiveField()*Vk - tau*netOut(Fphi))/Vk1;
-        phiAr.primitiveFieldRef() =
-            (phiAr.primitiveField()*Vk - tau*netOut(Fq))/Vk1;
         phiFibre.correctBoundaryConditions();
-        phiAr.correctBoundaryConditions();
 
         // 2. slip of the segregated states, receiver limited at the packing limit
         const surfaceScalarField room
@@ -123,20 +151,9 @@
             max(1 - acceptor.interpolate(phiFibre)/phiMax, zero)
         );
         const surfaceScalarField Sphi(phiSlip*donor.interpolate(phiFibre)*room);
-        const surfaceScalarField Sq(phiSlip*donor.interpolate(phiAr)*room);
         phiFibre.primitiveFieldRef() -= tau*netOut(Sphi)/Vk1;
-        phiAr.primitiveFieldRef() -= tau*netOut(Sq)/Vk1;
         phiFibre.correctBoundaryConditions();
-        phiAr.correctBoundaryConditions();
     }
-
-    // phi alpha r relaxes with the flowing states while in contact, Eq. (5.4):
-    // d(phi alpha r)/d eps = -alpha r C (1 - pSeg)
-    phiAr.primitiveFieldRef() -=
-        (1 - pSeg.primitiveField())*alpha1.primitiveField()
-       *pos(epsHash.primitiveField())*(alphaR*Cevol*dEps);
-    phiAr.max(0.0);
-    phiAr.correctBoundaryConditions();
 
     Info<< "Fibres: " << nSub << " sub-cycles (Courant " << courant
         << "), total volume = " << gSum(phiFibre.primitiveField()*Vn)
