@@ -10,10 +10,12 @@ Runs, in one process tree on this machine:
      it reached and to 30 %;
   5. (fibermat 1.0.12: see benchmarks/compaction_vs_fibermat.py)
   6. scale: shear to 30 % for N in --scale (L = 50 mm √(N/600)), time vs N and fitted exponent.
+  7. first call (--only-first-call): the cold compile on an empty numba cache (the set-up's
+     warm_up), then the first `smcflow compact` of the 600-bundle case in a fresh process.
 Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
 
 Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
-       [--only-default | --only-reduced | --only-scale]   (one part, merged into the JSON)
+       [--only-default | --only-reduced | --only-scale | --only-first-call]   (one part, merged into the JSON)
 """
 from __future__ import annotations
 
@@ -159,6 +161,44 @@ def scale_series(ns) -> dict:
     return out
 
 
+CLI_600 = ["compact", "--model", "shear", "--n", "600", "--length", "25e-3", "--width", "1e-3",
+           "--thickness", "0.1e-3", "--size", "50e-3", "--shear-modulus", "1e9", "--phi-target", "0.30",
+           "--seed", "0"]
+
+
+def _timed(cmd: list[str], env: dict) -> tuple[float, str]:
+    """Wall clock of a fresh process (imports included) and its standard output."""
+    t = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
+    return time.perf_counter() - t, p.stdout
+
+
+def first_call(repeat: int = 3) -> dict:
+    """The user's view of the compile: numba's cache emptied (NUMBA_CACHE_DIR, a fresh folder),
+    (a) the set-up's warm-up in a fresh process: the cold compile; (b) then `smcflow compact` on
+    the 600-bundle case in a fresh process, as after `smcflow bootstrap`: the first call
+    (``repeat`` fresh processes, the median; the cache is only read); (c) `smcflow compact` on a
+    second empty cache, which compiles what it needs itself (no set-up)."""
+    py = [sys.executable, "-c", "from smcflow.compaction import warm_up; print(warm_up())"]
+    cli = [sys.executable, "-m", "smcflow.cli.main", *CLI_600]
+    out: dict = dict(load_before=os.getloadavg())
+    with tempfile.TemporaryDirectory() as c1, tempfile.TemporaryDirectory() as c2:
+        env = dict(os.environ, NUMBA_CACHE_DIR=c1, PYTHONPATH=str(ROOT))
+        out["cold_compile_warm_up_s"], _ = _timed(py, env)
+        walls, seconds = [], []
+        for _ in range(repeat):
+            w, text = _timed(cli, env)
+            walls.append(w)
+            seconds.append(float(next(ln.split()[1] for ln in text.splitlines() if ln.startswith("seconds "))))
+        out.update(first_call_after_setup_s=float(np.median(walls)), first_call_walls_s=walls,
+                   first_call_reported_seconds=seconds)
+        env2 = dict(env, NUMBA_CACHE_DIR=c2)
+        out["cold_first_call_without_setup_s"], _ = _timed(cli, env2)
+    out["load_after"] = os.getloadavg()
+    print(json.dumps(out), flush=True)
+    return out
+
+
 def _save(out: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
@@ -176,7 +216,14 @@ def main() -> None:
     ap.add_argument("--only-default", action="store_true",
                     help="only the listing's default run and smcflow on its 600 bundles (median of 5), side by "
                          "side; recorded under 'default_repeat' in the JSON")
+    ap.add_argument("--only-first-call", action="store_true",
+                    help="only the cold compile and the first `smcflow compact` after set-up; merged into the JSON")
     a = ap.parse_args()
+    if a.only_first_call:
+        out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
+        out.setdefault("first_call", []).append(first_call())
+        _save(out)
+        return
     if not a.only_scale:
         warm_up()
     if a.only_default:

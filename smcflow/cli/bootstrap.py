@@ -32,3 +32,11 @@ def command(cache: Path | None, solvers_dir: Path | None, no_build: bool, force:
     click.echo(f"OpenFOAM {tc.version} ({tc.kind}) run dir {tc.project_dir}; "
                f"build env: {tc.source_dir or 'none'}; solvers: {', '.join(tc.solvers) or 'none'} "
                f"in {tc.user_appbin}")
+    # numba compiles the compaction kernels on first use and caches them next to the sources:
+    # do it here, once, rather than in a user's first `smcflow compact`
+    from smcflow.compaction import warm_up
+    if not quiet:
+        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, ~1 min; seconds when cached)")
+    seconds = warm_up()
+    if not quiet:
+        click.echo(f"[smcflow bootstrap] compaction kernels ready ({seconds:.1f} s)")

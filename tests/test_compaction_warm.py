@@ -1,0 +1,42 @@
+"""The set-up's kernel warm-up (``smcflow bootstrap`` calls it): after it, ``compact`` compiles
+nothing on any of its paths, it only loads numba's cache."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# in a fresh process (kernels already in memory would hide a missing one): warm up, then run every
+# path of compact on another stack; a kernel that gains a compiled signature (compiled, or loaded
+# from numba's cache) was left out of warm_up
+_SCRIPT = """
+import json, sys
+import numba
+from smcflow.compaction import BeamModel, build_mesh, compact, warm_up
+from smcflow.mesostructure import generate_stack
+
+def overloads():
+    return {f"{m}.{k}": len(f.overloads) for m, mod in list(sys.modules.items()) if m.startswith("smcflow")
+            for k, f in vars(mod).items() if isinstance(f, numba.core.registry.CPUDispatcher)}
+
+warm_up()
+before = overloads()
+s = generate_stack(60, 25e-3, 1e-3, 0.1e-3, 30e-3, seed=3)
+shear = BeamModel("shear", 1e9)
+compact(s, shear, 0.25, record_phi=(0.15,), refactor_every=3)
+compact(s, shear, 0.25, record_phi=(0.15,), network=False)
+compact(s, shear, 0.2, mesh=build_mesh(s, 2e-4), release=False, bond_touching=True)
+compact(s, BeamModel("timoshenko", 1e9, 5.625e12), 0.15)
+compact(s, BeamModel("bending", 1e9, 5.625e12), 0.15)
+print(json.dumps(sorted(k for k, v in overloads().items() if v > before.get(k, 0))))
+"""
+
+
+def test_after_warm_up_compact_compiles_nothing():
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    p = subprocess.run([sys.executable, "-c", _SCRIPT], capture_output=True, text=True, env=env, cwd=ROOT)
+    assert p.returncode == 0, p.stderr[-3000:]
+    compiled = json.loads(p.stdout.strip().splitlines()[-1])
+    assert compiled == [], f"kernels that warm_up() leaves to the first compact (add their path to it): {compiled}"
