@@ -36,7 +36,7 @@ LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
 RESULTS = ROOT / "benchmarks" / "results"
 sys.path.insert(0, str(ROOT))
 
-from smcflow.compaction import BeamModel, build_mesh, compact, dropped_gaps  # noqa: E402
+from smcflow.compaction import BeamModel, build_mesh, compact, dropped_gaps, warm_up  # noqa: E402
 from smcflow.mesostructure import generate_stack  # noqa: E402
 
 E_TIMO = 5.625e12  # Ψ = (e/l)√(E/G) = 0.3
@@ -62,16 +62,6 @@ def ours(stack, model, phi, repeat: int = 1, **kw) -> tuple[dict, object]:
                 contacts=int(r.contacts[-1]), mean_contact_force=float(r.final.contact_forces.mean()),
                 refactorizations=r.refactorizations, dofs=int(model.dofs_per_node * r.mesh.n_nodes),
                 maxrss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024), r
-
-
-def warm_up() -> None:
-    """Compile (or load from numba's cache) every kernel of every mode timed below, untimed."""
-    s = generate_stack(100, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0)
-    m = BeamModel("shear", 1e9)
-    compact(s, m, 0.2)
-    compact(s, m, 0.2, network=False)
-    compact(s, m, 0.2, mesh=build_mesh(s, 2e-4), release=False, bond_touching=True)
-    compact(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.1)
 
 
 def stack_for_listing(n: int, tmp: Path):
@@ -135,29 +125,32 @@ def compare_reduced(n: int, tmp: Path, gap: int = 20) -> dict:
                 speedup_same_problem=base["wall_s"] / same["wall_s"])
 
 
-def scale_series(ns) -> dict:
-    """Shear to 30 % for N bundles on L = 50 mm √(N/600); each N in its own process (its own peak
-    RSS, VmHWM: getrusage's maxrss of a child would include the parent's peak at the fork)."""
+def scale_series(ns, kind: str = "shear") -> dict:
+    """Shear (or Timoshenko Ψ = 0.3) to 30 % for N bundles on L = 50 mm √(N/600); each N in its
+    own process (its own peak RSS, VmHWM: getrusage's maxrss of a child would include the parent's
+    peak at the fork)."""
     scale = []
+    model = "BeamModel('shear', 1e9)" if kind == "shear" else f"BeamModel('timoshenko', 1e9, {E_TIMO!r})"
     for n in ns:
         code = ("import json, sys, time, resource; import numpy as np; sys.path.insert(0, %r); "
                 "from smcflow.compaction import BeamModel, compact; from smcflow.mesostructure import generate_stack; "
-                "compact(generate_stack(100, 25e-3, 1e-3, 1e-4, 50e-3, seed=0), BeamModel('shear', 1e9), 0.3); "
+                "from smcflow.compaction import warm_up; warm_up(); "
                 "n = %d; L = 50e-3 * np.sqrt(n / 600); s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0); "
-                "t = time.perf_counter(); r = compact(s, BeamModel('shear', 1e9), 0.3); w = time.perf_counter() - t; "
-                "print(json.dumps(dict(n=n, size=L, wall_s=w, events=r.events, releases=r.releases, "
+                "t = time.perf_counter(); r = compact(s, %s, 0.3); w = time.perf_counter() - t; "
+                "print(json.dumps(dict(n=n, size=L, model=%r, wall_s=w, events=r.events, releases=r.releases, "
                 "dofs=r.mesh.n_nodes, mean_contact_force=float(r.final.contact_forces.mean()), "
                 "maxrss_mb=[int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM')][0] / 1024)))"
-                ) % (str(ROOT), n)
+                ) % (str(ROOT), n, model, kind)
         p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
         d = json.loads(p.stdout.strip().splitlines()[-1])
         scale.append(d)
         print(json.dumps(d), flush=True)
-    out = dict(scale=scale)
+    key = "scale" if kind == "shear" else f"scale_{kind}"
+    out = {key: scale, f"{key}_load": os.getloadavg()}
     if len(scale) > 1:
         x = np.log([d["n"] for d in scale])
         y = np.log([d["wall_s"] for d in scale])
-        out["scale_exponent"] = float(np.polyfit(x, y, 1)[0])
+        out[f"{key}_exponent" if kind != "shear" else "scale_exponent"] = float(np.polyfit(x, y, 1)[0])
     return out
 
 
@@ -210,6 +203,8 @@ def main() -> None:
     ap.add_argument("--skip-listing", action="store_true")
     ap.add_argument("--timo-iters", type=int, default=1500)
     ap.add_argument("--scale", type=int, nargs="*", default=[600, 1200, 2400, 5000])
+    ap.add_argument("--scale-model", choices=["shear", "timoshenko"], default="shear",
+                    help="model of --only-scale (Timoshenko: Ψ = 0.3)")
     ap.add_argument("--only-scale", action="store_true", help="only the scale series; merged into the JSON")
     ap.add_argument("--only-reduced", action="store_true",
                     help="only the listing's default (reduced) problem, both solvers; merged into the JSON")
@@ -244,7 +239,7 @@ def main() -> None:
         return
     if a.only_scale:
         out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
-        out.update(scale_series(a.scale))
+        out.update(scale_series(a.scale, a.scale_model))
         _save(out)
         return
     out: dict = dict(machine=dict(cpus=os.cpu_count(), load=os.getloadavg()))
