@@ -36,7 +36,7 @@ def command(cache: Path | None, solvers_dir: Path | None, no_build: bool, force:
     # do it here, once, rather than in a user's first `smcflow compact`
     from smcflow.compaction import warm_up
     if not quiet:
-        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, ~1 min; seconds when cached)")
+        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, a few minutes; seconds when cached)")
     seconds = warm_up()
     if not quiet:
         click.echo(f"[smcflow bootstrap] compaction kernels ready ({seconds:.1f} s)")

@@ -179,16 +179,18 @@ def earlier(step, rate, best_step, best_rate):
 
 
 @njit(cache=True)
-def scan_rows(cand, cn0, cn1, cc0, cc1, crate, gap, lam, lam_rate, is_active, du, gap_rate, tol_rate,
-              tol_lam, release, frozen):
+def scan_rows(cand, aligned, gap, lam, lam_rate, is_active, du, gap_rate, frozen, tols):
     """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
     platen step to the next event: (step, row, kind), kind 1 = an open row closes, 2 = an active
-    row's force vanishes (release); step = inf if none. ``cn0, cn1`` (positions of the rows' nodes
-    in ``du``, −1: none), ``cc0, cc1`` (∂g/∂V) and ``crate`` (∂g/∂τ) are aligned with ``cand``.
+    row's force vanishes (release); step = inf if none. ``aligned`` = (cn0, cn1, cc0, cc1, crate),
+    aligned with ``cand``: positions of the rows' nodes in ``du`` (−1: none), ∂g/∂V and ∂g/∂τ;
+    ``tols`` = (tol_rate, tol_lam, release).
 
     Zero steps (degenerate points, where several rows touch without load) go to the smallest row
     index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.
     """
+    cn0, cn1, cc0, cc1, crate = aligned
+    tol_rate, tol_lam, release = tols
     best = np.inf
     best_rate = 0.0
     row = -1

@@ -41,6 +41,7 @@ OSQP (tests).
 from __future__ import annotations
 
 import time
+from typing import NamedTuple
 
 import numpy as np
 import qdldl
@@ -49,6 +50,91 @@ from numba import njit
 
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
+
+
+# ---------------------------------------------------------------------------------- state
+# numba compiles these as tuples with attribute access (arrays written in place); the field
+# docs say what each array holds. Slot keys: type 0 = deviation of node id, 1 = multiplier of row
+# id, 2 = pin of bundle id.
+
+class NetMesh(NamedTuple):
+    """Static arrays of the contact mesh (:class:`~smcflow.compaction.mesh.ContactMesh`)."""
+    bundle_start: np.ndarray   # first node of each bundle (nb + 1)
+    node_s: np.ndarray         # abscissa of each node along its bundle
+    node_bundle: np.ndarray    # bundle of each node
+    con_node: np.ndarray       # the (≤ 2) nodes of each row, −1 none
+    con_coef: np.ndarray       # ∂g/∂V of each row at its nodes
+    con_rate: np.ndarray       # ∂g/∂τ of each row
+    inc_start: np.ndarray      # node → rows incidence (CSR): start per node
+    inc_row: np.ndarray        # ... row
+    inc_coef: np.ndarray       # ... coefficient of the node in the row
+    gs: np.ndarray             # shear stiffness GS of each bundle
+    row_bundles: np.ndarray    # the (≤ 2) bundles of each row, −1 none
+    is_top: np.ndarray         # top-platen row
+
+
+class NetBase(NamedTuple):
+    """The base network of the last refactorisation and its LDLᵀ factor (QDLDL):
+    A0 = P (I + L) D0 (I + L)ᵀ Pᵀ, P[perm[i], i] = 1."""
+    node_xi: np.ndarray        # unknown index of a base node's group (−1: prescribed)
+    node_v: np.ndarray         # prescribed value of a base node
+    i0: np.ndarray             # base value b(n) = w0 X[i0] + w1 X[i1] + c (i = −1: no term)
+    w0: np.ndarray
+    i1: np.ndarray
+    w1: np.ndarray
+    c: np.ndarray
+    left_base: np.ndarray      # neighbouring base nodes of each node (−1: none)
+    right_base: np.ndarray
+    is_base: np.ndarray        # node of the base (it carries an active row)
+    node_group: np.ndarray     # group of tied active nodes of each base node
+    gn: np.ndarray             # nodes of each group (CSR)
+    gn_start: np.ndarray
+    gr: np.ndarray             # base rows of each group (CSR)
+    gr_start: np.ndarray
+    has_base: np.ndarray       # bundle with a base node
+    z0: np.ndarray             # base solution without border
+    Lp: np.ndarray             # L (CSC)
+    Li: np.ndarray
+    Lx: np.ndarray
+    D0: np.ndarray             # the diagonal D0
+    perm: np.ndarray
+    pinv: np.ndarray
+    parent: np.ndarray         # elimination tree
+    work: np.ndarray           # scratch (n0) of the solve
+    mark: np.ndarray           # scratch (n0) of the sparse forward solve, with its stamp
+    stamp: np.ndarray
+    w: np.ndarray              # scratch (n0), zero outside calls
+
+
+class NetBorder(NamedTuple):
+    """The border of the updated factorisation and the active set."""
+    cnt: np.ndarray            # [border size, deviation nodes, bundles with deviations, active rows]
+    key_type: np.ndarray       # key of each slot: type and id
+    key_id: np.ndarray
+    dslot: np.ndarray          # slot of a node's deviation (−1: none)
+    rslot: np.ndarray          # slot of a row's multiplier
+    pslot: np.ndarray          # slot of a bundle's pin
+    S: np.ndarray              # Schur complement (capacity²)
+    W: np.ndarray              # W = (I + L)⁻¹ Pᵀ E, transposed (n0 × capacity)
+    Ez0: np.ndarray            # E_kᵀ z0 per slot
+    bb: np.ndarray             # border right-hand side
+    E_idx: np.ndarray          # E per slot: ≤ 4 indices, values, count
+    E_val: np.ndarray
+    E_n: np.ndarray
+    in_set: np.ndarray         # nodes of the network's chains (base nodes and deviations)
+    dval: np.ndarray           # deviation rate of each node
+    delta_count: np.ndarray    # deviations per bundle
+    dnodes: np.ndarray         # nodes with a deviation
+    dbund: np.ndarray          # bundles with deviations
+    node_rows: np.ndarray      # active rows per node
+    bundle_rows: np.ndarray    # active rows per bundle
+    is_active: np.ndarray
+    act: np.ndarray            # active rows (list) and their positions in it
+    act_pos: np.ndarray
+    row_group: np.ndarray      # base group of an active row (−1: a multiplier row)
+    X: np.ndarray              # base unknowns of the last solve
+    W_nz: np.ndarray           # W's entries per slot: indices, count
+    W_cnt: np.ndarray
 
 
 # ---------------------------------------------------------------------------------- kernels
@@ -243,15 +329,13 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
     return ok and nres == act.size
 
 
-# ------------------------------------------------------------------- LDLᵀ solves (QDLDL factors)
-# A0 = P (I + L) D (I + L)ᵀ Pᵀ, P[perm[i], i] = 1 (qdldl.Solver.factors); BT[17:28] = Lp, Li, Lx, D,
-# perm, pinv, parent (elimination tree), work, mark, stamp, and a second work vector.
+# ------------------------------------------------------------------- LDLᵀ solves (QDLDL factors, NetBase)
 
 @njit(cache=True)
 def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
     """w = (I + L)⁻¹ Pᵀ e for a sparse e (``w`` zero on entry): only the columns of the reach of
     e in the elimination tree are visited. Writes their indices (sorted) to ``nz``, returns their count."""
-    Lp, Li, Lx, pinv, parent, mark, stamp = BT[17], BT[18], BT[19], BT[22], BT[23], BT[25], BT[26]
+    Lp, Li, Lx, pinv, parent, mark, stamp = BT.Lp, BT.Li, BT.Lx, BT.pinv, BT.parent, BT.mark, BT.stamp
     stamp[0] += 1
     tag = stamp[0]
     m = 0
@@ -276,7 +360,7 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
 @njit(cache=True)
 def _back_solve(BT, w, z0, out):
     """out = z0 − P (I + L)⁻ᵀ D⁻¹ w (``w`` is overwritten)."""
-    Lp, Li, Lx, D, perm = BT[17], BT[18], BT[19], BT[20], BT[21]
+    Lp, Li, Lx, D, perm = BT.Lp, BT.Li, BT.Lx, BT.D0, BT.perm
     n = D.size
     for j in range(n):
         w[j] /= D[j]
@@ -291,36 +375,32 @@ def _back_solve(BT, w, z0, out):
 
 
 # ------------------------------------------------------------------- border operations (compiled)
-# MT: static mesh arrays; BT: the base (refactorisation); DT: the border and the active set.
-# DT[0] = cnt = [border size, deviation nodes, bundles with deviations, active rows].
-# Slot keys: type 0 = deviation of node id, 1 = multiplier of row id, 2 = pin of bundle id.
-# DT: 0 cnt, 1–2 key type/id per slot, 3–5 slot of a node's deviation / row's multiplier /
-# bundle's pin (−1: none), 6 S, 7 W (n0 × slots), 8 Ez0, 9 bb, 10–12 E per slot (indices, values,
-# count), 13 in_set, 14 dval, 15 deviations per bundle, 16 deviation nodes, 17 bundles with
-# deviations, 18–19 active rows per node/bundle, 20 is_active, 21–22 active list and positions,
-# 23 row_group, 24 X, 25–26 W's entries per slot (indices, count).
+# MT: static mesh arrays (NetMesh); BT: the base (NetBase); DT: the border and the active set (NetBorder).
 
 
 @njit(cache=True)
 def _set_slot(DT, ktype, kid, k):
     """Record k (−1: none) as the slot of key (ktype, kid)."""
     if ktype == 0:
-        DT[3][kid] = k
+        DT.dslot[kid] = k
     elif ktype == 1:
-        DT[4][kid] = k
+        DT.rslot[kid] = k
     else:
-        DT[5][kid] = k
+        DT.pslot[kid] = k
 
 @njit(cache=True)
-def _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, rhs):
-    """New border slot: base column E (ne entries over X), D entries (dj, dv) over slots ≤ it.
+def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
+    """New border slot: base column E (``e_col`` = indices, values, count: ne entries over X), D
+    entries (``d_col`` = slots, values, count) over slots ≤ it.
 
     Its Schur column is D − Eᵀ A0⁻¹ E_k = D − W_jᵀ D0⁻¹ W_k with W = (I + L)⁻¹ Pᵀ E (sparse;
     stored transposed, n0 × slots, so that the entries of all slots at one index are contiguous)."""
-    cnt, key_type, key_id = DT[:3]
-    S, W, Ez0, bb, E_idx, E_val, E_n = DT[6:13]
-    W_nz, W_cnt = DT[25], DT[26]
-    z0, D0 = BT[16], BT[20]
+    cnt, key_type, key_id = DT.cnt, DT.key_type, DT.key_id
+    S, W, Ez0, bb, E_idx, E_val, E_n = DT.S, DT.W, DT.Ez0, DT.bb, DT.E_idx, DT.E_val, DT.E_n
+    W_nz, W_cnt = DT.W_nz, DT.W_cnt
+    z0, D0 = BT.z0, BT.D0
+    e_idx, e_val, ne = e_col
+    dj, dv, nd = d_col
     k = cnt[0]
     key_type[k] = ktype
     key_id[k] = kid
@@ -333,7 +413,7 @@ def _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, rhs):
     m = 0
     nzk = W_nz[k]
     if n0 > 0 and ne > 0:
-        w = BT[27]                              # zero outside calls
+        w = BT.w                              # zero outside calls
         m = _forward_sparse(BT, e_idx, e_val, ne, w, nzk)
         for q in range(m):
             i = nzk[q]
@@ -363,9 +443,9 @@ def _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, rhs):
 @njit(cache=True)
 def _delete(DT, k):
     """Remove border slot k (the last slot moves into it)."""
-    cnt, key_type, key_id = DT[:3]
-    S, W, Ez0, bb, E_idx, E_val, E_n = DT[6:13]
-    W_nz, W_cnt = DT[25], DT[26]
+    cnt, key_type, key_id = DT.cnt, DT.key_type, DT.key_id
+    S, W, Ez0, bb, E_idx, E_val, E_n = DT.S, DT.W, DT.Ez0, DT.bb, DT.E_idx, DT.E_val, DT.E_n
+    W_nz, W_cnt = DT.W_nz, DT.W_cnt
     last = cnt[0] - 1
     _set_slot(DT, key_type[k], key_id[k], -1)
     if k != last:
@@ -398,11 +478,11 @@ def _delete(DT, k):
 @njit(cache=True)
 def _add_deviation(MT, BT, DT, kappa, n):
     """Give node n a deviation unknown δ_n (V̇_n = b(n) + δ_n)."""
-    bundle_start, node_s, node_bundle = MT[0], MT[1], MT[2]
-    inc_start, inc_row, inc_coef, gs = MT[6], MT[7], MT[8], MT[9]
-    node_xi, node_v, left_base, right_base, is_base, node_group = BT[0], BT[1], BT[7], BT[8], BT[9], BT[10]
-    cnt, dslot, rslot, S = DT[0], DT[3], DT[4], DT[6]
-    in_set, delta_count, dnodes, dbund = DT[13], DT[15], DT[16], DT[17]
+    bundle_start, node_s, node_bundle = MT.bundle_start, MT.node_s, MT.node_bundle
+    inc_start, inc_row, inc_coef, gs = MT.inc_start, MT.inc_row, MT.inc_coef, MT.gs
+    node_xi, node_v, left_base, right_base, is_base, node_group = BT.node_xi, BT.node_v, BT.left_base, BT.right_base, BT.is_base, BT.node_group
+    cnt, dslot, rslot, S = DT.cnt, DT.dslot, DT.rslot, DT.S
+    in_set, delta_count, dnodes, dbund = DT.in_set, DT.delta_count, DT.dnodes, DT.dbund
     b = node_bundle[n]
     lo, hi = bundle_start[b], bundle_start[b + 1]
     gsb = gs[b]
@@ -477,7 +557,7 @@ def _add_deviation(MT, BT, DT, kappa, n):
     dj[nd] = cnt[0]
     dv[nd] = diag
     nd += 1
-    _append(MT, BT, DT, 0, n, e_idx, e_val, ne, dj, dv, nd, rhs)
+    _append(BT, DT, 0, n, (e_idx, e_val, ne), (dj, dv, nd), rhs)
     dnodes[cnt[1]] = n
     cnt[1] += 1
     in_set[n] = True
@@ -488,10 +568,10 @@ def _add_deviation(MT, BT, DT, kappa, n):
 
 
 @njit(cache=True)
-def _constraint(MT, BT, DT, kappa, ktype, kid, n_a, c_a, n_b, c_b, rate):
+def _constraint(BT, DT, kappa, ktype, kid, n_a, c_a, n_b, c_b, rate):
     """Multiplier of the constraint c_a V̇_a (+ c_b V̇_b) + rate = 0 (n_b < 0: one node), scaled by κ."""
-    i0, w0, i1, w1, c = BT[2], BT[3], BT[4], BT[5], BT[6]
-    dslot = DT[3]
+    i0, w0, i1, w1, c = BT.i0, BT.w0, BT.i1, BT.w1, BT.c
+    dslot = DT.dslot
     e_idx = np.empty(4, np.int64)
     e_val = np.empty(4)
     dj = np.empty(2, np.int64)
@@ -517,33 +597,33 @@ def _constraint(MT, BT, DT, kappa, ktype, kid, n_a, c_a, n_b, c_b, rate):
             dj[nd] = dslot[n]
             dv[nd] = kappa * cf
             nd += 1
-    _append(MT, BT, DT, ktype, kid, e_idx, e_val, ne, dj, dv, nd, kappa * rhs)
+    _append(BT, DT, ktype, kid, (e_idx, e_val, ne), (dj, dv, nd), kappa * rhs)
 
 
 @njit(cache=True)
 def _row_constraint(MT, BT, DT, kappa, r):
-    con_node, con_coef, con_rate = MT[3], MT[4], MT[5]
-    in_set = DT[13]
+    con_node, con_coef, con_rate = MT.con_node, MT.con_coef, MT.con_rate
+    in_set = DT.in_set
     for t in range(2):
         n = con_node[r, t]
         if n >= 0 and not in_set[n]:
             _add_deviation(MT, BT, DT, kappa, n)
-    _constraint(MT, BT, DT, kappa, 1, r, con_node[r, 0], con_coef[r, 0], con_node[r, 1], con_coef[r, 1],
+    _constraint(BT, DT, kappa, 1, r, con_node[r, 0], con_coef[r, 0], con_node[r, 1], con_coef[r, 1],
                 con_rate[r])
 
 
 @njit(cache=True)
 def _pin_check(MT, BT, DT, kappa, b):
     """A bundle with no active row but with nodes in the network is held in place (rate 0)."""
-    bundle_start = MT[0]
-    has_base = BT[15]
-    pslot, in_set, delta_count, bundle_rows = DT[5], DT[13], DT[15], DT[19]
+    bundle_start = MT.bundle_start
+    has_base = BT.has_base
+    pslot, in_set, delta_count, bundle_rows = DT.pslot, DT.in_set, DT.delta_count, DT.bundle_rows
     need = bundle_rows[b] == 0 and (delta_count[b] > 0 or has_base[b])
     if need and pslot[b] < 0:
         n0 = bundle_start[b]
         while not in_set[n0]:
             n0 += 1
-        _constraint(MT, BT, DT, kappa, 2, b, n0, 1.0, -1, 0.0, 0.0)
+        _constraint(BT, DT, kappa, 2, b, n0, 1.0, -1, 0.0, 0.0)
     elif not need and pslot[b] >= 0:
         _delete(DT, pslot[b])
 
@@ -555,8 +635,8 @@ def _break_group(MT, BT, DT, kappa, g, released):
     A free group keeps one node on its unknown X_g (else X_g would be redundant); a prescribed
     group has no unknown, so all its nodes deviate.
     """
-    node_xi, gn, gn_start, gr, gr_start = BT[0], BT[11], BT[12], BT[13], BT[14]
-    dslot, is_active, row_group = DT[3], DT[20], DT[23]
+    node_xi, gn, gn_start, gr, gr_start = BT.node_xi, BT.gn, BT.gn_start, BT.gr, BT.gr_start
+    dslot, is_active, row_group = DT.dslot, DT.is_active, DT.row_group
     lo, hi = gn_start[g], gn_start[g + 1]
     keep = gn[lo] if node_xi[gn[lo]] >= 0 else -1
     for q in range(lo, hi):
@@ -572,8 +652,8 @@ def _break_group(MT, BT, DT, kappa, g, released):
 
 @njit(cache=True)
 def _count(MT, DT, c, sign):
-    con_node, row_bundles = MT[3], MT[10]
-    node_rows, bundle_rows = DT[18], DT[19]
+    con_node, row_bundles = MT.con_node, MT.row_bundles
+    node_rows, bundle_rows = DT.node_rows, DT.bundle_rows
     for t in range(2):
         n = con_node[c, t]
         if n >= 0:
@@ -592,17 +672,17 @@ def slots_needed(BT, DT, c, activate):
     """Upper bound of the border slots an activation/release of row c adds."""
     if activate:
         return 5
-    g = DT[23][c]
+    g = DT.row_group[c]
     if g < 0:
         return 2
-    gn_start, gr_start = BT[12], BT[14]
+    gn_start, gr_start = BT.gn_start, BT.gr_start
     return 2 + gn_start[g + 1] - gn_start[g] + gr_start[g + 1] - gr_start[g]
 
 
 @njit(cache=True)
 def activate_row(MT, BT, DT, kappa, c, border):
     """Make row c active; ``border`` False: update the active set only (a refactorisation follows)."""
-    cnt, is_active, act, act_pos = DT[0], DT[20], DT[21], DT[22]
+    cnt, is_active, act, act_pos = DT.cnt, DT.is_active, DT.act, DT.act_pos
     act_pos[c] = cnt[3]
     act[cnt[3]] = c
     cnt[3] += 1
@@ -618,7 +698,7 @@ def activate_row(MT, BT, DT, kappa, c, border):
 @njit(cache=True)
 def release_row(MT, BT, DT, kappa, c, border):
     """Make row c inactive; ``border`` False: update the active set only (a refactorisation follows)."""
-    cnt, rslot, is_active, act, act_pos, row_group = DT[0], DT[4], DT[20], DT[21], DT[22], DT[23]
+    cnt, rslot, is_active, act, act_pos, row_group = DT.cnt, DT.rslot, DT.is_active, DT.act, DT.act_pos, DT.row_group
     i, last = act_pos[c], cnt[3] - 1
     moved = act[last]
     act[i] = moved
@@ -644,9 +724,9 @@ def solve_border(BT, DT):
     """Rates of the current problem: border values y (dense Schur solve; the deviations go to dval)
     and the base unknowns X = z0 − A0⁻¹ E y (one back solve: (I + L)⁻¹ Pᵀ E y = Σ y_j W_j). False:
     singular Schur complement."""
-    z0, work = BT[16], BT[24]
-    cnt, dslot, S, W, Ez0, bb = DT[0], DT[3], DT[6], DT[7], DT[8], DT[9]
-    dval, dnodes, X, W_nz, W_cnt = DT[14], DT[16], DT[24], DT[25], DT[26]
+    z0, work = BT.z0, BT.work
+    cnt, dslot, S, W, Ez0, bb = DT.cnt, DT.dslot, DT.S, DT.W, DT.Ez0, DT.bb
+    dval, dnodes, X, W_nz, W_cnt = DT.dval, DT.dnodes, DT.X, DT.W_nz, DT.W_cnt
     k = cnt[0]
     if k == 0:
         X[:] = z0
@@ -676,8 +756,8 @@ def node_rates_subset(DT, sub_base, sub_nodes, sub_start, sub_s, in_sub, out):
     that have some, interpolated between their chain nodes (constant beyond the end ones);
     ``sub_start``: the subset's range of each bundle."""
     i0, w0, i1, w1, c = sub_base
-    _node_rates_sub(i0, w0, i1, w1, c, DT[24], out)
-    cnt, dval, dbund = DT[0], DT[14], DT[17]
+    _node_rates_sub(i0, w0, i1, w1, c, DT.X, out)
+    cnt, dval, dbund = DT.cnt, DT.dval, DT.dbund
     for t in range(cnt[2]):
         b = dbund[t]
         lo, hi = sub_start[b], sub_start[b + 1]
@@ -733,9 +813,9 @@ class ShearNetwork:
         inc_row = rr[ok][order]
         inc_coef = mesh.con_coef.ravel()[ok][order]
         inc_start = np.searchsorted(nodes[ok][order], np.arange(nn + 1))
-        self.MT = (mesh.bundle_start, mesh.node_s, mesh.node_bundle, mesh.con_node, mesh.con_coef,
-                   mesh.con_rate, inc_start, inc_row, inc_coef, self.gs, row_bundles,
-                   mesh.con_kind == TOP)
+        self.MT = NetMesh(mesh.bundle_start, mesh.node_s, mesh.node_bundle, mesh.con_node, mesh.con_coef,
+                          mesh.con_rate, inc_start, inc_row, inc_coef, self.gs, row_bundles,
+                          mesh.con_kind == TOP)
         self.cnt = np.zeros(4, np.int64)
         self.is_active = np.zeros(nc, np.bool_)
         self.node_rows = np.zeros(nn, np.int64)
@@ -794,32 +874,34 @@ class ShearNetwork:
         gr, gr_start = act[o], np.searchsorted(ag[o], np.arange(ng + 1))
         has_base = np.zeros(nb, np.bool_)
         has_base[m.node_bundle[base]] = True
-        BT = (node_xi, node_v, i0, w0, i1, w1, c, left_base, right_base, is_base, node_group, gn, gn_start,
-              gr, gr_start, has_base, np.zeros(n0)) + factors
+        BT = NetBase(node_xi, node_v, i0, w0, i1, w1, c, left_base, right_base, is_base, node_group, gn,
+                     gn_start, gr, gr_start, has_base, np.zeros(n0), *factors)
         if n0:
             w = np.zeros(n0)
             _forward_sparse(BT, np.arange(n0, dtype=np.int64), rhs, n0, w, np.empty(n0, np.int64))
-            _back_solve(BT, w, np.zeros(n0), BT[16])
-            BT[16][:] *= -1.0
+            _back_solve(BT, w, np.zeros(n0), BT.z0)
+            BT.z0[:] *= -1.0
         self.BT = BT
         # empty border; the solved columns W (capacity × n0, dense rows holding sparse entries) are
         # reused from one base to the next, their used entries cleared
         cap = self.capacity
         old = getattr(self, "DT", None)
-        if old is not None and old[7].shape[1] == cap and old[7].shape[0] >= n0:
-            W, W_nz = old[7], old[25]
-            _clear_columns(W, W_nz, old[26], int(self.cnt[0]))
+        if old is not None and old.W.shape[1] == cap and old.W.shape[0] >= n0:
+            W, W_nz = old.W, old.W_nz
+            _clear_columns(W, W_nz, old.W_cnt, int(self.cnt[0]))
         else:
             width = max(n0, int(1.25 * n0) + 16)
             W, W_nz = np.zeros((width, cap)), np.zeros((cap, width), np.int64)
         self.cnt[:3] = 0
-        self.DT = (self.cnt, np.zeros(cap, np.int64), np.zeros(cap, np.int64), -np.ones(nn, np.int64),
-                   -np.ones(nc, np.int64), -np.ones(nb, np.int64), np.zeros((cap, cap)), W,
-                   np.zeros(cap), np.zeros(cap), np.zeros((cap, 4), np.int64), np.zeros((cap, 4)),
-                   np.zeros(cap, np.int64), is_base.copy(), np.zeros(nn), np.zeros(nb, np.int64),
-                   np.zeros(nn, np.int64), np.zeros(nb, np.int64), self.node_rows, self.bundle_rows,
-                   self.is_active, self.act, self.act_pos, self.row_group, np.zeros(n0), W_nz,
-                   np.zeros(cap, np.int64))
+        self.DT = NetBorder(
+            cnt=self.cnt, key_type=np.zeros(cap, np.int64), key_id=np.zeros(cap, np.int64),
+            dslot=-np.ones(nn, np.int64), rslot=-np.ones(nc, np.int64), pslot=-np.ones(nb, np.int64),
+            S=np.zeros((cap, cap)), W=W, Ez0=np.zeros(cap), bb=np.zeros(cap), E_idx=np.zeros((cap, 4), np.int64),
+            E_val=np.zeros((cap, 4)), E_n=np.zeros(cap, np.int64), in_set=is_base.copy(), dval=np.zeros(nn),
+            delta_count=np.zeros(nb, np.int64), dnodes=np.zeros(nn, np.int64), dbund=np.zeros(nb, np.int64),
+            node_rows=self.node_rows, bundle_rows=self.bundle_rows, is_active=self.is_active, act=self.act,
+            act_pos=self.act_pos, row_group=self.row_group, X=np.zeros(n0), W_nz=W_nz,
+            W_cnt=np.zeros(cap, np.int64))
         self.refactor_count += 1
         self.factor_seconds += time.perf_counter() - t0
 
@@ -829,35 +911,16 @@ class ShearNetwork:
         if k + need <= self.capacity:
             return
         cap = max(2 * self.capacity, k + need)
-        D = list(self.DT)
-        for i in (1, 2, 8, 9, 12):
-            a = np.zeros(cap, D[i].dtype)
-            a[:k] = D[i][:k]
-            D[i] = a
-        s = np.zeros((cap, cap))
-        s[:k, :k] = D[6][:k, :k]
-        D[6] = s
-        z = np.zeros((D[7].shape[0], cap))
-        z[:, :k] = D[7][:, :k]
-        D[7] = z
-        z = np.zeros((cap, D[25].shape[1]), np.int64)
-        z[:k] = D[25][:k]
-        D[25] = z
-        a = np.zeros(cap, np.int64)
-        a[:k] = D[26][:k]
-        D[26] = a
-        for i, dt in ((10, np.int64), (11, float)):
-            a = np.zeros((cap, 4), dt)
-            a[:k] = D[i][:k]
-            D[i] = a
-        self.DT = tuple(D)
+        # the arrays indexed by slot, and their slot axes; the first k slots are kept
+        grown = {name: _grow(getattr(self.DT, name), k, cap, axes) for name, axes in _SLOT_AXES.items()}
+        self.DT = self.DT._replace(**grown)
         self.capacity = cap
 
     # ------------------------------------------------------------------ active set (Python entry points)
     @property
     def in_set(self):
         """Nodes of the network's chains (base nodes and nodes with a deviation)."""
-        return self.DT[13]
+        return self.DT.in_set
 
     def active_rows(self):
         """The active rows (unsorted), O(active)."""
@@ -871,7 +934,21 @@ class ShearNetwork:
     def sub_base(self, nodes):
         """Base interpolation arrays (i0, w0, i1, w1, c) gathered on a node subset."""
         B = self.BT
-        return tuple(np.ascontiguousarray(a[nodes]) for a in B[2:7])
+        return tuple(np.ascontiguousarray(a[nodes]) for a in (B.i0, B.w0, B.i1, B.w1, B.c))
+
+
+#: the border arrays indexed by slot (NetBorder fields) and their slot axes
+_SLOT_AXES = dict(key_type=(0,), key_id=(0,), S=(0, 1), W=(1,), Ez0=(0,), bb=(0,), E_idx=(0,), E_val=(0,),
+                  E_n=(0,), W_nz=(0,), W_cnt=(0,))
+
+
+def _grow(a, k, cap, axes):
+    """``a`` with its slot axes grown to ``cap``, its first k slots kept (the rest zero)."""
+    shape = tuple(cap if ax in axes else n for ax, n in enumerate(a.shape))
+    out = np.zeros(shape, a.dtype)
+    keep = tuple(slice(0, k) if ax in axes else slice(None) for ax in range(a.ndim))
+    out[keep] = a[keep]
+    return out
 
 
 @njit(cache=True)

@@ -66,6 +66,7 @@ import numpy as np
 
 from smcflow.compaction import _kernels as kr
 from smcflow.compaction import _network_path as npath
+from smcflow.compaction import _policy as pol
 from smcflow.compaction._contact_space import ContactSpace
 from smcflow.compaction._network import ShearNetwork
 from smcflow.compaction.beam import BeamModel
@@ -270,12 +271,9 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
     is_top = mesh.con_kind == TOP
     ir = 0
     bar = _PhiBar(progress, phi0, phi_target, model.kind)
-    zero_steps = 0
     n_contacts, n_active = _bond_touching_rows(mesh, cs) if bond_touching else (0, 0)
-    # Candidate rows: only rows whose gap is below a band are scanned; a row outside cannot close
-    # before the platen has travelled band / (largest closing rate, kr.closing_rate_bound), which
-    # is tracked ("budget").
-    band = mesh.height / 16.0
+    # candidate rows and their budget: see _policy
+    band = mesh.height * pol.BAND_FRACTION
     cand = np.flatnonzero(gap <= band)
     # Node subset. Shear model: the node rates are piecewise linear between loaded nodes, so
     # they are only needed at the nodes of the candidate rows (which include the active ones),
@@ -307,10 +305,12 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
     budget = band
     passes_at = 0
     act = np.zeros(0, np.int64)
-    # anti-cycling at degenerate points: a row toggled twice by zero steps is a touching, unloaded
-    # contact (its rates vanish to round-off); it may not close again before the platen moves
+    # anti-cycling at degenerate points (_policy.degenerate_step)
     frozen = np.zeros(nc, np.bool_)
-    toggles: dict[int, int] = {}
+    st = np.zeros(pol.N_COUNTERS, np.int64)
+    toggle_cnt = np.zeros(nc, np.int64)
+    toggled = np.zeros(nc, np.int64)
+    no_flags = np.zeros(0, np.int64)
     refine = model.kind != "shear"
     eta_sig = np.outer(cs.sigma, cs.eta)
     bstart = mesh.bundle_start[:-1]
@@ -342,11 +342,10 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
         out[~ckk] = -mode_res
         return out
 
-    force_refactor = False
     while True:
-        if cs.border >= refactor_every or (force_refactor and cs.border):
+        if cs.border >= refactor_every or (st[pol.FORCE_REFACTOR] and cs.border):
             cs.refactor()
-        force_refactor = False
+        st[pol.FORCE_REFACTOR] = 0
         keys, y = cs.solve()
         if refine:
             # the operator of beams with pivoting chains is ill-conditioned (regularised rotations):
@@ -366,17 +365,14 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
             bound = kr.closing_rate_bound(du)
             if subset:
                 bound = max(bound, 1.0)
-            step, row, kind = kr.scan_rows(cand, *cal, gap, lam, lam_rate, cs.is_active, du, gap_rate, tol_rate,
-                                           tol_lam, release, frozen)
+            step, row, kind = kr.scan_rows(cand, cal, gap, lam, lam_rate, cs.is_active, du, gap_rate, frozen,
+                                           (tol_rate, tol_lam, bool(release)))
             reach = min(step, rec_tau[ir] - tau) if ir < len(rec_tau) else step
             if reach * bound <= budget:
                 break
             # the step may pass an excluded row: refresh every gap from the deflections, new band
             n_ev = len(ev_tau)
-            if n_ev - passes_at < 32:
-                band *= 2.0
-            elif n_ev - passes_at > 256 and cand.size > 4096:
-                band *= 0.5
+            band = pol.next_band(band, n_ev - passes_at, cand.size)
             passes_at = n_ev
             v = _deflection(mesh, cs, gs, ei, act, lam, modes)
             gap = mesh.gaps(v, tau)
@@ -407,28 +403,15 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
             modes += mode_rate * d
             tau = tau_event
             budget -= d * bound
-        if step > tiny:
-            zero_steps = 0
-            if toggles:
-                frozen[list(toggles)] = False
-                toggles.clear()
-        else:
-            zero_steps += 1
-            t_ = toggles.get(row, 0) + 1
-            toggles[row] = t_
-            if t_ == 3:
-                force_refactor = True  # round-off of the updated factorisation: refactorise first
-            if t_ >= 6 and kind == 2:
-                frozen[row] = True
-            if zero_steps > 20 * nc:
-                raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
+        if not pol.degenerate_step(step, tiny, row, kind, st, toggled, toggle_cnt, frozen, no_flags, no_flags):
+            raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
         if kind == 1:
             gap[row] = 0.0
             cs.activate(row)
             n_contacts += int(is_contact[row])
             n_active += 1
             if bond_touching:  # the listing's rule: every touching row is active
-                for c in cand[(gap[cand] <= 1e-15) & ~cs.is_active[cand]]:
+                for c in cand[(gap[cand] <= pol.TOUCH_GAP) & ~cs.is_active[cand]]:
                     cs.activate(c)
                     n_contacts += int(is_contact[c])
                     n_active += 1
@@ -446,7 +429,7 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
         if len(ev_tau) > max_events:
             raise ConvergenceError(f"more than max_events = {max_events} events before phi_target; "
                                    f"reached phi = {ev_phi[-1]:.4g}")
-        if len(ev_tau) % 50 == 0:
+        if len(ev_tau) % pol.PROGRESS_EVERY == 0:
             bar.update(ev_phi[-1], len(ev_tau), ev_active[-1])
     bar.close()
     return CompactionResult(tau=np.array(ev_tau), phi=np.array(ev_phi), platen_force=np.array(ev_force),
@@ -462,45 +445,42 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
     driven from here for the candidate refresh, the refactorisations and the record points."""
     nc, nb = mesh.n_constraints, mesh.n_bundles
     tol_rate, tol_lam, tiny = _tolerances(mesh, cs)
-    lam = np.zeros(nc)
-    modes = np.zeros((nb, 2))
-    mode_rate = np.zeros(nb)
-    frozen = np.zeros(nc, np.bool_)
-    toggle_cnt = np.zeros(nc, np.int64)
-    toggled = np.zeros(nc, np.int64)
-    st = np.zeros(7, np.int64)            # see _network_path.run
-    fs = np.zeros(3)                      # τ, budget, bound
-    ev = np.zeros((4096, 4))
-    ev_kind = np.zeros(4096, np.int8)
-    if bond_touching:
-        st[3], st[4] = _bond_touching_rows(mesh, cs)
-    starts = mesh.bundle_start[:-1]
+    path = npath.PathState(lam=np.zeros(nc), modes=np.zeros((nb, 2)), mode_rate=np.zeros(nb),
+                           frozen=np.zeros(nc, np.bool_), toggle_cnt=np.zeros(nc, np.int64),
+                           toggled=np.zeros(nc, np.int64), st=np.zeros(pol.N_COUNTERS, np.int64), fs=np.zeros(3),
+                           ev=np.zeros((4096, 4)), ev_kind=np.zeros(4096, np.int8))
+    lam, modes, frozen, st, fs = path.lam, path.modes, path.frozen, path.st, path.fs
     bar = _PhiBar(progress, phi0, phi_target, model.kind)
+    opts = npath.LoopOptions(kappa=float(cs.kappa), refactor_every=int(refactor_every), tol_rate=float(tol_rate),
+                             tol_lam=float(tol_lam), tiny=float(tiny), release=bool(release),
+                             bond_touching=bool(bond_touching), max_events=int(max_events),
+                             progress_every=pol.PROGRESS_EVERY if bar.active else 0)
+    if bond_touching:
+        st[pol.CONTACTS], st[pol.ACTIVE_ROWS] = _bond_touching_rows(mesh, cs)
+    starts = mesh.bundle_start[:-1]
     states = []
     ir = 0
-    band = mesh.height / 16.0
+    band = mesh.height * pol.BAND_FRACTION
     passes_at = 0
-    sub = cand = cal = cpos = scratch = None
+    sub = cr = scratch = None
 
     def refresh():
         """Gaps of every row from the deflections; candidate rows (gap ≤ band) and their nodes."""
-        nonlocal cand, cal, cpos, sub, scratch
+        nonlocal cr, sub, scratch
         v = _deflection(mesh, cs, gs, ei, cs.active_rows(), lam, modes)
-        cand, cal, cpos, nodes, node_map = npath.candidates(mesh.con_g0, mesh.con_node, mesh.con_coef, mesh.con_rate,
-                                                            cs.MT[11], v, fs[0], cs.is_active, frozen, band,
-                                                            starts, cs.in_set)
-        sub = (nodes, node_map, cs.sub_base(nodes), mesh.node_s[nodes], mesh.node_bundle[nodes], node_map[starts],
-               np.searchsorted(mesh.node_bundle[nodes], np.arange(nb + 1)))
-        scratch = (np.empty(nodes.size), np.empty(nodes.size), np.empty(nc), cs.pos)
-        fs[1] = band
+        cand, cal, cpos, nodes, node_map = npath.candidates(cs.MT, mesh.con_g0, v, fs[npath.TAU], cs.is_active,
+                                                            frozen, band, cs.in_set)
+        cr = npath.CandRows(cand, cpos, *cal)
+        sub = npath.NodeSubset(nodes, node_map, cs.sub_base(nodes), mesh.node_s[nodes], mesh.node_bundle[nodes],
+                               node_map[starts], np.searchsorted(mesh.node_bundle[nodes], np.arange(nb + 1)))
+        scratch = npath.Scratch(np.empty(nodes.size), np.empty(nodes.size), np.empty(nc), cs.pos)
+        fs[npath.BUDGET] = band
 
     refresh()
     after_singular = False
     while True:
-        code = npath.run(cs.MT, cs.BT, cs.DT, cs.kappa, cand, cal, cpos, sub, lam, modes, mode_rate, frozen,
-                         toggle_cnt, toggled, st, fs, ev, ev_kind, rec_tau[ir], refactor_every, tol_rate, tol_lam,
-                         release, bond_touching, tiny, max_events, 200 if bar.active else 0, scratch)
-        n_ev = int(st[2])
+        code = npath.run(cs.MT, cs.BT, cs.DT, cr, sub, scratch, path, opts, rec_tau[ir])
+        n_ev = int(st[pol.EVENTS])
         if code == npath.SINGULAR and not after_singular:
             # a border row on a cluster the base holds in place: rebuild the base from the current
             # active set (it anchors or holds every cluster) and solve that
@@ -511,39 +491,37 @@ def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_
         else:
             after_singular = False
         if code == npath.RECORD:
-            states.append(_state(mesh, model, cs, gs, ei, fs[0], cs.active_rows(), lam, modes))
+            states.append(_state(mesh, model, cs, gs, ei, fs[npath.TAU], cs.active_rows(), lam, modes))
             ir += 1
             if ir == len(rec_tau):
                 break
         elif code == npath.PASS:
             # the step may pass an excluded row: refresh every gap from the deflections, new band
-            if n_ev - passes_at < 16:
-                band *= 2.0
-            elif n_ev - passes_at > 64 and cand.size > 512:
-                band *= 0.5
+            band = pol.next_band(band, n_ev - passes_at, cr.row.size)
             passes_at = n_ev
             refresh()
         elif code == npath.REFACTOR:
             cs.refactor()
-            st[6] = 0
-            sub = sub[:2] + (cs.sub_base(sub[0]),) + sub[3:]
+            st[pol.STALE] = 0
+            sub = sub._replace(base=cs.sub_base(sub.nodes))
         elif code == npath.EVFULL:
-            ev = np.concatenate([ev, np.zeros_like(ev)])
-            ev_kind = np.concatenate([ev_kind, np.zeros_like(ev_kind)])
+            path = path._replace(ev=np.concatenate([path.ev, np.zeros_like(path.ev)]),
+                                 ev_kind=np.concatenate([path.ev_kind, np.zeros_like(path.ev_kind)]))
         elif code == npath.PROGRESS:
-            bar.update(float(mesh.phi(fs[0])), n_ev, int(st[4]))
+            bar.update(float(mesh.phi(fs[npath.TAU])), n_ev, int(st[pol.ACTIVE_ROWS]))
         elif code == npath.NOEVENT:
             raise ConvergenceError("no further contact event and the target is not reached: the stack "
                                    "offers no resistance (check the stack)")
         elif code == npath.MAXEV:
             raise ConvergenceError(f"more than max_events = {max_events} events before phi_target; "
-                                   f"reached phi = {float(mesh.phi(fs[0])):.4g}")
+                                   f"reached phi = {float(mesh.phi(fs[npath.TAU])):.4g}")
         elif code == npath.CYCLE:
             raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
         else:
             raise ConvergenceError("shear network: the active rows do not form a forest (redundant rows)")
     bar.close()
-    n_ev = int(st[2])
+    n_ev = int(st[pol.EVENTS])
+    ev, ev_kind = path.ev, path.ev_kind
     tau = ev[:n_ev, 0].copy()
     return CompactionResult(tau=tau, phi=mesh.phi(tau),
                             platen_force=ev[:n_ev, 1].copy(), active=ev[:n_ev, 2].astype(np.int64),
