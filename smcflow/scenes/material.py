@@ -121,7 +121,8 @@ def _calibrate(source: MaterialSource, log):
 
 def perturbed_card(card: MaterialCard, standard_errors: dict, rng: np.random.Generator) -> MaterialCard:
     """A card drawn from the calibration's scatter: each parameter with a standard error gets a
-    normal deviate of that size, clipped to its valid range (μ > 0, H·K ≥ 0, 0 ≤ C ≤ 1).
+    normal deviate of that size, clipped to its valid range (μ > 0, H·K ≥ 0; C of either sign is valid under the evolution
+    law, docs/model.md §8).
 
     Parameters
     ----------
@@ -145,7 +146,5 @@ def perturbed_card(card: MaterialCard, standard_errors: dict, rng: np.random.Gen
             v = max(v, 1e-3 * getattr(card, k))
         elif k == "HK":
             v = max(v, 0.0)
-        elif k == "C":
-            v = min(max(v, 0.0), 1.0)
         changes[k] = v
     return card.replace(**changes) if changes else card

@@ -94,7 +94,7 @@ _MAX_REALIZATIONS = 10_000
 # the kind (smcflow.quantities) and range of each number of [material]
 _MATERIAL_KINDS = {
     "mu": ("viscosity", {"low": 1e-3, "high": 1e9}), "HK": ("friction_viscosity", {}),
-    "C": ("fraction", {}), "alpha": ("fraction", {"low": 1e-3}),
+    "C": ("number", {}), "alpha": ("fraction", {"low": 1e-3}),
     "fiber_fraction": ("fraction", {"low": 1e-6, "high": 2 / math.pi}),
     "fiber_length": ("fibre", {}), "bundle_width": ("fibre", {}), "bundle_thickness": ("fibre", {}),
     "density": ("density", {}), "mass": ("sample_mass", {}), "films": ("gap", {"allow_zero": True}),
