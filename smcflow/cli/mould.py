@@ -26,7 +26,7 @@ Either a small TOML file (SI units)::
 
     [run]
     cell_size = 5e-3              # m
-    friction = "evolving"         # evolving | linearised | none
+    friction = "evolving"         # evolving | frozen | none
     material = "LF-SMC-30"        # shipped card name or path of a card TOML
     writes = 10
 
@@ -204,7 +204,7 @@ def scene_from_toml(path: str | Path):
 @click.option("--no-notch", is_flag=True, help="Plate without the semicircular notch.")
 @quantity("--stop-time", kind="time", low=1e-9, default=None, help="Stop at this time (short shot)")
 @quantity("--cell-size", kind="length", default=5e-3, show_default=True, help="Mesh cell size")
-@click.option("--friction", type=click.Choice(["evolving", "linearised", "none"]), default="evolving",
+@click.option("--friction", type=click.Choice(["evolving", "frozen", "none"]), default="evolving",
               show_default=True, help="Friction model of the fibrous network.")
 @click.option("--material", default="", help="Material card TOML or shipped name (default LF-SMC-30).")
 @click.option("--out", "out_dir", type=OutputDir(), required=True, help="Output folder.")
