@@ -146,7 +146,7 @@ def test_extreme_gap_averaged(tmp_path, name):
 
 
 @pytest.mark.parametrize("material, speed, ratio, words", [
-    ("C = 1.5", 1e-3, 0.3, ["[material] C", "1.5", "[0, 1]"]),
+    ("C = nan", 1e-3, 0.3, ["[material] C", "finite"]),
     ("fiber_fraction = 0.7", 1e-3, 0.3, ["fiber_fraction", "0.7"]),
     ("mu = -5.0", 1e-3, 0.3, ["[material] mu", "-5"]),
     ("HK = -1.0", 1e-3, 0.3, ["[material] HK", "-1"]),

@@ -60,7 +60,13 @@ def test_issue_command_within_2_percent_of_stefan(tmp_path):
     assert (tmp_path / "case" / "case.foam").is_file()
 
 
-def test_error_falls_with_mesh_refinement(tmp_path):
+def test_mesh_convergence_is_second_order_towards_stefan_within_lubrication_error(tmp_path):
+    # Second order in space (8, 16, 32 cells across the gap, the same time steps), and the
+    # mesh-converged (Richardson) force differs from Stefan's law only by the lubrication
+    # approximation's own error, O((h/R)²): measured 1.29 % at R/h = 10 and 0.17 % at R/h = 25,
+    # i.e. ≈ 1.3 (h/R)². (Before every step was converged to its tolerance, an under-converged
+    # 32-cell run sat closer to Stefan's law by cancellation; the error against the lubrication
+    # law does not vanish under refinement and is not expected to.)
     forces = {}
     for n in (8, 16, 32):
         s = SqueezeSetup(**STEFAN, cells_gap=n, steps=8)
@@ -68,11 +74,13 @@ def test_error_falls_with_mesh_refinement(tmp_path):
         forces[n] = r.force
         gap = r.gap
     sel = STEFAN["R0"] / gap >= 10
-    err = {n: np.abs(f[sel] / _stefan(gap[sel]) - 1.0) for n, f in forces.items()}
-    assert np.all(err[16] < err[8]) and np.all(err[32] < err[16]), err
     order = np.log2(np.abs(forces[8] - forces[16]) / np.abs(forces[16] - forces[32]))
     assert np.all(order[sel] >= 1.8), order
-    assert np.max(err[32]) < 0.006
+    converged = forces[32] + (forces[32] - forces[16]) / 3.0
+    dev = np.abs(converged[sel] / _stefan(gap[sel]) - 1.0)
+    bound = 1.5 * (gap[sel] / STEFAN["R0"]) ** 2
+    assert np.all(dev <= bound), (dev, bound)
+    assert dev[-1] < 0.3 * dev[0]          # the deviation falls as the charge gets thinner
 
 
 def test_two_mpi_ranks_match_serial(tmp_path):
