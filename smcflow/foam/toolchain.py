@@ -90,14 +90,19 @@ def expected_solvers(solvers_dir: Path | None = None) -> tuple[str, ...]:
     tuple of str
         Sorted executable names (the basename of each ``EXE = $(FOAM_USER_APPBIN)/name``).
     """
+    return _make_targets(_EXE_RE, solvers_dir)
+
+
+def _make_targets(pattern: re.Pattern, solvers_dir: Path | None, suffix: str = "") -> tuple[str, ...]:
+    """Basenames of the targets ``pattern`` finds in every ``Make/files`` under ``solvers_dir``."""
     root = Path(solvers_dir) if solvers_dir is not None else solvers_source_dir()
     names = set()
     if root.is_dir():
         for files in root.rglob("Make/files"):
             if "lnInclude" in files.parts:
                 continue
-            for m in _EXE_RE.finditer(files.read_text(errors="replace")):
-                names.add(m.group(1).rstrip("/").split("/")[-1])
+            for m in pattern.finditer(files.read_text(errors="replace")):
+                names.add(m.group(1).rstrip("/").split("/")[-1] + suffix)
     return tuple(sorted(names))
 
 
@@ -120,15 +125,7 @@ def expected_libraries(solvers_dir: Path | None = None) -> tuple[str, ...]:
     tuple of str
         Sorted file names, e.g. ``("libsmcFrictionModels.so",)``.
     """
-    root = Path(solvers_dir) if solvers_dir is not None else solvers_source_dir()
-    names = set()
-    if root.is_dir():
-        for files in root.rglob("Make/files"):
-            if "lnInclude" in files.parts:
-                continue
-            for m in _LIB_RE.finditer(files.read_text(errors="replace")):
-                names.add(m.group(1).rstrip("/").split("/")[-1] + ".so")
-    return tuple(sorted(names))
+    return _make_targets(_LIB_RE, solvers_dir, ".so")
 
 
 @dataclass(frozen=True, eq=False)
