@@ -35,19 +35,7 @@ if (!(mu > 0))
 
 // Friction of the fibre network: the run-time selected model of libsmcFrictionModels,
 // constant/frictionProperties (the same dictionary as smcSqueezeFoam's)
-IOdictionary frictionProperties
-(
-    IOobject
-    (
-        "frictionProperties",
-        runTime.constant(),
-        mesh,
-        IOobject::MUST_READ,
-        IOobject::NO_WRITE
-    )
-);
-autoPtr<frictionModel> frictionLawPtr(frictionModel::New(frictionProperties));
-const frictionModel& frictionLaw = frictionLawPtr();
+#include "createFrictionModel.H"
 frictionLaw.describe(Info);
 Info<< endl;
 

@@ -9,19 +9,7 @@
 // The fibres (squeezeProperties, sub-dictionary "fibres"): bundle fraction
 // phi0 at contact, segregation transport (fibreEqn.H) and its packing limit.
 // Segregation moves the fibres; it never changes the law they obey.
-IOdictionary frictionProperties
-(
-    IOobject
-    (
-        "frictionProperties",
-        runTime.constant(),
-        mesh,
-        IOobject::MUST_READ,
-        IOobject::NO_WRITE
-    )
-);
-autoPtr<frictionModel> frictionLawPtr(frictionModel::New(frictionProperties));
-const frictionModel& frictionLaw = frictionLawPtr();
+#include "createFrictionModel.H"
 
 const dictionary& fibreDict = squeezeProperties.subOrEmptyDict("fibres");
 
