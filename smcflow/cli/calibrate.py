@@ -31,8 +31,9 @@ from smcflow.errors import InputError
               help="Compliance record (platens closed on no sample).")
 @quantity("--open-position", kind="gap", help="Gap at the start of the record (for stroke/extension channels)")
 @click.option("--columns", help="Column mapping for plain CSV: time=COL[:UNIT],displacement=COL[:UNIT],force=COL[:UNIT].")
-@click.option("--displacement", type=click.Choice(["auto", "gap", "stroke", "extension"]), default="auto",
-              show_default=True, help="What the displacement column measures.")
+@click.option("--displacement", type=click.Choice(["auto", "gap", "position", "stroke", "extension"]),
+              default="auto", show_default=True,
+              help="What the displacement column measures (docs/records.md, displacement kinds).")
 @quantity("--fiber-length", kind="fibre", help="Fibre length l_f")
 @quantity("--bundle-width", kind="fibre", help="Bundle width w_b")
 @quantity("--bundle-thickness", kind="fibre", help="Bundle thickness e_b")
