@@ -116,3 +116,31 @@ def test_shipped_templates_are_valid():
     for p in sorted(root.glob("*.toml")):
         s = load_scene(p)
         assert s.charge_volume > 0
+
+
+def test_scene_reference_is_generated_from_the_format():
+    """docs/scenes.md is the rendering of smcflow.scenes.scene_format, which the loader accepts."""
+    from smcflow.scenes._reference import scene_reference
+
+    doc = Path(__file__).resolve().parents[1] / "docs" / "scenes.md"
+    assert doc.read_text(encoding="utf-8") == scene_reference(), \
+        "docs/scenes.md is stale: python -m smcflow.scenes._reference > docs/scenes.md"
+
+
+def test_every_documented_key_is_read_and_ranged(tmp_path):
+    """Each documented quantity key of [material] is range-checked by the loader with the documented
+    kind: 1000× its plausible upper bound is refused, naming the key."""
+    from smcflow.quantities import KINDS
+    from smcflow.scenes.scene_format import TABLES, VALUE_TYPES
+
+    for table, keys in TABLES.items():
+        for name, key in keys.items():
+            assert key.kind in KINDS or key.kind in VALUE_TYPES, (table, name, key.kind)
+    for name in ("mu", "density", "alpha", "fiber_fraction"):
+        key = TABLES["material"][name]
+        high = key.high if key.high is not None else KINDS[key.kind].high
+        (tmp_path / "card.toml").write_text("")
+        f = tmp_path / f"{name}.toml"
+        f.write_text(textwrap.dedent(BASE) + f"{name} = {high * 1000:g}\n")
+        with pytest.raises(InputError, match=rf"\[material\] {name}"):
+            load_scene(f)

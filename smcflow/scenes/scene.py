@@ -14,32 +14,9 @@ wrong type, a length that is plausible only in millimetres, a charge outside the
 missing record file raise :class:`~smcflow.errors.InputError` naming the file, the key, its line
 and what was expected.
 
-Keys (``smcflow scene new squeeze|plate|demo|ensemble`` prints commented examples):
-
-``[scene]``         ``name``, ``description``
-``[mould]``         ``shape`` = disc | rectangle | polygon; disc: ``radius``, ``center``;
-                    rectangle: ``width``, ``height``, ``origin`` (lower left) or ``center``;
-                    polygon: ``vertices``; ``notches = [{center, radius, outward}]`` semicircles
-                    centred on an edge (``outward = true`` adds a tab, false cuts an insert)
-``[[charge]]``      the same outline keys, ``plies``, ``ply_thickness`` (or ``thickness``),
-                    ``mass`` (kg, checked against outline × thickness × density), ``name``
-``[press]``         ``speed`` or ``speed_profile = [[gap, speed], ...]``, ``final_gap``,
-                    ``force_limit`` (N: the run stops where the force exceeds it)
-``[material]``      ``card`` (a material card) or ``records`` (CSV files to calibrate) with
-                    ``fiber_length``, ``bundle_width``, ``bundle_thickness``, ``fiber_fraction``,
-                    ``density`` and the calibration settings ``samples``, ``mass``, ``films``,
-                    ``compliance``, ``open_position``; card values set by the scene: ``mu``,
-                    ``HK``, ``C``, ``alpha``, ``fiber_fraction``, bundle sizes, ``density``;
-                    mechanism switches ``friction``, ``evolution``, ``segregation``
-``[fidelity]``      ``level`` = auto | analytic | hele-shaw | resolved
-``[numerics]``      ``cell_size`` (m: in-plane cells; radial cells of the resolved wedge),
-                    ``cells_gap``, ``front`` = spreading | vof, ``steps`` (fixed time steps of a
-                    spreading mesh), ``courant`` (VoF) and ``parallel`` (MPI ranks) for the
-                    resolved solver; ``write_interval`` (s, field writes)
-``[outputs]``       ``dir``, ``vtk``, ``plots``
-``[mesostructure]`` ``bundles``, ``size`` (m), ``seed``, ``realizations``
-``[ensemble]``      ``realizations``, ``seed``, ``vary`` ⊆ {mesostructure, material, speed},
-                    ``speeds`` (m/s), ``scheduler`` (Dask address), ``workers``
+Every table and key, with its kind, unit and default, is in :mod:`smcflow.scenes.scene_format`,
+rendered as ``docs/scenes.md`` (``python -m smcflow.scenes._reference > docs/scenes.md``);
+``smcflow scene new squeeze|plate|demo|ensemble`` prints commented examples.
 """
 from __future__ import annotations
 
@@ -56,6 +33,7 @@ from smcflow.quantities import QuantityError, check, parse_quantity
 from smcflow.scenes import outline as _ol
 from smcflow.scenes.outline import Outline
 from smcflow.scenes.outline import contains as _contains
+from smcflow.scenes.scene_format import REQUIRED_TABLES, TABLES, VALUE_TYPES
 
 __all__ = [
     "Shape", "Mould", "Charge", "Press", "MaterialSource", "Numerics", "Outputs", "Mesostructure",
@@ -68,38 +46,18 @@ FIDELITIES = ("auto", "analytic", "hele-shaw", "resolved")
 # Plausible ranges and units are those of smcflow.quantities (one rule for flags, cards, scenes
 # and sheets): a bare number is SI, a string may carry a unit suffix ("6.4mm", "0.5mm/s").
 
-_KEYS = {
-    "scene": {"name", "description"},
-    "mould": {"shape", "radius", "width", "height", "vertices", "notches", "origin", "center"},
-    "charge": {"shape", "radius", "width", "height", "vertices", "center", "origin", "plies",
-               "ply_thickness", "thickness", "mass", "name"},
-    "press": {"speed", "speed_profile", "final_gap", "force_limit"},
-    "material": {"card", "records", "samples", "mass", "density", "films", "compliance",
-                 "open_position", "fiber_length", "bundle_width", "bundle_thickness",
-                 "fiber_fraction", "alpha", "friction", "evolution", "segregation",
-                 "mu", "HK", "C", "name"},
-    "fidelity": {"level"},
-    "numerics": {"cell_size", "cells_gap", "courant", "parallel", "write_interval", "front", "steps"},
-    "outputs": {"dir", "vtk", "plots"},
-    "mesostructure": {"bundles", "size", "seed", "realizations"},
-    "ensemble": {"realizations", "seed", "vary", "speeds", "scheduler", "workers"},
-}
+# the tables and keys of the format, defined once in smcflow.scenes.scene_format (docs/scenes.md)
+_KEYS = {table: set(keys) for table, keys in TABLES.items()}
 ENSEMBLE_VARIATIONS = ("mesostructure", "material", "speed")
 # material values a scene may set on top of a card (the card's own validation still applies)
 _CARD_OVERRIDES = ("mu", "HK", "C", "alpha", "fiber_fraction", "fiber_length", "bundle_width",
                    "bundle_thickness", "density", "name")
-_REQUIRED_TABLES = ("mould", "charge", "press", "material")
+_REQUIRED_TABLES = REQUIRED_TABLES
 # realizations beyond this are refused at load time (each is a full run: days of work at best)
 _MAX_REALIZATIONS = 10_000
-# the kind (smcflow.quantities) and range of each number of [material]
-_MATERIAL_KINDS = {
-    "mu": ("viscosity", {"low": 1e-3, "high": 1e9}), "HK": ("friction_viscosity", {}),
-    "C": ("number", {}), "alpha": ("fraction", {"low": 1e-3}),
-    "fiber_fraction": ("fraction", {"low": 1e-6, "high": 2 / math.pi}),
-    "fiber_length": ("fibre", {}), "bundle_width": ("fibre", {}), "bundle_thickness": ("fibre", {}),
-    "density": ("density", {}), "mass": ("sample_mass", {}), "films": ("gap", {"allow_zero": True}),
-    "open_position": ("gap", {}),
-}
+# the kind (smcflow.quantities) and range of each number of [material], from the scene format
+_MATERIAL_KINDS = {k: (key.kind, key.check_kw) for k, key in TABLES["material"].items()
+                   if key.kind not in VALUE_TYPES}
 
 
 class _Where:
