@@ -5,8 +5,8 @@ import json
 
 import click
 
-from smcflow.cli._options import (allow_large_option, check_plane_cells, json_option, out_option, quiet_option,
-                                  write_json)
+from smcflow.cli._options import (allow_large_option, check_plane_cells, json_option, out_option, quantity,
+                                  quiet_option, write_json)
 from smcflow.scenes.fidelity import choose_fidelity
 
 
@@ -25,6 +25,9 @@ def _check_size(scene, fidelity, allow_large: bool) -> None:
             "smcflow did not write there are never overwritten; one run at a time per folder.")
 @click.option("--fidelity", type=click.Choice(["auto", "analytic", "hele-shaw", "resolved"]), default=None,
               help="Override the scene's [fidelity] level.")
+@quantity("--tolerance", kind="fraction", low=1e-4, high=0.5, default=None,
+          help="Largest estimated relative error (force history, front, fill time): run the cheapest "
+               "refinement that meets it and write error_estimate (overrides [fidelity] tolerance; e.g. 0.01 or 1%)")
 @click.option("--resume", is_flag=True, help="Continue an interrupted run from its last write time.")
 @click.option("--post-only", is_flag=True, help="Re-make plots and summary of a finished run; no solver.")
 @click.option("--ensemble", "ensemble", is_flag=True,
@@ -34,14 +37,18 @@ def _check_size(scene, fidelity, allow_large: bool) -> None:
 @json_option("Write the run's summary (or the dry run's choice) as JSON to FILE (- for stdout).")
 @quiet_option("No progress output.")
 @allow_large_option()
-def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, scheduler, dry_run, json_out, quiet,
-            allow_large):
+def command(scene_file, out_dir, fidelity, tolerance, resume, post_only, ensemble, scheduler, dry_run, json_out,
+            quiet, allow_large):
     """Run SCENE_FILE: calibrate, describe the mesostructure, choose the model, solve, post-process."""
     from pathlib import Path
 
     from smcflow.scenes import load_scene, run_scene
 
     scene = load_scene(scene_file)
+    if tolerance is not None:
+        import dataclasses
+
+        scene = dataclasses.replace(scene, tolerance=tolerance)
     if dry_run:
         choice = choose_fidelity(scene, fidelity)
         doc = {"scene": scene.name, **choice.as_dict()}
@@ -77,6 +84,11 @@ def command(scene_file, out_dir, fidelity, resume, post_only, ensemble, schedule
     if json_out is not None:
         write_json(summary, json_out)
     if json_out != "-":
-        click.echo(json.dumps({k: summary[k] for k in ("scene", "fidelity_used", "fidelity_reason", "max_force_N",
-                                                       "final_gap_m", "seconds")}, indent=2, ensure_ascii=False))
+        shown = {k: summary[k] for k in ("scene", "fidelity_used", "fidelity_reason", "max_force_N", "final_gap_m",
+                                         "seconds")}
+        est = summary.get("error_estimate") or {}
+        if est.get("tolerance") is not None:
+            shown["error_estimate"] = {k: est.get(k) for k in ("method", "force", "front", "fill_time", "refinement",
+                                                               "met")}
+        click.echo(json.dumps(shown, indent=2, ensure_ascii=False))
     click.echo(f"results: {out}/summary.json", err=True)

@@ -203,6 +203,7 @@ class MouldScene:
     stop_time: float | None = None
     n_writes: int = 10
     flow_axis: str = "x"
+    time_step_scale: float = 1.0
 
     def __post_init__(self):
         object.__setattr__(self, "charges", tuple(self.charges))
@@ -220,6 +221,8 @@ class MouldScene:
             raise InputError(f"scene: stop_time must be a positive time in s, got {self.stop_time!r}")
         if int(self.n_writes) < 1:
             raise InputError(f"scene: n_writes must be ≥ 1, got {self.n_writes!r}")
+        if not (math.isfinite(self.time_step_scale) and 0 < self.time_step_scale <= 16):
+            raise InputError(f"scene: time_step_scale must be in (0, 16], got {self.time_step_scale!r}")
 
     @property
     def end_time(self) -> float:
@@ -402,6 +405,7 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
         f"gap             table\n(\n{rows}\n);\n\nfullTolerance   1e-6;\n")
 
     end = scene.end_time
+    k = scene.time_step_scale          # accuracy on demand scales every time-step limit together
     (case / "system" / "controlDict").write_text(
         _foam_header("dictionary", "controlDict", "system")
         + f"application     {SOLVER};\nstartFrom       startTime;\nstartTime       0;\n"
@@ -409,7 +413,7 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
         f"writeControl    adjustableRunTime;\nwriteInterval   {end / int(scene.n_writes):.12g};\n"
         "purgeWrite      0;\nwriteFormat     ascii;\nwritePrecision  10;\nwriteCompression off;\n"
         "timeFormat      general;\ntimePrecision   10;\nrunTimeModifiable false;\n"
-        f"maxDeltaT       {end / 50:.12g};\nmaxGapStep      0.005;\nmaxFillCo       0.25;\n")
+        f"maxDeltaT       {end / 50 * k:.12g};\nmaxGapStep      {0.005 * k:.12g};\nmaxFillCo       {0.25 * k:.12g};\n")
     (case / "system" / "fvSchemes").write_text(
         _foam_header("dictionary", "fvSchemes", "system")
         + "ddtSchemes { default Euler; }\ngradSchemes { default Gauss linear; }\n"
@@ -557,6 +561,20 @@ def _front_position(mesh: PlaneMesh, alpha: np.ndarray, axis: str) -> tuple[floa
     return (float(pos.mean()) if len(pos) else 0.0), pos
 
 
+def _fill_time(hist: dict, area: float, full: float = 1 - 1e-3) -> float | None:
+    """The time the charge first covers the cavity (contact area ≥ ``full`` × mould area),
+    interpolated between steps; None when the mould does not fill."""
+    a = np.asarray(hist["contact_area"], float) / area
+    t = np.asarray(hist["time"], float)
+    k = np.flatnonzero(a >= full)
+    if not k.size:
+        return None
+    i = int(k[0])
+    if i == 0 or a[i] == a[i - 1]:
+        return float(t[i])
+    return float(t[i - 1] + (full - a[i - 1]) * (t[i] - t[i - 1]) / (a[i] - a[i - 1]))
+
+
 def _weld_faces(mesh: PlaneMesh, alpha: np.ndarray, tag: np.ndarray) -> int:
     """Number of cell faces between two filled cells carrying material of different charges."""
     a = mesh.to_grid(alpha, fill=0.0)
@@ -618,6 +636,7 @@ def post_process(scene: MouldScene, case_dir: str | Path, mesh: PlaneMesh, volum
         "final_force_N": float(hist["force"][-1]),
         "final_time_s": float(status.get("endTime", hist["time"][-1])),
         "filled": bool(status.get("filled", 0.0)),
+        "fill_time_s": _fill_time(hist, mesh.area),
         "short_shot": bool(scene.stop_time is not None and scene.stop_time < scene.press.end_time),
         "fill_fraction_of_cavity": float(np.minimum(alpha, 1).sum() / n),
         "weld_faces": weld,

@@ -30,12 +30,13 @@ def press_table(scene, samples: int = 400):
     return Press(t, g)
 
 
-def mould_scene(scene, card, cell_size: float | None = None):
-    """The :class:`MouldScene` of a scene, with its cell size (m)."""
+def mould_scene(scene, card, cell_size: float | None = None, refine: int = 0):
+    """The :class:`MouldScene` of a scene, with its cell size (m); ``refine`` divides the cell and
+    every time-step limit by 2^refine (:mod:`smcflow.scenes.accuracy`)."""
     from smcflow.foam import hele_shaw as hs
 
     xmin, ymin, xmax, ymax = scene.mould.bounds
-    dx = cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0
+    dx = (cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) * 2.0 ** -refine
     charges = tuple(hs.Charge(c.outline, c.plies, c.ply_thickness) for c in scene.charges)
     press = press_table(scene)
     T = press.end_time
@@ -43,11 +44,11 @@ def mould_scene(scene, card, cell_size: float | None = None):
     evolution = getattr(getattr(scene, "material", None), "evolution", True)
     friction = "none" if card.HK == 0 else ("evolving" if evolution else "frozen")
     return hs.MouldScene(mould=scene.mould.outline, charges=charges, press=press, material=card, cell_size=dx,
-                         friction=friction, n_writes=n_writes)
+                         friction=friction, n_writes=n_writes, time_step_scale=2.0 ** -refine)
 
 
 def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True, log=print,
-          cell_size: float | None = None) -> LevelResult:
+          cell_size: float | None = None, refine: int = 0) -> LevelResult:
     """Run (or continue) the gap-averaged solver on a scene."""
     from smcflow.foam import hele_shaw as hs
     from smcflow.foam.runner import run_solver
@@ -58,7 +59,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     if scene.numerics.courant != 0.5:
         log("hele-shaw: the gap-averaged solver limits its time step by the fill Courant number 0.25 "
             "of its case; [numerics] courant is ignored for it")
-    ms = mould_scene(scene, card, cell_size)
+    ms = mould_scene(scene, card, cell_size, refine)
     hdir = out / "hele-shaw"
     case = hdir / "case"
     tc = find_toolchain()

@@ -22,8 +22,10 @@ from smcflow.scenes.front import front_position
 FILL_NAMES = ("alpha.charge", "alpha")
 
 
-def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | None = None):
-    """The :class:`SqueezeSetup` of a radial-squeeze scene (constant speed)."""
+def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | None = None, refine: int = 0):
+    """The :class:`SqueezeSetup` of a radial-squeeze scene (constant speed); ``refine`` multiplies
+    the cells across the gap and along the radius and the fixed steps by 2^refine and divides the
+    Courant number by it (:mod:`smcflow.scenes.accuracy`)."""
     from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup
 
     where = f"{scene.source}: " if scene.source else ""
@@ -50,21 +52,29 @@ def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | Non
         # the VoF mesh covers the platens; the spreading mesh covers the charge only
         cells_radial = max(4, int(round((Rm if vof else R0) / n.cell_size)))
     writes = max(1, int(round(T / n.write_interval))) if n.write_interval else 8
-    return SqueezeSetup(mu=card.mu, h0=h0, h_end=h_end, R0=R0, speed=scene.press.speed, density=card.density,
-                        platen_radius=Rm if vof else None, spread=not vof, friction=friction,
-                        cells_gap=cells_gap or n.cells_gap, cells_radial=cells_radial, courant=n.courant,
-                        writes=writes, **({} if vof else {"steps": n.steps}))
+    setup = SqueezeSetup(mu=card.mu, h0=h0, h_end=h_end, R0=R0, speed=scene.press.speed, density=card.density,
+                         platen_radius=Rm if vof else None, spread=not vof, friction=friction,
+                         cells_gap=cells_gap or n.cells_gap, cells_radial=cells_radial, courant=n.courant,
+                         writes=writes, **({} if vof else {"steps": n.steps}))
+    if refine == 0:
+        return setup
+    from dataclasses import replace
+
+    k = 2.0 ** refine
+    return replace(setup, cells_gap=max(2, int(round(setup.cells_gap * k))),
+                   cells_radial=max(4, int(round(setup.n_radial * k))), courant=setup.courant / k,
+                   steps=max(2, int(round(setup.steps * k))))
 
 
 def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True, log=print,
-          cells_gap: int | None = None, cells_radial: int | None = None) -> LevelResult:
+          cells_gap: int | None = None, cells_radial: int | None = None, refine: int = 0) -> LevelResult:
     """Run (or continue) the resolved squeeze of a scene; fields converted to VTK."""
     from smcflow.foam import squeeze as sq
     from smcflow.foam.results import foam_to_vtk, time_dirs
     from smcflow.foam.runner import run_solver
     from smcflow.foam.toolchain import find_toolchain
 
-    setup = setup_for(scene, card, cells_gap, cells_radial)
+    setup = setup_for(scene, card, cells_gap, cells_radial, refine)
     case = out / "case"
     tc = find_toolchain()
     log(f"resolved: {sq.SOLVER} on a {setup.wedge_deg:g}° wedge, {setup.n_radial} x {setup.cells_gap} cells, "

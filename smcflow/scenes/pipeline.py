@@ -35,6 +35,7 @@ from smcflow.scenes.descriptors import scene_descriptors
 from smcflow.scenes.fidelity import choose_fidelity
 from smcflow.scenes.material import resolve_material
 from smcflow.scenes.postprocess import write_plots
+from smcflow.scenes.accuracy import closed_form_estimate, solve_to_tolerance
 from smcflow.scenes.scene import Scene, load_scene
 
 __all__ = ["run_scene", "solve_level", "LEVELS", "scene_hash", "check_results_folder", "OWN_NAMES"]
@@ -58,7 +59,7 @@ class _Log:
 
 
 def solve_level(level: str, scene: Scene, card: MaterialCard, out: Path, *, resume: bool = False,
-                progress: bool = True, log=print) -> LevelResult:
+                progress: bool = True, log=print, refine: int = 0) -> LevelResult:
     """Run one fidelity level on a scene with a given card; results land in ``out``.
 
     Parameters
@@ -77,6 +78,9 @@ def solve_level(level: str, scene: Scene, card: MaterialCard, out: Path, *, resu
         Show a progress bar.
     log : callable
         Message sink.
+    refine : int
+        Refinement of the discretisation: lengths and steps divided by 2^refine
+        (:mod:`smcflow.scenes.accuracy`; the closed form has none).
 
     Returns
     -------
@@ -89,10 +93,10 @@ def solve_level(level: str, scene: Scene, card: MaterialCard, out: Path, *, resu
         return _analytic.solve(scene, card, out, progress=progress, log=log)
     if level == "hele-shaw":
         from smcflow.scenes import _hele_shaw
-        return _hele_shaw.solve(scene, card, out, resume=resume, progress=progress, log=log)
+        return _hele_shaw.solve(scene, card, out, resume=resume, progress=progress, log=log, refine=refine)
     if level == "resolved":
         from smcflow.scenes import _resolved
-        return _resolved.solve(scene, card, out, resume=resume, progress=progress, log=log)
+        return _resolved.solve(scene, card, out, resume=resume, progress=progress, log=log, refine=refine)
     raise InputError(f"fidelity level: expected one of {', '.join(LEVELS)}, got {level!r}")
 
 
@@ -143,6 +147,7 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
 
 #: What smcflow writes at the top of a results folder; anything else there is the user's.
 OWN_NAMES = ("summary.json", "force.csv", "level.json", "plots", "vtk", "case", "material.toml", "scene.toml",
+             "accuracy",
              "run.log", STATE_JSON, "calibration.json", "hele-shaw", "resolved")
 
 
@@ -251,7 +256,7 @@ def _run_locked(scene: Scene, out: Path, choice, *, resume: bool, post_only: boo
     # 4. solve
     t0 = time.perf_counter()
     try:
-        res = solve_level(choice.level, scene, card, out, resume=resume, progress=progress, log=log)
+        res, estimate = _solve(choice.level, scene, card, out, resume=resume, progress=progress, log=log)
     except KeyboardInterrupt:
         state.update(status="interrupted", interrupted=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
         _write_state(state_path, state)
@@ -260,10 +265,32 @@ def _run_locked(scene: Scene, out: Path, choice, *, resume: bool, post_only: boo
     seconds = time.perf_counter() - t0
     write_level(out, res)
     log("post-processing: summary and plots")
-    state.update(status="complete", seconds_solve=seconds)
+    state.update(status="complete", seconds_solve=seconds, error_estimate=estimate)
     _write_state(state_path, state)
     log(f"solved in {seconds:.2f} s: max force {float(np.max(res.force)):.6g} N")
     return _finish(out, scene, state, res, log, seconds, t_start)
+
+
+def _solve(level: str, scene: Scene, card: MaterialCard, out: Path, *, resume: bool, progress: bool,
+           log) -> tuple[LevelResult, dict]:
+    """Solve the chosen level, at the scene's settings or, with ``[fidelity] tolerance``, at the
+    cheapest refinement whose estimated error meets it; the error estimate as a dict."""
+    tol = scene.tolerance
+    if level == "analytic":
+        res = solve_level(level, scene, card, out, resume=resume, progress=progress, log=log)
+        return res, closed_form_estimate(tol).as_dict()
+    if tol is None:
+        res = solve_level(level, scene, card, out, resume=resume, progress=progress, log=log)
+        return res, {"method": "not estimated: set [fidelity] tolerance (or --tolerance) for an estimate",
+                     "tolerance": None}
+
+    def at(refine: int, folder: Path) -> LevelResult:
+        res = solve_level(level, scene, card, folder, resume=resume, progress=progress, log=log, refine=refine)
+        write_level(folder, res)        # each run's force history and scalars stay readable
+        return res
+
+    res, est = solve_to_tolerance(at, level, out / "accuracy", tol, log=log)
+    return res, est.as_dict()
 
 
 def _write_state(path: Path, state: dict) -> None:
@@ -316,6 +343,7 @@ def _finish(out: Path, scene: Scene, state: dict, res: LevelResult, log, seconds
         "material": {**state["material"], "card": str(out / "material.toml")},
         "descriptors": state["descriptors"],
         "results": res.scalars,
+        "error_estimate": state.get("error_estimate"),
         "files": {
             "force_csv": str(out / "force.csv"),
             "plots": [str(p) for p in files],

@@ -254,6 +254,7 @@ class Scene:
     mesostructure: Mesostructure | None = None
     ensemble: Ensemble | None = None
     description: str = ""
+    tolerance: float | None = None
 
     @property
     def h0(self) -> float:
@@ -364,7 +365,10 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
     press = Press(final_gap, speed, profile, force_limit)
 
     material = _material(w, data["material"], base)
-    level = data.get("fidelity", {}).get("level", "auto")
+    fid = data.get("fidelity", {})
+    level = fid.get("level", "auto")
+    tolerance = (_qty(w, "fidelity", "tolerance", fid, "fraction", **TABLES["fidelity"]["tolerance"].check_kw)
+                 if "tolerance" in fid else None)
     if level not in FIDELITIES:
         raise w.error("fidelity", "level", f"expected one of {', '.join(FIDELITIES)}, got {level!r}"
                       + _suggest(str(level), FIDELITIES))
@@ -398,7 +402,7 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
         raise w.error("ensemble", "vary", "varying the mesostructure needs a [mesostructure] table")
     return Scene(name, mould, tuple(charges), press, material, level, numerics, outputs,
                  Path(path) if path != "<scene>" else None, meso, ens,
-                 str(data.get("scene", {}).get("description", "")))
+                 str(data.get("scene", {}).get("description", "")), tolerance)
 
 
 def _suggest(word: str, choices) -> str:

@@ -111,6 +111,9 @@ TABLES: dict[str, dict[str, Key]] = {
     "fidelity": {
         "level": Key("choice", "auto | analytic | hele-shaw | resolved (smcflow mould always runs hele-shaw)",
                      "auto"),
+        "tolerance": Key("fraction", "largest estimated relative error accepted on the force history, the front "
+                         "and the fill time: the level runs at the cheapest refinement that meets it "
+                         "(docs/accuracy.md)", "none: the scene's own settings, not estimated", low=1e-4, high=0.5),
     },
     "numerics": {
         "cell_size": Key("length", "in-plane cell size (hele-shaw); radial cell size of the resolved wedge",

@@ -1,0 +1,196 @@
+"""Accuracy on demand: an a-posteriori estimate of a run's discretisation error, and the cheapest
+refinement of a scene whose estimate meets a tolerance (``[fidelity] tolerance``, ``--tolerance``).
+
+Quantities of interest and their errors (docs/accuracy.md):
+
+* the force history: max_t |F(t) − F_ref(t)| / max F_ref;
+* the front: |R − R_ref| / R_ref at the end of the run, where the level follows a front;
+* the fill time: |t_fill − t_fill,ref| / t_fill,ref, where the mould fills.
+
+A *refinement* ``r`` divides every discretisation length and time step of the level by 2^r (the
+hele-shaw level: the in-plane cell and the time-step limits; the resolved level: the cells across
+the gap and along the radius, the fixed steps and the Courant number); ``r = 0`` is the scene's own
+settings, ``r = -1`` a run twice coarser. Two runs ``r`` and ``r + 1`` differ by ``d``; with the
+order ``p`` of the level's discretisation, Richardson extrapolation gives the error of the finer
+run d / (2^p − 1) and that of the coarser d·2^p / (2^p − 1). The order is observed from three runs,
+p = log2(d01 / d12) for each quantity (clipped to [0.5, 4]); with two it is the level's nominal order (both solvers:
+first-order Euler steps and upwind transport, p = 1, which overestimates a higher-order error).
+
+The closed form (``analytic``) has no discretisation error: it is exact for the scenes it accepts.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from smcflow.errors import ConvergenceError, InputError
+from smcflow.scenes._level import LevelResult
+
+__all__ = ["ErrorEstimate", "relative_differences", "solve_to_tolerance", "NOMINAL_ORDER", "REFINEMENTS",
+           "closed_form_estimate"]
+
+#: order of each level's discretisation in space and time together (Euler steps, upwind transport)
+NOMINAL_ORDER = {"hele-shaw": 1.0, "resolved": 1.0}
+#: the refinements tried, coarsest first: r = -1 is a run twice coarser than the scene's settings
+REFINEMENTS = (-1, 0, 1, 2)
+_ORDER_CLIP = (0.5, 4.0)
+
+
+@dataclass(frozen=True)
+class ErrorEstimate:
+    """The estimated error of one run (relative, per quantity of interest) and how it was obtained."""
+
+    method: str
+    force: float
+    front: float | None = None
+    fill_time: float | None = None
+    order: float | None = None
+    refinement: int = 0
+    tolerance: float | None = None
+    runs: tuple = field(default_factory=tuple)
+    orders: dict = field(default_factory=dict)
+
+    @property
+    def worst(self) -> float:
+        """The largest of the estimated errors."""
+        return max(v for v in (self.force, self.front, self.fill_time) if v is not None)
+
+    def meets(self, tolerance: float) -> bool:
+        """Whether every estimated error is within ``tolerance``."""
+        return self.worst <= tolerance
+
+    def as_dict(self) -> dict:
+        """JSON-ready form (``summary.json``'s ``error_estimate``)."""
+        return {"method": self.method, "force": self.force, "front": self.front, "fill_time": self.fill_time,
+                "order": self.order, "refinement": self.refinement, "tolerance": self.tolerance,
+                "met": None if self.tolerance is None else self.meets(self.tolerance),
+                "orders": dict(self.orders), "runs": list(self.runs)}
+
+
+def closed_form_estimate(tolerance: float | None = None) -> ErrorEstimate:
+    """The closed form's estimate: no discretisation error."""
+    return ErrorEstimate("closed form (exact for the scene)", 0.0, 0.0, None, None, 0, tolerance)
+
+
+def _fill_time(res: LevelResult) -> float | None:
+    t = res.scalars.get("fill_time_s")
+    return float(t) if t is not None and math.isfinite(float(t)) and float(t) > 0 else None
+
+
+def relative_differences(a: LevelResult, b: LevelResult) -> dict:
+    """The differences of run ``a`` from run ``b`` in the quantities of interest (relative to ``b``).
+
+    The force histories are compared at ``b``'s output times within the time both runs cover
+    (``a`` interpolated linearly); the fronts at the last common time.
+    """
+    ta, tb = np.asarray(a.t, float), np.asarray(b.t, float)
+    t_end = min(ta[-1], tb[-1])
+    keep = tb <= t_end * (1 + 1e-12)
+    fb = np.asarray(b.force, float)[keep]
+    fa = np.interp(tb[keep], ta, np.asarray(a.force, float))
+    scale = float(np.max(np.abs(fb)))
+    if not scale > 0:
+        raise InputError("accuracy: the reference run has no force to compare with")
+    out = {"force": float(np.max(np.abs(fa - fb)) / scale), "front": None, "fill_time": None}
+    if a.front is not None and b.front is not None:
+        ra = float(np.interp(t_end, ta, np.asarray(a.front, float)))
+        rb = float(np.interp(t_end, tb, np.asarray(b.front, float)))
+        if rb > 0:
+            out["front"] = abs(ra - rb) / rb
+    fa_t, fb_t = _fill_time(a), _fill_time(b)
+    if fa_t is not None and fb_t is not None:
+        out["fill_time"] = abs(fa_t - fb_t) / fb_t
+    return out
+
+
+def _observed_order(d01: float | None, d12: float | None, nominal: float) -> float:
+    """p = log2(d01 / d12) of three runs, clipped to :data:`_ORDER_CLIP`; the nominal order when a
+    difference is missing or zero."""
+    if d01 and d12 and d01 > 0 and d12 > 0:
+        return float(np.clip(math.log2(d01 / d12), *_ORDER_CLIP))
+    return nominal
+
+
+def _estimate(diffs: dict, orders: dict, finer: bool) -> dict:
+    """Richardson: the error of the finer (``finer``) or the coarser run of a pair from their
+    difference, each quantity with its own order."""
+    out = {}
+    for k, v in diffs.items():
+        g = 2.0 ** orders[k]
+        out[k] = None if v is None else v * (1.0 / (g - 1.0) if finer else g / (g - 1.0))
+    return out
+
+
+def solve_to_tolerance(solve: Callable[[int, Path], LevelResult], level: str, out: Path, tolerance: float, *,
+                       log=print) -> tuple[LevelResult, ErrorEstimate]:
+    """Run a level at successive refinements until one run's estimated error meets ``tolerance``.
+
+    Parameters
+    ----------
+    solve : callable
+        ``solve(refinement, folder)`` runs the level at refinement ``r`` into ``folder`` (resumable:
+        a finished case is only read back).
+    level : str
+        ``hele-shaw`` or ``resolved`` (its nominal order is :data:`NOMINAL_ORDER`).
+    out : Path
+        The runs go to ``out/refine-1``, ``out/refine+0``, ...
+    tolerance : float
+        Largest relative error accepted on every quantity of interest.
+
+    Returns
+    -------
+    (LevelResult, ErrorEstimate)
+        The coarsest run whose estimate meets the tolerance, and that estimate.
+
+    Raises
+    ------
+    ConvergenceError
+        No refinement up to ``max(REFINEMENTS)`` meets the tolerance (every run is kept).
+    """
+    if not (0 < tolerance < 1):
+        raise InputError(f"[fidelity] tolerance: expected a relative error in (0, 1), got {tolerance!r}")
+    nominal = NOMINAL_ORDER[level]
+    runs: dict[int, LevelResult] = {}
+    diffs: dict[int, dict] = {}                   # diffs[r]: run r against run r + 1
+    for r in REFINEMENTS:
+        folder = Path(out) / f"refine{r:+d}"
+        try:
+            log(f"accuracy: {level} at refinement {r:+d} (lengths and steps × 2^{-r:+d}) in {folder}")
+            runs[r] = solve(r, folder)
+        except InputError as e:
+            if r < 0:                         # e.g. a charge that covers no cell of the coarser mesh
+                log(f"accuracy: no coarser companion run ({e}); starting at the scene's settings")
+                continue
+            raise
+        done = sorted(runs)
+        if len(done) < 2:
+            continue
+        a, b = done[-2], done[-1]
+        diffs[a] = relative_differences(runs[a], runs[b])
+        orders = {q: (_observed_order(diffs[done[-3]][q], diffs[a][q], nominal) if len(done) >= 3 else nominal)
+                  for q in diffs[a]}
+        for k in done:
+            if k in diffs:                    # a finer companion exists: coarser-run estimate
+                est = _estimate(diffs[k], orders, finer=False)
+            else:                             # the finest run: from its coarser companion
+                est = _estimate(diffs[done[-2]], orders, finer=True)
+            e = ErrorEstimate("richardson", est["force"], est["front"], est["fill_time"], orders["force"], k,
+                              tolerance,
+                              tuple({"refinement": q, **({"differences_to_next": diffs[q]} if q in diffs else {})}
+                                    for q in done), dict(orders))
+            log(f"accuracy: refinement {k:+d}: estimated error force {e.force:.3g}"
+                + (f", front {e.front:.3g}" if e.front is not None else "")
+                + (f", fill time {e.fill_time:.3g}" if e.fill_time is not None else "")
+                + f" (orders " + ", ".join(f"{q} {p:.2g}" for q, p in orders.items() if diffs[a][q] is not None)
+                + f"; tolerance {tolerance:g})")
+            if e.meets(tolerance):
+                return runs[k], e
+    worst = e.worst
+    raise ConvergenceError(f"accuracy: the {level} level does not reach the tolerance {tolerance:g} within "
+                           f"{max(REFINEMENTS)} refinements (estimated error {worst:.3g} at refinement "
+                           f"{max(runs):+d}); the runs are kept in {out}: raise [fidelity] tolerance, or set "
+                           "[numerics] finer yourself")
