@@ -82,16 +82,18 @@ def _fill_time(res: LevelResult) -> float | None:
 
 
 def relative_differences(a: LevelResult, b: LevelResult) -> dict:
-    """The differences of run ``a`` from run ``b`` in the quantities of interest (relative to ``b``).
+    """The differences of the coarser run ``a`` from the finer run ``b`` in the quantities of
+    interest (relative to ``b``).
 
-    The force histories are compared at ``b``'s output times within the time both runs cover
-    (``a`` interpolated linearly); the fronts at the last common time.
+    The force histories are compared at ``a``'s output times within the time both runs cover, the
+    finer (denser) history ``b`` interpolated linearly, so that the comparison adds no interpolation
+    error of the coarser history; the fronts at the last common time.
     """
     ta, tb = np.asarray(a.t, float), np.asarray(b.t, float)
     t_end = min(ta[-1], tb[-1])
-    keep = tb <= t_end * (1 + 1e-12)
-    fb = np.asarray(b.force, float)[keep]
-    fa = np.interp(tb[keep], ta, np.asarray(a.force, float))
+    keep = ta <= t_end * (1 + 1e-12)
+    fa = np.asarray(a.force, float)[keep]
+    fb = np.interp(ta[keep], tb, np.asarray(b.force, float))
     scale = float(np.max(np.abs(fb)))
     if not scale > 0:
         raise InputError("accuracy: the reference run has no force to compare with")
