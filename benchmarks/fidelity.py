@@ -3,12 +3,16 @@
 One run measures, side by side on this machine:
 
 1. **Reference squeeze** (LF-SMC-30 card, disc R0 = 50 mm, h0 = 6.4 mm → ``--h-end``, 0.5 mm/s,
-   platens 110 mm, segregation off, mesostructure frozen (C = 0) unless ``--evolution``): the closed form, the gap-averaged solver on 3 meshes and
-   the resolved solver (spreading wedge mesh) on 3 meshes; wall time, force error and front-position error against the
-   finest resolved run (the baseline of this benchmark).
+   platens 110 mm, segregation off, friction with evolution unless ``--frozen``): the closed form,
+   and each solver at refinements −1, 0, +1 of its default mesh (every cell and time step halved
+   from one to the next); wall time, the true force and front errors (the gap-averaged solver
+   against the closed form (4.13), its exact answer; the resolved solver against its finest run),
+   and beside them the a-posteriori estimates that ``smcflow run --tolerance`` makes
+   (:mod:`smcflow.scenes.accuracy`).
 2. **Plate mould** (thesis §2.2.3: 800 × 600 mm, 600 × 200 mm three-ply charge, → 3 mm): the
-   gap-averaged solver on 3 meshes against its finest mesh (there is no closed form, and the
-   resolved solver is axisymmetric only: both are reported as not applicable).
+   gap-averaged solver at refinements of 10 mm cells against its finest run, with the estimates
+   (there is no closed form, and the resolved solver is axisymmetric only: both are reported as
+   not applicable).
 3. **Compaction models**: ``smcflow compact`` with the shear and Timoshenko (Ψ ≈ 0.3) models on
    the same stack; wall time and the error of the mean contact force against Eq. (3.31).
 4. **Mesostructure size (N, L)** for φ*: random stacks at constant areal density; wall time and
@@ -21,6 +25,7 @@ Writes ``benchmarks/results/fidelity_table.md``, ``fidelity_results.json`` and
 
     .venv/bin/python benchmarks/fidelity.py            # full run (resolved meshes: minutes each)
     .venv/bin/python benchmarks/fidelity.py --quick    # 2 meshes per level, shorter stroke
+    .venv/bin/python benchmarks/fidelity.py --studies squeeze,plate   # the fidelity studies only
 """
 from __future__ import annotations
 
@@ -132,41 +137,69 @@ def _run(scene, out: Path, level: str, numerics: dict) -> dict:
             "max_force_N": summ["max_force_N"], "out": str(out)}
 
 
-def squeeze_study(tmp: Path, quick: bool, h_end: float, resolved_meshes, evolution: bool) -> list[dict]:
-    scene = _scene(SQUEEZE.format(h_end=h_end, evolution=str(evolution).lower()), tmp, "squeeze")
-    runs = [_run(scene, tmp / "sq_analytic", "analytic", {})]
-    hs = [10e-3, 5e-3, 2.5e-3] if not quick else [10e-3, 5e-3]
-    for dx in hs:
-        runs.append(_run(scene, tmp / f"sq_hs_{dx * 1e3:g}mm", "hele-shaw", {"cell_size": dx}))
-    for cg, dr in resolved_meshes:
-        runs.append(_run(scene, tmp / f"sq_res_{cg}", "resolved", {"cells_gap": cg, "cell_size": dr}))
-    ok_res = [r for r in runs if r["level"] == "resolved" and "error" not in r]
-    ref = ok_res[-1] if ok_res else next(r for r in runs if r["level"] == "analytic")
+def _estimates(runs: list[dict]) -> None:
+    """The a-posteriori estimate of each run of one level's refinement sequence (coarsest first,
+    each twice finer), as ``smcflow run --tolerance`` makes it (:mod:`smcflow.scenes.accuracy`):
+    Richardson from the next finer run (order observed from three runs, else the nominal order);
+    the finest from its coarser companion."""
+    from smcflow.scenes._level import read_level
+    from smcflow.scenes.accuracy import NOMINAL_ORDER, _estimate, _observed_order, relative_differences
+
+    ok = [r for r in runs if "out" in r]
+    if len(ok) < 2:
+        return
+    res = [read_level(Path(r["out"])) for r in ok]
+    diffs = [relative_differences(a, b) for a, b in zip(res, res[1:])]
+    nominal = NOMINAL_ORDER[ok[0]["level"]]
+    orders = {q: (_observed_order(diffs[-2][q], diffs[-1][q], nominal) if len(diffs) >= 2 else nominal)
+              for q in diffs[-1]}
+    for i, r in enumerate(ok):
+        est = _estimate(diffs[i], orders, finer=False) if i < len(diffs) else _estimate(diffs[-1], orders, finer=True)
+        r["force_estimate"], r["front_estimate"] = est["force"], est["front"]
+        r["order_force"] = orders["force"]
+
+
+def _mark_errors(runs: list[dict], ref: dict, label: str) -> None:
     ref_curve = _curve(Path(ref["out"]))
-    ref["is_reference"] = True
     for r in runs:
-        r["reference"] = f"{ref['level']} {ref['mesh']}"
-        if "error" not in r:
+        r["reference"] = label
+        if "out" in r:
             r["force_error"], r["front_error"] = _errors(_curve(Path(r["out"])), ref_curve)
-    return runs
+    if ref in runs:
+        ref["is_reference"] = True
 
 
-def plate_study(tmp: Path, quick: bool) -> list[dict]:
+def squeeze_study(tmp: Path, quick: bool, h_end: float, refinements, evolution: bool) -> list[dict]:
+    """The radial squeeze: the closed form, then each solver at refinements of its default mesh
+    (hele-shaw 5 mm cells; resolved 10 cells across the gap, 2 mm radial cells). True error: the
+    gap-averaged solver against the closed form (4.13), its exact answer; the resolved solver
+    against its finest run (it differs from the lubrication closed form by O((h/R)²))."""
+    scene = _scene(SQUEEZE.format(h_end=h_end, evolution=str(evolution).lower()), tmp, "squeeze")
+    analytic = _run(scene, tmp / "sq_analytic", "analytic", {})
+    hs = [_run(scene, tmp / f"sq_hs_r{r:+d}", "hele-shaw", {"cell_size": 5e-3, "refine": r}) for r in refinements]
+    res = [_run(scene, tmp / f"sq_res_r{r:+d}", "resolved", {"cells_gap": 10, "cell_size": 2e-3, "refine": r})
+           for r in refinements]
+    _estimates(hs)
+    _estimates(res)
+    _mark_errors([analytic] + hs, analytic, "closed form (4.13)")
+    analytic.pop("is_reference", None)
+    ok_res = [r for r in res if "out" in r]
+    if ok_res:
+        _mark_errors(res, ok_res[-1], f"finest resolved run (refine {ok_res[-1]['mesh']['refine']:+d})")
+    return [analytic] + hs + res
+
+
+def plate_study(tmp: Path, quick: bool, refinements) -> list[dict]:
+    """The plate mould at refinements of 10 mm cells; true error against its finest run."""
     scene = _scene(PLATE, tmp, "plate")
-    runs = []
-    for dx in ([20e-3, 10e-3, 5e-3] if not quick else [20e-3, 10e-3]):
-        runs.append(_run(scene, tmp / f"pl_hs_{dx * 1e3:g}mm", "hele-shaw", {"cell_size": dx}))
+    runs = [_run(scene, tmp / f"pl_hs_r{r:+d}", "hele-shaw", {"cell_size": 10e-3, "refine": r}) for r in refinements]
+    _estimates(runs)
+    ok = [r for r in runs if "out" in r]
+    if ok:
+        _mark_errors(runs, ok[-1], f"finest hele-shaw run (refine {ok[-1]['mesh']['refine']:+d})")
     for lvl in ("analytic", "resolved"):
         runs.append({"level": lvl, "mesh": {}, "error": "not applicable: " + (
             "no closed form for a plate mould" if lvl == "analytic" else "the resolved solver is axisymmetric only")})
-    ok = [r for r in runs if "out" in r]
-    if ok:
-        ref_curve = _curve(Path(ok[-1]["out"]))
-        ok[-1]["is_reference"] = True
-        for r in runs:
-            r["reference"] = f"hele-shaw {ok[-1]['mesh']}"
-            if "out" in r:
-                r["force_error"], r["front_error"] = _errors(_curve(Path(r["out"])), ref_curve)
     return runs
 
 
@@ -227,35 +260,46 @@ def report(res: dict, cmd: str) -> str:
     for key, title in (("squeeze", "Reference radial squeeze (LF-SMC-30, R0 = 50 mm, h0 = 6.4 mm, 0.5 mm/s, "
                         + evo + ")"),
                        ("plate", "Plate mould (800 × 600 mm, 600 × 200 mm charge, → 3 mm)")):
-        runs = res[key]
-        lines += [f"## {title}", "", f"Reference: {runs[0].get('reference', '—')}.", "",
-                  "| level | mesh | wall time (s) | solve (s) | max force (kN) | force error | front error |",
-                  "|---|---|---:|---:|---:|---:|---:|"]
+        runs = res.get(key)
+        if runs is None:
+            continue
+        refs = sorted({r["reference"] for r in runs if "reference" in r})
+        lines += [f"## {title}", "", "True error against: " + "; ".join(refs) + ". Estimate: Richardson from "
+                  "the next refinement (docs/accuracy.md), as `smcflow run --tolerance` makes it.", "",
+                  "| level | mesh | wall time (s) | solve (s) | max force (kN) | force error | force estimate "
+                  "| front error | front estimate |",
+                  "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
         for r in runs:
             mesh = ", ".join(f"{k} = {v:g}" for k, v in r["mesh"].items()) or "—"
             if "error" in r:
-                lines.append(f"| {r['level']} | {mesh} | {_fmt(r.get('wall_s'))} | | | {r['error']} | |")
+                lines.append(f"| {r['level']} | {mesh} | {_fmt(r.get('wall_s'))} | | | {r['error']} | | | |")
             else:
+                ref = " (reference)" if r.get("is_reference") else ""
                 lines.append(f"| {r['level']} | {mesh} | {r['wall_s']:.2f} | {r['solve_s']:.2f} | "
-                             f"{r['max_force_N'] / 1e3:.4g} | {_fmt(r.get('force_error'), '{:.2%}')} | "
-                             f"{_fmt(r.get('front_error'), '{:.2%}')} |")
+                             f"{r['max_force_N'] / 1e3:.4g} | {_fmt(r.get('force_error'), '{:.2%}')}{ref} | "
+                             f"{_fmt(r.get('force_estimate'), '{:.2%}')} | {_fmt(r.get('front_error'), '{:.2%}')} | "
+                             f"{_fmt(r.get('front_estimate'), '{:.2%}')} |")
         lines.append("")
-    lines += ["## Compaction models (same stack, `smcflow compact`)", "",
-              "| model | Ψ | wall (s) | solver (s) | events | φ final | mean force (N) | Eq. (3.31) (N) | error |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for r in res["compaction"]:
-        if "error" in r:
-            lines.append(f"| {r['model']} | | {r['wall_s']:.1f} | | | | | | {r['error']} |")
-        else:
-            lines.append(f"| {r['model']} | {_fmt(r['psi'])} | {r['wall_s']:.1f} | {r['seconds']:.2f} | {r['events']} | "
-                         f"{r['phi_final']:.3f} | {r['mean_force_N']:.4g} | {r['theory_N']:.4g} | {r['force_error']:.1%} |")
-    lines += ["", "## Mesostructure size for φ* (25 × 1 × 0.1 mm bundles, constant areal density, 3 seeds)", "",
-              "| N | L (mm) | median time (s) | φ* (stack height) | error | φ* (core layers) | error | 1/(αr) |",
-              "|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for r in res["stacks"]:
-        lines.append(f"| {r['n']} | {r['size_m'] * 1e3:.0f} | {r['median_s']:.3f} | {r['phi_star']:.4f} | "
-                     f"{r['error']:.1%} | {_fmt(r['phi_star_core'], '{:.4f}')} | {_fmt(r['error_core'], '{:.1%}')} | "
-                     f"{r['phi_star_theory']:.4f} |")
+    if "compaction" in res:
+        lines += ["## Compaction models (same stack, `smcflow compact`)", "",
+                  "| model | Ψ | wall (s) | solver (s) | events | φ final | mean force (N) | Eq. (3.31) (N) | error |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in res["compaction"]:
+            if "error" in r:
+                lines.append(f"| {r['model']} | | {r['wall_s']:.1f} | | | | | | {r['error']} |")
+            else:
+                lines.append(f"| {r['model']} | {_fmt(r['psi'])} | {r['wall_s']:.1f} | {r['seconds']:.2f} | "
+                             f"{r['events']} | {r['phi_final']:.3f} | {r['mean_force_N']:.4g} | {r['theory_N']:.4g} | "
+                             f"{r['force_error']:.1%} |")
+        lines.append("")
+    if "stacks" in res:
+        lines += ["## Mesostructure size for φ* (25 × 1 × 0.1 mm bundles, constant areal density, 3 seeds)", "",
+                  "| N | L (mm) | median time (s) | φ* (stack height) | error | φ* (core layers) | error | 1/(αr) |",
+                  "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in res["stacks"]:
+            lines.append(f"| {r['n']} | {r['size_m'] * 1e3:.0f} | {r['median_s']:.3f} | {r['phi_star']:.4f} | "
+                         f"{r['error']:.1%} | {_fmt(r['phi_star_core'], '{:.4f}')} | "
+                         f"{_fmt(r['error_core'], '{:.1%}')} | {r['phi_star_theory']:.4f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -267,17 +311,25 @@ def pareto(res: dict, path: Path) -> None:
 
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, key in zip(axs, ("squeeze", "plate")):
+        if key not in res:
+            ax.set_visible(False)
+            continue
         for lvl, mk in (("analytic", "*"), ("hele-shaw", "o"), ("resolved", "s")):
             pts = [(r["wall_s"], r["force_error"]) for r in res[key]
                    if r["level"] == lvl and "force_error" in r and not r.get("is_reference")
                    and r["force_error"] > 0]
             if pts:
                 x, y = zip(*pts)
-                ax.loglog(x, y, mk + "-", label=lvl, ms=8)
+                line, = ax.loglog(x, y, mk + "-", label=f"{lvl}: true", ms=8)
+                est = [(r["wall_s"], r["force_estimate"]) for r in res[key] if r["level"] == lvl
+                       and r.get("force_estimate") and not r.get("is_reference")]
+                if est:
+                    xe, ye = zip(*est)
+                    ax.loglog(xe, ye, mk + "--", mfc="none", color=line.get_color(), label=f"{lvl}: estimated", ms=8)
         ax.set_xlabel("wall time (s)")
-        ax.set_ylabel("force error vs reference")
-        ref = next((r for r in res[key] if "reference" in r), {}).get("reference", "")
-        ax.set_title(f"{key} (reference: {ref})", fontsize=9)
+        ax.set_ylabel("force error, max |ΔF| / max F")
+        ax.set_title({"squeeze": "radial squeeze, LF-SMC-30, evolving", "plate": "plate mould, 800 × 600 mm"}[key],
+                     fontsize=9)
         ax.grid(alpha=0.3, which="both")
         ax.legend()
     fig.tight_layout()
@@ -289,8 +341,10 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer meshes, shorter stroke")
     ap.add_argument("--h-end", type=float, default=None, help="final gap of the reference squeeze, m")
-    ap.add_argument("--evolution", action="store_true",
-                    help="evolve the mesostructure in the reference squeeze (default: frozen, C = 0)")
+    ap.add_argument("--frozen", action="store_true",
+                    help="freeze the mesostructure in the reference squeeze (default: friction with evolution)")
+    ap.add_argument("--studies", default="squeeze,plate,compaction,stacks",
+                    help="comma-separated studies to run (squeeze, plate, compaction, stacks)")
     ap.add_argument("--work", type=Path, default=Path("/tmp/smcflow-fidelity"), help="scratch folder")
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder")
     ap.add_argument("--replot", type=Path, default=None, help="only redraw table and plot from a results JSON")
@@ -298,7 +352,7 @@ def main(argv=None) -> None:
     if a.replot:
         res = json.loads(a.replot.read_text())
         for key in ("squeeze", "plate"):       # mark the references of a JSON written before they were
-            ok = [r for r in res[key] if "force_error" in r]
+            ok = [r for r in res.get(key, []) if "force_error" in r]
             for r in ok:
                 r["is_reference"] = r["force_error"] == 0.0 and r is ok[-1] or r.get("is_reference", False)
         stem = a.replot.name.replace("fidelity_results", "").replace(".json", "")
@@ -306,27 +360,33 @@ def main(argv=None) -> None:
         pareto(res, a.replot.parent / f"fidelity_pareto{stem}.png")
         return
     cmd = "python benchmarks/fidelity.py" + (" --quick" if a.quick else "") + \
-        (f" --h-end {a.h_end}" if a.h_end else "") + (" --evolution" if a.evolution else "")
+        (f" --h-end {a.h_end}" if a.h_end else "") + (" --frozen" if a.frozen else "")
     a.work.mkdir(parents=True, exist_ok=True)
     a.out.mkdir(parents=True, exist_ok=True)
     h_end = a.h_end or (3.2e-3 if a.quick else 2.4e-3)
-    resolved = [(6, 3e-3), (10, 2e-3)] if a.quick else [(6, 3e-3), (10, 2e-3), (20, 1e-3)]
+    refinements = (-1, 0) if a.quick else (-1, 0, 1)
     import os
     import platform
 
     res = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "command": cmd}
-    print("squeeze study ...", flush=True)
-    res["squeeze"] = squeeze_study(a.work, a.quick, h_end, resolved, a.evolution)
-    res["squeeze_evolution"] = a.evolution
-    print("plate study ...", flush=True)
-    res["plate"] = plate_study(a.work, a.quick)
-    print("compaction study ...", flush=True)
-    res["compaction"] = compaction_study(150 if a.quick else 300, 0.2 if a.quick else 0.3)
-    print("stack study ...", flush=True)
-    res["stacks"] = stack_study([(250, 50e-3), (1000, 100e-3)] if a.quick
-                                else [(250, 50e-3), (1000, 100e-3), (4000, 200e-3), (4000, 125e-3), (8000, 125e-3)])
-    suffix = ("_quick" if a.quick else "") + ("_evolution" if a.evolution else "")
+    studies = set(a.studies.split(","))
+    res["squeeze_evolution"] = not a.frozen
+    if "squeeze" in studies:
+        print("squeeze study ...", flush=True)
+        res["squeeze"] = squeeze_study(a.work, a.quick, h_end, refinements, not a.frozen)
+    if "plate" in studies:
+        print("plate study ...", flush=True)
+        res["plate"] = plate_study(a.work, a.quick, refinements)
+    if "compaction" in studies:
+        print("compaction study ...", flush=True)
+        res["compaction"] = compaction_study(150 if a.quick else 300, 0.2 if a.quick else 0.3)
+    if "stacks" in studies:
+        print("stack study ...", flush=True)
+        res["stacks"] = stack_study([(250, 50e-3), (1000, 100e-3)] if a.quick
+                                    else [(250, 50e-3), (1000, 100e-3), (4000, 200e-3), (4000, 125e-3),
+                                          (8000, 125e-3)])
+    suffix = ("_quick" if a.quick else "") + ("_frozen" if a.frozen else "")
     (a.out / f"fidelity_results{suffix}.json").write_text(json.dumps(res, indent=2, default=str))
     (a.out / f"fidelity_table{suffix}.md").write_text(report(res, cmd))
     pareto(res, a.out / f"fidelity_pareto{suffix}.png")

@@ -15,7 +15,8 @@ def _check_size(scene, fidelity, allow_large: bool) -> None:
     level = choose_fidelity(scene, fidelity).level
     if level == "hele-shaw":
         xmin, ymin, xmax, ymax = scene.mould.bounds
-        dx = scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0   # as scenes/_hele_shaw.py
+        dx = (scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) \
+            * 2.0 ** -scene.numerics.refine                                      # as scenes/_hele_shaw.py
         check_plane_cells(scene.mould.area, dx, allow_large)
 
 

@@ -30,12 +30,13 @@ def press_table(scene, samples: int = 400):
     return Press(t, g)
 
 
-def mould_scene(scene, card, cell_size: float | None = None, refine: int = 0):
-    """The :class:`MouldScene` of a scene, with its cell size (m); ``refine`` divides the cell and
-    every time-step limit by 2^refine (:mod:`smcflow.scenes.accuracy`)."""
+def mould_scene(scene, card, cell_size: float | None = None):
+    """The :class:`MouldScene` of a scene, with its cell size (m); ``[numerics] refine`` divides the
+    cell and every time-step limit by 2^refine (:mod:`smcflow.scenes.accuracy`)."""
     from smcflow.foam import hele_shaw as hs
 
     xmin, ymin, xmax, ymax = scene.mould.bounds
+    refine = scene.numerics.refine
     dx = (cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) * 2.0 ** -refine
     charges = tuple(hs.Charge(c.outline, c.plies, c.ply_thickness) for c in scene.charges)
     press = press_table(scene)
@@ -48,7 +49,7 @@ def mould_scene(scene, card, cell_size: float | None = None, refine: int = 0):
 
 
 def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True, log=print,
-          cell_size: float | None = None, refine: int = 0) -> LevelResult:
+          cell_size: float | None = None) -> LevelResult:
     """Run (or continue) the gap-averaged solver on a scene."""
     from smcflow.foam import hele_shaw as hs
     from smcflow.foam.runner import run_solver
@@ -59,7 +60,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     if scene.numerics.courant != 0.5:
         log("hele-shaw: the gap-averaged solver limits its time step by the fill Courant number 0.25 "
             "of its case; [numerics] courant is ignored for it")
-    ms = mould_scene(scene, card, cell_size, refine)
+    ms = mould_scene(scene, card, cell_size)
     hdir = out / "hele-shaw"
     case = hdir / "case"
     tc = find_toolchain()

@@ -22,8 +22,8 @@ from smcflow.scenes.front import front_position
 FILL_NAMES = ("alpha.charge", "alpha")
 
 
-def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | None = None, refine: int = 0):
-    """The :class:`SqueezeSetup` of a radial-squeeze scene (constant speed); ``refine`` multiplies
+def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | None = None):
+    """The :class:`SqueezeSetup` of a radial-squeeze scene (constant speed); ``[numerics] refine`` multiplies
     the cells across the gap and along the radius and the fixed steps by 2^refine and divides the
     Courant number by it (:mod:`smcflow.scenes.accuracy`)."""
     from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup
@@ -56,6 +56,7 @@ def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | Non
                          platen_radius=Rm if vof else None, spread=not vof, friction=friction,
                          cells_gap=cells_gap or n.cells_gap, cells_radial=cells_radial, courant=n.courant,
                          writes=writes, **({} if vof else {"steps": n.steps}))
+    refine = n.refine
     if refine == 0:
         return setup
     from dataclasses import replace
@@ -67,14 +68,14 @@ def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | Non
 
 
 def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True, log=print,
-          cells_gap: int | None = None, cells_radial: int | None = None, refine: int = 0) -> LevelResult:
+          cells_gap: int | None = None, cells_radial: int | None = None) -> LevelResult:
     """Run (or continue) the resolved squeeze of a scene; fields converted to VTK."""
     from smcflow.foam import squeeze as sq
     from smcflow.foam.results import foam_to_vtk, time_dirs
     from smcflow.foam.runner import run_solver
     from smcflow.foam.toolchain import find_toolchain
 
-    setup = setup_for(scene, card, cells_gap, cells_radial, refine)
+    setup = setup_for(scene, card, cells_gap, cells_radial)
     case = out / "case"
     tc = find_toolchain()
     log(f"resolved: {sq.SOLVER} on a {setup.wedge_deg:g}° wedge, {setup.n_radial} x {setup.cells_gap} cells, "

@@ -19,6 +19,8 @@ OpenFOAM run continues from its last write time with ``resume=True``.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import json
 import os
 import shutil
@@ -59,7 +61,7 @@ class _Log:
 
 
 def solve_level(level: str, scene: Scene, card: MaterialCard, out: Path, *, resume: bool = False,
-                progress: bool = True, log=print, refine: int = 0) -> LevelResult:
+                progress: bool = True, log=print) -> LevelResult:
     """Run one fidelity level on a scene with a given card; results land in ``out``.
 
     Parameters
@@ -78,9 +80,6 @@ def solve_level(level: str, scene: Scene, card: MaterialCard, out: Path, *, resu
         Show a progress bar.
     log : callable
         Message sink.
-    refine : int
-        Refinement of the discretisation: lengths and steps divided by 2^refine
-        (:mod:`smcflow.scenes.accuracy`; the closed form has none).
 
     Returns
     -------
@@ -93,10 +92,10 @@ def solve_level(level: str, scene: Scene, card: MaterialCard, out: Path, *, resu
         return _analytic.solve(scene, card, out, progress=progress, log=log)
     if level == "hele-shaw":
         from smcflow.scenes import _hele_shaw
-        return _hele_shaw.solve(scene, card, out, resume=resume, progress=progress, log=log, refine=refine)
+        return _hele_shaw.solve(scene, card, out, resume=resume, progress=progress, log=log)
     if level == "resolved":
         from smcflow.scenes import _resolved
-        return _resolved.solve(scene, card, out, resume=resume, progress=progress, log=log, refine=refine)
+        return _resolved.solve(scene, card, out, resume=resume, progress=progress, log=log)
     raise InputError(f"fidelity level: expected one of {', '.join(LEVELS)}, got {level!r}")
 
 
@@ -285,7 +284,9 @@ def _solve(level: str, scene: Scene, card: MaterialCard, out: Path, *, resume: b
                      "tolerance": None}
 
     def at(refine: int, folder: Path) -> LevelResult:
-        res = solve_level(level, scene, card, folder, resume=resume, progress=progress, log=log, refine=refine)
+        n = scene.numerics
+        refined = dataclasses.replace(scene, numerics=dataclasses.replace(n, refine=n.refine + refine))
+        res = solve_level(level, refined, card, folder, resume=resume, progress=progress, log=log)
         write_level(folder, res)        # each run's force history and scalars stay readable
         return res
 

@@ -218,7 +218,8 @@ class Ensemble:
 @dataclass(frozen=True)
 class Numerics:
     """In-plane cell size (m), cells across the gap and Courant number (resolved), MPI ranks
-    (resolved), field write interval (s)."""
+    (resolved), field write interval (s); ``refine`` divides every discretisation length and time
+    step of the level by 2^refine (:mod:`smcflow.scenes.accuracy`)."""
 
     cell_size: float | None = None
     cells_gap: int = 10
@@ -227,6 +228,7 @@ class Numerics:
     write_interval: float | None = None
     front: str = "spreading"
     steps: int = 100
+    refine: int = 0
 
 
 @dataclass(frozen=True)
@@ -381,6 +383,7 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
         write_interval=_qty(w, "numerics", "write_interval", n, "time", low=1e-9) if "write_interval" in n else None,
         front=n.get("front", "spreading"),
         steps=_int(w, "numerics", "steps", n, 100, 2),
+        refine=_int(w, "numerics", "refine", n, 0, -3, 4),
     )
     if numerics.front not in ("spreading", "vof"):
         raise w.error("numerics", "front", f"expected 'spreading' or 'vof', got {numerics.front!r}"

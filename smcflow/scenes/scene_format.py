@@ -124,6 +124,8 @@ TABLES: dict[str, dict[str, Key]] = {
         "write_interval": Key("time", "interval between field writes", "10 writes over the stroke"),
         "front": Key("choice", "spreading | vof: the resolved level's front model", "spreading"),
         "steps": Key("int", "fixed time steps of a spreading mesh (resolved)", "100"),
+        "refine": Key("int", "divide every cell and time step of the level by 2^refine (−3 … 4; docs/accuracy.md)",
+                      "0"),
     },
     "outputs": {
         "dir": Key("text", "results folder, relative to the scene file (or --out)", "--out"),
