@@ -6,7 +6,8 @@ For each N, the same bundles (25 x 1 x 0.1 mm, isotropic, density of N = 100 000
 i.e. L = 450 mm * sqrt(N / 100 000)) are stacked by
 - smcflow: ``stack_bundles`` (cell list + robust crossings + numba layers + descriptors),
   in-process, JIT warm (the one-off compile/cache load is reported separately);
-- the baseline: ``../shared/baselines/thesis_appendix_I.py --input ... --reduction 0`` run up to
+- the baseline: the thesis's Appendix I listing (``SMCFLOW_THESIS_LISTING``, see
+  ``benchmarks/_listing.py``) with ``--input ... --reduction 0``, run up to
   its mesh step in a fresh interpreter; its own ``t_stack - t_start`` is the stacking time
   (periodic copies, all-pairs pdist, tan() crossings, numba layer loop, alpha).
 Medians over repeats; speed-up = baseline median / smcflow median. Peak memory of smcflow at
@@ -29,7 +30,8 @@ import numpy as np
 from tqdm import tqdm
 
 ROOT = Path(__file__).resolve().parents[1]
-BASELINE = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _listing import require_listing  # noqa: E402
 OUT = ROOT / "benchmarks" / "results"
 
 # the unmodified baseline source, executed up to its mesh step in two pieces (imports and
@@ -92,7 +94,7 @@ def run_baseline(n, seed, tmp):
     x, y, th, l, L = bundles(n, seed)
     f = Path(tmp) / f"b{n}_{seed}.npz"
     np.savez(f, x=x, y=y, theta=th, length=l)
-    r = subprocess.run([sys.executable, "-c", _BASELINE_STACKING, str(BASELINE), "--input", str(f), "--size", str(L),
+    r = subprocess.run([sys.executable, "-c", _BASELINE_STACKING, str(require_listing()), "--input", str(f), "--size", str(L),
                         "--reduction", "0"], capture_output=True, text=True, timeout=1800)
     if r.returncode:
         raise RuntimeError(r.stderr[-2000:])
