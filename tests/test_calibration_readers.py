@@ -108,6 +108,17 @@ def test_sample_sheet(tmp_path):
     p.write_text("name,mass (g)\nA,abc\n")
     with pytest.raises(InputError, match="line 2.*not a number"):
         read_samples_sheet(p)
+    # the one unit rule: a bare header is SI, a cell may carry its own unit, every value range-checked
+    p.write_text("name,mass,density\nA,95.7g,1.86g/cm3\nB,0.0957,1860\n")
+    s = read_samples_sheet(p)
+    assert s["A"].mass == pytest.approx(0.0957) and s["A"].density == pytest.approx(1860.0)
+    assert s["B"].mass == pytest.approx(0.0957) and s["B"].density == pytest.approx(1860.0)
+    p.write_text("name,mass\nA,95.7\n")
+    with pytest.raises(InputError, match=r"line 2, column 'mass'.*95.7 looks like grams: write 0.0957 or 95.7g"):
+        read_samples_sheet(p)
+    p.write_text("name,mass (g),density\nA,95.7,1.86\n")
+    with pytest.raises(InputError, match=r"line 2, column 'density'.*looks like g/cm³"):
+        read_samples_sheet(p)
 
 
 def _write(tmp_path, text, name="r.csv", enc="utf-8"):

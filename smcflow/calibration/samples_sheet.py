@@ -1,9 +1,11 @@
 """The sample sheet: which record weighs what (thesis §4.3.5.1: R0 from mass and density).
 
 A CSV (any delimiter, either decimal mark) with a name column (``name``, ``file``,
-``specimen`` or ``label``), a mass column (``mass (g)``, ``mass [kg]``, ``mass_g``; a bare
-``mass`` is in grams) and optionally a density column (``density (kg/m3)``, ``density [g/cm3]``;
-bare: kg/m³). A record is matched by its specimen label where the file has one (Bluehill names
+``specimen`` or ``label``), a mass column (``mass (g)``, ``mass [kg]``, ``mass_g``) and optionally
+a density column (``density (kg/m3)``, ``density [g/cm3]``). The unit rule of
+:mod:`smcflow.quantities` holds here too: a bare header (``mass``, ``density``) means SI (kg,
+kg/m³), a cell may carry its own unit suffix (``95.6g``, ``1.86g/cm3``), and every value is
+range-checked ("95.6 looks like grams: write 0.0956 or 95.6g"). A record is matched by its specimen label where the file has one (Bluehill names
 every export ``Specimen_RawData_<n>.csv``, so file names collide), else by its name, file name or
 file stem; a record whose keys hit two different rows is refused with both named
 (:func:`match_sample`).
@@ -18,7 +20,7 @@ from smcflow.calibration import _sniff
 from smcflow.calibration.text_encoding import decode
 from smcflow.calibration.units import split_name_unit, to_si_factor
 from smcflow.errors import InputError
-from smcflow.quantities import check
+from smcflow.quantities import QuantityError, check, parse_quantity
 
 __all__ = ["SampleInfo", "read_samples_sheet", "match_sample"]
 
@@ -89,7 +91,7 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
         key = split_name_unit(c)[0].strip().lower()
         if key in _NAME_KEYS and name_col is None:
             name_col = j
-        u = _header_unit(c, "mass", "g")
+        u = _header_unit(c, "mass", "kg")
         if u and mass_col is None:
             mass_col, mass_unit = j, u
         u = _header_unit(c, "density", "kg/m3")
@@ -106,11 +108,19 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
                 for j in (mass_col, dens_col) if j is not None and j < len(r) and _sniff.is_number(r[j])]
     decimal, thousands = _sniff.decide_decimal(evidence, where, delimiter=delim)
 
-    def num(cell, line, col, what):
+    kinds = {"mass": "sample_mass", "density": "density"}
+
+    def num(cell, line, col, what, factor):
+        """A cell in SI: a number in the column's unit, or a number with its own unit suffix."""
         try:
-            v = float(_sniff.to_floats([cell], decimal, thousands, where, line, col)[0])
+            v = float(_sniff.to_floats([cell], decimal, thousands, where, line, col)[0]) * factor
         except InputError:
-            raise InputError(f"{where}: line {line}, column {col!r}: {cell!r} is not a number ({what})") from None
+            try:                       # a cell with its own unit ("95.6g", "1.86 g/cm3")
+                v = parse_quantity(cell.strip(), kinds[what])
+            except QuantityError:
+                raise InputError(f"{where}: line {line}, column {col!r}: {cell!r} is not a number ({what}; "
+                                 f"a unit suffix such as {'95.6g' if what == 'mass' else '1.86g/cm3'} is "
+                                 "accepted)") from None
         if not v > 0:
             raise InputError(f"{where}: line {line}, column {col!r}: the {what} must be positive, got {cell!r}")
         return v
@@ -124,12 +134,12 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
         name = r[name_col].strip()
         if mass_col >= len(r) or not r[mass_col].strip():
             raise InputError(f"{where}: line {i}, column {header[mass_col]!r}: missing mass")
-        mass = num(r[mass_col], i, header[mass_col], "mass") * fm
+        mass = num(r[mass_col], i, header[mass_col], "mass", fm)
         # the one plausibility check of smcflow.quantities ("95 looks like grams")
         check("", mass, "sample_mass", where=f"{where}: line {i}, column {header[mass_col]!r}")
         dens = None
         if dens_col is not None and dens_col < len(r) and r[dens_col].strip():
-            dens = num(r[dens_col], i, header[dens_col], "density") * fd
+            dens = num(r[dens_col], i, header[dens_col], "density", fd)
             check("", dens, "density", where=f"{where}: line {i}, column {header[dens_col]!r}")
         if name in out:
             raise InputError(f"{where}: line {i}: sample {name!r} is listed twice (first on line {out[name].line})")
