@@ -93,6 +93,9 @@ def _setup(tmp: Path) -> None:
     (tmp / "fine_mesh.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
         press="speed = 1e-3", extra='\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = 2e-6\n')))
     from smcflow.scenes.scene import shipped_data
+    (tmp / "hand_card.toml").write_text("# my own card, with my comments\n" + shipped_data("smcflow:LF-SMC-30")
+                                        .read_text())
+    (tmp / "user.json").write_text('{"mine": "the user\'s own JSON"}\n')
     (tmp / "card50.toml").write_text(shipped_data("smcflow:LF-SMC-30").read_text()
                                      .replace("fiber_length = 0.05", "fiber_length = 50"))
 
@@ -130,6 +133,15 @@ CASES = [
     (("scene", "check", "mm_scene.toml"), "looks like millimetres"),
     ((*FIT, "--fiber-length", "50"), "50 looks like millimetres"),
     (("material", "show", "card50.toml"), "fiber_length"),
+    # an existing card or JSON is replaced only if smcflow wrote it (its mark), never a scene or the user's
+    ((*FIT, "--fiber-length", "25mm", "--card", "mm_scene.toml"), "mm_scene.toml exists and was not written by smcflow"),
+    ((*FIT, "--fiber-length", "25mm", "--card", "hand_card.toml"), "hand_card.toml exists and was not written by"),
+    ((*FIT, "--fiber-length", "25mm", "--json", "user.json"), "user.json exists and was not written by smcflow"),
+    (("calibrate", RECORD, "--mass", "95g", "--density", "1860", "--json", "user.json"), "was not written by smcflow"),
+    (("calibrate", RECORD, "--mass", "95g", "--density", "1860", "--json", "out/o.json", "--fiber-length", "25mm",
+      "--bundle-width", "1mm", "--bundle-thickness", "0.1mm", "--fiber-fraction", "0.3", "--card", "hand_card.toml"),
+     "was not written by smcflow"),
+    ((*FIT[:-2], "--fiber-length", "25mm", "--out", "out/card.toml"), "--out is a results folder: use --card FILE"),
     (("mould", "--final-gap", "3", "--out", "out"), "3 looks like millimetres"),
     (("mould", "--speed", "fast", "--out", "out"), "--speed"),
     (("mould", "--cell-size", "10um", "--out", "out"), "cells"),
@@ -173,6 +185,17 @@ def test_json_convention(tmp_path):
     d = json.loads(p.stdout)
     assert d["parameters"]["R0_m"] == pytest.approx(0.05) and d["parameters"]["speed_m_s"] == pytest.approx(1e-3)
     assert "analytic squeeze: force" in p.stderr                           # it says its result
+
+
+def test_smcflow_replaces_only_the_card_and_json_it_wrote(tmp_path):
+    """A second --card / --json onto smcflow's own file replaces it (its mark says whose it is)."""
+    args = (*FIT[:-2], "--fiber-length", "25mm", "--card", "c.toml", "--json", "c.json", "--quiet")
+    for mu in ("1310", "1500"):
+        p = _smcflow(*[mu if i == 3 else a for i, a in enumerate(args)], cwd=tmp_path)
+        assert p.returncode == 0 and p.stdout == "", p.stderr
+    assert (tmp_path / "c.toml").read_text().startswith("# smcflow material card")
+    doc = json.loads((tmp_path / "c.json").read_text())
+    assert doc["written_by"].startswith("smcflow ") and doc["rheology"]["mu"] == 1500
 
 
 def test_cli_reference_is_generated_from_the_code():

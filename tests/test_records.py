@@ -353,7 +353,7 @@ def test_records_command(tmp_path):
     p = _smcflow("records", *files, "--json", str(out))
     assert p.returncode == 0, p.stderr
     doc = json.loads(out.read_text(encoding="utf-8"))
-    assert set(doc) == {"records", "failed"}
+    assert set(doc) - {"written_by"} == {"records", "failed"}   # written_by: smcflow's mark (cli/_options.write_json)
     assert len(doc["records"]) == len(FIXTURES) + 2 and [f["file"] for f in doc["failed"]] == [files[-2]]
     for rec in doc["records"]:
         assert {"file", "name", "format", "encoding", "columns", "n", "time_s", "displacement_m",

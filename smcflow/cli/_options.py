@@ -4,7 +4,10 @@ Every sub-command uses these, so that a flag means the same everywhere:
 
 ``--json FILE``   write the command's JSON document to FILE; ``-`` prints it on stdout. FILE must
                   be a file path (not a folder) whose parent can be created; an existing file is
-                  replaced only when it is a ``.json`` file (never a record or a scene).
+                  replaced only when smcflow wrote it (a JSON object whose ``written_by`` is
+                  ``"smcflow ..."``, which :func:`write_json` puts in every document).
+``--card FILE``   a material card (TOML); an existing file is replaced only when its first line is
+                  smcflow's ``# smcflow material card`` mark (never a scene or a hand-written card).
 ``--out DIR``     the results folder of a command that writes several files. It must not be a
                   file, nor lie under one, and must be writable. Files smcflow did not write
                   there are never deleted or overwritten.
@@ -32,7 +35,7 @@ from smcflow.errors import InputError
 from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
-           "seed_option", "allow_large_option", "write_json", "check_size", "check_plane_cells", "available_memory",
+           "seed_option", "allow_large_option", "write_json", "written_by_smcflow", "CARD_MARK", "check_size", "check_plane_cells", "available_memory",
            "PLOT_SUFFIXES"]
 
 #: File types matplotlib writes without extra packages.
@@ -73,10 +76,38 @@ def _writable_parent(path: Path) -> str | None:
     return None
 
 
+#: The first line :meth:`smcflow.rheology.MaterialCard.write` puts in every card it writes.
+CARD_MARK = "# smcflow material card"
+#: The key :func:`write_json` puts in every JSON document, and its value's prefix.
+JSON_MARK = ("written_by", "smcflow")
+
+
+def written_by_smcflow(path: Path) -> bool:
+    """Whether the existing file ``path`` is one smcflow wrote and may replace: a ``.toml`` whose
+    first line is :data:`CARD_MARK`, a ``.json`` object with :data:`JSON_MARK`. Any other file
+    (a scene, a hand-written card, someone's JSON) is the user's."""
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".toml":
+            with open(path, encoding="utf-8") as f:
+                return f.readline().startswith(CARD_MARK)
+        if suffix == ".json":
+            doc = json.loads(path.read_text(encoding="utf-8"))
+            return isinstance(doc, dict) and str(doc.get(JSON_MARK[0], "")).startswith(JSON_MARK[1])
+    except (OSError, ValueError):
+        return False
+    return False
+
+
+#: Suffixes of files whose ownership can be told from their content (see :func:`written_by_smcflow`).
+_MARKED = (".toml", ".json")
+
+
 class OutputFile(click.ParamType):
     """An output file: ``-`` (stdout, when ``dash``), else a path that is not a folder, whose parent
-    is (or can be made) a writable folder, with one of ``suffixes`` when given; an existing file is
-    replaced only if it has one of ``replace`` suffixes."""
+    is (or can be made) a writable folder, with one of ``suffixes`` when given. An existing file is
+    replaced only if it has one of ``replace`` suffixes and, for ``.toml`` and ``.json``, if smcflow
+    wrote it (:func:`written_by_smcflow`)."""
 
     name = "file"
 
@@ -101,6 +132,11 @@ class OutputFile(click.ParamType):
         if p.exists() and self.replace is not None and p.suffix.lower() not in self.replace:
             self.fail(f"{value} exists and is not a {'/'.join(self.replace)} file: smcflow does not overwrite "
                       "it; give a new file name", param, ctx)
+        if p.exists() and self.replace is not None and p.suffix.lower() in _MARKED and not written_by_smcflow(p):
+            mark = (f"its first line is not {CARD_MARK!r}" if p.suffix.lower() == ".toml"
+                    else f"it has no \"{JSON_MARK[0]}\": \"{JSON_MARK[1]} ...\" key")
+            self.fail(f"{value} exists and was not written by smcflow ({mark}): smcflow does not overwrite "
+                      f"it; give a new file name, or remove {value} yourself", param, ctx)
         why = _writable_parent(p)
         if why:
             self.fail(f"cannot write {value}: {why}", param, ctx)
@@ -170,7 +206,13 @@ def allow_large_option():
 
 
 def write_json(doc, target) -> str:
-    """Write ``doc`` as JSON to ``target`` (a path, or ``"-"`` for stdout); returns where it went."""
+    """Write ``doc`` as JSON to ``target`` (a path, or ``"-"`` for stdout); returns where it went.
+
+    A dict document gets ``"written_by": "smcflow VERSION"`` first, so that a later ``--json`` to
+    the same file knows it may replace it (:func:`written_by_smcflow`)."""
+    if isinstance(doc, dict) and JSON_MARK[0] not in doc:
+        from smcflow import __version__
+        doc = {JSON_MARK[0]: f"{JSON_MARK[1]} {__version__}", **doc}
     text = json.dumps(doc, indent=2, ensure_ascii=False)
     if target == "-" or target is None:
         click.echo(text)

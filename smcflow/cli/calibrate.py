@@ -40,11 +40,11 @@ from smcflow.errors import InputError
 @quantity("--fiber-fraction", kind="fraction", low=1e-6, high=0.999, help="Fibre volume fraction φ_f")
 @quantity("--alpha", kind="fraction", low=1e-3, default=1.0, show_default=True, help="Angular factor α")
 @quantity("--eta-fm", kind="time", low=1e-9, help="Friction constant η_fm, to derive G_f (thesis: 0.05 s)")
-@click.option("--out", "--plots", "plots", type=OutputDir(), help="Folder for figures like Figs 4.14–4.26 "
-              "(--plots is its former name).")
+@click.option("--out", "--plots", "plots", type=OutputDir(), help="Results folder: figures like Figs 4.14–4.26 "
+              "and the --check plots (--plots is a deprecated alias).")
 @json_option("Output JSON (SI) to FILE (- for stdout).", required=True)
 @click.option("--card", type=OutputFile(suffixes=(".toml",), replace=(".toml",)),
-              help="Write the batch's material card (TOML).")
+              help="Write the batch's material card (TOML); an existing file is replaced only if smcflow wrote it.")
 @click.option("--name", default="calibrated", show_default=True, help="Material name for --card.")
 @quantity("--diameter", kind="length",
           help="Charge diameter: h0 must agree with mass/(density·π D²/4) within 15 %")

@@ -5,7 +5,21 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import OutputFile, quantity
+from smcflow.cli._options import OutputFile, json_option, quantity, quiet_option, write_json
+from smcflow.errors import InputError
+
+
+def _card_doc(card, path) -> dict:
+    """The JSON document of a card: its values (SI) and derived descriptors."""
+    return {"card": str(path), **card.to_dict(), "derived": {
+        "phi": card.phi, "r": card.r, "eps_hash": card.eps_hash, "mu_hash_Pa_s": card.mu_hash,
+        "HK_Pa_s": card.HK, "C": card.C}}
+
+
+def _refuse_out(ctx, param, value):
+    if value is not None:
+        raise InputError("--out is a results folder: use --card FILE")
+    return value
 
 
 @click.group(name="material")
@@ -26,10 +40,14 @@ def command():
 @quantity("--density", kind="density", required=True, help="Density")
 @quantity("--alpha", kind="fraction", low=1e-3, default=1.0, show_default=True, help="Angular factor")
 @click.option("--name", default="calibrated", show_default=True, help="Material name.")
-@click.option("--card", "--out", "out", required=True, type=OutputFile(suffixes=(".toml",), replace=(".toml",)),
-              help="Card to write (TOML); --out is its former name.")
+@click.option("--card", "out", required=True, type=OutputFile(suffixes=(".toml",), replace=(".toml",)),
+              help="Card to write (TOML); an existing file is replaced only if smcflow wrote it.")
+@click.option("--out", "old_out", hidden=True, default=None, callback=_refuse_out, expose_value=True,
+              help="Former name of --card, refused: --out is a results folder.")
+@json_option("Write the card's values and descriptors as JSON to FILE (- for stdout).")
+@quiet_option("Print nothing (the card is still written).")
 def from_fit(mu, mu0, k0, h0, speed, fiber_length, bundle_width, bundle_thickness, fiber_fraction,
-             density, alpha, name, out):
+             density, alpha, name, out, old_out, json_out, quiet):
     """Card from μ, μ0#, k0: H·K = μ0#/ε0# (4.14), C = C0 (4.16)."""
     from smcflow.rheology import card_from_fit
     card = card_from_fit(name, mu, mu0, k0, h0, speed, fiber_length, bundle_width, bundle_thickness,
@@ -37,19 +55,29 @@ def from_fit(mu, mu0, k0, h0, speed, fiber_length, bundle_width, bundle_thicknes
                          description=f"from fit: mu={mu:g} Pa s, mu0={mu0:g} Pa s, k0={k0:g} Pa, "
                                      f"h0={h0:g} m, speed={speed:g} m/s")
     card.write(out)
+    if json_out is not None:
+        write_json(_card_doc(card, out), json_out)
+    if quiet or json_out == "-":
+        return
     click.echo(f"{out}: H·K = {card.HK:.6g} Pa·s, C = {card.C:.4g}, ε0# = {card.eps_hash:.4g}, "
                f"μ0# = {card.mu_hash:.6g} Pa·s")
 
 
 @command.command(name="show")
 @click.argument("card", type=click.Path(path_type=Path))
-def show(card):
+@json_option("Write the card's values and descriptors as JSON to FILE (- for stdout).")
+@quiet_option("Print nothing; the exit code says whether the card is valid.")
+def show(card, json_out, quiet):
     """Print a card and its derived descriptors."""
     from smcflow.rheology import MaterialCard
     if str(card).startswith("smcflow:"):          # a shipped card, as in scenes and squeeze
         from smcflow.scenes.scene import shipped_data
         card = shipped_data(str(card))
     c = MaterialCard.read(card)
+    if json_out is not None:
+        write_json(_card_doc(c, card), json_out)
+    if quiet or json_out == "-":
+        return
     click.echo(Path(card).read_text(encoding="utf-8"))
     click.echo(f"# derived: phi = {c.phi:.4g}, r = {c.r:.4g}, eps_hash = {c.eps_hash:.4g}, "
                f"mu_hash = {c.mu_hash:.6g} Pa s")
