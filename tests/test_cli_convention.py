@@ -81,6 +81,9 @@ def _setup(tmp: Path) -> None:
     (tmp / "notes.txt").write_text("the user's own notes\n")
     (tmp / "mine").mkdir()
     (tmp / "mine" / "keep.txt").write_text("keep me\n")
+    (tmp / "mydata").mkdir()
+    (tmp / "mydata" / "summary.json").write_text('{"mine": "the user summary"}\n')
+    (tmp / "mydata" / "force.png").write_bytes(b"the user's plot")
     (tmp / "old.csv").write_text("t,x,f\n0,0,0\n")
     (tmp / "latin1.toml").write_bytes(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
                                       .encode() + "# caf\xe9\n".encode("latin-1"))
@@ -145,6 +148,7 @@ CASES = [
     (("mould", "--final-gap", "3", "--out", "out"), "3 looks like millimetres"),
     (("mould", "--speed", "fast", "--out", "out"), "--speed"),
     (("mould", "--cell-size", "10um", "--out", "out"), "cells"),
+    (("mould", "--out", "mydata"), "summary.json: exists and was not written by smcflow"),
     (("run", "fine_mesh.toml", "--out", "out"), "cells"),
 ]
 

@@ -20,8 +20,13 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import OutputDir, allow_large_option, check_plane_cells, quantity, quiet_option
+from smcflow.cli._options import (OutputDir, allow_large_option, check_plane_cells, json_option, quantity, quiet_option,
+                                  write_json)
 from smcflow.errors import InputError
+
+
+#: What ``mould`` writes at the top of its results folder (see :func:`smcflow.foam.hele_shaw.run`).
+MOULD_NAMES = ("case", "summary.json", "force.csv", "fill_pattern.png", "maps.png", "force.png", "state.json")
 
 
 def _material(spec: str):
@@ -124,12 +129,19 @@ def scene_file_mould(path: str | Path, *, stop_time: float | None = None, log=la
 @click.option("--material", default="", help="Material card TOML or shipped name (default LF-SMC-30).")
 @click.option("--out", "out_dir", type=OutputDir(), required=True, help="Output folder.")
 @click.option("--no-vtk", is_flag=True, help="Skip foamToVTK and case.foam.")
-@click.option("--no-progress", is_flag=True, help="No progress bar (same as --quiet).")
-@quiet_option("No progress bar.")
+@click.option("--no-progress", is_flag=True, hidden=True, help="Deprecated alias of --quiet.")
+@quiet_option("No progress bar and no summary on stdout.")
+@json_option("Write the summary (SI) as JSON to FILE (- for stdout).")
 @allow_large_option()
 def command(scene_file, final_gap, speed, plies, ply_thickness, no_notch, stop_time, cell_size, friction,
-            material, out_dir, no_vtk, no_progress, quiet, allow_large):
+            material, out_dir, no_vtk, no_progress, quiet, json_out, allow_large):
     from smcflow.foam.hele_shaw import plate_mould_scene, run
+    from smcflow.scenes.pipeline import check_results_folder
+
+    quiet = quiet or no_progress
+    # the results folder is smcflow's when it holds the state.json of an earlier run (mould or run);
+    # otherwise a file there with a name mould writes is the user's and is never overwritten
+    check_results_folder(out_dir, None, written=MOULD_NAMES)
 
     if scene_file:
         scene = scene_file_mould(scene_file, stop_time=stop_time,
@@ -141,10 +153,21 @@ def command(scene_file, final_gap, speed, plies, ply_thickness, no_notch, stop_t
     check_plane_cells(scene.mould.area, scene.cell_size, allow_large)
     from smcflow.foam.runner import folder_lock
 
+    from smcflow.scenes.pipeline import STATE_JSON, _write_state
+
     with folder_lock(out_dir):
-        res = run(scene, out_dir, progress=not (no_progress or quiet), vtk=not no_vtk)
+        check_results_folder(out_dir, None, written=MOULD_NAMES)      # again, now that no one else writes
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
+        state = {"status": "running", "command": "mould"}
+        _write_state(Path(out_dir) / STATE_JSON, state)
+        res = run(scene, out_dir, progress=not quiet, vtk=not no_vtk)
+        _write_state(Path(out_dir) / STATE_JSON, dict(state, status="done"))
     s = res.summary
-    click.echo(json.dumps({k: s[k] for k in ("flow_length_m", "flow_length_mass_conservation_m",
-                                             "charge_volume_m3", "charge_volume_error", "final_gap_m",
-                                             "mould_width_m", "max_force_N", "filled", "seconds")}, indent=2))
-    click.echo(f"wrote {Path(out_dir) / 'summary.json'}")
+    doc = {k: s[k] for k in ("flow_length_m", "flow_length_mass_conservation_m", "charge_volume_m3",
+                             "charge_volume_error", "final_gap_m", "mould_width_m", "max_force_N", "filled",
+                             "seconds")}
+    if json_out is not None:
+        write_json(doc, json_out)
+    if not quiet and json_out != "-":
+        click.echo(json.dumps(doc, indent=2))
+        click.echo(f"wrote {Path(out_dir) / 'summary.json'}")
