@@ -84,6 +84,12 @@ def _setup(tmp: Path) -> None:
     (tmp / "mydata").mkdir()
     (tmp / "mydata" / "summary.json").write_text('{"mine": "the user summary"}\n')
     (tmp / "mydata" / "force.png").write_bytes(b"the user's plot")
+    marked = tmp / "o1" / "case"                      # a case of an earlier squeeze, with a user's file added
+    for d in ("0", "0.5", "constant", "system", "processor0"):
+        (marked / d).mkdir(parents=True)
+    (marked / ".smcflow-squeeze-case").write_text("written by smcflow squeeze\n")
+    (marked / "log.smcSqueezeFoam").write_text("solver log\n")
+    (marked / "my_notes.txt").write_text("the user's notes, put in the case\n")
     (tmp / "old.csv").write_text("t,x,f\n0,0,0\n")
     (tmp / "latin1.toml").write_bytes(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
                                       .encode() + "# caf\xe9\n".encode("latin-1"))
@@ -122,6 +128,7 @@ CASES = [
     ((*SQ, "--out", "/proc/smcflow-test"), "/proc"),
     ((*SQ, "--cells-gap", "100000", "--out", "out"), "cells"),
     ((*SQ, "--case", "mine"), "holds files smcflow did not write"),
+    ((*SQ, "--out", "o1"), "o1/case: the folder holds files smcflow did not write (my_notes.txt)"),
     ((*SQ,), "give --out DIR"),
     (("stack", "--seed", "-1"), "--seed"),
     (("stack", "--n", "100000000"), "--allow-large"),

@@ -122,6 +122,28 @@ def test_squeeze_never_deletes_a_folder_it_did_not_write(tmp_path):
     assert p.returncode == 2 and "give --out DIR" in p.stderr and os.listdir(tmp_path) == ["mine"]
 
 
+def test_squeeze_clears_only_what_it_wrote(tmp_path):
+    """A second squeeze into a marked case deletes the time folders, constant, system, logs, ...
+    and nothing else; a user's file in the case stops it before anything is deleted."""
+    from smcflow.foam.squeeze import CASE_MARK, clear_case
+
+    case = tmp_path / "case"
+    for d in ("0", "0.25", "1e-05", "constant/polyMesh", "system", "processor1/0", "postProcessing/forces", "VTK"):
+        (case / d).mkdir(parents=True)
+    for f in (CASE_MARK, "log.blockMesh", "log.smcSqueezeFoam", "case.foam", "constant/polyMesh/points"):
+        (case / f).write_text("smcflow's\n")
+    (case / "my_notes.txt").write_text("keep me")
+    (case / "mine").mkdir()
+    before = sorted(str(p.relative_to(case)) for p in case.rglob("*"))
+    with pytest.raises(InputError, match=r"holds files smcflow did not write \(mine, my_notes.txt\)"):
+        clear_case(case)
+    assert sorted(str(p.relative_to(case)) for p in case.rglob("*")) == before      # nothing deleted
+    (case / "my_notes.txt").unlink()
+    (case / "mine").rmdir()
+    clear_case(case)
+    assert case.is_dir() and not any(case.iterdir())
+
+
 CHILD = """
 import subprocess, sys, time
 from smcflow.foam.runner import die_with_parent

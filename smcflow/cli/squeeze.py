@@ -31,6 +31,9 @@ import numpy as np
 from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, check_size,
                                   json_option, out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
+# the file that marks a case folder as written by ``smcflow squeeze``: only such a folder is cleared,
+# and only of what smcflow writes (smcflow.foam.squeeze.clear_case)
+from smcflow.foam.squeeze import CASE_MARK
 
 __all__ = ["command", "reference_force", "plot_force_gap", "plot_fields"]
 
@@ -48,8 +51,6 @@ def _load_card(ref: str):
     return MaterialCard.read(path)
 
 
-#: The file that marks a case folder as written by ``smcflow squeeze`` (only such a folder is replaced).
-CASE_MARK = ".smcflow-squeeze-case"
 
 
 def _claim_case(out_dir, case_dir, setup, allow_large: bool) -> Path:
@@ -64,11 +65,16 @@ def _claim_case(out_dir, case_dir, setup, allow_large: bool) -> Path:
     case = Path(case_dir) if case_dir is not None else Path(out_dir) / "case"
     if case.exists() and not case.is_dir():
         raise InputError(f"{case}: is a file; the OpenFOAM case needs a folder")
-    if case.is_dir() and any(case.iterdir()) and not (case / CASE_MARK).is_file():
-        some = ", ".join(sorted(p.name for p in case.iterdir())[:3])
-        raise InputError(f"{case}: the folder holds files smcflow did not write ({some}, ...); smcflow never "
-                         "deletes them: give a new or empty folder" + (" with --case" if case_dir else
-                                                                        " with --out"))
+    if case.is_dir() and any(case.iterdir()):
+        from smcflow.foam.squeeze import unknown_case_entries
+
+        # a folder without the mark is the user's entirely; a marked one may still hold a user's file
+        names = (sorted(p.name for p in case.iterdir()) if not (case / CASE_MARK).is_file()
+                 else unknown_case_entries(case))
+        if names:
+            raise InputError(f"{case}: the folder holds files smcflow did not write ({', '.join(names[:3])}"
+                             f"{', ...' if len(names) > 3 else ''}); smcflow never deletes them: move them out, "
+                             "or give a new or empty folder" + (" with --case" if case_dir else " with --out"))
     cells = setup.n_radial * setup.cells_gap
     if cells >= 2 ** 31 - 1:
         raise InputError(f"--cells-gap/--cells-radial: {setup.n_radial} × {setup.cells_gap} = {cells:.3g} cells "

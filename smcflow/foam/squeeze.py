@@ -371,6 +371,54 @@ def _initial_alpha(setup: SqueezeSetup) -> np.ndarray:
     return np.tile(frac, n_z)
 
 
+#: The file that marks a case folder as written by ``smcflow squeeze``.
+CASE_MARK = ".smcflow-squeeze-case"
+#: What smcflow and OpenFOAM write at the top of a squeeze case (besides time folders, ``log.*``
+#: and ``processor*``): only these are ever deleted.
+CASE_ENTRIES = ("constant", "system", "postProcessing", "VTK", "case.foam", "dynamicCode", CASE_MARK)
+
+
+def _is_case_entry(name: str) -> bool:
+    if name in CASE_ENTRIES or name.startswith(("log.", "processor")):
+        return True
+    try:
+        float(name)                                   # a time folder: 0, 0.001, 1e-05
+        return True
+    except ValueError:
+        return False
+
+
+def unknown_case_entries(case_dir: str | Path) -> list[str]:
+    """The names at the top of ``case_dir`` that neither smcflow nor OpenFOAM writes in a squeeze case
+    (the user's files): a case holding any of them is never cleared."""
+    case = Path(case_dir)
+    return sorted(p.name for p in case.iterdir() if not _is_case_entry(p.name)) if case.is_dir() else []
+
+
+def clear_case(case_dir: str | Path) -> None:
+    """Delete what an earlier squeeze wrote in ``case_dir`` (time folders, ``constant``, ``system``,
+    logs, ``postProcessing``, ``VTK``, ``processor*``, ``case.foam``, the mark), and nothing else.
+
+    Raises
+    ------
+    InputError
+        The folder holds files smcflow did not write: nothing is deleted.
+    """
+    case = Path(case_dir)
+    if not case.is_dir():
+        raise InputError(f"{case}: is a file; the OpenFOAM case needs a folder")
+    unknown = unknown_case_entries(case)
+    if unknown:
+        raise InputError(f"{case}: holds files smcflow did not write ({', '.join(unknown[:3])}"
+                         f"{', ...' if len(unknown) > 3 else ''}); smcflow never deletes them: move them "
+                         "out, or give a new or empty folder")
+    for p in case.iterdir():
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        else:
+            p.unlink()
+
+
 def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: bool = True) -> Path:
     """Write the OpenFOAM case of ``setup`` into ``case_dir`` (mesh not yet generated).
 
@@ -379,9 +427,9 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
     setup : SqueezeSetup
         The squeeze.
     case_dir : path
-        Destination folder (replaced when ``overwrite``).
+        Destination folder (an earlier case there is cleared when ``overwrite``, see :func:`clear_case`).
     overwrite : bool
-        Replace an existing folder.
+        Replace an existing case (only what smcflow wrote there; other files are refused).
 
     Returns
     -------
@@ -394,8 +442,8 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
     if case.exists():
         if not overwrite:
             raise InputError(f"case folder {case} exists; pass overwrite=True to replace it")
-        shutil.rmtree(case)
-    shutil.copytree(template_dir(), case)
+        clear_case(case)
+    shutil.copytree(template_dir(), case, dirs_exist_ok=True)
 
     if setup.geometry == "3d":
         write_foam_dict(case / "system" / "blockMeshDict", _quarter_box_block_mesh(setup))
