@@ -209,6 +209,38 @@ def test_smcflow_replaces_only_the_card_and_json_it_wrote(tmp_path):
     assert doc["written_by"].startswith("smcflow ") and doc["rheology"]["mu"] == 1500
 
 
+def _leaf_commands():
+    import click
+
+    from smcflow.cli.main import cli
+
+    ctx = click.Context(cli)
+    todo = [(name, cli.get_command(ctx, name)) for name in cli.list_commands(ctx)]
+    while todo:
+        name, cmd = todo.pop()
+        if isinstance(cmd, click.Group):
+            sub = click.Context(cmd)
+            todo += [(f"{name} {n}", cmd.get_command(sub, n)) for n in cmd.list_commands(sub)]
+        else:
+            yield name, cmd
+
+
+def test_every_command_has_json_and_quiet():
+    """--json FILE (- for stdout) and --quiet on every command and sub-command."""
+    from smcflow.cli._options import OutputFile
+
+    missing = []
+    leaves = dict(_leaf_commands())
+    assert {"squeeze", "mould", "material from-fit", "scene list", "doctor", "bootstrap"} <= set(leaves)
+    for name, cmd in sorted(leaves.items()):
+        opts = {o: p for p in cmd.params for o in p.opts}
+        if "--json" not in opts or not isinstance(opts["--json"].type, OutputFile) or not opts["--json"].type.dash:
+            missing.append(f"{name}: --json FILE")
+        if "--quiet" not in opts or not opts["--quiet"].is_flag:
+            missing.append(f"{name}: --quiet")
+    assert not missing, missing
+
+
 def test_cli_reference_is_generated_from_the_code():
     from smcflow.cli._reference import cli_reference
 

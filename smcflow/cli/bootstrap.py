@@ -5,6 +5,8 @@ from pathlib import Path
 
 import click
 
+from smcflow.cli._options import json_option, quiet_option, write_json
+
 __all__ = ["command"]
 
 
@@ -15,9 +17,10 @@ __all__ = ["command"]
               default=None, help="Folder with Allwmake (default the checkout's solvers/).")
 @click.option("--no-build", is_flag=True, help="Stop after the build environment; do not build the solvers.")
 @click.option("--force", is_flag=True, help="Rebuild the solvers even if their sources did not change.")
-@click.option("--quiet", is_flag=True, help="No progress output.")
+@quiet_option("No progress output.")
+@json_option("Write the toolchain found (OpenFOAM version, folders, solvers) as JSON to FILE (- for stdout).")
 def command(cache: Path | None, solvers_dir: Path | None, no_build: bool, force: bool,
-            quiet: bool) -> None:
+            quiet: bool, json_out) -> None:
     """Install/locate OpenFOAM and build smcflow's solvers (cached; a second run takes seconds).
 
     With wmake on PATH the sourced OpenFOAM environment is used. Otherwise, on Debian/Ubuntu,
@@ -29,14 +32,21 @@ def command(cache: Path | None, solvers_dir: Path | None, no_build: bool, force:
 
     tc = bootstrap(progress=not quiet, cache=cache, solvers_dir=solvers_dir, build=not no_build,
                    force=force)
-    click.echo(f"OpenFOAM {tc.version} ({tc.kind}) run dir {tc.project_dir}; "
-               f"build env: {tc.source_dir or 'none'}; solvers: {', '.join(tc.solvers) or 'none'} "
-               f"in {tc.user_appbin}")
+    to_err = json_out == "-"
+    if not quiet:
+        click.echo(f"OpenFOAM {tc.version} ({tc.kind}) run dir {tc.project_dir}; "
+                   f"build env: {tc.source_dir or 'none'}; solvers: {', '.join(tc.solvers) or 'none'} "
+                   f"in {tc.user_appbin}", err=to_err)
     # numba compiles the compaction kernels on first use and caches them next to the sources:
     # do it here, once, rather than in a user's first `smcflow compact`
     from smcflow.compaction import warm_up
     if not quiet:
-        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, a few minutes; seconds when cached)")
+        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, a few minutes; "
+                   "seconds when cached)", err=to_err)
     seconds = warm_up()
     if not quiet:
-        click.echo(f"[smcflow bootstrap] compaction kernels ready ({seconds:.1f} s)")
+        click.echo(f"[smcflow bootstrap] compaction kernels ready ({seconds:.1f} s)", err=to_err)
+    if json_out is not None:
+        write_json({"openfoam_version": str(tc.version), "kind": tc.kind, "project_dir": str(tc.project_dir),
+                    "build_env": str(tc.source_dir) if tc.source_dir else None, "solvers": list(tc.solvers),
+                    "user_appbin": str(tc.user_appbin), "compaction_kernels_seconds": seconds}, json_out)

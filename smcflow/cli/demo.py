@@ -23,7 +23,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from smcflow.cli._options import out_option, quiet_option
+from smcflow.cli._options import json_option, out_option, quiet_option, write_json
 
 __all__ = ["command", "run_stefan_demo"]
 
@@ -89,23 +89,32 @@ def run_stefan_demo(out: str | Path, *, cells_gap: int = 20, parallel: int = 1,
               help="Cells across the gap of the Stefan verification.")
 @click.option("--parallel", type=click.IntRange(1), default=1, show_default=True,
               help="MPI ranks of the Stefan verification.")
-@quiet_option("No progress bar.")
-def command(out_dir, cells_gap, parallel, quiet):
+@quiet_option("No progress bar and no report.")
+@json_option("Write both results (the pipeline's summary and the Stefan verification) as JSON to FILE "
+             "(- for stdout).")
+def command(out_dir, cells_gap, parallel, quiet, json_out):
     """Run the embedded default job end to end: the default scene, then the Stefan verification."""
     from smcflow.scenes import default_scene_path, run_scene
 
     out = out_dir
     scene = default_scene_path()
-    click.echo(f"[1/2] pipeline on the embedded default scene {scene}")
+
+    def say(text: str) -> None:
+        if not quiet:
+            click.echo(text, err=json_out == "-")
+
+    say(f"[1/2] pipeline on the embedded default scene {scene}")
     summary = run_scene(scene, out, progress=not quiet)
-    click.echo(f"      fidelity: {summary.get('fidelity_used')}, max force "
-               f"{summary.get('max_force_N', float('nan')):.4g} N, {summary.get('seconds', float('nan')):.1f} s; "
-               f"results in {out}")
-    click.echo("[2/2] Stefan squeeze verification of the OpenFOAM solver")
+    say(f"      fidelity: {summary.get('fidelity_used')}, max force "
+        f"{summary.get('max_force_N', float('nan')):.4g} N, {summary.get('seconds', float('nan')):.1f} s; "
+        f"results in {out}")
+    say("[2/2] Stefan squeeze verification of the OpenFOAM solver")
     s = run_stefan_demo(Path(out) / "stefan_verification", cells_gap=cells_gap, parallel=parallel,
                         progress=not quiet)
-    click.echo(f"      max |F/F_Stefan - 1| = {100 * s['max_abs_deviation_R_over_h_ge_10']:.3f} % "
-               f"for R/h >= 10 ({s['cells']} cells)")
-    click.echo(f"      plot: {s['plot']}\n      ParaView: {s['case_foam']}\n      VTK: {len(s['vtk'])} times in "
-               f"{Path(s['case_foam']).parent / 'VTK'}")
+    say(f"      max |F/F_Stefan - 1| = {100 * s['max_abs_deviation_R_over_h_ge_10']:.3f} % "
+        f"for R/h >= 10 ({s['cells']} cells)")
+    say(f"      plot: {s['plot']}\n      ParaView: {s['case_foam']}\n      VTK: {len(s['vtk'])} times in "
+        f"{Path(s['case_foam']).parent / 'VTK'}")
+    if json_out is not None:
+        write_json({"out": str(out), "pipeline": summary, "stefan": s}, json_out)
     return 0

@@ -12,7 +12,7 @@ import sys
 
 import click
 
-from smcflow.cli._options import quiet_option
+from smcflow.cli._options import json_option, quiet_option, write_json
 
 __all__ = ["command", "PYTHON_PACKAGES"]
 
@@ -37,7 +37,8 @@ def _first_line(cmd: list[str], env: dict[str, str] | None = None) -> str:
 @click.command("doctor")
 @click.option("--no-mpi-run", is_flag=True, help="Do not launch `mpirun -np 2 true` to test MPI.")
 @quiet_option("Print only the problems (and nothing when all is well); the exit code says which.")
-def command(no_mpi_run: bool, quiet: bool) -> None:
+@json_option("Write every check (label, ok, text, fix) as JSON to FILE (- for stdout).")
+def command(no_mpi_run: bool, quiet: bool, json_out) -> None:
     """Check the OpenFOAM toolchain, compiled solvers, MPI and Python packages."""
     from smcflow.errors import OpenFOAMError
     from smcflow.foam.bootstrap import pending_steps
@@ -50,16 +51,20 @@ def command(no_mpi_run: bool, quiet: bool) -> None:
     )
 
     problems: list[str] = []
+    checks: list[dict] = []
+    to_err = json_out == "-"              # the JSON document takes stdout: the text goes to stderr
 
     def say(text: str) -> None:
         if not quiet:
-            click.echo(text)
+            click.echo(text, err=to_err)
 
     def ok(label: str, text: str) -> None:
+        checks.append({"label": label, "ok": True, "text": text})
         say(f"  [ok]   {label:<18} {text}")
 
     def bad(label: str, text: str, fix: str) -> None:
-        click.echo(f"  [FAIL] {label:<18} {text}\n         fix: {fix}")
+        checks.append({"label": label, "ok": False, "text": text, "fix": fix})
+        click.echo(f"  [FAIL] {label:<18} {text}\n         fix: {fix}", err=to_err)
         problems.append(label)
 
     say("OpenFOAM")
@@ -121,7 +126,9 @@ def command(no_mpi_run: bool, quiet: bool) -> None:
             ver = "?"
         ok(dist, ver)
 
+    if json_out is not None:
+        write_json({"ok": not problems, "problems": problems, "checks": checks}, json_out)
     if problems:
-        click.echo(f"\n{len(problems)} problem(s): {', '.join(problems)}")
+        click.echo(f"\n{len(problems)} problem(s): {', '.join(problems)}", err=to_err)
         sys.exit(1)
     say("\nall good")

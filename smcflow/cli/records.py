@@ -21,7 +21,7 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import json_option, write_json
+from smcflow.cli._options import json_option, quiet_option, write_json
 from smcflow.errors import InputError
 
 __all__ = ["command", "records_document", "format_records"]
@@ -83,12 +83,13 @@ def format_records(doc: dict) -> str:
 @click.option("--columns", help="Column mapping: time=COL[:UNIT],displacement=COL[:UNIT],force=COL[:UNIT]; "
                                 "an empty COL keeps the column found by name (time=:s).")
 @json_option()
-def command(files, columns, json_out):
+@quiet_option("No table (errors are still printed).")
+def command(files, columns, json_out, quiet):
     """Show what smcflow reads from each record FILE (columns, units, SI ranges), before fitting."""
     doc = records_document(files, columns)
     if json_out is not None:
         write_json(doc, json_out)
-    if json_out != "-":
+    if json_out != "-" and not quiet:
         click.echo(format_records(doc))
     if doc["failed"] and not doc["records"]:
         click.echo(f"error: none of the {len(doc['failed'])} file(s) could be read", err=True)

@@ -16,18 +16,29 @@ def command():
 
 @command.command("new")
 @click.argument("name", type=click.Choice(sorted(TEMPLATES)))
-def new(name):
+@json_option("Write the template's name and text as JSON to FILE (- for stdout).")
+@quiet_option("Do not print the template (with --json FILE: only the file is written).")
+def new(name, json_out, quiet):
     """Print the commented template NAME (redirect it: smcflow scene new squeeze > scene.toml)."""
     from smcflow.scenes.templates import template_text
 
-    click.echo(template_text(name), nl=False)
+    text = template_text(name)
+    if json_out is not None:
+        write_json({"template": name, "text": text}, json_out)
+    if not quiet and json_out != "-":
+        click.echo(text, nl=False)
 
 
 @command.command("list")
-def list_():
+@json_option("Write the templates (name: description) as JSON to FILE (- for stdout).")
+@quiet_option("Print nothing.")
+def list_(json_out, quiet):
     """List the templates."""
-    for k, v in TEMPLATES.items():
-        click.echo(f"{k:10s} {v}")
+    if json_out is not None:
+        write_json({"templates": dict(TEMPLATES)}, json_out)
+    if not quiet and json_out != "-":
+        for k, v in TEMPLATES.items():
+            click.echo(f"{k:10s} {v}")
 
 
 @command.command("check")
