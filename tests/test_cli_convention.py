@@ -81,6 +81,15 @@ def _setup(tmp: Path) -> None:
     (tmp / "notes.txt").write_text("the user's own notes\n")
     (tmp / "mine").mkdir()
     (tmp / "mine" / "keep.txt").write_text("keep me\n")
+    (tmp / "mydata").mkdir()
+    (tmp / "mydata" / "summary.json").write_text('{"mine": "the user summary"}\n')
+    (tmp / "mydata" / "force.png").write_bytes(b"the user's plot")
+    marked = tmp / "o1" / "case"                      # a case of an earlier squeeze, with a user's file added
+    for d in ("0", "0.5", "constant", "system", "processor0"):
+        (marked / d).mkdir(parents=True)
+    (marked / ".smcflow-squeeze-case").write_text("written by smcflow squeeze\n")
+    (marked / "log.smcSqueezeFoam").write_text("solver log\n")
+    (marked / "my_notes.txt").write_text("the user's notes, put in the case\n")
     (tmp / "old.csv").write_text("t,x,f\n0,0,0\n")
     (tmp / "latin1.toml").write_bytes(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
                                       .encode() + "# caf\xe9\n".encode("latin-1"))
@@ -93,6 +102,9 @@ def _setup(tmp: Path) -> None:
     (tmp / "fine_mesh.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
         press="speed = 1e-3", extra='\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = 2e-6\n')))
     from smcflow.scenes.scene import shipped_data
+    (tmp / "hand_card.toml").write_text("# my own card, with my comments\n" + shipped_data("smcflow:LF-SMC-30")
+                                        .read_text())
+    (tmp / "user.json").write_text('{"mine": "the user\'s own JSON"}\n')
     (tmp / "card50.toml").write_text(shipped_data("smcflow:LF-SMC-30").read_text()
                                      .replace("fiber_length = 0.05", "fiber_length = 50"))
 
@@ -116,6 +128,7 @@ CASES = [
     ((*SQ, "--out", "/proc/smcflow-test"), "/proc"),
     ((*SQ, "--cells-gap", "100000", "--out", "out"), "cells"),
     ((*SQ, "--case", "mine"), "holds files smcflow did not write"),
+    ((*SQ, "--out", "o1"), "o1/case: the folder holds files smcflow did not write (my_notes.txt)"),
     ((*SQ,), "give --out DIR"),
     (("stack", "--seed", "-1"), "--seed"),
     (("stack", "--n", "100000000"), "--allow-large"),
@@ -130,9 +143,19 @@ CASES = [
     (("scene", "check", "mm_scene.toml"), "looks like millimetres"),
     ((*FIT, "--fiber-length", "50"), "50 looks like millimetres"),
     (("material", "show", "card50.toml"), "fiber_length"),
+    # an existing card or JSON is replaced only if smcflow wrote it (its mark), never a scene or the user's
+    ((*FIT, "--fiber-length", "25mm", "--card", "mm_scene.toml"), "mm_scene.toml exists and was not written by smcflow"),
+    ((*FIT, "--fiber-length", "25mm", "--card", "hand_card.toml"), "hand_card.toml exists and was not written by"),
+    ((*FIT, "--fiber-length", "25mm", "--json", "user.json"), "user.json exists and was not written by smcflow"),
+    (("calibrate", RECORD, "--mass", "95g", "--density", "1860", "--json", "user.json"), "was not written by smcflow"),
+    (("calibrate", RECORD, "--mass", "95g", "--density", "1860", "--json", "out/o.json", "--fiber-length", "25mm",
+      "--bundle-width", "1mm", "--bundle-thickness", "0.1mm", "--fiber-fraction", "0.3", "--card", "hand_card.toml"),
+     "was not written by smcflow"),
+    ((*FIT[:-2], "--fiber-length", "25mm", "--out", "out/card.toml"), "--out is a results folder: use --card FILE"),
     (("mould", "--final-gap", "3", "--out", "out"), "3 looks like millimetres"),
     (("mould", "--speed", "fast", "--out", "out"), "--speed"),
     (("mould", "--cell-size", "10um", "--out", "out"), "cells"),
+    (("mould", "--out", "mydata"), "summary.json: exists and was not written by smcflow"),
     (("run", "fine_mesh.toml", "--out", "out"), "cells"),
 ]
 
@@ -173,6 +196,49 @@ def test_json_convention(tmp_path):
     d = json.loads(p.stdout)
     assert d["parameters"]["R0_m"] == pytest.approx(0.05) and d["parameters"]["speed_m_s"] == pytest.approx(1e-3)
     assert "analytic squeeze: force" in p.stderr                           # it says its result
+
+
+def test_smcflow_replaces_only_the_card_and_json_it_wrote(tmp_path):
+    """A second --card / --json onto smcflow's own file replaces it (its mark says whose it is)."""
+    args = (*FIT[:-2], "--fiber-length", "25mm", "--card", "c.toml", "--json", "c.json", "--quiet")
+    for mu in ("1310", "1500"):
+        p = _smcflow(*[mu if i == 3 else a for i, a in enumerate(args)], cwd=tmp_path)
+        assert p.returncode == 0 and p.stdout == "", p.stderr
+    assert (tmp_path / "c.toml").read_text().startswith("# smcflow material card")
+    doc = json.loads((tmp_path / "c.json").read_text())
+    assert doc["written_by"].startswith("smcflow ") and doc["rheology"]["mu"] == 1500
+
+
+def _leaf_commands():
+    import click
+
+    from smcflow.cli.main import cli
+
+    ctx = click.Context(cli)
+    todo = [(name, cli.get_command(ctx, name)) for name in cli.list_commands(ctx)]
+    while todo:
+        name, cmd = todo.pop()
+        if isinstance(cmd, click.Group):
+            sub = click.Context(cmd)
+            todo += [(f"{name} {n}", cmd.get_command(sub, n)) for n in cmd.list_commands(sub)]
+        else:
+            yield name, cmd
+
+
+def test_every_command_has_json_and_quiet():
+    """--json FILE (- for stdout) and --quiet on every command and sub-command."""
+    from smcflow.cli._options import OutputFile
+
+    missing = []
+    leaves = dict(_leaf_commands())
+    assert {"squeeze", "mould", "material from-fit", "scene list", "doctor", "bootstrap"} <= set(leaves)
+    for name, cmd in sorted(leaves.items()):
+        opts = {o: p for p in cmd.params for o in p.opts}
+        if "--json" not in opts or not isinstance(opts["--json"].type, OutputFile) or not opts["--json"].type.dash:
+            missing.append(f"{name}: --json FILE")
+        if "--quiet" not in opts or not opts["--quiet"].is_flag:
+            missing.append(f"{name}: --quiet")
+    assert not missing, missing
 
 
 def test_cli_reference_is_generated_from_the_code():
