@@ -15,12 +15,14 @@ and at every written time:
    F = Σ_platen faces (p + τ#) A / (wedge fraction) (docs/model.md §2: the platen carries the
    matrix pressure p_m = p + τ#; p and τ# are zero-gradient on the platen). It is compared with
    the solver's written ε#, τ# and with its ``forces`` function object;
-2. **decomposes ΔF = F_on − F_off** by swapping one field at a time from the off run into the on
+2. **decomposes ΔF = F_on − F_off** by putting one field of the on run at a time into the off
    run: ΔF_φ = F(φ_on, p_off) − F(φ_off, p_off) (fibre accumulation through the law: it changes
-   ε0#, hence ε# and τ#), ΔF_p = F(φ_on, p_on) − F(φ_on, p_off) (viscous pressure), and the
-   remainder ΔF − ΔF_φ − ΔF_p against the solver's own forces (zero if 1. closes). Because
-   ε# is linear in φ wherever the network holds, ΔF_φ = H K ε̇ α r (1 + ε) e^(−ε) Σ Δφ A / w
-   exactly (printed as the first-order term, with its remainder from the clipping (·)⁺);
+   ε0#, hence ε# and τ#), split into the platen cells where φ rose (accumulation) and fell
+   (depletion at the spread front, where the network lets go); ΔF_p = F(φ_on, p_on) − F(φ_on, p_off)
+   (viscous pressure); ΔF_visc, the difference of the solver's viscous parts; and the remainder
+   ΔF − ΔF_φ − ΔF_p − ΔF_visc against the solver's own forces (zero if 1. closes). ε# is linear in
+   φ wherever the network holds, so the first-order term H K ε̇ α r (1 + ε) e^(−ε) Σ Δφ A / w is
+   printed too: it differs from ΔF_φ by the clipping (·)⁺ where φ fell;
 3. plots force (kN) vs gap (mm) for both runs with the recomputed points, and φ and ε# vs
    radius (mm) in the platen layer and the mid-plane at the end of the stroke.
 
