@@ -17,15 +17,16 @@ Floor: max |F/F_(4.13) − 1| ≤ 5 % at every step [measured 0.155, 0.230, 0.25
 order of MATERIALS].
 
 Self-error of those defaults: the same scene twice finer in space (1.5 mm cells) and in time (the
-initial Δt, Δt max, gap-step and fill-Courant limits halved) differs from the default run by < 1 % of the force at every gap of the
-default run [measured 0.140 %; the finer run is 0.108 % from (4.13)]. The finer run costs ~10× the
-default one (4× the cells, 2× the steps: 61 s of solver CPU time against 5–6 s; 233 s wall at a
-load of 10 on 2 cores), so it is run for one material only: Table 4.2
-LF-SMC-30, the largest final R/h (R0 √(h0/1.8 mm)/1.8 mm = 97 mm/1.8 mm = 54), the longest
-stroke (266 steps) and the charge covering the most cells at the end.
+initial Δt, Δt max, gap-step and fill-Courant limits halved) differs from the default run by < 1 % of
+the force at every gap of the default run [measured for all five with this procedure,
+which ``SELF_ERROR_MATERIALS = list(MATERIALS)`` repeats: 0.140, 0.203, 0.190, 0.180, 0.100 % in
+the order of MATERIALS]. The finer run costs ~10× the default one
+(4× the cells, 2× the steps: 61 s of solver CPU time against 5–6 s for Table 4.2; 160–310 s wall
+at a load of 10 on 2 cores), so the test runs it for one material only: Table 4.3 CF-SMC-50, the
+largest measured self-error and one of the two shortest strokes (193 default steps).
 
-Run time of this file: 7–9 min at a load of 10–11 on 2 cores, about 2 min idle (solver CPU time 5 × 6 s
-+ 61 s, plus the CLI's start-up and post-processing).
+Run time of this file: 7–9 min at a load of 10–11 on 2 cores, about 2 min idle (solver CPU time
+5 × 6 s + ~45 s, plus the CLI's start-up and post-processing).
 
 Note: smcHeleShawFoam logs the force of a step at the gap at the start of the step, so the
 history ends one step (≈ 0.5 % of the gap) above 1.8 mm: checked as h_last ≤ 1.8 mm × 1.01.
@@ -50,6 +51,9 @@ HELE_SHAW = pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
 H_END = 1.8e-3
 MOULD_RADIUS = 0.12
 CLI = [sys.executable, "-m", "smcflow.cli.main"]
+#: materials whose default run is checked against a twice finer one (``list(MATERIALS)`` measures all
+#: five, as for the figures in the module docstring; one keeps the file's run time down)
+SELF_ERROR_MATERIALS = ["Table 4.3 CF-SMC-50"]
 
 SCENE = """
 [scene]
@@ -151,7 +155,8 @@ def test_hele_shaw_default_reproduces_4_13_over_the_stroke(default_run, name):
 
 
 @HELE_SHAW
-def test_hele_shaw_defaults_are_within_1_percent_of_a_twice_finer_run(tmp_path, default_run):
+@pytest.mark.parametrize("name", SELF_ERROR_MATERIALS)
+def test_hele_shaw_defaults_are_within_1_percent_of_a_twice_finer_run(tmp_path, default_run, name):
     """Default (smcflow run) vs a run with half the cell size and every time-step limit halved."""
     from smcflow.foam import hele_shaw as hs
     from smcflow.foam.dictionary import update_foam_dict
@@ -160,7 +165,6 @@ def test_hele_shaw_defaults_are_within_1_percent_of_a_twice_finer_run(tmp_path, 
     from smcflow.scenes import load_scene
     from smcflow.scenes._hele_shaw import mould_scene
 
-    name = "Table 4.2 LF-SMC-30"
     s, mu, mu0, k0, h0, R0 = _means(name)
     scene_file, d, wall = default_run(name)
     t1 = time.perf_counter()
