@@ -46,7 +46,7 @@ import numpy as np
 
 from smcflow.foam.hele_shaw import Charge, MouldScene, Press, read_field, run, time_dirs
 from smcflow.rheology import default_card, squeeze_force_analytic
-from smcflow.scenes.outline import rectangle, sector
+from smcflow.plane import rectangle, sector
 
 R0, H0, H_END, SPEED = 0.05, 6.4e-3, 3.2e-3, 0.5e-3
 RESULTS = Path(__file__).resolve().parent / "results"

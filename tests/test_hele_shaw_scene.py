@@ -16,8 +16,9 @@ from hypothesis import strategies as st
 
 from smcflow.errors import InputError
 from smcflow.foam.hele_shaw import Charge, MouldScene, Press, plate_mould_scene, write_case
-from smcflow.scenes.mesh2d import _faces, plane_mesh, write_polymesh
-from smcflow.scenes.outline import (cell_fractions, contains, disc, polygon, rectangle, sector,
+from smcflow.foam.polymesh import _faces, write_polymesh
+from smcflow.plane import plane_mesh
+from smcflow.plane.outline import (cell_fractions, contains, disc, polygon, rectangle, sector,
                                     with_semicircular_notch)
 
 

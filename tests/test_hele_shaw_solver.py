@@ -21,7 +21,7 @@ import pytest
 
 from smcflow.foam.hele_shaw import Charge, MouldScene, Press, plate_mould_scene, run
 from smcflow.rheology import default_card, squeeze_force_analytic, squeeze_stress_first_order
-from smcflow.scenes.outline import disc, rectangle, sector
+from smcflow.plane import disc, rectangle, sector
 
 pytestmark = pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
 
@@ -167,7 +167,7 @@ def test_mirror_symmetry_and_conservation_with_random_charges(tmp_path):
     """Invariants: mirroring the scene (x → L − x) leaves the force history unchanged (to the
     linear solver's tolerance), and the material volume is conserved, for random discs and a
     polygon charge of random ply counts placed by an explicit numpy Generator."""
-    from smcflow.scenes.outline import polygon
+    from smcflow.plane import polygon
 
     L, W = 0.24, 0.16
     outs = []
@@ -211,7 +211,7 @@ def test_charges_of_different_ply_counts_are_touched_in_turn(tmp_path):
     n = res.summary["n_cells"]
     last = time_dirs(case)[-1]
     alpha, eps, tag = (read_field(case, last, f, n) for f in ("alpha", "eps", "tag"))
-    from smcflow.scenes.mesh2d import plane_mesh
+    from smcflow.plane import plane_mesh
     xy = plane_mesh(sc.mould, sc.cell_size).centres
     # cores whose material lay inside the discs (not the staircase rims) when it was touched
     for label, h_contact, centre in ((1, 6e-3, (0.06, 0.06)), (2, 2e-3, (0.2, 0.06))):

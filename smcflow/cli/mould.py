@@ -101,7 +101,7 @@ def _material(spec: str):
 
 
 def _outline_from(table: dict, where: str, kind: str):
-    from smcflow.scenes.outline import disc, polygon, rectangle
+    from smcflow.plane import disc, polygon, rectangle
     name = str(table.get("name", where))
     if "vertices" in table:
         return polygon(table["vertices"], name)
@@ -124,7 +124,7 @@ def scene_from_toml(path: str | Path):
         Missing file, invalid TOML (with its line), unknown table or key, bad value.
     """
     from smcflow.foam.hele_shaw import Charge, MouldScene, Press
-    from smcflow.scenes.outline import with_semicircular_notch
+    from smcflow.plane import with_semicircular_notch
 
     p = Path(path)
     if not p.is_file():

@@ -1,7 +1,7 @@
 """Planar mould filling with the gap-averaged (Hele-Shaw) visco-friction solver ``smcHeleShawFoam``.
 
 A scene is a mould outline, one or several charges (outline, ply count, ply thickness) and a
-press closing profile. :func:`write_case` meshes the mould plane (:mod:`smcflow.scenes.mesh2d`),
+press closing profile. :func:`write_case` meshes the mould plane (:mod:`smcflow.plane.mesh`),
 writes the fill fraction of each cell, the material (a :class:`~smcflow.rheology.MaterialCard`)
 and the gap table h(t); :func:`run` runs the solver and :func:`post_process` writes
 ``summary.json`` (flow length, charge volume and its conservation error, final gap, mould width,
@@ -23,8 +23,8 @@ import numpy as np
 from smcflow.errors import InputError, OpenFOAMError
 from smcflow.rheology import MaterialCard, default_card
 from smcflow.foam.friction import write_friction_properties
-from smcflow.scenes.mesh2d import PlaneMesh, plane_mesh, write_polymesh
-from smcflow.scenes.outline import Outline, cell_fractions, contains, rectangle, with_semicircular_notch
+from smcflow.foam.polymesh import write_polymesh
+from smcflow.plane import Outline, PlaneMesh, cell_fractions, contains, plane_mesh, rectangle, with_semicircular_notch
 
 __all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
            "write_case", "run", "post_process", "read_history", "read_field", "time_dirs",

@@ -1,4 +1,4 @@
-"""Integral-geometry descriptors of random stacks (thesis §2.3): r, α, c, φ*, populations.
+"""Integral-geometry descriptors of random stacks (thesis §2.3): r, α, c, φ*, populations; bundle sections.
 
 See docs/design.md §2–3.
 """
@@ -9,6 +9,7 @@ from smcflow.geometry.aspect_ratio import (aspect_ratio, aspect_ratio_elliptical
                                            aspect_ratio_surface, aspect_ratio_tape, generalised_dimensions)
 from smcflow.geometry.population import (bidisperse_fractions, measuring_operator, phase_equilibrium,
                                          population_equilibrium, solve_lagrangian)
+from smcflow.geometry.section import section_properties
 from smcflow.geometry.shape_parameter import (shape_parameter_convex, shape_parameter_from_crossings,
                                               shape_parameter_tape)
 from smcflow.geometry.volume_fraction import (bulky_fraction, bulky_fraction_convex, bulky_fraction_disks,
@@ -27,4 +28,5 @@ __all__ = [
     "bulky_thickness", "bundles_per_layer",
     "measuring_operator", "solve_lagrangian", "bidisperse_fractions", "phase_equilibrium",
     "population_equilibrium",
+    "section_properties",
 ]

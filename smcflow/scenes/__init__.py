@@ -14,7 +14,7 @@ from smcflow.scenes.pipeline import LEVELS, run_scene, solve_level
 from smcflow.scenes.scene import (FIDELITIES, Charge, Ensemble, MaterialSource, Mesostructure, Mould, Numerics,
                                   Outputs, Press, Scene, Shape, load_scene, parse_scene, shipped_data)
 from smcflow.scenes.front import front_position
-from smcflow.scenes.outline import Outline
+from smcflow.plane import Outline
 from smcflow.scenes.templates import TEMPLATES, default_scene_path, template_text
 
 __all__ = [

@@ -1,7 +1,7 @@
 """The ``hele-shaw`` level: the gap-averaged solver ``smcHeleShawFoam`` on the mould plane (internal).
 
 The scene becomes a :class:`smcflow.foam.hele_shaw.MouldScene` (the outlines are already
-:class:`smcflow.scenes.outline.Outline` polygons; the press a gap table h(t), integrated from a
+:class:`smcflow.plane.Outline` polygons; the press a gap table h(t), integrated from a
 speed profile given against the gap) and runs through :func:`smcflow.foam.hele_shaw.run` into
 ``out/hele-shaw``. Resume: ``startFrom latestTime``, the solver's per-step history of the first
 part is kept and merged, then :func:`smcflow.foam.hele_shaw.post_process` runs as usual.
@@ -71,7 +71,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     done = hs.time_dirs(case) if last > 0 else []
     if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
-        from smcflow.scenes.mesh2d import plane_mesh
+        from smcflow.plane import plane_mesh
 
         log(f"hele-shaw: resuming from the last write time t = {done[-1]} s")
         mesh = plane_mesh(ms.mould, ms.cell_size)
@@ -107,7 +107,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
 
 
 def plane_mesh_of(ms):
-    from smcflow.scenes.mesh2d import plane_mesh
+    from smcflow.plane import plane_mesh
 
     return plane_mesh(ms.mould, ms.cell_size)
 

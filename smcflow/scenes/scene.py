@@ -53,9 +53,9 @@ from pathlib import Path
 
 from smcflow.errors import InputError
 from smcflow.quantities import QuantityError, check, parse_quantity
-from smcflow.scenes import outline as _ol
-from smcflow.scenes.outline import Outline
-from smcflow.scenes.outline import contains as _contains
+from smcflow.plane import outline as _ol
+from smcflow.plane.outline import Outline
+from smcflow.plane.outline import contains as _contains
 
 __all__ = [
     "Shape", "Mould", "Charge", "Press", "MaterialSource", "Numerics", "Outputs", "Mesostructure",
@@ -136,7 +136,7 @@ class _Where:
 class Shape:
     """How a scene specified an outline: its ``kind`` (``disc``, ``rectangle``, ``polygon``) and,
     for a disc, the exact ``radius`` and ``center`` (m). The geometry itself is the
-    :class:`smcflow.scenes.outline.Outline` polygon; this records what the closed form needs
+    :class:`smcflow.plane.Outline` polygon; this records what the closed form needs
     (a disc's polygon has the circle's area, not its radius)."""
 
     kind: str

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.geometry.section import section_properties
 
 __all__ = ["mean_contact_force", "mean_contact_force_series", "normalized_mean_force",
            "stretch_ratio", "SERIES_SWITCH"]
@@ -134,7 +135,6 @@ def mean_contact_force(phi, phi_bulky, length, width, thickness, shear_modulus, 
     float or ndarray
         f#, N.
     """
-    from smcflow.compaction.beam import section_properties
     if not (shear_modulus > 0 and young_modulus > 0):
         raise InputError("shear_modulus, young_modulus: expected strictly positive moduli in Pa")
     s_area, inertia = section_properties(width, thickness, section)

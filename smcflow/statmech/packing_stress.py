@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.geometry.section import section_properties
 from smcflow.statmech.mean_force import SERIES_SWITCH, _atan_minus_x, _check, _series, stretch_ratio
 
 __all__ = ["normalized_packing_stress", "packing_stress"]
@@ -51,7 +52,6 @@ def packing_stress(phi, phi_bulky, alpha, length, width, thickness, shear_modulu
     Parameters are those of :func:`smcflow.statmech.mean_contact_force` plus the angular
     factor α (Eq. (2.16)).
     """
-    from smcflow.compaction.beam import section_properties
     if not (shear_modulus > 0 and young_modulus > 0):
         raise InputError("shear_modulus, young_modulus: expected strictly positive moduli in Pa")
     if not alpha > 0:

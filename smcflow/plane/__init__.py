@@ -1,0 +1,18 @@
+"""Geometry of the mould plane: outlines of moulds and charges, and Cartesian plane meshes.
+
+Pure computation on arrays (layer 1 of docs/design.md §2): the scene model (``smcflow.scenes``)
+and the OpenFOAM case writers (``smcflow.foam``) both build on it, neither is imported here.
+
+``outline``  :class:`Outline` polygons: rectangles, polygons, discs, sectors, the semicircular
+             notch; point-in-polygon (:func:`contains`) and grid coverage (:func:`cell_fractions`)
+``mesh``     :class:`PlaneMesh`, :func:`plane_mesh`: the grid cells kept inside an outline
+"""
+from smcflow.plane.mesh import PlaneMesh, plane_mesh
+from smcflow.plane.outline import (Outline, cell_fractions, contains, disc, polygon, rectangle, sector,
+                                   with_semicircular_notch)
+
+__all__ = [
+    "Outline", "rectangle", "polygon", "disc", "sector", "with_semicircular_notch", "contains",
+    "cell_fractions",
+    "PlaneMesh", "plane_mesh",
+]
