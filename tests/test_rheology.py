@@ -14,7 +14,7 @@ from smcflow.rheology import (C0, M, MaterialCard, R0, aspect_ratio, bundle_frac
                               default_card, eps_hash, eta0_K, friction_coefficient, friction_stress,
                               kappa_from_C, mu_hash, network_strain, p_seg, radius, relaxation_ratio,
                               shear_modulus_from_K, sigma_hash, squeeze_force_analytic,
-                              squeeze_force_history, squeeze_stress, squeeze_stress_evolved,
+                              squeeze_force_at_gaps, squeeze_force_history, squeeze_stress, squeeze_stress_evolved,
                               squeeze_stress_first_order, stiffness_K, tau_hash)
 from smcflow.calibration.synthetic import SERIES
 
@@ -106,6 +106,29 @@ def test_frozen_mesostructure_is_eq_4_12():
     assert F[0] == pytest.approx((1.5 * (r0 / h0) ** 2 * card.mu + card.mu_hash) * v / h0 * np.pi * r0 ** 2,
                                  rel=1e-12)
 
+
+
+def test_force_at_gaps_is_stefan_for_a_newtonian_charge():
+    # Eq. (4.30): F = 3πμR⁴v/(2h³), R = R0 filling the platens, R = R0 √(h0/h) (4.7) spreading
+    h0, r0, v, mu = 6e-3, 0.05, 1e-3, 1000.0
+    h = np.array([6e-3, 4e-3, 3e-3, 2e-3])
+    filled = squeeze_force_at_gaps(h, mu=mu, h0=h0, R0=r0, speed=v, fill=True)
+    np.testing.assert_allclose(filled, 3 * math.pi * mu * r0 ** 4 * v / (2 * h ** 3), rtol=1e-12)
+    spread = squeeze_force_at_gaps(h, mu=mu, h0=h0, R0=r0, speed=v, fill=False)
+    np.testing.assert_allclose(spread, 3 * math.pi * mu * (r0 ** 2 * h0 / h) ** 2 * v / (2 * h ** 3), rtol=1e-12)
+
+
+@pytest.mark.parametrize("evolution", [False, True])
+def test_force_at_gaps_of_a_card_is_the_constant_speed_closed_form(evolution):
+    card = lf_card()
+    h0, r0, v = 6.4e-3, 51.3e-3, 0.5e-3
+    t, h, F = squeeze_force_analytic(card, h0, r0, 1.8e-3, v, evolution=evolution, n=51)
+    np.testing.assert_allclose(squeeze_force_at_gaps(h, mu=card.mu, h0=h0, R0=r0, speed=v, fill=False,
+                                                     card=card, evolution=evolution), F, rtol=1e-12)
+    with pytest.raises(InputError, match="spreading"):
+        squeeze_force_at_gaps(h, mu=card.mu, h0=h0, R0=r0, speed=v, fill=True, card=card)
+    with pytest.raises(InputError, match="gap"):
+        squeeze_force_at_gaps(np.array([2e-3, 0.0]), mu=card.mu, h0=h0, R0=r0, speed=v, fill=False)
 
 # k0 > 0 (Table 4.2), −τ0# < k0 < 0 (Table 4.4), k0 < −τ0# (C < 0), k0 large enough that the
 # network lets go during the stroke

@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smcflow.cli.squeeze import reference_force
 from smcflow.foam.squeeze import (SqueezeSetup, read_internal_field, run_squeeze, squeeze_diagnostics,
                                   write_times)
+from smcflow.rheology import squeeze_force_at_gaps
 
 pytestmark = pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
 
@@ -29,5 +29,5 @@ def test_vof_front_conserves_the_charge(tmp_path):
     for t in write_times(r.case_dir):
         a = read_internal_field(r.case_dir, t, "alpha.charge")
         assert a.min() >= -1e-6 and a.max() <= 1 + 1e-6   # flux divergence-free to solver tolerance
-    F = reference_force(r.gap, mu=1000.0, h0=6e-3, R0=0.05, speed=1e-3, fill=False)
+    F = squeeze_force_at_gaps(r.gap, mu=1000.0, h0=6e-3, R0=0.05, speed=1e-3, fill=False)
     assert abs(r.force[0] / F[0] - 1) <= 0.10

@@ -21,8 +21,8 @@ import pytest
 from click.testing import CliRunner
 
 from smcflow.cli.main import cli
-from smcflow.cli.squeeze import reference_force
 from smcflow.foam.squeeze import SqueezeSetup, run_squeeze
+from smcflow.rheology import squeeze_force_at_gaps
 
 STEFAN = dict(mu=1000.0, h0=6e-3, h_end=2e-3, R0=0.05, speed=1e-3)
 
@@ -30,8 +30,8 @@ pytestmark = pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
 
 
 def _stefan(gap):
-    return reference_force(gap, mu=STEFAN["mu"], h0=STEFAN["h0"], R0=STEFAN["R0"],
-                           speed=STEFAN["speed"], fill=True)
+    return squeeze_force_at_gaps(gap, mu=STEFAN["mu"], h0=STEFAN["h0"], R0=STEFAN["R0"],
+                                 speed=STEFAN["speed"], fill=True)
 
 
 def test_stefan_law_closed_form_is_eq_4_30():

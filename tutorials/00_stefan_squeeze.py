@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from smcflow.cli.squeeze import plot_force_gap, reference_force
+from smcflow.cli.squeeze import plot_force_gap
 from smcflow.foam.squeeze import SqueezeSetup, run_squeeze
+from smcflow.rheology import squeeze_force_at_gaps
 
 CASE = dict(mu=1000.0, h0=6e-3, h_end=2e-3, R0=0.05, speed=1e-3)
 
@@ -35,8 +36,8 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
 
     def stefan(g):
-        return reference_force(g, mu=CASE["mu"], h0=CASE["h0"], R0=CASE["R0"], speed=CASE["speed"],
-                               fill=True)
+        return squeeze_force_at_gaps(g, mu=CASE["mu"], h0=CASE["h0"], R0=CASE["R0"], speed=CASE["speed"],
+                                     fill=True)
 
     runs = {}
     for n in (10, 20, 40):

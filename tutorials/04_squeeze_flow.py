@@ -31,11 +31,11 @@ from pathlib import Path
 import numpy as np
 
 from smcflow.calibration.synthetic import SERIES
-from smcflow.cli.squeeze import plot_fields, plot_force_gap, reference_force
+from smcflow.cli.squeeze import plot_fields, plot_force_gap
 from smcflow.foam.results import foam_to_vtk, open_foam_reader
 from smcflow.foam.squeeze import (FrictionSetup, SqueezeSetup, run_squeeze, squeeze_diagnostics,
                                   write_times)
-from smcflow.rheology import card_from_fit, radius, squeeze_stress_first_order
+from smcflow.rheology import card_from_fit, radius, squeeze_force_at_gaps, squeeze_stress_first_order
 
 TABLES = {"LF-SMC-30": ("LF-SMC-30_0.5mm_s", "4.2"), "CF-SMC-50": ("CF-SMC-50_0.5mm_s", "4.3"),
           "HP-SMC-26": ("HP-SMC-26_0.5mm_s", "4.5")}
@@ -66,8 +66,8 @@ def main() -> None:
                              density=card.density, spread=True, friction=fr,
                              cells_gap=args.cells_gap, steps=30)
         res = run_squeeze(setup, out / f"case_{name}")
-        model = reference_force(res.gap, mu=card.mu, h0=t["h0"], R0=t["R0"], speed=t["speed"],
-                                fill=False, card=card, evolution=True)
+        model = squeeze_force_at_gaps(res.gap, mu=card.mu, h0=t["h0"], R0=t["R0"], speed=t["speed"],
+                                      fill=False, card=card, evolution=True)
         R = radius(res.gap, t["h0"], t["R0"])
         first = np.pi * R ** 2 * squeeze_stress_first_order(
             t["mu"], t["mu0"], t["k0"], R, res.gap, t["speed"] / res.gap,
@@ -75,8 +75,8 @@ def main() -> None:
         dev = res.force / model - 1
         g = np.linspace(t["h0"], H_END, 301)
         plot_force_gap(out / f"force_{name}.png", res.gap, res.force, g,
-                       reference_force(g, mu=card.mu, h0=t["h0"], R0=t["R0"], speed=t["speed"],
-                                       fill=False, card=card, evolution=True),
+                       squeeze_force_at_gaps(g, mu=card.mu, h0=t["h0"], R0=t["R0"], speed=t["speed"],
+                                             fill=False, card=card, evolution=True),
                        ref_label="Eq. (4.12) + evolution (5.4)",
                        title=f"{name} (Table {table}), 0.5 mm/s")
         d = squeeze_diagnostics(setup, res.case_dir)
@@ -102,8 +102,8 @@ def main() -> None:
                 [wt[0], wt[len(wt) // 2], wt[-1]], ("pSeg", "phiFibre", "tauHash"))
     g = np.linspace(t["h0"], H_END, 301)
     plot_force_gap(out / "segregation_force.png", res.gap, res.force, g,
-                   reference_force(g, mu=card.mu, h0=t["h0"], R0=t["R0"], speed=t["speed"], fill=False,
-                                   card=card, evolution=True),
+                   squeeze_force_at_gaps(g, mu=card.mu, h0=t["h0"], R0=t["R0"], speed=t["speed"], fill=False,
+                                         card=card, evolution=True),
                    label="with segregation transport", ref_label="homogeneous model (4.12) + (5.4)",
                    title="LF-SMC-30: segregation raises the force")
     foam_to_vtk(res.case_dir)

@@ -51,21 +51,22 @@ def run_stefan_demo(out: str | Path, *, cells_gap: int = 20, parallel: int = 1,
     dict
         ``max_abs_deviation_R_over_h_ge_10`` and the paths written.
     """
-    from smcflow.cli.squeeze import plot_force_gap, reference_force
+    from smcflow.cli.squeeze import plot_force_gap
     from smcflow.foam.results import foam_to_vtk, write_case_foam
     from smcflow.foam.squeeze import SqueezeSetup, run_squeeze
+    from smcflow.rheology import squeeze_force_at_gaps
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     setup = SqueezeSetup(**STEFAN_CASE, cells_gap=cells_gap, steps=40)
     res = run_squeeze(setup, out / "case", parallel=parallel, progress=progress)
-    ref = reference_force(res.gap, mu=setup.mu, h0=setup.h0, R0=setup.R0, speed=setup.speed, fill=True)
+    ref = squeeze_force_at_gaps(res.gap, mu=setup.mu, h0=setup.h0, R0=setup.R0, speed=setup.speed, fill=True)
     dev = res.force / ref - 1.0
     sel = setup.R0 / res.gap >= 10
     g = np.linspace(setup.h0, setup.h_end, 201)
     png = plot_force_gap(out / "force_vs_gap.png", res.gap, res.force, g,
-                         reference_force(g, mu=setup.mu, h0=setup.h0, R0=setup.R0,
-                                         speed=setup.speed, fill=True),
+                         squeeze_force_at_gaps(g, mu=setup.mu, h0=setup.h0, R0=setup.R0,
+                                               speed=setup.speed, fill=True),
                          title="Newtonian squeeze, R = 50 mm, μ = 1000 Pa·s, 1 mm/s")
     vtk = foam_to_vtk(res.case_dir)
     case_foam = write_case_foam(res.case_dir)

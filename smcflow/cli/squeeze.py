@@ -21,7 +21,6 @@ integrated) and its relative deviation.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,8 +30,9 @@ import numpy as np
 from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, check_size,
                                   json_option, out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
+from smcflow.rheology.squeeze import radius, squeeze_force_at_gaps
 
-__all__ = ["command", "reference_force", "plot_force_gap", "plot_fields"]
+__all__ = ["command", "plot_force_gap", "plot_fields"]
 
 
 def _load_card(ref: str):
@@ -79,29 +79,6 @@ def _claim_case(out_dir, case_dir, setup, allow_large: bool) -> Path:
     name = ".smcflow.lock" if out_dir is not None else f".{case.name}.smcflow.lock"
     click.get_current_context().with_resource(folder_lock(lock_dir, name))
     return case
-
-
-def reference_force(gap: np.ndarray, *, mu: float, h0: float, R0: float, speed: float,
-                    fill: bool, card=None, evolution: bool = True) -> np.ndarray:
-    """Closed-form platen force at the gaps ``gap`` (N), from :mod:`smcflow.rheology`.
-
-    Newtonian (``card`` None): Stefan's law F = 3πμR⁴v/(2h³) (Eq. (4.30)) with R = R0 if the
-    charge fills the platens, R = R0 √(h0/h) (Eq. (4.7)) if it spreads. With a card: Eq. (4.12)
-    with μ# constant (``evolution=False``) or evolving by (5.3)–(5.4).
-    """
-    from smcflow.rheology import radius, squeeze_force_analytic, squeeze_stress
-
-    gap = np.asarray(gap, float)
-    if card is None:
-        R = np.full_like(gap, R0) if fill else radius(gap, h0, R0)
-        return np.pi * R ** 2 * squeeze_stress(mu, 0.0, R, gap, speed / gap)
-    if fill:
-        raise InputError("reference_force: the visco-friction closed form (4.12) is for a spreading "
-                         "charge (R = R0 √(h0/h)); use fill=False with a material card")
-    h_end = float(np.min(gap))
-    t, g, F = squeeze_force_analytic(card, h0, R0, min(h_end, h0 * (1 - 1e-9)), speed,
-                                     evolution=evolution, n=4001)
-    return np.interp(gap, g[::-1], F[::-1])
 
 
 def plot_force_gap(path: str | Path, gap: np.ndarray, force: np.ndarray, ref_gap: np.ndarray,
@@ -155,7 +132,7 @@ def plot_fields(path: str | Path, setup, case_dir: str | Path, times, names=("pS
                              squeeze=False)
     for j, t in enumerate(times):
         h = setup.h0 - setup.speed * t
-        R = setup.R0 * np.sqrt(setup.h0 / h) if setup.spread else setup.domain_radius
+        R = radius(h, setup.h0, setup.R0) if setup.spread else setup.domain_radius
         r_edges = np.linspace(0, R, nr + 1) * 1e3
         z_edges = np.linspace(0, h, nz + 1) * 1e3
         for i, name in enumerate(names):
@@ -260,7 +237,8 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
                          "use --charge spread (default with --material) or --no-friction")
     rho = density if density is not None else (float(card.density) if card is not None else 1900.0)
     if charge == "vof" and platen_radius is None:
-        platen_radius = 1.15 * R0 * math.sqrt(h0 / h_end) if h_end > 0 and h0 > 0 else None
+        # 15 % beyond the spread radius of Eq. (4.7) at the final gap: the front never reaches the rim
+        platen_radius = 1.15 * radius(h_end, h0, R0) if h_end > 0 and h0 > 0 else None
     setup = SqueezeSetup(mu=visc, h0=h0, h_end=h_end, R0=R0, speed=speed, density=rho,
                          platen_radius=platen_radius if charge == "vof" else None,
                          spread=charge == "spread", friction=friction,
@@ -280,8 +258,8 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         json_out = Path(out_dir) / "squeeze.json"
     if fidelity == "analytic":
         gap = np.linspace(h0, h_end, 201)
-        force = reference_force(gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
-                                card=ref_card, evolution=evolution)
+        force = squeeze_force_at_gaps(gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
+                                      card=ref_card, evolution=evolution)
         out.update({"time_s": ((h0 - gap) / speed).tolist(), "gap_m": gap.tolist(),
                     "force_N": force.tolist()})
         ref_gap, ref_force = gap, force
@@ -297,10 +275,10 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         finally:
             if Path(case_dir).is_dir():   # the mark that lets a later run replace this case
                 (Path(case_dir) / CASE_MARK).write_text("written by smcflow squeeze\n")
-        ref = reference_force(res.gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
-                              card=ref_card, evolution=evolution)
+        ref = squeeze_force_at_gaps(res.gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
+                                    card=ref_card, evolution=evolution)
         dev = res.force / ref - 1.0
-        R_of_h = R0 if fill else R0 * np.sqrt(h0 / res.gap)
+        R_of_h = R0 if fill else radius(res.gap, h0, R0)
         sel = (R_of_h / res.gap) >= 10
         out.update({"time_s": res.time.tolist(), "gap_m": res.gap.tolist(),
                     "force_N": res.force.tolist(),
@@ -320,8 +298,8 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
             vt = foam_to_vtk(case_dir)
             out["vtk"] = {str(k): str(v) for k, v in vt.items()} if isinstance(vt, dict) else str(vt)
         ref_gap = np.linspace(h0, h_end, 201)
-        ref_force = reference_force(ref_gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
-                                    card=ref_card, evolution=evolution)
+        ref_force = squeeze_force_at_gaps(ref_gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
+                                          card=ref_card, evolution=evolution)
         msg = out["max_abs_deviation_R_over_h_ge_10"]
         line = f"resolved squeeze: {len(res.gap)} samples, final force {res.force[-1]:.6g} N; "
         if not reference_valid:

@@ -13,15 +13,16 @@ from smcflow.rheology.friction import (friction_coefficient, friction_parameter_
                                        sigma_hash, tau_hash)
 from smcflow.rheology.material_card import DEFAULT_CARD_NAME, MaterialCard, card_from_fit, default_card
 from smcflow.rheology.regimes import M, p_seg
-from smcflow.rheology.squeeze import (R0, radius, squeeze_force_analytic, squeeze_force_history,
-                                      squeeze_stress, squeeze_stress_evolved, squeeze_stress_first_order)
+from smcflow.rheology.squeeze import (R0, radius, squeeze_force_analytic, squeeze_force_at_gaps,
+                                      squeeze_force_history, squeeze_stress, squeeze_stress_evolved,
+                                      squeeze_stress_first_order)
 
 __all__ = [
     "MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME",
     "bundle_fraction", "aspect_ratio", "eps_hash", "stiffness_K", "shear_modulus_from_K",
     "sigma_hash", "friction_coefficient", "friction_parameter_H", "tau_hash", "mu_hash",
     "R0", "radius", "squeeze_stress", "squeeze_stress_first_order", "squeeze_stress_evolved",
-    "squeeze_force_analytic", "squeeze_force_history",
+    "squeeze_force_analytic", "squeeze_force_history", "squeeze_force_at_gaps",
     "C0", "eta0_K", "relaxation_ratio", "kappa_from_C", "network_strain", "friction_stress",
     "M", "p_seg",
 ]

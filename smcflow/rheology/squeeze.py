@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from smcflow.rheology.material_card import MaterialCard
 
 __all__ = ["R0", "radius", "squeeze_stress", "squeeze_stress_first_order", "squeeze_stress_evolved",
-           "squeeze_force_analytic", "squeeze_force_history"]
+           "squeeze_force_analytic", "squeeze_force_history", "squeeze_force_at_gaps"]
 
 
 def R0(mass: float, density: float, h0: float) -> float:
@@ -265,3 +265,54 @@ def squeeze_force_history(card: "MaterialCard", h: np.ndarray, eps_dot: np.ndarr
         tau = _mu_hash(card.HK, card.eps_hash) * e
     sigma = squeeze_stress(card.mu, 0.0, R, h, e) + tau
     return sigma * np.pi * R ** 2
+
+
+def squeeze_force_at_gaps(gap: np.ndarray, *, mu: float, h0: float, R0: float, speed: float,
+                          fill: bool, card: "MaterialCard | None" = None, evolution: bool = True) -> np.ndarray:
+    """Closed-form platen force at the gaps ``gap`` of a squeeze at constant closing speed, N.
+
+    The reference curve of every squeeze verification (``smcflow squeeze``, the tutorials, the
+    solver tests):
+
+    - Newtonian (``card`` None): Stefan's law F = 3πμR⁴v/(2h³), Eq. (4.30), i.e. Eq. (4.12) with
+      μ# = 0 and F = π R² Σ (4.8), with R = R0 when the charge fills the platens (``fill``) and
+      R = R0 √(h0/h) (Eq. (4.7)) when it spreads;
+    - with a material card: F = π R² Σ of Eq. (4.12) for the spreading charge, μ# constant
+      (``evolution=False``) or evolving by (5.3)–(5.4) (:func:`squeeze_force_history` at
+      ε̇ = v/h).
+
+    Parameters
+    ----------
+    gap : ndarray
+        Gaps h, m (0 < h ≤ h0).
+    mu : float
+        Viscosity μ, Pa·s (the Newtonian case; a card brings its own).
+    h0, R0 : float
+        Gap and charge radius at the start of the flow, m.
+    speed : float
+        Closing speed v = −ḣ > 0, m/s.
+    fill : bool
+        The charge fills the platens (R constant) instead of spreading.
+    card : MaterialCard, optional
+        Visco-friction material; needs a spreading charge.
+    evolution : bool, default True
+        With a card: evolve the mesostructure, or keep μ# = H K ε0#.
+
+    Returns
+    -------
+    ndarray
+        Force on the platen, N (positive).
+    """
+    h0 = positive("h0", h0)
+    R0 = positive("R0", R0)
+    speed = positive("speed", speed)
+    gap = np.asarray(gap, float)
+    if np.any(~(gap > 0)):
+        raise InputError("squeeze_force_at_gaps: the gap h must be positive (m)")
+    if card is None:
+        R = np.full_like(gap, R0) if fill else radius(gap, h0, R0)
+        return np.pi * R ** 2 * squeeze_stress(mu, 0.0, R, gap, speed / gap)
+    if fill:
+        raise InputError("squeeze_force_at_gaps: the visco-friction closed form (4.12) is for a spreading "
+                         "charge (R = R0 √(h0/h)); use fill=False with a material card")
+    return squeeze_force_history(card, gap, speed / gap, h0, R0, evolution=evolution)
