@@ -8,6 +8,7 @@ float32 VTK output.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +18,7 @@ from smcflow.foam.dictionary import (
     box_block_mesh,
     decompose_par_dict,
     foam_dict_text,
+    foam_header,
     nonuniform,
     read_foam_dict,
     update_foam_dict,
@@ -68,7 +70,7 @@ def test_dictionary_text_keeps_full_precision_and_order():
 def test_write_read_update_round_trip(tmp_path):
     p = write_foam_dict(tmp_path / "constant" / "transportProperties",
                         {"mu": 1234.5678901234567, "model": "Newtonian", "coeffs": {"k": 3}})
-    assert "location \"constant\"" in p.read_text()
+    assert 'location    "constant";' in p.read_text()
     update_foam_dict(p, {"mu": 2.5e-7, "coeffs": {"k": 4, "n": 0.5}})
     pf = read_foam_dict(p)
     assert pf["mu"] == 2.5e-7 and pf["model"] == "Newtonian"
@@ -106,6 +108,24 @@ def test_bad_inputs_raise_input_error(tmp_path):
     with pytest.raises(InputError, match="system/controlDict"):
         run_utility(tmp_path / "c", "blockMesh")
 
+
+
+def test_one_foamfile_header_for_every_file_smcflow_writes(tmp_path):
+    """foam_header is the one writer of the FoamFile header: OpenFOAM's reader (PyFoam's parser)
+    reads what it writes, and no other module of the package spells out a header."""
+    from PyFoam.RunDictionary.ParsedParameterFile import ParsedParameterFile
+
+    p = tmp_path / "owner"
+    p.write_text(foam_header("labelList", "owner", "constant/polyMesh", "nCells:2") + "2\n(\n0\n1\n)\n")
+    header = ParsedParameterFile(str(p), listDictWithHeader=True).header
+    assert header["class"] == "labelList" and header["object"] == "owner"
+    assert header["location"] == '"constant/polyMesh"' and header["note"] == '"nCells:2"'
+    with pytest.raises(InputError, match="foam_header"):
+        foam_header("dictionary", "a;b")
+    package = Path(__file__).resolve().parents[1] / "smcflow"
+    spelled = [str(f.relative_to(package)) for f in package.rglob("*.py")
+               if '"FoamFile' in f.read_text(encoding="utf-8") or "'FoamFile" in f.read_text(encoding="utf-8")]
+    assert spelled == ["foam/dictionary.py"]
 
 def test_read_forces_merges_restarts(tmp_path):
     base = tmp_path / "postProcessing" / "f"

@@ -17,7 +17,8 @@ Python                 OpenFOAM
 =====================  ==============================================
 
 Values are written in SI units, as stored; full ``repr`` precision is kept for floats.
-The ``blockMeshDict`` builders :func:`block_mesh_dict` and :func:`box_block_mesh` return plain
+Every file smcflow writes for OpenFOAM starts with the one ``FoamFile`` header of
+:func:`foam_header`. The ``blockMeshDict`` builders :func:`block_mesh_dict` and :func:`box_block_mesh` return plain
 data for :func:`write_foam_dict`.
 """
 from __future__ import annotations
@@ -47,6 +48,7 @@ __all__ = [
     "uniform",
     "nonuniform",
     "raw",
+    "foam_header",
     "foam_dict_text",
     "write_foam_dict",
     "read_foam_dict",
@@ -124,6 +126,35 @@ def _to_pyfoam(value: Any) -> Any:
     return value
 
 
+def foam_header(cls: str, object_name: str, location: str | None = None, note: str | None = None) -> str:
+    """The ``FoamFile`` header that opens an OpenFOAM file, followed by a blank line.
+
+    Parameters
+    ----------
+    cls : str
+        The ``class``: ``dictionary``, ``volScalarField``, ``labelList``, ``polyBoundaryMesh``...
+    object_name : str
+        The ``object`` (usually the file name).
+    location : str, optional
+        The ``location`` (the file's folder in the case: ``"system"``, ``"0"``,
+        ``"constant/polyMesh"``).
+    note : str, optional
+        The ``note`` (OpenFOAM writes the mesh sizes there for a polyMesh).
+    """
+    for key, value in (("cls", cls), ("object_name", object_name), ("location", location or ""),
+                       ("note", note or "")):
+        if any(c in value for c in '";{}\n'):
+            raise InputError(f"foam_header({key}): {value!r} holds a character OpenFOAM cannot read there "
+                             "(quote, semicolon, brace or line break)")
+    lines = ["FoamFile", "{", "    version     2.0;", "    format      ascii;", f"    class       {cls};"]
+    if note:
+        lines.append(f'    note        "{note}";')
+    if location:
+        lines.append(f'    location    "{location}";')
+    lines += [f"    object      {object_name};", "}", "", ""]
+    return "\n".join(lines)
+
+
 def foam_dict_text(data: Mapping[str, Any], *, object_name: str, cls: str = "dictionary",
                    location: str | None = None) -> str:
     """Render ``data`` as an OpenFOAM dictionary file, with its ``FoamFile`` header.
@@ -141,18 +172,12 @@ def foam_dict_text(data: Mapping[str, Any], *, object_name: str, cls: str = "dic
     """
     if not isinstance(data, Mapping):
         raise InputError(f"foam_dict_text(data): expected a mapping, got {type(data).__name__}")
-    header = DictProxy()
-    header["version"] = 2.0
-    header["format"] = "ascii"
-    header["class"] = cls
-    if location:
-        header["location"] = f'"{location}"'
-    header["object"] = object_name
-    body = FoamFileGenerator(_to_pyfoam(data), header=header, longListThreshold=None).makeString()
+    body = FoamFileGenerator(_to_pyfoam(data), header=None, longListThreshold=None).makeString()
     return ("/*--------------------------------*- C++ -*----------------------------------*\\\n"
             "  written by smcflow (PyFoam FoamFileGenerator)\n"
             "\\*---------------------------------------------------------------------------*/\n"
-            + body + "\n// ************************************************************************* //\n")
+            + foam_header(cls, object_name, location) + body
+            + "\n// ************************************************************************* //\n")
 
 
 def write_foam_dict(path: str | Path, data: Mapping[str, Any], *, cls: str = "dictionary",

@@ -22,6 +22,7 @@ import numpy as np
 
 from smcflow.errors import InputError, OpenFOAMError
 from smcflow.rheology import MaterialCard, default_card
+from smcflow.foam.dictionary import foam_header as _foam_header
 from smcflow.foam.friction import write_friction_properties
 from smcflow.foam.polymesh import write_polymesh
 from smcflow.plane import Outline, PlaneMesh, cell_fractions, contains, plane_mesh, rectangle, with_semicircular_notch
@@ -325,11 +326,6 @@ def _check_scene(scene: MouldScene, mesh: PlaneMesh, fractions: list[np.ndarray]
                          f"{scene.end_gap * 1e3:.3g} mm ({capacity * 1e6:.4g} cm³): the mould is full at "
                          f"h = {volume / mesh.area * 1e3:.3g} mm; use a final gap above that, a smaller charge "
                          "or stop_time for a short shot")
-
-
-def _foam_header(cls: str, obj: str, location: str) -> str:
-    return ("FoamFile\n{\n    version     2.0;\n    format      ascii;\n"
-            f"    class       {cls};\n    location    \"{location}\";\n    object      {obj};\n}}\n\n")
 
 
 def _write_scalar_field(case: Path, name: str, dims: str, values: np.ndarray) -> None:

@@ -11,16 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
+from smcflow.foam.dictionary import foam_header
 from smcflow.plane.mesh import PlaneMesh
 
 __all__ = ["write_polymesh"]
-
-
-def _header(cls: str, obj: str, note: str = "") -> str:
-    n = f'    note        "{note}";\n' if note else ""
-    return ("FoamFile\n{\n    version     2.0;\n    format      ascii;\n"
-            f"    class       {cls};\n{n}    location    \"constant/polyMesh\";\n"
-            f"    object      {obj};\n}}\n\n")
 
 
 def _faces(mesh: PlaneMesh):
@@ -114,7 +108,7 @@ def write_polymesh(mesh: PlaneMesh, case_dir: str | Path) -> Path:
     note = f"nPoints:{len(pts)} nCells:{n_cells} nFaces:{len(faces)} nInternalFaces:{n_int}"
 
     def write_list(name: str, cls: str, body: str, count: int):
-        (d / name).write_text(_header(cls, name, note) + f"{count}\n(\n" + body + ")\n")
+        (d / name).write_text(foam_header(cls, name, "constant/polyMesh", note) + f"{count}\n(\n" + body + ")\n")
 
     write_list("points", "vectorField",
                "".join(f"({x:.12g} {y:.12g} {z:.12g})\n" for x, y, z in pts), len(pts))
@@ -123,7 +117,7 @@ def write_polymesh(mesh: PlaneMesh, case_dir: str | Path) -> Path:
     write_list("owner", "labelList", "\n".join(map(str, owner)) + "\n", len(owner))
     write_list("neighbour", "labelList", "\n".join(map(str, nei)) + ("\n" if len(nei) else ""), len(nei))
     (d / "boundary").write_text(
-        _header("polyBoundaryMesh", "boundary")
+        foam_header("polyBoundaryMesh", "boundary", "constant/polyMesh")
         + "2\n(\n"
         + f"    walls\n    {{\n        type            wall;\n        inGroups        List<word> 1(wall);\n"
           f"        nFaces          {n_wall};\n        startFace       {n_int};\n    }}\n"
