@@ -45,11 +45,9 @@ def from_fit(mu, mu0, k0, h0, speed, fiber_length, bundle_width, bundle_thicknes
 @click.argument("card", type=click.Path(path_type=Path))
 def show(card):
     """Print a card and its derived descriptors."""
-    from smcflow.rheology import MaterialCard
-    if str(card).startswith("smcflow:"):          # a shipped card, as in scenes and squeeze
-        from smcflow.scenes.scene import shipped_data
-        card = shipped_data(str(card))
-    c = MaterialCard.read(card)
-    click.echo(Path(card).read_text(encoding="utf-8"))
+    from smcflow.rheology import MaterialCard, card_path
+    path = card_path(str(card))
+    c = MaterialCard.read(path)
+    click.echo(path.read_text(encoding="utf-8"))
     click.echo(f"# derived: phi = {c.phi:.4g}, r = {c.r:.4g}, eps_hash = {c.eps_hash:.4g}, "
                f"mu_hash = {c.mu_hash:.6g} Pa s")

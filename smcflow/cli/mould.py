@@ -82,22 +82,8 @@ def _number(table: dict, key: str, where: str, default=None, positive: bool = Tr
 
 
 def _material(spec: str):
-    from smcflow.rheology import DEFAULT_CARD_NAME, MaterialCard, default_card
-    if spec in ("", DEFAULT_CARD_NAME):
-        return default_card()
-    if spec.startswith("smcflow:"):               # a shipped card, as in scenes and squeeze
-        from smcflow.scenes.scene import shipped_data
-        return MaterialCard.read(shipped_data(spec))
-    p = Path(spec)
-    if p.suffix == ".toml" or p.exists():
-        return MaterialCard.read(p)
-    from importlib import resources
-    ref = resources.files("smcflow") / "data" / "materials" / f"{spec}.toml"
-    if not ref.is_file():
-        raise InputError(f"material {spec!r}: neither a card file nor a shipped card name "
-                         f"(shipped: {DEFAULT_CARD_NAME})")
-    with resources.as_file(ref) as path:
-        return MaterialCard.read(path)
+    from smcflow.rheology import default_card, read_card
+    return read_card(spec) if spec else default_card()
 
 
 def _outline_from(table: dict, where: str, kind: str):

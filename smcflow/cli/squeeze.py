@@ -30,22 +30,10 @@ import numpy as np
 from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, check_size,
                                   json_option, out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
+from smcflow.rheology.material_card import read_card
 from smcflow.rheology.squeeze import radius, squeeze_force_at_gaps
 
 __all__ = ["command", "plot_force_gap", "plot_fields"]
-
-
-def _load_card(ref: str):
-    from smcflow.rheology import MaterialCard
-
-    if ref.startswith("smcflow:"):
-        from smcflow.scenes.scene import shipped_data
-        path = shipped_data(ref)
-    else:
-        path = Path(ref)
-    if not Path(path).is_file():
-        raise InputError(f"--material: material card {ref} not found (expected a TOML file or smcflow:NAME)")
-    return MaterialCard.read(path)
 
 
 #: The file that marks a case folder as written by ``smcflow squeeze`` (only such a folder is replaced).
@@ -217,7 +205,7 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
     """Squeeze flow of a charge between a fixed and a moving platen (SI units)."""
     from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup
 
-    card = _load_card(material) if material else None
+    card = read_card(material) if material else None
     if card is None and mu is None:
         raise InputError("give --mu (Newtonian charge, Pa·s) or --material CARD.toml")
     if card is not None and mu is not None:

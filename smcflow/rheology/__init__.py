@@ -11,14 +11,15 @@ from smcflow.rheology.evolution import (C0, eta0_K, friction_stress, kappa_from_
                                        relaxation_ratio)
 from smcflow.rheology.friction import (friction_coefficient, friction_parameter_H, mu_hash,
                                        sigma_hash, tau_hash)
-from smcflow.rheology.material_card import DEFAULT_CARD_NAME, MaterialCard, card_from_fit, default_card
+from smcflow.rheology.material_card import (DEFAULT_CARD_NAME, MaterialCard, card_from_fit, card_path, default_card,
+                                            read_card, shipped_cards)
 from smcflow.rheology.regimes import M, p_seg
 from smcflow.rheology.squeeze import (R0, radius, squeeze_force_analytic, squeeze_force_at_gaps,
                                       squeeze_force_history, squeeze_stress, squeeze_stress_evolved,
                                       squeeze_stress_first_order)
 
 __all__ = [
-    "MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME",
+    "MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME", "read_card", "card_path", "shipped_cards",
     "bundle_fraction", "aspect_ratio", "eps_hash", "stiffness_K", "shear_modulus_from_K",
     "sigma_hash", "friction_coefficient", "friction_parameter_H", "tau_hash", "mu_hash",
     "R0", "radius", "squeeze_stress", "squeeze_stress_first_order", "squeeze_stress_evolved",

@@ -40,7 +40,8 @@ from smcflow.rheology.evolution import C0 as _C0
 from smcflow.rheology.evolution import kappa_from_C as _kappa
 from smcflow.rheology.friction import mu_hash as _mu_hash
 
-__all__ = ["MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME"]
+__all__ = ["MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME", "SHIPPED_PREFIX",
+           "shipped_cards", "shipped_card_file", "card_path", "read_card"]
 
 DEFAULT_CARD_NAME = "LF-SMC-30"
 
@@ -281,8 +282,56 @@ def card_from_fit(name: str, mu: float, mu0_hash: float, k0: float, h0: float, s
     return probe.replace(HK=HK, C=C, description=description)
 
 
+#: A reference ``smcflow:NAME`` names data shipped with smcflow (here: the card ``NAME``).
+SHIPPED_PREFIX = "smcflow:"
+
+
+def _materials() -> Path:
+    return Path(str(resources.files("smcflow") / "data" / "materials"))
+
+
+def shipped_cards() -> tuple[str, ...]:
+    """Names of the material cards shipped with smcflow (``smcflow/data/materials/NAME.toml``)."""
+    return tuple(sorted(p.stem for p in _materials().glob("*.toml")))
+
+
+def shipped_card_file(name: str) -> Path:
+    """Where the shipped card ``name`` (``LF-SMC-30`` or ``LF-SMC-30.toml``) is, whether or not it exists."""
+    return _materials() / f"{name.removesuffix('.toml')}.toml"
+
+
+def card_path(ref: str | Path, base: str | Path | None = None) -> Path:
+    """The file of the material card ``ref``: the one resolver of every command and scene.
+
+    ``smcflow:NAME`` (or a bare ``NAME`` that is no file) is a card shipped with smcflow;
+    anything else is the path of a card TOML, relative to ``base`` (default: the working folder).
+
+    Raises
+    ------
+    InputError
+        No such file or shipped card; the message lists the shipped cards.
+    """
+    ref = str(ref)
+    shipped = ", ".join(f"{SHIPPED_PREFIX}{n}" for n in shipped_cards())
+    if ref.startswith(SHIPPED_PREFIX):
+        p = shipped_card_file(ref[len(SHIPPED_PREFIX):])
+        if not p.is_file():
+            raise InputError(f"material card {ref}: no card of that name ships with smcflow (shipped: {shipped})")
+        return p
+    p = Path(ref) if base is None else Path(base) / ref
+    if p.is_file():
+        return p
+    if ref and "/" not in ref and shipped_card_file(ref).is_file():
+        return shipped_card_file(ref)
+    raise InputError(f"material card {p}: file not found; give a card TOML file or a shipped card "
+                     f"(shipped: {shipped})")
+
+
+def read_card(ref: str | Path, base: str | Path | None = None) -> MaterialCard:
+    """Read the material card ``ref`` (a TOML file or ``smcflow:NAME``, see :func:`card_path`)."""
+    return MaterialCard.read(card_path(ref, base))
+
+
 def default_card() -> MaterialCard:
     """The card shipped with smcflow (LF-SMC-30 from the means of thesis Table 4.2)."""
-    ref = resources.files("smcflow") / "data" / "materials" / f"{DEFAULT_CARD_NAME}.toml"
-    with resources.as_file(ref) as p:
-        return MaterialCard.read(p)
+    return read_card(SHIPPED_PREFIX + DEFAULT_CARD_NAME)

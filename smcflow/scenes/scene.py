@@ -56,6 +56,7 @@ from smcflow.quantities import QuantityError, check, parse_quantity
 from smcflow.plane import outline as _ol
 from smcflow.plane.outline import Outline
 from smcflow.plane.outline import contains as _contains
+from smcflow.rheology.material_card import shipped_card_file
 
 __all__ = [
     "Shape", "Mould", "Charge", "Press", "MaterialSource", "Numerics", "Outputs", "Mesostructure",
@@ -581,7 +582,7 @@ def shipped_data(ref: str) -> Path:
     ``materials/LF-SMC-30.toml``)."""
     rel = ref.split(":", 1)[1] if ref.startswith("smcflow:") else ref
     if "/" not in rel and not rel.endswith(".toml"):
-        rel = f"materials/{rel}.toml"
+        return shipped_card_file(rel)
     return Path(str(resources.files("smcflow") / "data" / rel))
 
 
