@@ -53,6 +53,19 @@ def _check(lam, psi):
     return lam, psi
 
 
+def _branches(lam, psi):
+    """Checked, broadcast λ and Ψ, a zero result, and where it takes the closed form or the series.
+
+    λ ≥ 1 (no compaction) leaves 0; elsewhere the closed form, except for Ψ ≤ SERIES_SWITCH · λ,
+    where it cancels and its series is used. Shared by Eqs. (3.31)/(3.33) and (3.39)/(3.40).
+    """
+    lam, psi = _check(lam, psi)
+    lam_b, psi_b = np.broadcast_arrays(lam, psi)
+    comp = lam_b < 1.0
+    ser = comp & (psi_b <= SERIES_SWITCH * lam_b)
+    return lam_b, psi_b, np.zeros(lam_b.shape), comp & ~ser, ser
+
+
 def _atan_minus_x(x):
     """arctan(x) − x without cancellation for small |x|."""
     x = np.asarray(x, float)
@@ -93,12 +106,7 @@ def normalized_mean_force(lam, psi):
     psi : array_like
         Ψ(l) > 0; ``inf`` for the shear model.
     """
-    lam, psi = _check(lam, psi)
-    lam_b, psi_b = np.broadcast_arrays(lam, psi)
-    out = np.zeros(lam_b.shape)
-    comp = lam_b < 1.0
-    ser = comp & (psi_b <= SERIES_SWITCH * lam_b)
-    clo = comp & ~ser
+    lam_b, psi_b, out, clo, ser = _branches(lam, psi)
     if np.any(clo):
         l, p = lam_b[clo], psi_b[clo]
         d = 1.0 - l

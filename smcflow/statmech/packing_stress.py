@@ -18,19 +18,14 @@ import numpy as np
 
 from smcflow.errors import InputError
 from smcflow.geometry.section import section_properties
-from smcflow.statmech.mean_force import SERIES_SWITCH, _atan_minus_x, _check, _series, stretch_ratio
+from smcflow.statmech.mean_force import _atan_minus_x, _branches, _series, stretch_ratio
 
 __all__ = ["normalized_packing_stress", "packing_stress"]
 
 
 def normalized_packing_stress(lam, psi):
     """Σ / (GSe/(α l³)) as a function of λ and Ψ, Eq. (3.39) (series (3.40) for small Ψ)."""
-    lam, psi = _check(lam, psi)
-    lam_b, psi_b = np.broadcast_arrays(lam, psi)
-    out = np.zeros(lam_b.shape)
-    comp = lam_b < 1.0
-    ser = comp & (psi_b <= SERIES_SWITCH * lam_b)
-    clo = comp & ~ser
+    lam_b, psi_b, out, clo, ser = _branches(lam, psi)
     if np.any(clo):
         l, p = lam_b[clo], psi_b[clo]
         shear = np.expm1(-3.0 * np.log(l)) / 3.0
