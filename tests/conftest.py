@@ -10,6 +10,7 @@ same rule.
 from __future__ import annotations
 
 import os
+import textwrap
 from functools import lru_cache
 from pathlib import Path
 
@@ -187,3 +188,32 @@ def cavity(tmp_path):
     def make(name: str = "cavity", **kw) -> Path:
         return write_cavity_case(tmp_path / name, **kw)
     return make
+
+
+def disc_scene(*, mould_radius="0.15", charge_radius="0.05", plies="3", ply_thickness="2e-3",
+               press="speed = 1e-3", final_gap="2e-3", card="smcflow:LF-SMC-30",
+               material="segregation = false", head="", tail="") -> str:
+    """The text of a scene file: a disc charge centred in a disc mould, closed by the press.
+
+    The one scene most tests start from (the homogeneous radial squeeze of (4.12)/(4.13)); every
+    value is written as given (a string such as ``"2.0e-3"`` stays so, for tests that edit the
+    text), ``press`` holds the ``[press]`` lines besides ``final_gap`` (``speed = …`` or a
+    ``speed_profile``), ``material`` the ``[material]`` lines besides ``card``, ``head`` what
+    comes before ``[mould]`` and ``tail`` the sections after ``[material]``.
+    """
+    return (textwrap.dedent(head)
+            + f'\n[mould]\nshape = "disc"\nradius = {mould_radius}\n\n'
+            f'[[charge]]\nshape = "disc"\nradius = {charge_radius}\nplies = {plies}\n'
+            f'ply_thickness = {ply_thickness}\n\n'
+            f'[press]\n{textwrap.dedent(press).strip()}\nfinal_gap = {final_gap}\n\n'
+            f'[material]\ncard = "{card}"\n' + (textwrap.dedent(material).strip() + "\n" if material.strip() else "")
+            + textwrap.dedent(tail))
+
+
+def hele_shaw_scene(cell_size="5e-3", write_interval="0.1") -> str:
+    """A disc charge of 3 plies in a 0.12 m disc mould at the gap-averaged level (``smcHeleShawFoam``),
+    on cells of ``cell_size`` m, writing every ``write_interval`` s."""
+    return disc_scene(mould_radius="0.12", ply_thickness="2.1333e-3", press="speed = 0.5e-3",
+                      final_gap="1.8e-3",
+                      tail=f'\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = {cell_size}\n'
+                           f'write_interval = {write_interval}\n')

@@ -12,37 +12,17 @@ import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
 import pytest
 
+from conftest import disc_scene
+
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT))
 RECORD = ROOT / "smcflow" / "data" / "records" / "formats" / "35_bluehill3.csv"
 SQ = ("squeeze", "--mu", "1000", "--h0", "6e-3", "--h-end", "2e-3", "--R0", "0.05", "--speed", "1e-3")
-
-GOOD_SCENE = """
-[mould]
-shape = "disc"
-radius = 0.15
-
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2e-3
-
-[press]
-{press}
-final_gap = 2e-3
-
-[material]
-card = "smcflow:LF-SMC-30"
-segregation = false
-{extra}
-"""
 
 
 def _smcflow(*args, cwd, timeout=300):
@@ -82,16 +62,12 @@ def _setup(tmp: Path) -> None:
     (tmp / "mine").mkdir()
     (tmp / "mine" / "keep.txt").write_text("keep me\n")
     (tmp / "old.csv").write_text("t,x,f\n0,0,0\n")
-    (tmp / "latin1.toml").write_bytes(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
-                                      .encode() + "# caf\xe9\n".encode("latin-1"))
-    (tmp / "string_profile.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
-        press='speed_profile = [[6e-3, "fast"], [2e-3, 1e-3]]', extra="")))
-    (tmp / "huge_ensemble.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
-        press="speed = 1e-3", extra="\n[ensemble]\nrealizations = 100000000\n")))
-    (tmp / "mm_scene.toml").write_text(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
-                                       .replace("radius = 0.05", "radius = 50"))
-    (tmp / "fine_mesh.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
-        press="speed = 1e-3", extra='\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = 2e-6\n')))
+    (tmp / "latin1.toml").write_bytes(disc_scene().encode() + "# caf\xe9\n".encode("latin-1"))
+    (tmp / "string_profile.toml").write_text(disc_scene(press='speed_profile = [[6e-3, "fast"], [2e-3, 1e-3]]'))
+    (tmp / "huge_ensemble.toml").write_text(disc_scene(tail="\n[ensemble]\nrealizations = 100000000\n"))
+    (tmp / "mm_scene.toml").write_text(disc_scene(charge_radius="50"))
+    (tmp / "fine_mesh.toml").write_text(disc_scene(
+        tail='\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = 2e-6\n'))
     from smcflow.scenes.scene import shipped_data
     (tmp / "card50.toml").write_text(shipped_data("smcflow:LF-SMC-30").read_text()
                                      .replace("fiber_length = 0.05", "fiber_length = 50"))

@@ -13,33 +13,15 @@ from smcflow.scenes import load_scene, perturbed_card
 from smcflow.scenes.ensemble import (DaskExecutor, LocalExecutor, ensemble_members, force_bands,
                                      make_executor, run_ensemble)
 
-SCENE = """
-[mould]
-shape = "disc"
-radius = 0.15
+from conftest import disc_scene
 
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2e-3
-
-[press]
-speed = 0.5e-3
-final_gap = 2e-3
-
-[material]
-card = "smcflow:LF-SMC-30"
-segregation = false
-evolution = false
-
-[ensemble]
-"""
+SCENE = disc_scene(press="speed = 0.5e-3", material="segregation = false\nevolution = false",
+                   tail="\n[ensemble]\n")
 
 
 def scene_file(tmp_path, ensemble: str, extra: str = ""):
     p = tmp_path / "ens.toml"
-    p.write_text(textwrap.dedent(SCENE) + textwrap.dedent(ensemble) + textwrap.dedent(extra))
+    p.write_text(SCENE + textwrap.dedent(ensemble) + textwrap.dedent(extra))
     return p
 
 

@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -16,40 +15,16 @@ import pytest
 from smcflow.errors import InputError
 from smcflow.scenes import run_scene
 
+from conftest import disc_scene, hele_shaw_scene
+
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT))
-
-SCENE = """
-[mould]
-shape = "disc"
-radius = 0.15
-
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2e-3
-
-[press]
-speed = {speed}
-final_gap = 2e-3
-
-[material]
-card = "{card}"
-segregation = false
-
-[fidelity]
-level = "analytic"
-
-[outputs]
-vtk = false
-plots = false
-"""
+ANALYTIC_NO_FILES = '\n[fidelity]\nlevel = "analytic"\n\n[outputs]\nvtk = false\nplots = false\n'
 
 
 def _scene(folder: Path, speed="1e-3", card="smcflow:LF-SMC-30", name="scene.toml") -> Path:
     p = folder / name
-    p.write_text(textwrap.dedent(SCENE.format(speed=speed, card=card)))
+    p.write_text(disc_scene(press=f"speed = {speed}", card=card, tail=ANALYTIC_NO_FILES))
     return p
 
 
@@ -154,32 +129,7 @@ def test_children_die_with_their_parent(sig):
     assert not _alive(child), "the child outlived its parent"
 
 
-HS_SCENE = """
-[mould]
-shape = "disc"
-radius = 0.12
-
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2.1333e-3
-
-[press]
-speed = 0.5e-3
-final_gap = 1.8e-3
-
-[material]
-card = "smcflow:LF-SMC-30"
-segregation = false
-
-[fidelity]
-level = "hele-shaw"
-
-[numerics]
-cell_size = 5e-3
-write_interval = 0.1
-"""
+HS_SCENE = hele_shaw_scene(cell_size="5e-3", write_interval="0.1")
 # (many write times, so that foamToVTK lasts long enough to be interrupted)
 
 
@@ -188,7 +138,7 @@ def test_ctrl_c_in_foam_to_vtk_resumes_and_keeps_the_history(tmp_path):
     """Interrupted after the solver, while foamToVTK converts: --resume (twice) post-processes again,
     never reruns the solver and never replaces the force history with an empty one."""
     p = tmp_path / "hs.toml"
-    p.write_text(textwrap.dedent(HS_SCENE))
+    p.write_text(HS_SCENE)
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "smcflow.cli.main", "run", str(p), "--out", str(out), "--quiet"],
                             env=ENV, stderr=subprocess.PIPE, text=True)

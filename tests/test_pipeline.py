@@ -18,36 +18,15 @@ from smcflow.rheology import MaterialCard, default_card
 from smcflow.scenes import choose_fidelity, load_scene, run_scene, template_text
 from smcflow.scenes.templates import TEMPLATES
 
-SQUEEZE = """
-[scene]
-name = "sq"
-
-[mould]
-shape = "disc"
-radius = {Rm}
-
-[[charge]]
-shape = "disc"
-radius = {R0}
-plies = {plies}
-ply_thickness = {ply}
-
-[press]
-{press}
-final_gap = {h_end}
-
-[material]
-card = "smcflow:LF-SMC-30"
-segregation = {seg}
-{material}
-"""
+from conftest import disc_scene, hele_shaw_scene
 
 
 def squeeze_scene(tmp_path: Path, *, Rm=0.15, R0=0.05, plies=3, ply=2.0e-3, h_end=2e-3, seg="false",
                   press="speed = 1e-3", material="", extra="", name="scene.toml") -> Path:
     p = tmp_path / name
-    p.write_text(textwrap.dedent(SQUEEZE.format(Rm=Rm, R0=R0, plies=plies, ply=ply, h_end=h_end, seg=seg,
-                                                press=press, material=material)) + textwrap.dedent(extra))
+    p.write_text(disc_scene(head='[scene]\nname = "sq"\n', mould_radius=Rm, charge_radius=R0, plies=plies,
+                            ply_thickness=ply, press=press, final_gap=h_end,
+                            material=f"segregation = {seg}\n{material}") + textwrap.dedent(extra))
     return p
 
 
@@ -301,40 +280,13 @@ def test_cli_run_and_post_only(tmp_path):
 
 # --- OpenFOAM levels through the pipeline -----------------------------------------------------------------
 
-HS_SCENE = """
-[mould]
-shape = "disc"
-radius = 0.12
-
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2.1333e-3
-
-[press]
-speed = 0.5e-3
-final_gap = 1.8e-3
-
-[material]
-card = "smcflow:LF-SMC-30"
-segregation = false
-
-[fidelity]
-level = "hele-shaw"
-
-[numerics]
-cell_size = {cell}
-write_interval = {wi}
-"""
-
 
 @pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
 def test_gap_averaged_level_results_folder_and_closed_form(tmp_path):
     """The gap-averaged level through the pipeline: ParaView outputs, and its force within 2 % of the
     closed form (4.12) with evolution (5.3)-(5.4) on 5 mm cells (the issue-7 tolerance)."""
     p = tmp_path / "hs.toml"
-    p.write_text(HS_SCENE.format(cell=5e-3, wi=1.0))
+    p.write_text(hele_shaw_scene(cell_size=5e-3, write_interval=1.0))
     s = run_scene(p, tmp_path / "hs", progress=False)
     out = tmp_path / "hs"
     assert s["fidelity_used"] == "hele-shaw" and s["fidelity_reason"] == "requested"
@@ -365,7 +317,7 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
     import time
 
     p = tmp_path / "hs.toml"
-    p.write_text(HS_SCENE.format(cell=4e-3, wi=0.25))
+    p.write_text(hele_shaw_scene(cell_size=4e-3, write_interval=0.25))
     out = tmp_path / "run"
     code = f"from smcflow.scenes import run_scene; run_scene({str(p)!r}, {str(out)!r}, progress=False)"
     proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)

@@ -10,39 +10,16 @@ benchmarks/results/fidelity_table_evolution.md.)
 from __future__ import annotations
 
 import csv
-import textwrap
 
 import numpy as np
 import pytest
 
 from smcflow.scenes import choose_fidelity, load_scene, run_scene
 
-SCENE = """
-[mould]
-shape = "disc"
-radius = 0.09
+from conftest import disc_scene
 
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2.1333333e-3
-
-[press]
-speed = 0.5e-3
-final_gap = 3.2e-3
-
-[material]
-card = "smcflow:LF-SMC-30"
-segregation = false
-
-[numerics]
-cells_gap = 20
-cell_size = 1e-3
-
-[outputs]
-plots = false
-"""
+SCENE = disc_scene(mould_radius="0.09", ply_thickness="2.1333333e-3", press="speed = 0.5e-3",
+                   final_gap="3.2e-3", tail="\n[numerics]\ncells_gap = 20\ncell_size = 1e-3\n\n[outputs]\nplots = false\n")
 
 
 def _force(out):
@@ -54,7 +31,7 @@ def _force(out):
 @pytest.mark.openfoam(solvers=["smcSqueezeFoam"])
 def test_auto_closed_form_equals_resolved_within_3_percent(tmp_path):
     p = tmp_path / "squeeze.toml"
-    p.write_text(textwrap.dedent(SCENE))
+    p.write_text(SCENE)
     scene = load_scene(p)
     assert choose_fidelity(scene).level == "analytic"
     auto = run_scene(scene, tmp_path / "auto", progress=False)
@@ -74,7 +51,7 @@ def test_auto_closed_form_equals_resolved_within_3_percent(tmp_path):
 def test_parallel_ranks_scale_out_a_single_case(tmp_path):
     """[numerics] parallel = 2 runs the resolved case through OpenFOAM's own MPI decomposition and
     gives the serial force within 0.5 % (coarse mesh: 6 cells across the gap, 3 mm radially, 20 steps)."""
-    text = textwrap.dedent(SCENE).replace("cells_gap = 20", "cells_gap = 6").replace("cell_size = 1e-3",
+    text = SCENE.replace("cells_gap = 20", "cells_gap = 6").replace("cell_size = 1e-3",
                                                                                       "cell_size = 3e-3")
     runs = {}
     for n in (1, 2):

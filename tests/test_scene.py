@@ -10,24 +10,9 @@ import pytest
 from smcflow.errors import InputError
 from smcflow.scenes.scene import load_scene
 
-BASE = """
-[mould]
-shape = "disc"
-radius = 0.15
+from conftest import disc_scene
 
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2.0e-3
-
-[press]
-speed = 1e-3
-final_gap = 2e-3
-
-[material]
-card = "card.toml"
-"""
+BASE = disc_scene(ply_thickness="2.0e-3", card="card.toml", material="")
 
 
 def write(tmp_path: Path, text: str) -> Path:
