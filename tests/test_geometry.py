@@ -130,3 +130,23 @@ def test_uniform_alpha_small_gamma_series_is_continuous():
     below, above = g.angular_factor_uniform(0.9999e-4), g.angular_factor_uniform(1.0001e-4)
     assert below == pytest.approx(np.pi / 3 * 0.9999e-4, rel=1e-8)
     assert above / below == pytest.approx(1.0001 / 0.9999, rel=1e-8)
+
+
+def test_expected_crossings_is_buffon_laplace_for_an_isotropic_stack():
+    # n(n − 1) l²/(π L²): the mean count of crossings of random isotropic bundles on the periodic square
+    from smcflow.mesostructure._crossings import periodic_crossings
+
+    n, length, size = 300, 0.1, 1.0
+    expected = g.expected_crossings(n, length, size)
+    assert expected == pytest.approx(n * (n - 1) * length ** 2 / (np.pi * size ** 2), rel=1e-12)
+    counts = []
+    for seed in range(8):
+        rng = np.random.default_rng(seed)
+        x, y = rng.uniform(0, size, (2, n))
+        theta = rng.uniform(0, np.pi, n)
+        counts.append(len(periodic_crossings(x, y, theta, np.full(n, length), size)[0]))
+    # the count is nearly Poisson: its mean over 8 stacks is within 4 standard errors
+    assert np.mean(counts) == pytest.approx(expected, abs=4 * np.sqrt(expected / 8))
+    assert g.expected_crossings(1, length, size) == 0.0
+    with pytest.raises(InputError):
+        g.expected_crossings(-1, length, size)

@@ -91,7 +91,8 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
 def command(model_kind, n, length, width, thickness, size, shear_modulus, young, section, phi_target, seed,
             max_layer_gap, vtk, json_out, quiet, allow_large):
     """Compact a random stack between platens (exact event-driven path with contact release)."""
-    crossings = n * n * length * length / (np.pi * size * size)   # Buffon: expected crossings
+    from smcflow.geometry import expected_crossings
+    crossings = expected_crossings(n, length, size)
     check_size(f"compacting {n} bundles (~{crossings:.3g} crossings)", 4e3 * n + 6e3 * crossings, allow_large,
                hint="the crossings grow as n² (l/size)²")
     out = run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,

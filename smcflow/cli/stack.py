@@ -25,12 +25,10 @@ def _parse_shape(spec: str) -> tuple[str, float | None]:
 
 
 def _memory_estimate(n: int, length: float, size: float) -> float:
-    """Bytes a stack needs, roughly: ~2 kB per bundle and ~200 B per crossing, with the expected
-    number of crossings of n isotropic segments of length l in a periodic square of side L,
-    n² l² / (π L²) (Buffon's needle)."""
-    import math
-    crossings = n * n * length * length / (math.pi * size * size)
-    return 2e3 * n + 200.0 * crossings
+    """Bytes a stack needs, roughly: ~2 kB per bundle and ~200 B per expected crossing
+    (:func:`smcflow.geometry.expected_crossings`)."""
+    from smcflow.geometry import expected_crossings
+    return 2e3 * n + 200.0 * expected_crossings(n, length, size)
 
 
 def _jsonable(d: dict) -> dict:

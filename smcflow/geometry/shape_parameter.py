@@ -11,7 +11,8 @@ import numpy as np
 from smcflow.errors import InputError
 from smcflow.geometry._checks import positive, unit_interval
 
-__all__ = ["shape_parameter_convex", "shape_parameter_tape", "shape_parameter_from_crossings"]
+__all__ = ["shape_parameter_convex", "shape_parameter_tape", "shape_parameter_from_crossings",
+           "expected_crossings"]
 
 
 def shape_parameter_convex(perimeter_1, area_1, perimeter_2=None, area_2=None, alpha=1.0):
@@ -82,3 +83,25 @@ def shape_parameter_from_crossings(pairs) -> float:
         d0, d1 = np.diff(a), np.diff(b)
     distinct = 1 + int(np.count_nonzero((d0 != 0) | (d1 != 0)))
     return float(p.shape[0] / distinct)
+
+
+def expected_crossings(n: int, length: float, size: float) -> float:
+    """Expected number of crossings among ``n`` isotropic straight bundles in a periodic square.
+
+    Each of the n(n − 1)/2 pairs of segments of length l, placed uniformly in a square of side L
+    with isotropic orientations, crosses with probability (2/π) l²/L² (Buffon–Laplace: 2/π is the
+    mean |sin| of the angle between two isotropic orientations, the angular factor of Eq. (2.16)),
+    so the stack holds n(n − 1) l²/(π L²) crossings. Used to size the work before it starts.
+
+    Parameters
+    ----------
+    n : int
+        Number of bundles (≥ 0).
+    length, size : float
+        Bundle length l and side L of the periodic square, m.
+    """
+    if isinstance(n, bool) or not float(n).is_integer() or n < 0:
+        raise InputError(f"n: expected a whole number of bundles >= 0, got {n!r}")
+    length = positive("length", length)
+    size = positive("size", size)
+    return float(n) * max(float(n) - 1.0, 0.0) * length * length / (np.pi * size * size)
