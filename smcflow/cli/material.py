@@ -69,15 +69,13 @@ def from_fit(mu, mu0, k0, h0, speed, fiber_length, bundle_width, bundle_thicknes
 @quiet_option("Print nothing; the exit code says whether the card is valid.")
 def show(card, json_out, quiet):
     """Print a card and its derived descriptors."""
-    from smcflow.rheology import MaterialCard
-    if str(card).startswith("smcflow:"):          # a shipped card, as in scenes and squeeze
-        from smcflow.scenes.scene import shipped_data
-        card = shipped_data(str(card))
-    c = MaterialCard.read(card)
+    from smcflow.rheology import MaterialCard, card_path
+    path = card_path(str(card))
+    c = MaterialCard.read(path)
     if json_out is not None:
-        write_json(_card_doc(c, card), json_out)
+        write_json(_card_doc(c, path), json_out)
     if quiet or json_out == "-":
         return
-    click.echo(Path(card).read_text(encoding="utf-8"))
+    click.echo(path.read_text(encoding="utf-8"))
     click.echo(f"# derived: phi = {c.phi:.4g}, r = {c.r:.4g}, eps_hash = {c.eps_hash:.4g}, "
                f"mu_hash = {c.mu_hash:.6g} Pa s")

@@ -30,9 +30,10 @@ from pathlib import Path
 
 from smcflow.errors import InputError
 from smcflow.quantities import QuantityError, check, parse_quantity
-from smcflow.scenes import outline as _ol
-from smcflow.scenes.outline import Outline
-from smcflow.scenes.outline import contains as _contains
+from smcflow.plane import outline as _ol
+from smcflow.plane.outline import Outline
+from smcflow.plane.outline import contains as _contains
+from smcflow.rheology.material_card import shipped_card_file
 from smcflow.scenes.scene_format import REQUIRED_TABLES, TABLES, VALUE_TYPES
 
 __all__ = [
@@ -94,7 +95,7 @@ class _Where:
 class Shape:
     """How a scene specified an outline: its ``kind`` (``disc``, ``rectangle``, ``polygon``) and,
     for a disc, the exact ``radius`` and ``center`` (m). The geometry itself is the
-    :class:`smcflow.scenes.outline.Outline` polygon; this records what the closed form needs
+    :class:`smcflow.plane.Outline` polygon; this records what the closed form needs
     (a disc's polygon has the circle's area, not its radius)."""
 
     kind: str
@@ -546,7 +547,7 @@ def shipped_data(ref: str) -> Path:
     ``materials/LF-SMC-30.toml``)."""
     rel = ref.split(":", 1)[1] if ref.startswith("smcflow:") else ref
     if "/" not in rel and not rel.endswith(".toml"):
-        rel = f"materials/{rel}.toml"
+        return shipped_card_file(rel)
     return Path(str(resources.files("smcflow") / "data" / rel))
 
 
