@@ -20,6 +20,8 @@ from __future__ import annotations
 import csv
 import io
 import re
+from collections import Counter
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,9 +40,82 @@ def is_number(cell: str) -> bool:
     return bool(_NUM.match(c) or _NUM_GROUPED.match(c))
 
 
+# Whole columns at once. Every rule of this module looks at a cell's marks, signs, blanks, the
+# letters e/E and which characters are digits, and tells a leading 1-9 from a leading 0, never
+# at which digit 1-9 it is. So a cell's *shape* -- the cell with the digits 1-9 written 9 -- gets
+# the verdict of the cell itself, and a column of thousands of cells has a few dozen shapes:
+# each distinct shape is judged once (in order of first appearance, so "the first cell that..."
+# is kept), with one str.translate over the joined column instead of a loop over its cells.
+_SHAPE = str.maketrans("123456789", "999999999")
+_SHAPE_BYTES = bytes.maketrans(b"123456789", b"999999999")
+
+
+def joined(cells: list[str]) -> str | None:
+    """The cells joined by newlines, or None when a cell holds a newline itself (a quoted cell)."""
+    text = "\n".join(cells)
+    return text if text.count("\n") == len(cells) - 1 else None
+
+
+def shapes(cells: list[str]) -> list[str] | None:
+    """The shape of each cell (digits 1-9 written 9), or None if a cell holds a newline."""
+    text = joined(cells)
+    if text is None:
+        return None
+    if text.isascii():      # bytes.translate is a table lookup, many times faster
+        return text.encode("ascii").translate(_SHAPE_BYTES).decode("ascii").split("\n")
+    return text.translate(_SHAPE).split("\n")
+
+
+def leading_numbers(cells: list[str]) -> int:
+    """How many cells from the first on are numbers (:func:`is_number`)."""
+    sh = shapes(cells)
+    if sh is None:
+        n = 0
+        for c in cells:
+            if not is_number(c):
+                break
+            n += 1
+        return n
+    for u in dict.fromkeys(sh):
+        if not is_number(u):
+            return sh.index(u)
+    return len(cells)
+
+
+def count_numbers(cells: list[str]) -> int:
+    """How many cells are numbers (:func:`is_number`)."""
+    sh = shapes(cells)
+    if sh is None:
+        return sum(1 for c in cells if is_number(c))
+    return sum(n for u, n in Counter(sh).items() if is_number(u))
+
+
+def text_rows(rows: list[list[str]]) -> list[int]:
+    """Indices of the rows holding a cell that is neither blank nor a number (a header, a
+    label); the rows of numbers, most of a file, are passed over without a look at each cell."""
+    flat = [c for r in rows for c in r]
+    sh = shapes(flat)
+    if sh is None:
+        return [i for i, r in enumerate(rows) if not all(not c.strip() or is_number(c) for c in r)]
+    plain = {u: not u.strip() or is_number(u) for u in dict.fromkeys(sh)}
+    text = np.fromiter(map(plain.__getitem__, sh), bool, len(sh)) == 0
+    ends = np.cumsum(np.fromiter(map(len, rows), int, len(rows)))
+    seen = np.concatenate(([0], np.cumsum(text)))          # text cells before each cell
+    in_row = np.diff(seen[np.concatenate(([0], ends))])     # text cells of each row
+    return np.nonzero(in_row)[0].tolist()
+
+
+def first_blank(cells: list[str]) -> int | None:
+    """Index of the first blank cell, or None."""
+    sh = shapes(cells)
+    if sh is None:
+        return next((k for k, c in enumerate(cells) if not c.strip()), None)
+    return next((sh.index(u) for u in dict.fromkeys(sh) if not u.strip()), None)
+
+
 def split_rows(text: str, delimiter: str) -> list[list[str]]:
     """Split text into rows of cells (csv quoting rules), one list per physical line."""
-    return [row for row in csv.reader(io.StringIO(text), delimiter=delimiter, quotechar='"')]
+    return list(csv.reader(io.StringIO(text), delimiter=delimiter, quotechar='"'))
 
 
 def detect_delimiter(lines: list[str], where: str = "") -> str:
@@ -59,7 +134,7 @@ def detect_delimiter(lines: list[str], where: str = "") -> str:
         widths = [len([c for c in r if c.strip()]) for r in rows]
         if max(widths) < 2:
             continue
-        numeric = sum(1 for c in cells if is_number(c))
+        numeric = count_numbers(cells)
         # numeric cells per line, favouring splits where (nearly) every cell is a number
         score = numeric / len(rows) * (numeric / len(cells)) ** 2
         if score > best_score + 1e-12:
@@ -76,6 +151,73 @@ def _mantissa(c: str) -> tuple[str, bool]:
         return c, False
     m = _EXPONENT.match(c)
     return (m.group(1), True) if m else (c, False)
+
+
+@dataclass
+class _Evidence:
+    """What a run of cells says about the decimal mark (merged in the order of the cells)."""
+
+    decisive: dict = field(default_factory=lambda: {".": None, ",": None})   # first deciding cell
+    grouping: dict = field(default_factory=lambda: {".": False, ",": False})  # a cell groups digits
+    undecided: tuple | None = None                                           # first ``1,234`` cell
+    any_comma: bool = False
+
+    def merge(self, other: "_Evidence") -> None:
+        for mark in ".,":
+            self.decisive[mark] = self.decisive[mark] or other.decisive[mark]
+            self.grouping[mark] = self.grouping[mark] or other.grouping[mark]
+        self.undecided = self.undecided or other.undecided
+        self.any_comma = self.any_comma or other.any_comma
+
+
+def _evidence_of_cells(cells) -> _Evidence:
+    """Evidence of ``(cell, line, column)`` items, one cell at a time (every form of cell)."""
+    ev = _Evidence()
+    decisive, grouping = ev.decisive, ev.grouping
+    for cell, line, col in cells:
+        m, expo = _mantissa(cell)
+        ev.any_comma = ev.any_comma or "," in m
+        nd, nc = m.count("."), m.count(",")
+        if nd and nc:
+            dec = "." if m.rfind(".") > m.rfind(",") else ","
+            decisive[dec] = decisive[dec] or (cell, line, col)
+            grouping[dec == "." and "," or "."] = True
+        elif nd > 1 or nc > 1:
+            g = "." if nd else ","
+            other = "," if g == "." else "."
+            decisive[other] = decisive[other] or (cell, line, col)
+            grouping[g] = True
+        elif nd or nc:
+            mark = "." if nd else ","
+            if not expo and _GROUPED_INT[mark].match(m):
+                ev.undecided = ev.undecided or (cell, line, col, mark)
+            else:
+                decisive[mark] = decisive[mark] or (cell, line, col)
+    return ev
+
+
+def _evidence_of_column(cells: list[str], first_line: int, column: str) -> _Evidence:
+    """Evidence of one column's consecutive cells (lines ``first_line``, ``first_line + 1``, ...),
+    judged shape by shape (see :func:`shapes`)."""
+    sh = shapes(cells)
+    if sh is None:
+        return _evidence_of_cells((c, first_line + k, column) for k, c in enumerate(cells))
+    ev = _Evidence()
+
+    def item(shape):
+        k = sh.index(shape)
+        return cells[k], first_line + k, column
+
+    for u in dict.fromkeys(sh):
+        one = _evidence_of_cells([(u, 0, column)])
+        for mark in ".,":
+            if one.decisive[mark] and not ev.decisive[mark]:
+                ev.decisive[mark] = item(u)
+            ev.grouping[mark] = ev.grouping[mark] or one.grouping[mark]
+        if one.undecided and not ev.undecided:
+            ev.undecided = (*item(u), one.undecided[3])
+        ev.any_comma = ev.any_comma or one.any_comma
+    return ev
 
 
 def decide_decimal(cells, where: str = "", declared: str | None = None,
@@ -99,29 +241,26 @@ def decide_decimal(cells, where: str = "", declared: str | None = None,
     InputError
         Cells deciding for both marks, or only undecided cells (``1,234``).
     """
-    decisive = {".": None, ",": None}
-    grouping = {".": None, ",": None}
-    undecided = None
-    any_comma = False
-    for cell, line, col in cells:
-        m, expo = _mantissa(cell)
-        any_comma = any_comma or "," in m
-        nd, nc = m.count("."), m.count(",")
-        if nd and nc:
-            dec = "." if m.rfind(".") > m.rfind(",") else ","
-            decisive[dec] = decisive[dec] or (cell, line, col)
-            grouping[dec == "." and "," or "."] = (cell, line, col)
-        elif nd > 1 or nc > 1:
-            g = "." if nd else ","
-            other = "," if g == "." else "."
-            decisive[other] = decisive[other] or (cell, line, col)
-            grouping[g] = (cell, line, col)
-        elif nd or nc:
-            mark = "." if nd else ","
-            if not expo and _GROUPED_INT[mark].match(m):
-                undecided = undecided or (cell, line, col, mark)
-            else:
-                decisive[mark] = decisive[mark] or (cell, line, col)
+    return _decide(_evidence_of_cells(cells), where, declared, delimiter)
+
+
+def decide_decimal_columns(columns, where: str = "", declared: str | None = None,
+                           delimiter: str | None = None) -> tuple[str, str | None]:
+    """:func:`decide_decimal` of whole columns: ``(cells, first line, column name)`` each, the
+    cells of one column on consecutive lines, the columns in the order they are read.
+
+    The same evidence, the same marks and the same refusals (naming the same cells) as
+    :func:`decide_decimal` of every cell in that order; a column of plain numbers is decided by
+    whole-column regular expressions rather than cell by cell.
+    """
+    ev = _Evidence()
+    for cells, first_line, column in columns:
+        ev.merge(_evidence_of_column(cells, first_line, column))
+    return _decide(ev, where, declared, delimiter)
+
+
+def _decide(ev: _Evidence, where, declared, delimiter) -> tuple[str, str | None]:
+    decisive, grouping, undecided = ev.decisive, dict(ev.grouping), ev.undecided
     if declared is not None:
         other = "," if declared == "." else "."
         if decisive[other]:
@@ -138,9 +277,9 @@ def decide_decimal(cells, where: str = "", declared: str | None = None,
         if decisive[dec]:
             other = "," if dec == "." else "."
             if undecided and undecided[3] == other:
-                grouping[other] = grouping[other] or undecided[:3]
+                grouping[other] = True
             return dec, (other if grouping[other] else None)
-    if undecided and delimiter == "," and not any_comma:
+    if undecided and delimiter == "," and not ev.any_comma:
         return ".", None
     if undecided:
         c, ln, col, mark = undecided
@@ -168,21 +307,22 @@ def to_floats(cells: list[str], decimal: str, thousands: str | None, where: str,
             return np.array(cells, dtype=float)
         except ValueError:
             pass
+    sh = shapes(cells)
+    if sh is not None and all(_convertible(u, decimal, thousands)[0] for u in dict.fromkeys(sh)):
+        # every cell is valid: each is float() of it without its grouping marks and with its
+        # comma made a point, which is what the cell-by-cell loop below does to it
+        text = "\n".join(cells)
+        if thousands:
+            text = text.replace(thousands, "")
+        if decimal == ",":
+            text = text.replace(",", ".")
+        try:
+            return np.fromiter(map(float, text.split("\n")), float, len(cells))
+        except ValueError:
+            pass
     out = np.empty(len(cells))
-    grouped = _GROUPED_INT[thousands] if thousands else None
     for k, c in enumerate(cells):
-        s = c.strip()
-        ok = bool(_NUM.match(s)) or (thousands is not None and bool(_NUM_GROUPED.match(s)))
-        if ok and thousands and thousands in s:
-            m, _ = _mantissa(s)
-            ip = m.split(decimal)[0]
-            ok = bool(grouped.match(ip.lstrip("+-")))
-            s = s.replace(thousands, "")
-        if ok and decimal == ",":
-            ok = "." not in s
-            s = s.replace(",", ".")
-        elif ok and decimal == "." and "," in s:
-            ok = False
+        ok, s = _convertible(c, decimal, thousands)
         try:
             if not ok:
                 raise ValueError
@@ -192,3 +332,20 @@ def to_floats(cells: list[str], decimal: str, thousands: str | None, where: str,
                              f"(decimal mark {decimal!r}"
                              + (f", digit grouping {thousands!r})" if thousands else ")")) from None
     return out
+
+
+def _convertible(cell: str, decimal: str, thousands: str | None) -> tuple[bool, str]:
+    """Is ``cell`` a number under the marks, and its text for ``float``."""
+    s = cell.strip()
+    ok = bool(_NUM.match(s)) or (thousands is not None and bool(_NUM_GROUPED.match(s)))
+    if ok and thousands and thousands in s:
+        m, _ = _mantissa(s)
+        ip = m.split(decimal)[0]
+        ok = bool(_GROUPED_INT[thousands].match(ip.lstrip("+-")))
+        s = s.replace(thousands, "")
+    if ok and decimal == ",":
+        ok = "." not in s
+        s = s.replace(",", ".")
+    elif ok and decimal == "." and "," in s:
+        ok = False
+    return ok, s

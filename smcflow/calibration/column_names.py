@@ -14,11 +14,12 @@ from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 
+from smcflow.calibration._sniff import text_rows
 from smcflow.calibration.units import split_name_unit
 from smcflow.errors import InputError
 
 __all__ = ["QUANTITY_NAMES", "NameEntry", "Column", "HeaderMatch", "name_table", "normalize_name",
-           "entry_of", "match_header", "specimen_keys", "parse_table", "TABLE_PATH"]
+           "entry_of", "match_header", "header_candidates", "specimen_keys", "parse_table", "TABLE_PATH"]
 
 QUANTITY_NAMES = ("time", "displacement", "force")
 TABLE_PATH = "data/record_columns.toml"
@@ -111,6 +112,30 @@ def specimen_keys() -> tuple:
 def _best(cols: list) -> tuple:
     ranked = sorted(cols, key=lambda c: (-c.entry.priority, c.index))
     return ranked[0], ranked[1:]
+
+
+#: what :func:`normalize_name` makes of a number cell (digits, signs, marks, an exponent)
+_NUMBER_KEY = re.compile(r"[\d+\-,e ]*")
+
+
+_NUMBER_TEXT = re.compile(r"[\d+\-.,e\s]*")
+
+
+@lru_cache(maxsize=None)
+def _names_look_numeric() -> bool:
+    return any(_NUMBER_KEY.fullmatch(k) for k in name_table()["names"])
+
+
+def header_candidates(rows: list[list[str]], names: tuple = ()) -> list[int]:
+    """Indices of the rows that can hold a header: all but the rows of blanks and numbers.
+
+    A row of numbers cannot hold a name, unless a name of the table (or one of ``names``, a
+    column mapping's) is made of digits, signs and marks itself: then every row is a candidate.
+    """
+    if _names_look_numeric() or any(_NUMBER_TEXT.fullmatch(n.casefold()) or _NUMBER_KEY.fullmatch(normalize_name(n))
+                                    for n in names):
+        return list(range(len(rows)))
+    return text_rows(rows)
 
 
 def match_header(row: list[str]) -> list[HeaderMatch] | None:

@@ -33,7 +33,7 @@ import numpy as np
 
 from smcflow.calibration import _sniff
 from smcflow.calibration.column_names import (QUANTITY_NAMES, Column, HeaderMatch, NameEntry, entry_of,
-                                              match_header, name_table, normalize_name, specimen_keys)
+                                              header_candidates, match_header, name_table, normalize_name, specimen_keys)
 from smcflow.calibration.displacement_kinds import compressive, decide_kind
 from smcflow.calibration.text_encoding import decode, is_binary
 from smcflow.calibration.units import lookup_unit, normalize_unit, split_name_unit, to_si_factor
@@ -173,13 +173,14 @@ def _mapped_header(row, mapping):
 def _find_header(rows, mapping):
     """``(row index, [HeaderMatch], mapped)`` of the header, or ``(None, None, False)``."""
     named = mapping and all(mapping[q][0] for q in QUANTITY_NAMES)
+    head = rows[:_HEADER_SEARCH]
     if named:
-        for i, row in enumerate(rows[:_HEADER_SEARCH]):
-            m = _mapped_header(row, mapping)
+        for i in header_candidates(head, tuple(mapping[q][0] for q in QUANTITY_NAMES)):
+            m = _mapped_header(head[i], mapping)
             if m:
                 return i, m, True
-    for i, row in enumerate(rows[:_HEADER_SEARCH]):
-        m = match_header(row)
+    for i in header_candidates(head):
+        m = match_header(head[i])
         if m:
             return i, m, False
     return None, None, False
@@ -301,11 +302,7 @@ def _group_rows(txt, body_start, match, others, n_rows):
     rows, where = txt.rows, txt.where
     tj = match.time.index
     own = [c.index for c in match.columns]
-    n = 0
-    for r in rows[body_start:n_rows]:
-        if tj >= len(r) or not _sniff.is_number(r[tj]):
-            break
-        n += 1
+    n = _sniff.leading_numbers([r[tj] if tj < len(r) else "" for r in rows[body_start:n_rows]])
     stop = body_start + n
     note = None
     if stop < n_rows:
@@ -355,6 +352,14 @@ def _layout(txt, hi, matches, mapped, decimal):
     return "bluehill-universal" if universal else "bluehill-2/3"
 
 
+def _column_cells(block, j):
+    """The cells of column ``j`` of every row of ``block``, or None if a row is shorter."""
+    try:
+        return [r[j] for r in block]
+    except IndexError:
+        return None
+
+
 def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
     where, rows = txt.where, txt.rows
     hi, matches, mapped = found if found else _find_header(rows, mapping)
@@ -379,22 +384,30 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
     # a data row wider than the header: unquoted decimal commas in a comma-delimited file
     # ("0,5,1,2,3,4" under Time,Gap,Force) or a misplaced header; never read by position
     width = max(j for j, c in enumerate(header) if c.strip()) + 1
-    for k in range(data_start, data_start + max(n for n, _ in counts)):
+    block = rows[data_start:data_start + max(n for n, _ in counts)]
+    wide = range(data_start, data_start + len(block)) if max(map(len, block)) > width else ()
+    for k in wide:
         extra = [c for c in rows[k][width:] if c.strip()]
         if extra:
             raise InputError(f"{where}: {txt.line_word} {k + 1}: {len(rows[k])} cells under a header of "
                              f"{width} columns ({txt.line_word} {hi + 1}), e.g. {rows[k][width]!r} beyond the "
                              "last name: unquoted decimal commas in a comma-delimited file? Re-export with "
                              "quoted cells, another delimiter or a decimal point")
-    # decimal mark from every data cell of the chosen columns
-    evidence = []
-    for m, (n, _) in zip(matches, counts):
+    # decimal mark from every data cell of the chosen columns, read column by column
+    cells_of = {}
+    for g, (m, (n, _)) in enumerate(zip(matches, counts)):
         for col in m.columns:
-            for k in range(data_start, data_start + n):
-                r = rows[k]
-                if col.index < len(r):
-                    evidence.append((r[col.index], k + 1, col.cell))
-    decimal, thousands = _sniff.decide_decimal(evidence, where, txt.declared_decimal, txt.delimiter)
+            cells_of[g, col.index] = _column_cells(block[:n], col.index)
+    evidence = []
+    for g, (m, (n, _)) in enumerate(zip(matches, counts)):
+        for col in m.columns:
+            cells = cells_of[g, col.index]
+            if cells is None:      # a row shorter than the header: the cells it has
+                cells = [(r[col.index], data_start + 1 + k) for k, r in enumerate(block[:n]) if col.index < len(r)]
+                evidence += [([c], line, col.cell) for c, line in cells]
+            else:
+                evidence.append((cells, data_start + 1, col.cell))
+    decimal, thousands = _sniff.decide_decimal_columns(evidence, where, txt.declared_decimal, txt.delimiter)
     meta = _metadata(rows[:hi])
     label = _label(meta) if len(matches) == 1 else None      # a batch's specimens are named above the header
     layout = _layout(txt, hi, matches, mapped, decimal)
@@ -422,13 +435,15 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
                    for q, u, c in zip(QUANTITY_NAMES, units, m.columns)]
         arrays = []
         for col, fac in zip(m.columns, factors):
-            cells = []
-            for k in range(data_start, data_start + n):
-                r = rows[k]
-                if col.index >= len(r) or not r[col.index].strip():
-                    raise InputError(f"{where}: {txt.line_word} {k + 1}, column {col.cell!r}: empty cell, "
-                                     "expected a number; fill or remove the row")
-                cells.append(r[col.index])
+            cells = cells_of[g, col.index]
+            if cells is None or _sniff.first_blank(cells) is not None:
+                cells = []
+                for k in range(data_start, data_start + n):
+                    r = rows[k]
+                    if col.index >= len(r) or not r[col.index].strip():
+                        raise InputError(f"{where}: {txt.line_word} {k + 1}, column {col.cell!r}: empty cell, "
+                                         "expected a number; fill or remove the row")
+                    cells.append(r[col.index])
             arrays.append(_sniff.to_floats(cells, decimal, thousands, where, data_start + 1, col.cell) * fac)
         t, d, f = arrays
         notes = [note] if note else []
