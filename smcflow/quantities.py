@@ -22,7 +22,8 @@ from dataclasses import dataclass
 
 from smcflow.errors import InputError
 
-__all__ = ["Kind", "KINDS", "QuantityError", "check", "parse_quantity", "describe", "positive", "unit_interval"]
+__all__ = ["Kind", "KINDS", "SI_FACTORS", "QuantityError", "check", "parse_quantity", "describe", "looks_like", "positive",
+           "unit_interval"]
 
 
 @dataclass(frozen=True)
@@ -39,9 +40,46 @@ class Kind:
     what: str = ""
 
 
-_LENGTH_UNITS = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "µm": 1e-6, "μm": 1e-6, "in": 0.0254}
+#: The one table of unit names and their factors to SI, for every unit smcflow reads: the
+#: suffixes of flags, cards, scenes and sheets (:data:`KINDS` below) and the units in the
+#: headers of testing-machine exports (:mod:`smcflow.calibration.units`, which adds the
+#: spellings machines write for these names and its case rules). Names are case-sensitive
+#: (``mN`` is not ``MN``).
+SI_FACTORS: dict[str, float] = {
+    # length
+    "m": 1.0, "mm": 1e-3, "cm": 1e-2, "µm": 1e-6, "nm": 1e-9, "in": 0.0254,
+    # time
+    "s": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0,
+    # force
+    "N": 1.0, "mN": 1e-3, "kN": 1e3, "MN": 1e6, "daN": 10.0, "kgf": 9.80665, "gf": 9.80665e-3,
+    "lbf": 4.4482216152605, "klbf": 4448.2216152605,
+    # mass
+    "kg": 1.0, "g": 1e-3, "mg": 1e-6, "t": 1e3,
+    # density
+    "kg/m3": 1.0, "g/cm3": 1e3,
+    # speed
+    "m/s": 1.0, "mm/s": 1e-3, "cm/s": 1e-2, "µm/s": 1e-6, "mm/min": 1e-3 / 60, "m/min": 1 / 60,
+    # stress, viscosity
+    "Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "bar": 1e5,
+    "Pa.s": 1.0, "mPa.s": 1e-3, "kPa.s": 1e3, "MPa.s": 1e6, "GPa.s": 1e9, "P": 0.1, "cP": 1e-3,
+    # angle, fraction
+    "rad": 1.0, "deg": math.pi / 180, "%": 1e-2,
+}
+
+
+def _units(*names: str) -> dict:
+    """``{name: SI factor}`` of some names of :data:`SI_FACTORS`."""
+    return {n: SI_FACTORS[n] for n in names}
+
+
+def _with(units: dict, aliases: dict) -> dict:
+    """``units`` plus other spellings of its names (``{"um": "µm"}``), with the same factors."""
+    return {**units, **{a: SI_FACTORS[n] for a, n in aliases.items()}}
+
+
+_LENGTH_UNITS = _with(_units("m", "mm", "cm", "in"), {"um": "µm", "µm": "µm", "μm": "µm"})
 _LENGTH_HABITS = (("millimetres", "mm"), ("micrometres", "um"))
-_PA = {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "bar": 1e5}
+_PA = _units("Pa", "kPa", "MPa", "GPa", "bar")
 
 #: The kinds of quantity and their plausible ranges (SI). Ranges are wide: they catch a unit
 #: mistake (a factor 10³ or more), not an unusual but real value.
@@ -51,30 +89,29 @@ KINDS: dict[str, Kind] = {
     "fibre": Kind("m", 1e-7, 0.5, _LENGTH_UNITS, _LENGTH_HABITS, "a fibre or bundle dimension"),
     "position": Kind("m", 0.0, 10.0, _LENGTH_UNITS, _LENGTH_HABITS, "a position or offset"),
     "speed": Kind("m/s", 1e-7, 1.0,
-                  {"m/s": 1.0, "mm/s": 1e-3, "cm/s": 1e-2, "um/s": 1e-6, "mm/min": 1e-3 / 60,
-                   "m/min": 1 / 60},
+                  _with(_units("m/s", "mm/s", "cm/s", "mm/min", "m/min"), {"um/s": "µm/s"}),
                   (("millimetres per second", "mm/s"), ("millimetres per minute", "mm/min")), "a press speed"),
-    "mass": Kind("kg", 1e-6, 1e3, {"kg": 1.0, "g": 1e-3, "mg": 1e-6, "t": 1e3},
+    "mass": Kind("kg", 1e-6, 1e3, _units("kg", "g", "mg", "t"),
                  (("grams", "g"),), "a charge mass"),
-    "sample_mass": Kind("kg", 1e-4, 10.0, {"kg": 1.0, "g": 1e-3, "mg": 1e-6},
+    "sample_mass": Kind("kg", 1e-4, 10.0, _units("kg", "g", "mg"),
                         (("grams", "g"), ("milligrams", "mg")), "the mass of a test sample"),
     "density": Kind("kg/m3", 50.0, 3e4,
-                    {"kg/m3": 1.0, "kg/m^3": 1.0, "kg/m³": 1.0, "g/cm3": 1e3, "g/cm^3": 1e3,
-                     "g/cm³": 1e3, "g/cc": 1e3, "g/ml": 1e3},
+                    _with(_units("kg/m3", "g/cm3"), {"kg/m^3": "kg/m3", "kg/m³": "kg/m3", "g/cm^3": "g/cm3",
+                                                   "g/cm³": "g/cm3", "g/cc": "g/cm3", "g/ml": "g/cm3"}),
                     (("g/cm³", "g/cm3"),), "a density"),
     "viscosity": Kind("Pa.s", 1e-6, 1e10,
-                      {"Pa.s": 1.0, "mPa.s": 1e-3, "kPa.s": 1e3, "MPa.s": 1e6, "P": 0.1, "cP": 1e-3},
+                      _units("Pa.s", "mPa.s", "kPa.s", "MPa.s", "P", "cP"),
                       (("MPa·s", "MPa.s"), ("kPa·s", "kPa.s")), "a viscosity"),
     "friction_viscosity": Kind("Pa.s", 0.0, 1e12,
-                               {"Pa.s": 1.0, "kPa.s": 1e3, "MPa.s": 1e6, "GPa.s": 1e9},
+                               _units("Pa.s", "kPa.s", "MPa.s", "GPa.s"),
                                (("MPa·s", "MPa.s"),), "a friction viscosity"),
     "stress": Kind("Pa", 0.0, 1e10, dict(_PA), (("MPa", "MPa"), ("kPa", "kPa")), "a stress or pressure"),
     "modulus": Kind("Pa", 1e3, 1e13, dict(_PA), (("GPa", "GPa"), ("MPa", "MPa")), "an elastic modulus"),
-    "force": Kind("N", 0.0, 1e9, {"N": 1.0, "kN": 1e3, "MN": 1e6}, (("kN", "kN"),), "a force"),
-    "time": Kind("s", 0.0, 1e7, {"s": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0},
+    "force": Kind("N", 0.0, 1e9, _units("N", "kN", "MN"), (("kN", "kN"),), "a force"),
+    "time": Kind("s", 0.0, 1e7, _units("s", "ms", "min", "h"),
                  (("milliseconds", "ms"),), "a time"),
-    "fraction": Kind("", 0.0, 1.0, {"%": 1e-2}, (("a percentage", "%"),), "a fraction (0–1)"),
-    "angle": Kind("rad", 0.0, 2 * math.pi, {"rad": 1.0, "deg": math.pi / 180, "°": math.pi / 180},
+    "fraction": Kind("", 0.0, 1.0, _units("%"), (("a percentage", "%"),), "a fraction (0–1)"),
+    "angle": Kind("rad", 0.0, 2 * math.pi, _with(_units("rad", "deg"), {"°": "deg"}),
                   (("degrees", "deg"),), "an angle"),
     "number": Kind("", -math.inf, math.inf, {}, (), "a number"),
 }
@@ -183,18 +220,31 @@ def describe(kind: str) -> str:
     return f"{k.unit or 'dimensionless'}; or {', '.join(shown[:5])}"
 
 
-def _hint(v: float, k: Kind) -> str:
-    """The "looks like millimetres" advice: a habitual unit that puts ``v`` in range."""
+def looks_like(v: float, kind: str, low: float | None = None, high: float | None = None):
+    """The habitual unit a mistaken bare number ``v`` of ``kind`` is in: ``(name, suffix, SI
+    value)`` of the first habit that puts it in the plausible range, or None."""
+    k = _kind(kind)
+    lo = k.low if low is None else low
+    hi = k.high if high is None else high
     for name, suffix in k.habits:
-        f = k.units[suffix]
-        si = v * f
-        if k.low <= si <= k.high and si != v:
-            return f"; {v:g} looks like {name}: write {si:g} or {v:g}{suffix}"
-    return ""
+        si = v * k.units[suffix]
+        if lo <= si <= hi and si != v:
+            return name, suffix, si
+    return None
+
+
+def _hint(v: float, kind: str, lo: float, hi: float, fix: str | None = None) -> str:
+    """The "looks like millimetres" advice: a habitual unit that puts ``v`` in range."""
+    habit = looks_like(v, kind, lo, hi)
+    if habit is None:
+        return ""
+    name, suffix, si = habit
+    advice = (fix or "write {si:g} or {v:g}{suffix}").format(si=si, v=v, suffix=suffix)
+    return f"; {v:g} looks like {name}: {advice}"
 
 
 def check(name: str, value, kind: str, where: str | None = None, *, low: float | None = None,
-          high: float | None = None, allow_zero: bool = False) -> float:
+          high: float | None = None, allow_zero: bool = False, fix: str | None = None) -> float:
     """Parse a quantity (see :func:`parse_quantity`) and check it is finite and plausible.
 
     Parameters
@@ -213,6 +263,10 @@ def check(name: str, value, kind: str, where: str | None = None, *, low: float |
         A narrower (or wider) range than the kind's, SI.
     allow_zero : bool
         Accept exactly 0 even when the range starts above it (e.g. no films).
+    fix : str, optional
+        The advice for a value that fits a habitual unit, when the value is not a number the
+        user wrote (a column of a file): a format string of ``suffix``, ``si`` and ``v``, e.g.
+        ``"give the column's unit as {suffix}"``. Default: "write {si} or {v}{suffix}".
 
     Returns
     -------
@@ -243,9 +297,9 @@ def check(name: str, value, kind: str, where: str | None = None, *, low: float |
         if v <= 0 < lo:
             why = f"expected a positive value ({k.what}{',' + unit if unit else ''}), got {v:g}"
         else:
-            kk = Kind(k.unit, lo, hi, k.units, k.habits, k.what)
-            why = (f"{v:g}{unit} is outside the plausible range [{lo:g}, {hi:g}]{unit} of {k.what}; "
-                   f"a bare number is in SI units{' (' + k.unit + ')' if k.unit else ''}{_hint(v, kk)}")
+            bare = "" if fix else f"; a bare number is in SI units{' (' + k.unit + ')' if k.unit else ''}"
+            why = (f"{v:g}{unit} is outside the plausible range [{lo:g}, {hi:g}]{unit} of {k.what}"
+                   f"{bare}{_hint(v, kind, lo, hi, fix)}")
         raise QuantityError(prefix + why, why)
     return v
 

@@ -12,8 +12,14 @@ import numpy as np
 
 from smcflow.calibration.records import Record
 from smcflow.errors import InputError
+from smcflow.quantities import check, looks_like
 
-__all__ = ["Compliance", "compliance_from_record"]
+__all__ = ["Compliance", "compliance_from_record", "MAX_DEFLECTION"]
+
+#: the largest machine deflection a compliance record may show at its force maximum, m: a
+#: load train deflects tenths of a millimetre at a squeeze test's force (thesis §4.3.4); a
+#: record travelling millimetres under load squeezed a sample
+MAX_DEFLECTION = 2e-3
 
 
 @dataclass(frozen=True)
@@ -67,7 +73,8 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
     Raises
     ------
     InputError
-        The record holds no loading branch.
+        The record holds no loading branch, or it deflects more than :data:`MAX_DEFLECTION`
+        under load (a sample record, or a displacement column in the wrong unit).
     """
     F = np.asarray(record.force, float)
     x = np.asarray(record.displacement, float)
@@ -133,4 +140,21 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
     force = np.concatenate([[0.0], fb])
     defl = np.concatenate([[0.0], np.maximum(db, 0.0)])
     keep = np.concatenate([[True], np.diff(force) > 0])
+    travel, f_top = float(defl[keep][-1]), float(force[keep][-1])
+    if travel > MAX_DEFLECTION:
+        sample = ("this looks like a sample record (a charge squeezed), not a compliance record "
+                  "(platens closed on no sample); give the compliance record to --compliance")
+        col, unit = record.columns[1], record.units[1]
+        if looks_like(travel, "gap", high=MAX_DEFLECTION) is not None:
+            # the one range check, for its "looks like millimetres" advice on the column's unit
+            try:
+                check(f"compliance record {record.name!r}: the displacement column {col!r}, read in "
+                      f"{unit!r}, travels under load", travel, "gap", record.source, high=MAX_DEFLECTION,
+                      fix=f"give the column's unit as {{suffix}} in the file or with --columns "
+                          f"displacement={col}:{{suffix}}")
+            except InputError as e:
+                raise InputError(f"{e}; if that unit is right, {sample}") from None
+        raise InputError(f"{record.source}: compliance record {record.name!r}: the platens travel "
+                         f"{travel * 1e3:.3g} mm under load (up to {f_top / 1e3:.3g} kN), more than the "
+                         f"{MAX_DEFLECTION * 1e3:g} mm a load train deflects: {sample}")
     return Compliance(force=force[keep], deflection=defl[keep], source=record.source)

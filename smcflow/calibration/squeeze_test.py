@@ -21,6 +21,7 @@ from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
 from smcflow.calibration.velocity import _window, closing_velocity, flow_velocity, smoothed
 from smcflow.errors import InputError
+from smcflow.quantities import check
 from smcflow.rheology.squeeze import R0 as _R0
 
 __all__ = ["SqueezeTest", "FlowPhase", "process_record", "platen_gap", "fit_flow"]
@@ -174,6 +175,16 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
     return FlowPhase(velocity=v, eps_dot=v / h, v0=v0, eps_dot0=v0 / h0, gap_noise=sigma, fit=fit)
 
 
+def _check_travel(record: Record, where: str) -> None:
+    """The displacement channel's travel (largest minus smallest reading) must be a plausible gap
+    (the one range check of :mod:`smcflow.quantities`): a column in mm read as m travels metres."""
+    d = np.asarray(record.displacement, float)
+    col, unit = record.columns[1], record.units[1]
+    check(f"the displacement column {col!r}, read in {unit!r}, travels", float(np.ptp(d)) if d.size else 0.0,
+          "gap", where, fix=f"give the column's unit as {{suffix}} in the file or with --columns "
+                            f"displacement={col}:{{suffix}}")
+
+
 def process_record(record: Record, mass: float, density: float, films: float = 0.0,
                    compliance: Compliance | None = None, open_position: float | None = None,
                    displacement: str = "auto", velocity_window: float = 0.5,
@@ -228,12 +239,17 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
         raise InputError(f"{where}: the sample mass must be positive, got {mass!r} kg")
     if not (np.isfinite(density) and density > 0):
         raise InputError(f"{where}: the density must be positive, got {density!r} kg/m3")
+    # the one range check of smcflow.quantities: 95 (grams as kg) or 1.86 (g/cm³ as kg/m³) are
+    # unit mistakes, refused with what to write, whichever way they came in (flag, sheet, API)
+    check("the sample mass", mass, "sample_mass", where)
+    check("the density", density, "density", where)
     if films < 0:
         raise InputError(f"{where}: film thickness must be >= 0, got {films!r} m")
     t = record.time
     F = np.asarray(record.force, float)
     if F[np.argmax(np.abs(F))] < 0:
         F = -F
+    _check_travel(record, where)
     reading = platen_gap(record, F, open_position, displacement)
 
     def corrected(force):

@@ -19,49 +19,51 @@ import re
 import unicodedata
 
 from smcflow.errors import InputError
+from smcflow.quantities import SI_FACTORS
 
 __all__ = ["QUANTITIES", "UNITS", "to_si_factor", "split_name_unit", "normalize_unit", "lookup_unit"]
 
-#: quantity -> canonical unit -> (factor to SI or None for a refused unit, spellings);
-#: a refused unit's ``factor`` is None and its first spelling list entry explains why
+#: quantity -> canonical unit -> (factor to SI or None for a refused unit, spellings); the
+#: factors are those of the one unit table, :data:`smcflow.quantities.SI_FACTORS` (this module
+#: owns only the spellings and the case rules); a refused unit's ``factor`` is None
 UNITS: dict[str, dict[str, tuple[float | None, tuple[str, ...]]]] = {
     "time": {
-        "s": (1.0, ("s", "sec", "secs", "second", "seconds", "sek", "sekunde", "sekunden", "秒")),
-        "ms": (1e-3, ("ms", "msec")),
-        "min": (60.0, ("min", "mins", "minute", "minutes", "分")),
-        "h": (3600.0, ("h", "hr", "hour", "hours", "std")),
+        "s": (SI_FACTORS["s"], ("s", "sec", "secs", "second", "seconds", "sek", "sekunde", "sekunden", "秒")),
+        "ms": (SI_FACTORS["ms"], ("ms", "msec")),
+        "min": (SI_FACTORS["min"], ("min", "mins", "minute", "minutes", "分")),
+        "h": (SI_FACTORS["h"], ("h", "hr", "hour", "hours", "std")),
         "Ms": (None, ("Ms", "Msec")),                       # megasecond: refused (see rule 3)
     },
     "displacement": {
-        "m": (1.0, ("m", "metre", "meter")),
-        "mm": (1e-3, ("mm", "millimetre", "millimeter")),
-        "cm": (1e-2, ("cm",)),
-        "µm": (1e-6, ("µm", "μm", "um", "micron", "microns")),
-        "nm": (1e-9, ("nm",)),
-        "in": (0.0254, ("in", "inch", "inches")),
+        "m": (SI_FACTORS["m"], ("m", "metre", "meter")),
+        "mm": (SI_FACTORS["mm"], ("mm", "millimetre", "millimeter")),
+        "cm": (SI_FACTORS["cm"], ("cm",)),
+        "µm": (SI_FACTORS["µm"], ("µm", "μm", "um", "micron", "microns")),
+        "nm": (SI_FACTORS["nm"], ("nm",)),
+        "in": (SI_FACTORS["in"], ("in", "inch", "inches")),
         "Mm": (None, ("Mm",)),                              # megametre: refused
     },
     "force": {
-        "N": (1.0, ("N", "newton", "newtons")),
-        "mN": (1e-3, ("mN",)),
-        "kN": (1e3, ("kN",)),
-        "MN": (1e6, ("MN",)),
-        "daN": (10.0, ("daN",)),
-        "kgf": (9.80665, ("kgf", "kp")),
-        "gf": (9.80665e-3, ("gf",)),
-        "lbf": (4.4482216152605, ("lbf",)),
-        "klbf": (4448.2216152605, ("klbf", "kip")),
+        "N": (SI_FACTORS["N"], ("N", "newton", "newtons")),
+        "mN": (SI_FACTORS["mN"], ("mN",)),
+        "kN": (SI_FACTORS["kN"], ("kN",)),
+        "MN": (SI_FACTORS["MN"], ("MN",)),
+        "daN": (SI_FACTORS["daN"], ("daN",)),
+        "kgf": (SI_FACTORS["kgf"], ("kgf", "kp")),
+        "gf": (SI_FACTORS["gf"], ("gf",)),
+        "lbf": (SI_FACTORS["lbf"], ("lbf",)),
+        "klbf": (SI_FACTORS["klbf"], ("klbf", "kip")),
         "lb": (None, ("lb", "lbs")),                        # pound-mass or pound-force: refused
     },
     "mass": {
-        "kg": (1.0, ("kg",)),
-        "g": (1e-3, ("g", "gram", "grams")),
-        "mg": (1e-6, ("mg",)),
+        "kg": (SI_FACTORS["kg"], ("kg",)),
+        "g": (SI_FACTORS["g"], ("g", "gram", "grams")),
+        "mg": (SI_FACTORS["mg"], ("mg",)),
         "Mg": (None, ("Mg",)),                              # megagram: refused
     },
     "density": {
-        "kg/m3": (1.0, ("kg/m3", "kg/m^3", "kg/m³", "kg m-3")),
-        "g/cm3": (1e3, ("g/cm3", "g/cm^3", "g/cm³", "g/cc", "g/ml", "g cm-3")),
+        "kg/m3": (SI_FACTORS["kg/m3"], ("kg/m3", "kg/m^3", "kg/m³", "kg m-3")),
+        "g/cm3": (SI_FACTORS["g/cm3"], ("g/cm3", "g/cm^3", "g/cm³", "g/cc", "g/ml", "g cm-3")),
     },
 }
 QUANTITIES = tuple(UNITS)
