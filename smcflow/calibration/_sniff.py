@@ -46,7 +46,6 @@ def is_number(cell: str) -> bool:
 # the verdict of the cell itself, and a column of thousands of cells has a few dozen shapes:
 # each distinct shape is judged once (in order of first appearance, so "the first cell that..."
 # is kept), with one str.translate over the joined column instead of a loop over its cells.
-_SHAPE = str.maketrans("123456789", "999999999")
 _SHAPE_BYTES = bytes.maketrans(b"123456789", b"999999999")
 
 
@@ -61,9 +60,10 @@ def shapes(cells: list[str]) -> list[str] | None:
     text = joined(cells)
     if text is None:
         return None
-    if text.isascii():      # bytes.translate is a table lookup, many times faster
-        return text.encode("ascii").translate(_SHAPE_BYTES).decode("ascii").split("\n")
-    return text.translate(_SHAPE).split("\n")
+    # bytes.translate is a table lookup, many times faster than str.translate; in UTF-8 the
+    # bytes of the digits 1-9 never occur inside another character's encoding
+    return (text.encode("utf-8", "surrogatepass").translate(_SHAPE_BYTES)
+            .decode("utf-8", "surrogatepass").split("\n"))
 
 
 def leading_numbers(cells: list[str]) -> int:
@@ -124,7 +124,13 @@ def detect_delimiter(lines: list[str], where: str = "") -> str:
     A comma-delimited file with unquoted decimal commas splits into more cells than its header
     has names; the table reader refuses it (:func:`smcflow.calibration.records.read_records`).
     """
-    tail = [ln for ln in lines if ln.strip()][-60:]
+    tail = []                   # the last 60 non-blank lines, read from the end
+    for ln in reversed(lines):
+        if ln.strip():
+            tail.append(ln)
+            if len(tail) == 60:
+                break
+    tail.reverse()
     best, best_score = ",", -1.0
     for d in DELIMITERS:
         rows = list(csv.reader(tail, delimiter=d, quotechar='"'))
