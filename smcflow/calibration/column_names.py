@@ -116,13 +116,13 @@ def _best(cols: list) -> tuple:
 
 #: what :func:`normalize_name` makes of a number cell (digits, signs, marks, an exponent)
 _NUMBER_KEY = re.compile(r"[\d+\-,e ]*")
-
-
+#: what a number cell is once stripped and case-folded (a column mapping compares that too)
 _NUMBER_TEXT = re.compile(r"[\d+\-.,e\s]*")
 
 
 @lru_cache(maxsize=None)
 def _names_look_numeric() -> bool:
+    """Could a number cell be a name of the table? (Then no row is passed over.)"""
     return any(_NUMBER_KEY.fullmatch(k) for k in name_table()["names"])
 
 
@@ -132,8 +132,8 @@ def header_candidates(rows: list[list[str]], names: tuple = ()) -> list[int]:
     A row of numbers cannot hold a name, unless a name of the table (or one of ``names``, a
     column mapping's) is made of digits, signs and marks itself: then every row is a candidate.
     """
-    if _names_look_numeric() or any(_NUMBER_TEXT.fullmatch(n.casefold()) or _NUMBER_KEY.fullmatch(normalize_name(n))
-                                    for n in names):
+    if _names_look_numeric() or any(_NUMBER_TEXT.fullmatch(n.casefold())
+                                    or _NUMBER_KEY.fullmatch(normalize_name(n)) for n in names):
         return list(range(len(rows)))
     return text_rows(rows)
 

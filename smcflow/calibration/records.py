@@ -33,7 +33,8 @@ import numpy as np
 
 from smcflow.calibration import _sniff
 from smcflow.calibration.column_names import (QUANTITY_NAMES, Column, HeaderMatch, NameEntry, entry_of,
-                                              header_candidates, match_header, name_table, normalize_name, specimen_keys)
+                                              header_candidates, match_header, name_table, normalize_name,
+                                              specimen_keys)
 from smcflow.calibration.displacement_kinds import compressive, decide_kind
 from smcflow.calibration.text_encoding import decode, is_binary
 from smcflow.calibration.units import lookup_unit, normalize_unit, split_name_unit, to_si_factor
