@@ -25,7 +25,7 @@ the order of MATERIALS]. The finer run costs ~10× the default one
 at a load of 10 on 2 cores), so the test runs it for one material only: Table 4.3 CF-SMC-50, the
 largest measured self-error and one of the two shortest strokes (193 default steps).
 
-Run time of this file: 7–9 min at a load of 10–11 on 2 cores, about 2 min idle (solver CPU time
+Run time of this file: 5.7 min at a load of ~10 on 2 cores, about 2 min idle (solver CPU time
 5 × 6 s + ~45 s, plus the CLI's start-up and post-processing).
 
 Note: smcHeleShawFoam logs the force of a step at the gap at the start of the step, so the
