@@ -90,7 +90,7 @@ def test_full_records_calibrate_or_are_refused_with_a_reason(outcomes):
     for spec, test, reason in outcomes:
         if test is None:
             assert reason and ("no flow phase" in reason or "implausible" in reason
-                               or "degenerate" in reason), reason
+                               or "degenerate" in reason or "not a closing gap" in reason), reason
             continue
         f = test.fit
         assert f.mu > 0 and f.mu0 > 0 and np.isfinite(f.k0) and f.r2 >= 0.5
@@ -99,14 +99,44 @@ def test_full_records_calibrate_or_are_refused_with_a_reason(outcomes):
     assert good / len(outcomes) >= 0.90, good
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 floor not met yet: 91.5 % of the 200 records come back "
-                   "within 10 %/5 %/15 % (1 % refused, 7.5 % outside the tolerances without a refusal: "
-                   "mostly μ off by 10–40 % on CF-SMC-50 and low-rate records, where the film "
-                   "uncertainty and the few samples at the end of the flow carry μ)")
+def _figures(outcomes) -> dict:
+    """Within tolerance / refused / outside without a refusal, and the worst errors (printed)."""
+    good = [test is not None and _within(spec, test.fit) for spec, test, _ in outcomes]
+    silent = [(spec, test) for spec, test, _ in outcomes if test is not None and not _within(spec, test.fit)]
+    refused = [reason for _, test, reason in outcomes if test is None]
+    err = np.array([[test.fit.mu / spec.mu - 1, test.fit.mu0 / spec.mu0 - 1,
+                     (test.fit.k0 - spec.k0) / max(abs(spec.k0), 0.05 * spec.tau0 / 0.15)]
+                    for spec, test, _ in outcomes if test is not None])
+    z = np.array([(test.fit.mu - spec.mu) / test.fit.se_total[0] for spec, test, _ in outcomes
+                  if test is not None])
+    out = {"n": len(outcomes), "within": sum(good) / len(outcomes), "refused": len(refused) / len(outcomes),
+           "silent": len(silent) / len(outcomes), "worst_mu": float(np.abs(err[:, 0]).max()),
+           "worst_mu0": float(np.abs(err[:, 1]).max()), "worst_k0": float(np.abs(err[:, 2]).max()),
+           "z_mu_std": float(z.std()), "z_mu_over_3": float(np.mean(np.abs(z) > 3))}
+    print(f"\n{out['n']} records: {out['within']:.1%} within 10 %/5 %/15 %, {out['refused']:.1%} refused, "
+          f"{out['silent']:.1%} outside without a refusal; worst |error| μ {out['worst_mu']:.1%}, "
+          f"μ0# {out['worst_mu0']:.1%}, k0 {out['worst_k0']:.1%} (of max(|k0|, τ0#/3)); "
+          f"(μ − μ_true)/se_total: std {out['z_mu_std']:.2f}, {out['z_mu_over_3']:.1%} beyond 3")
+    for r in refused:
+        print("  refused:", r[:160])
+    return out
+
+
+def test_uncertainty_of_mu_is_honest(outcomes):
+    # the total standard error (statistical, film and compliance) explains the errors of μ:
+    # (μ − μ_true)/se_total has a standard deviation within 0.7–1.6 and ≤ 3 % beyond 3
+    f = _figures(outcomes)
+    assert 0.7 <= f["z_mu_std"] <= 1.6 and f["z_mu_over_3"] <= 0.03, f
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 floor not met: 91.5 % of the 200 records come back within "
+                   "10 %/5 %/15 %, 3.5 % are refused (μ not identified: its total standard error > 10 %), "
+                   "5 % are outside without a refusal (μ off by 10–27 %, within 2–5 total standard "
+                   "errors). μ is carried by the curvature of the (R/h)² term and a 10 µm film "
+                   "uncertainty moves it by ~3 % (median total se of μ 4–5 %): docs/model.md §8")
 def test_issue_floor_97_percent_within_tolerance_rest_refused(outcomes):
-    good = sum(test is not None and _within(spec, test.fit) for spec, test, _ in outcomes)
-    silent = sum(test is not None and not _within(spec, test.fit) for spec, test, _ in outcomes)
-    assert good / len(outcomes) >= 0.97 and silent == 0
+    f = _figures(outcomes)
+    assert f["within"] >= 0.97 and f["silent"] == 0, f
 
 
 @pytest.mark.parametrize("rate,k0_over_tau0", [(10.0, -1.3), (100.0, 0.6), (1000.0, -0.5)])
@@ -124,3 +154,28 @@ def test_segmentation_of_full_records_finds_the_flow_start(rate, k0_over_tau0):
     assert test.h0 == pytest.approx(spec.h0, rel=0.02)
     assert abs(test.time[test.segments.i3] - raw["truth"]["t3"]) < 0.25
     assert test.segments.force_offset == pytest.approx(spec.force_offset, abs=20.0)
+
+
+@pytest.mark.parametrize("corruption", ["opening", "junk"])
+def test_non_monotone_stroke_is_refused_not_fitted(corruption):
+    # issue 16: a displacement column whose "gap" opens during the flow phase (a stroke that is
+    # not the gap, or noisy junk) is refused with the reason, never fitted (μ = 56 for 1538 once)
+    rng = np.random.default_rng(16)
+    spec = P.random_spec(rng, table="LF-SMC-30_0.5mm_s", rate=100.0)
+    raw = P.press_record(spec, rng)
+    tr = raw["truth"]
+    flow = (raw["t"] >= tr["t2"]) & (raw["t"] <= tr["t3"])
+    bad = dict(raw)
+    x = (raw["t"][flow] - tr["t2"]) / (tr["t3"] - tr["t2"])
+    if corruption == "opening":       # the "gap" opens by up to 1.5 mm and closes again, three times
+        bad["reading"] = raw["reading"].copy()
+        bad["reading"][flow] += 1.5e-3 * np.sin(3 * np.pi * x) ** 2
+    else:                             # a random walk of 50 µm steps in place of the flow's gap
+        bad["reading"] = raw["reading"].copy()
+        bad["reading"][flow] = raw["reading"][flow][0] + np.cumsum(50e-6 * rng.standard_normal(x.size))
+    comp = compliance_from_record(_record(P.compliance_record(spec, rng), "c"))
+    kw = dict(films=spec.films_nominal, compliance=comp, displacement="gap", diameter=spec.diameter)
+    good = process_record(_record(raw, "ok"), spec.mass, spec.density, **kw)
+    assert good.fit.mu == pytest.approx(spec.mu, rel=0.1)
+    with pytest.raises(InputError, match="platens open by .* not a closing gap"):
+        process_record(_record(bad, "bad"), spec.mass, spec.density, **kw)

@@ -265,7 +265,10 @@ def batch_to_json(result: BatchResult, geometry: BundleGeometry | None = None,
         f = t.fit
         d = {"name": t.name, "file": t.source,
              "mu": f.mu, "mu_se": float(f.se[0]), "mu0": f.mu0, "mu0_se": float(f.se[1]),
-             "k0": f.k0, "k0_se": float(f.se[2]), "h0": t.h0, "h0_se": t.h0_se, "R0": t.R0, "R0_se": t.R0_se,
+             "k0": f.k0, "k0_se": float(f.se[2]),
+             **({f"{k}_se_sys": float(v) for k, v in zip(("mu", "mu0", "k0"), f.se_systematic)}
+                if f.se_systematic is not None else {}),
+             "h0": t.h0, "h0_se": t.h0_se, "R0": t.R0, "R0_se": t.R0_se,
              "mass": t.mass, "density": t.density, "eps_dot0": t.eps_dot0, "speed0": t.speed0,
              "n_points": f.n, "r2": f.r2, "rms_stress": f.rms,
              "correlation": {"mu_mu0": float(f.corr[0, 1]), "mu_k0": float(f.corr[0, 2]),

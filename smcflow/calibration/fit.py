@@ -15,6 +15,15 @@ form for lag 0, Newey–West with Bartlett weights otherwise), times n/(n − 3)
 grows with the force, so residuals do not share one variance. The uncertainty of ε̇0 (measured,
 not fitted) is added to that of μ0#; the effect of the gap noise on the recomputed strain rate is
 added by :func:`smcflow.calibration.process_record` (:meth:`FlowFit.with_covariance`).
+
+Those are the *statistical* errors (force and gap noise). The gap also carries errors that no
+residual shows: the film thickness is known to its tolerance only and the compliance correction
+δ(F) to a few µm. μ is carried by the curvature of the (R/h)² term over the flow, a small part
+of the stress, so a 10 µm film error alone moves μ by ~3 % (docs/model.md §8, "Identifiability").
+:func:`fit_flow_phase` refits with the gap shifted by ``gap_offset_se`` (films) and by
+``gap_force_se`` × F/F_max (compliance) and reports those shifts as the *systematic* errors
+(:attr:`FlowFit.se_systematic`); :attr:`FlowFit.se_total` combines both, and the plausibility
+check refuses a record whose μ is not identified by it.
 """
 from __future__ import annotations
 
@@ -26,9 +35,17 @@ from smcflow.errors import InputError
 from smcflow.rheology.squeeze import squeeze_stress_evolved
 
 __all__ = ["FlowFit", "fit_flow_phase", "solve_flow_phase", "solve_flow_phases", "model_stress", "jacobian",
-           "PARAMETERS"]
+           "PARAMETERS", "GAP_OFFSET_SE", "GAP_FORCE_SE", "systematic_errors",
+           "check_closing", "largest_opening"]
 
 PARAMETERS = ("mu", "mu0", "k0")
+
+#: Standard uncertainty of a constant gap offset, m: the film thickness's tolerance (10 % of the
+#: thesis's 0.1 mm of films, §4.3.4) when the caller states none (docs/model.md §8).
+GAP_OFFSET_SE = 10e-6
+#: Standard uncertainty of the compliance correction at the record's largest force, m (a
+#: deflection measured on a compliance record to a few µm; taken ∝ F).
+GAP_FORCE_SE = 3e-6
 
 
 @dataclass(frozen=True)
@@ -49,6 +66,11 @@ class FlowFit:
         Coefficient of determination of the stress fit.
     n : int
         Number of samples fitted.
+    cov : ndarray (3, 3), optional
+        Statistical covariance (``se`` is the root of its diagonal).
+    se_systematic : ndarray (3,), optional
+        Systematic standard errors of (μ, μ0#, k0) from the gap's film and compliance
+        uncertainty (zeros when not assessed).
     """
 
     mu: float
@@ -60,6 +82,7 @@ class FlowFit:
     r2: float
     n: int
     cov: np.ndarray | None = None
+    se_systematic: np.ndarray | None = None
 
     def with_covariance(self, extra: np.ndarray) -> "FlowFit":
         """A copy whose covariance has ``extra`` (3×3) added; standard errors and correlations follow."""
@@ -67,7 +90,13 @@ class FlowFit:
         se = np.sqrt(np.diag(cov))
         corr = _corr(cov, se)
         return FlowFit(mu=self.mu, mu0=self.mu0, k0=self.k0, se=se, corr=corr, rms=self.rms, r2=self.r2,
-                       n=self.n, cov=cov)
+                       n=self.n, cov=cov, se_systematic=self.se_systematic)
+
+    @property
+    def se_total(self) -> np.ndarray:
+        """Statistical and systematic standard errors combined, √(se² + se_systematic²)."""
+        sys = np.zeros(3) if self.se_systematic is None else np.asarray(self.se_systematic, float)
+        return np.hypot(np.asarray(self.se, float), sys)
 
     @property
     def values(self) -> np.ndarray:
@@ -164,8 +193,69 @@ def solve_flow_phases(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0
     return np.linalg.solve(A, b[..., None])[..., 0] / scale
 
 
+def largest_opening(h: np.ndarray) -> float:
+    """Largest rise of a gap history above its running minimum, m (0 for a gap that only closes)."""
+    g = np.asarray(h, float)
+    return float(np.max(g - np.minimum.accumulate(g))) if g.size > 1 else 0.0
+
+
+def check_closing(h: np.ndarray, h0: float, max_opening: float = 0.05, where: str = "flow phase") -> None:
+    """Raise :class:`InputError` if the gap opens during the flow phase.
+
+    The flow phase of a squeeze test closes the platens: the gap may rise above its running
+    minimum by the encoder noise (µm), not by ``max_opening`` of the flow stroke h0 − min h. A
+    displacement column that is not the gap (or junk) does; fitting it gives a number that is
+    no viscosity (issue 16).
+    """
+    h = np.asarray(h, float)
+    stroke = float(h0 - np.min(h)) if h.size else 0.0
+    up = largest_opening(h)
+    if not (stroke > 0 and up <= max_opening * stroke):
+        raise InputError(f"{where}: the platens open by {up * 1e3:.3g} mm during the flow phase (flow "
+                         f"stroke {stroke * 1e3:.3g} mm; at most {max_opening:.0%} of it expected): the "
+                         "displacement column is not a closing gap — check the column mapping "
+                         "(--columns) and --displacement")
+
+
+def _shifted(h, eps_dot, stress, h0, R0, eps_dot0, dh, dh0):
+    """The same record with the gap shifted by ``dh`` (h0 by ``dh0``) at the charge's fixed volume.
+
+    V = π R0² h0 is the mass's (Eq. (4.6)); the force F = Σ V/h is measured, so
+    Σ' = Σ h'/h, R0' = R0 √(h0/h0'), ε̇' = ε̇ h/h', ε̇0' = ε̇0 h0/h0'.
+    """
+    h1 = h + dh
+    h01 = h0 + dh0
+    return (h1, eps_dot * h / h1, stress * h1 / h, h01, R0 * np.sqrt(h0 / h01), eps_dot0 * h0 / h01)
+
+
+def systematic_errors(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,
+                      eps_dot0: float, gap_offset_se: float = GAP_OFFSET_SE,
+                      gap_force_se: float = GAP_FORCE_SE) -> np.ndarray:
+    """Systematic standard errors of (μ, μ0#, k0) from the gap's film and compliance uncertainty.
+
+    The fit is repeated with the gap shifted by ``gap_offset_se`` everywhere (a film thickness
+    off by its tolerance) and by ``gap_force_se`` F/F_max (a compliance correction off in
+    proportion to the force); the two parameter shifts are added in quadrature.
+    """
+    h = np.asarray(h, float)
+    e = np.asarray(eps_dot, float)
+    s = np.asarray(stress, float)
+    p0 = _lstsq(h, e, s, h0, R0, eps_dot0)[0]
+    F = s * h0 / h                         # ∝ force (Σ V/h with V ∝ h0 R0², R0 fixed here)
+    g = F / np.max(np.abs(F)) if np.max(np.abs(F)) > 0 else np.zeros_like(F)
+    out = np.zeros(3)
+    for dh, dh0 in ((gap_offset_se, gap_offset_se), (gap_force_se * g, gap_force_se * g[0])):
+        if not np.any(dh):
+            continue
+        hs, es, ss, h0s, R0s, ed0s = _shifted(h, e, s, h0, R0, eps_dot0, dh, dh0)
+        p = _lstsq(hs, es, ss, h0s, R0s, ed0s)[0]
+        out += (p - p0) ** 2
+    return np.sqrt(out)
+
+
 def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: float, R0: float,
-                   eps_dot0: float, eps_dot0_se: float = 0.0, lag: int | None = None) -> FlowFit:
+                   eps_dot0: float, eps_dot0_se: float = 0.0, lag: int | None = None,
+                   gap_offset_se: float = GAP_OFFSET_SE, gap_force_se: float = GAP_FORCE_SE) -> FlowFit:
     """Fit the evolution-law model ((4.13) at constant speed) to the flow-phase stress.
 
     Parameters
@@ -186,6 +276,9 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
         Largest residual lag of the Newey–West covariance (default 0: the heteroscedasticity-
         robust covariance of independent residuals; long lags bias it low, because the residuals
         are orthogonal to the slowly varying Jacobian columns).
+    gap_offset_se, gap_force_se : float
+        Systematic gap uncertainties, m: a constant offset (films) and one ∝ the force
+        (compliance) at the largest force (:func:`systematic_errors`; 0 turns them off).
 
     Returns
     -------
@@ -202,6 +295,7 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
     n = h.size
     if n < 4:
         raise InputError(f"flow phase has {n} samples; at least 4 are needed to fit 3 parameters")
+    check_closing(h, h0)
     if not (np.isfinite(eps_dot0) and eps_dot0 > 0):
         raise InputError(f"flow phase: the strain rate at its start must be positive, got {eps_dot0!r} 1/s")
     _, active = _lstsq(h, e, s, h0, R0, eps_dot0)
@@ -227,8 +321,9 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
     corr = _corr(cov, se)
     sst = float(np.sum((s - s.mean()) ** 2))
     r2 = 1.0 - rss / sst if sst > 0 else 1.0
+    sys = systematic_errors(h, e, s, h0, R0, eps_dot0, gap_offset_se, gap_force_se)
     return FlowFit(mu=float(p[0]), mu0=float(p[1]), k0=float(p[2]), se=se, corr=corr,
-                   rms=float(np.sqrt(rss / n)), r2=r2, n=n, cov=cov)
+                   rms=float(np.sqrt(rss / n)), r2=r2, n=n, cov=cov, se_systematic=sys)
 
 
 def model_stress(fit: FlowFit, h: np.ndarray, eps_dot: np.ndarray, h0: float, R0: float,

@@ -13,6 +13,8 @@
 - P3: the force maximum at the end of the compression: the largest force within 0.1 s of the
   sample where the platen stops (its smoothed closing velocity falls below half the speed it had
   when the force first reached 10 % of its maximum). Without a gap channel, the force maximum.
+  A gap that opens (by more than 5 % of its fall) while the force rises to its maximum is refused:
+  that displacement column is not the closing gap.
 
 Before P0 the platen does not touch the charge, P0–P2 compacts it, P2–P3 is the flow. The force
 before the contact gives the load cell's offset (``force_offset``), subtracted by the caller.
@@ -57,10 +59,25 @@ class Segments:
     force_offset: float = 0.0
 
 
-def _end_of_compression(t: np.ndarray, F: np.ndarray, gap: np.ndarray, window: float) -> int:
+def _end_of_compression(t: np.ndarray, F: np.ndarray, gap: np.ndarray, window: float,
+                        where: str = "record", max_opening: float = 0.05) -> int:
+    from smcflow.calibration.fit import largest_opening
     from smcflow.calibration.velocity import closing_velocity
-    v = closing_velocity(t, gap, 0.2)
     ic = int(np.argmax(F > 0.1 * F.max()))
+    # from 10 % of the force maximum to the maximum, the platens close: a gap that opens there by
+    # more than ``max_opening`` of its fall is not the gap (a stroke column of the wrong kind, a
+    # noisy channel), and its fit would be no viscosity (issue 16)
+    im = int(np.argmax(F))
+    g = np.asarray(gap[ic:im + 1], float)
+    if g.size > 2:
+        fall = float(g[0] - g.min())
+        up = largest_opening(g)
+        if not up <= max_opening * max(fall, 0.0):
+            raise InputError(f"{where}: the platens open by {up * 1e3:.3g} mm while the force rises to its "
+                             f"maximum (the gap falls by {fall * 1e3:.3g} mm there; at most "
+                             f"{max_opening:.0%} of it expected): the displacement column is not a closing "
+                             "gap — check the column mapping (--columns) and --displacement")
+    v = closing_velocity(t, gap, 0.2)
     vref = float(np.median(v[ic:ic + max(5, int(0.5 / np.median(np.diff(t))))]))
     if vref <= 0:
         return int(np.argmax(F))
@@ -125,24 +142,31 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     F = np.asarray(force, float)
     if F.max() <= 0 or int(np.argmax(F)) < 10:
         raise InputError(f"{where}: no compression: the force never rises before the end of the record")
-    i3 = _end_of_compression(t, F, np.asarray(gap, float), window) if gap is not None else int(np.argmax(F))
+    i3 = _end_of_compression(t, F, np.asarray(gap, float), window, where) if gap is not None else int(np.argmax(F))
     dt = float(np.median(np.diff(t)))
-    nwin = max(3, int(round(window / dt)))
-    rate = uniform_filter1d(np.gradient(F, t), nwin, mode="nearest")
-    # the rate up to P3 from the samples up to P3 only: a window reaching past the stop would
-    # bend the rising rate of the flow down into a false peak just before P3
-    seg = uniform_filter1d(np.gradient(F[: i3 + 1], t[: i3 + 1]), nwin, mode="nearest")
-    rate = np.concatenate([seg, rate[i3 + 1:]])
-    # noise of the smoothed rate: a robust scale of its sample-to-sample changes, over the part
-    # of the record where the force is still small (approach)
+    # a weak compaction peak in a noisy, slowly sampled record can stay below six noise levels of
+    # the rate smoothed over ``window``: smooth over 2, 4 and 8 × ``window`` before giving up (the
+    # rate's noise falls as the window's power 3/2, the peak barely while the window is shorter
+    # than it)
     quiet = np.nonzero(F[: i3 + 1] < 0.02 * F[i3] + (F[: i3 + 1].min() if i3 else 0.0))[0]
-    ref = seg[quiet] if quiet.size > 10 else seg[: max(i3 // 10, 5)]
-    noise = float(1.4826 * np.median(np.abs(ref - np.median(ref)))) if ref.size else 0.0
-    peaks, props = find_peaks(seg, height=max(6.0 * noise, 0.0), prominence=max(6.0 * noise, 1e-300))
-    # a peak in the last window + 0.5 s before P3 is the rising flow rate bent down by the stop
-    # (the servo slows the platen before P3), not the compaction
-    keep = peaks < i3 - nwin - max(2, int(round(0.5 / dt)))
-    peaks, prom = peaks[keep], props["prominences"][keep]
+    for widen in (1, 2, 4, 8):
+        nwin = max(3, int(round(widen * window / dt)))
+        rate = uniform_filter1d(np.gradient(F, t), nwin, mode="nearest")
+        # the rate up to P3 from the samples up to P3 only: a window reaching past the stop would
+        # bend the rising rate of the flow down into a false peak just before P3
+        seg = uniform_filter1d(np.gradient(F[: i3 + 1], t[: i3 + 1]), nwin, mode="nearest")
+        rate = np.concatenate([seg, rate[i3 + 1:]])
+        # noise of the smoothed rate: a robust scale of its sample-to-sample changes, over the
+        # part of the record where the force is still small (approach)
+        ref = seg[quiet] if quiet.size > 10 else seg[: max(i3 // 10, 5)]
+        noise = float(1.4826 * np.median(np.abs(ref - np.median(ref)))) if ref.size else 0.0
+        peaks, props = find_peaks(seg, height=max(6.0 * noise, 0.0), prominence=max(6.0 * noise, 1e-300))
+        # a peak in the last window + 0.5 s before P3 is the rising flow rate bent down by the
+        # stop (the servo slows the platen before P3), not the compaction
+        keep = peaks < i3 - nwin - max(2, int(round(0.5 / dt)))
+        peaks, prom = peaks[keep], props["prominences"][keep]
+        if peaks.size:
+            break
     if peaks.size == 0:
         raise InputError(f"{where}: no flow phase: the force rate has no compaction peak before the "
                          "force maximum (is this a compliance record, or was the test stopped early?)")
