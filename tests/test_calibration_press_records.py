@@ -129,11 +129,12 @@ def test_uncertainty_of_mu_is_honest(outcomes):
     assert 0.7 <= f["z_mu_std"] <= 1.6 and f["z_mu_over_3"] <= 0.03, f
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 floor not met: 91.5 % of the 200 records come back within "
-                   "10 %/5 %/15 %, 3.5 % are refused (μ not identified: its total standard error > 10 %), "
-                   "5 % are outside without a refusal (μ off by 10–27 %, within 2–5 total standard "
+@pytest.mark.xfail(strict=True, reason="issue 13 floor not met: 91.0 % of the 200 records come back within "
+                   "10 %/5 %/15 %, 2.5 % are refused (μ not identified: its total standard error > 10 %), "
+                   "6.5 % are outside without a refusal (μ off by 10–27 %, within 2–5 total standard "
                    "errors). μ is carried by the curvature of the (R/h)² term and a 10 µm film "
-                   "uncertainty moves it by ~3 % (median total se of μ 4–5 %): docs/model.md §8")
+                   "uncertainty moves it by ~3 % (median total se of μ 4–5 %): docs/model.md §8, "
+                   "docs/calibration.md §4")
 def test_issue_floor_97_percent_within_tolerance_rest_refused(outcomes):
     f = _figures(outcomes)
     assert f["within"] >= 0.97 and f["silent"] == 0, f
