@@ -56,8 +56,8 @@ def imports_of(source: str, package: str, filename: str = "<source>") -> list[tu
             else:
                 module = node.module or ""
             # ``from smcflow import scenes`` imports the sub-package ``smcflow.scenes``
-            found += [(node.lineno, f"{module}.{alias.name}" if module == "smcflow" else module)
-                      for alias in node.names]
+            found += ([(node.lineno, f"{module}.{alias.name}") for alias in node.names] if module == "smcflow"
+                      else [(node.lineno, module)])
     return found
 
 
