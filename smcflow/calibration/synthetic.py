@@ -366,8 +366,8 @@ def write_example_records(out: str | Path, seed: int = 20261213, machine: Machin
         "  formats/            specimen 35 and its compliance record in every layout (same numbers),\n"
         "                      including plain CSV (t_s,gap_mm,F_kN: needs a column mapping)\n"
         "samples.csv maps each specimen to its mass (g) and density (kg/m3).\n"
-        "Calibrate e.g.: smcflow calibrate LF-SMC-30_0.5mm_s/3*.csv --samples samples.csv --films 0.1 \\\n"
-        "                 --compliance LF-SMC-30_0.5mm_s/compliance.csv --open-position 150 --json out.json\n",
+        "Calibrate e.g.: smcflow calibrate LF-SMC-30_0.5mm_s/3*.csv --samples samples.csv --films 0.1mm \\\n"
+        "                 --compliance LF-SMC-30_0.5mm_s/compliance.csv --open-position 150mm --json out.json\n",
         encoding="utf-8")
     written.append(readme)
     return written
