@@ -9,12 +9,21 @@ Side by side in one run:
   phase handed to ``scipy.optimize.curve_fit`` (Levenberg–Marquardt, finite-difference Jacobian,
   ``pcov`` standard errors).
 
-Prints medians of ``--repeat`` runs, the ratio, and the largest parameter difference between the two
-fits. Run: ``python benchmarks/calibration_batch.py [--records 60] [--repeat 3]``.
+- ``smcflow read_records``: the strict record reader alone over every file (the largest part of
+  the pipeline before its column-wise rewrite).
+
+Prints, per row, the first call after set-up, the warm calls (median of the later ones), the
+median of ``--repeat`` runs and the machine's load when each ran (the machine may be shared: a
+figure without its load means little); the ratio to the baseline, and the largest parameter
+difference between the two fits. Writes the figures to ``benchmarks/results/calibration_batch.json``.
+Run: ``python benchmarks/calibration_batch.py [--records 60] [--repeat 3]``.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -28,6 +37,7 @@ from scipy.optimize import curve_fit
 from smcflow.calibration import _writers
 from smcflow.calibration import synthetic as S
 from smcflow.calibration.batch import calibrate_files
+from smcflow.calibration.records import read_records
 
 
 def make_records(out: Path, n: int, seed: int = 1) -> tuple[list[Path], Path, Path]:
@@ -70,44 +80,94 @@ def baseline_fit(tests):
     return out
 
 
+def _load() -> str:
+    """The 1-minute load average and the cores: the machine is shared, every figure carries it."""
+    return f"load {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores"
+
+
+def _read_all(files):
+    """The strict record reader alone, every file (the part the reader owns)."""
+    for f in files:
+        read_records(f)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--records", type=int, default=60)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "calibration_batch.json",
+                    help="JSON of the figures (with the load of each); '' for none")
     a = ap.parse_args(argv)
+    rows = {"reader": [], "calibrate_files": [], "baseline": [], "command": []}
+    loads = {k: [] for k in rows}
+    cpu = {k: [] for k in rows}          # CPU seconds (user + system): what a shared machine takes least from
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         t0 = time.perf_counter()
         files, sheet, comp = make_records(tmp, a.records)
         print(f"synthesized {len(files)} records in {time.perf_counter() - t0:.1f} s "
-              f"({sum(f.stat().st_size for f in files) / 1e6:.1f} MB)")
+              f"({sum(f.stat().st_size for f in files) / 1e6:.1f} MB); {_load()}")
         kw = dict(samples=sheet, films=1e-4, compliance=comp, open_position=0.150)
-        ours, base, cli = [], [], []
+        cmd = [sys.executable, "-m", "smcflow.cli.main", "calibrate", *map(str, files),
+               "--samples", str(sheet), "--films", "0.1mm", "--compliance", str(comp),
+               "--open-position", "150mm", "--json", str(tmp / "out.json"), "--quiet"]
+        def children_cpu():
+            r = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return r.ru_utime + r.ru_stime
+
         for _ in range(a.repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
+            _read_all(files)
+            rows["reader"].append(time.perf_counter() - t0)
+            cpu["reader"].append(time.process_time() - c0)
+            loads["reader"].append(os.getloadavg()[0])
+            t0, c0 = time.perf_counter(), time.process_time()
             res = calibrate_files(files, **kw)
-            ours.append(time.perf_counter() - t0)
-            t0 = time.perf_counter()
+            rows["calibrate_files"].append(time.perf_counter() - t0)
+            cpu["calibrate_files"].append(time.process_time() - c0)
+            loads["calibrate_files"].append(os.getloadavg()[0])
+            t0, c0 = time.perf_counter(), time.process_time()
             fits = baseline_fit(res.tests)
-            base.append(ours[-1] + time.perf_counter() - t0)
-            t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "smcflow.cli.main", "calibrate", *map(str, files),
-                            "--samples", str(sheet), "--films", "0.1mm", "--compliance", str(comp),
-                            "--open-position", "150mm", "--json", str(tmp / "out.json"), "--quiet"],
-                           check=True, capture_output=True)
-            cli.append(time.perf_counter() - t0)
+            rows["baseline"].append(rows["calibrate_files"][-1] + time.perf_counter() - t0)
+            cpu["baseline"].append(cpu["calibrate_files"][-1] + time.process_time() - c0)
+            loads["baseline"].append(os.getloadavg()[0])
+            t0, c0 = time.perf_counter(), children_cpu()
+            subprocess.run(cmd, check=True, capture_output=True)
+            rows["command"].append(time.perf_counter() - t0)
+            cpu["command"].append(children_cpu() - c0)
+            loads["command"].append(os.getloadavg()[0])
         assert not res.failed and len(res.tests) == a.records, res.failed
         diff = max(float(np.max(np.abs(np.array(f[0]) / t.fit.values - 1))) for f, t in zip(fits, res.tests))
         se_ratio = np.median([np.median(f[1] / t.fit.se) for f, t in zip(fits, res.tests)])
-        mo, mb, mc = statistics.median(ours), statistics.median(base), statistics.median(cli)
-        print(f"{'run':<46}{'median s':>10}{'per record ms':>15}")
-        print(f"{'smcflow calibrate_files':<46}{mo:>10.2f}{mo / a.records * 1e3:>15.1f}")
-        print(f"{'baseline (same processing + curve_fit LM)':<46}{mb:>10.2f}{mb / a.records * 1e3:>15.1f}")
-        print(f"{'smcflow calibrate command (incl. start-up)':<46}{mc:>10.2f}{mc / a.records * 1e3:>15.1f}")
-        print(f"ratio baseline / smcflow: {mb / mo:.2f}; fit part alone: {(mb - mo) / mo:.2f} of the pipeline")
+        label = {"reader": "smcflow read_records (every file)",
+                 "calibrate_files": "smcflow calibrate_files",
+                 "baseline": "baseline (same processing + curve_fit LM)",
+                 "command": "smcflow calibrate command (incl. start-up)"}
+        med = {k: statistics.median(v) for k, v in rows.items()}
+        # the first call after set-up (cold caches, first imports of the process) and the warm
+        # ones (median of the later calls); the command is a new process each time
+        first = {k: v[0] for k, v in rows.items()}
+        warm = {k: statistics.median(v[1:]) if len(v) > 1 else v[0] for k, v in rows.items()}
+        mcpu = {k: statistics.median(v) for k, v in cpu.items()}
+        print(f"{'run':<46}{'first s':>9}{'warm s':>9}{'median s':>10}{'per record ms':>15}{'CPU s':>8}{'load':>7}")
+        for k in rows:
+            print(f"{label[k]:<46}{first[k]:>9.2f}{warm[k]:>9.2f}{med[k]:>10.2f}"
+                  f"{med[k] / a.records * 1e3:>15.1f}{mcpu[k]:>8.2f}{statistics.median(loads[k]):>7.2f}")
+        mo, mb, mc = med["calibrate_files"], med["baseline"], med["command"]
+        print(f"ratio baseline / smcflow (calibrate_files): {mb / mo:.2f} (first {first['baseline'] / first['calibrate_files']:.2f}, "
+              f"warm {warm['baseline'] / warm['calibrate_files']:.2f}); fit part alone: {(mb - mo) / mo:.2f} of the pipeline")
+        print(f"ratio baseline / smcflow command: {mb / mc:.2f}")
         print(f"largest relative parameter difference smcflow vs curve_fit: {diff:.2e}")
         print(f"median curve_fit pcov SE / smcflow SE: {se_ratio:.2f} (smcflow adds the gap-noise propagation)")
-        print(f"target: {a.records} records under 10 s -> {'met' if mc < 10 else 'NOT met'} ({mc:.1f} s)")
+        print(f"target: {a.records} records under 10 s -> {'met' if mc < 10 else 'NOT met'} ({mc:.1f} s wall, "
+              f"{mcpu['command']:.1f} s CPU, {_load()}; on a loaded machine the wall time is the CPU time "
+              "stretched by the load)")
+        if str(a.out):
+            a.out.parent.mkdir(parents=True, exist_ok=True)
+            a.out.write_text(json.dumps({"records": a.records, "repeat": a.repeat, "seconds": rows,
+                                         "load_1min": loads, "cpu_seconds": cpu, "median": med, "median_cpu": mcpu, "first": first, "warm": warm,
+                                         "cores": os.cpu_count(), "max_param_diff": diff,
+                                         "target_met": mc < 10}, indent=1) + "\n")
     return 0
 
 
