@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.ndimage import uniform_filter1d
-from scipy.signal import find_peaks
+from smcflow.calibration._signal import find_peaks
 
 from smcflow.errors import InputError
 

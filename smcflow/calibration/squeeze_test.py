@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import savgol_coeffs
+from smcflow.calibration._signal import savgol_coeffs
 
 from smcflow.calibration.compliance import Compliance
 from smcflow.calibration.displacement_kinds import KINDS, decide_kind, to_platen_gap

@@ -10,7 +10,7 @@ the speed at 50 Hz and 1 µm) would otherwise reach the friction term directly.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import savgol_filter
+from smcflow.calibration._signal import savgol_filter
 
 __all__ = ["closing_velocity", "initial_velocity", "smoothed", "flow_velocity"]
 
