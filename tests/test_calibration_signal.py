@@ -35,10 +35,19 @@ def test_savgol_filter_equals_scipy_to_rounding(deriv):
         assert np.allclose(ss.savgol_coeffs(w, 2), S.savgol_coeffs(w, 2), rtol=0, atol=1e-14)
 
 
-def test_the_calibrate_command_does_not_import_scipy_signal():
+def test_the_calibrate_command_does_not_import_scipy_signal_nor_ndimage():
     import subprocess
     import sys
     code = ("import sys, smcflow.cli.calibrate, smcflow.calibration.batch; "
-            "print('scipy.signal' in sys.modules)")
+            "print(sorted(m for m in sys.modules if m.startswith(('scipy.signal', 'scipy.ndimage'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    assert out.stdout.strip() == "[]"
+
+
+def test_uniform_filter1d_bit_for_bit_as_scipy():
+    nd = pytest.importorskip("scipy.ndimage")
+    rng = np.random.default_rng(3)
+    for _ in range(1500):
+        n, size = int(rng.integers(1, 500)), int(rng.integers(1, 60))
+        x = np.cumsum(rng.normal(size=n)) * 10 ** rng.uniform(-3, 6)
+        assert np.array_equal(nd.uniform_filter1d(x, size, mode="nearest"), S.uniform_filter1d(x, size)), (n, size)

@@ -1,11 +1,12 @@
-"""The three signal-processing functions calibration uses, in numpy (internal).
+"""The signal-processing functions calibration uses, in numpy (internal).
 
 ``scipy.signal`` costs about 3 s of CPU to import (it imports most of scipy), more than a batch of
-records takes to read; the calibration needs only a Savitzky–Golay filter and the peaks of a
-force rate with their prominences. These follow ``scipy.signal``'s definitions
-(``savgol_coeffs``/``savgol_filter`` with ``mode="interp"``, ``find_peaks`` with ``height`` and
-``prominence``): the same peaks and prominences exactly (comparisons and one subtraction), the
-same filtered values to rounding.
+records takes to read, and ``scipy.ndimage`` most of another second; the calibration needs only a
+Savitzky–Golay filter, a running mean and the peaks of a force rate with their prominences. These
+follow scipy's definitions (``savgol_coeffs``/``savgol_filter`` with ``mode="interp"``,
+``find_peaks`` with ``height`` and ``prominence``, ``uniform_filter1d`` with ``mode="nearest"``):
+the same peaks and prominences exactly (comparisons and one subtraction), the same running mean
+bit for bit (the same sequential sum), the same filtered values to rounding (1e-15).
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import math
 
 import numpy as np
 
-__all__ = ["savgol_coeffs", "savgol_filter", "find_peaks"]
+__all__ = ["savgol_coeffs", "savgol_filter", "find_peaks", "uniform_filter1d"]
 
 
 def savgol_coeffs(window_length: int, polyorder: int, deriv: int = 0, delta: float = 1.0) -> np.ndarray:
@@ -103,3 +104,18 @@ def find_peaks(x, height: float, prominence: float) -> tuple[np.ndarray, dict]:
     prom = _prominences(x, peaks)
     keep = prom >= prominence
     return peaks[keep], {"prominences": prom[keep]}
+
+
+def uniform_filter1d(x, size: int, mode: str = "nearest") -> np.ndarray:
+    """Running mean of ``size`` samples (centred, the left half rounded down), the ends extended
+    with their edge values: ``scipy.ndimage.uniform_filter1d(x, size, mode="nearest")``, with its
+    running sum (a sequential sum, then divided by ``size``), so bit for bit the same."""
+    if mode != "nearest":
+        raise ValueError("only mode='nearest' is provided")
+    x = np.asarray(x, float)
+    if x.ndim != 1 or x.size == 0 or size < 1:
+        raise ValueError("x must be a non-empty 1-D array and size >= 1")
+    s1 = size // 2
+    ext = np.concatenate([np.full(s1, x[0]), x, np.full(size - s1 - 1, x[-1])])
+    first = np.cumsum(ext[:size])[-1]
+    return np.cumsum(np.concatenate([[first], ext[size:] - ext[:-size]])) / size

@@ -22,9 +22,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import uniform_filter1d
-from smcflow.calibration._signal import find_peaks
 
+from smcflow.calibration._signal import find_peaks, uniform_filter1d
 from smcflow.errors import InputError
 
 __all__ = ["Segments", "segment"]
