@@ -70,9 +70,11 @@ def test_quarter_disc_matches_4_12_and_4_13(friction, tmp_path):
 def test_disc_mesh_convergence(tmp_path):
     """RMS force error of the Newtonian disc vs Stefan's law on 5, 2.5, 1.25 mm cells.
 
-    Measured: 0.81 %, 0.14 %, 0.09 % (order ≈ 2.5, then the time-step error floor of the
-    maxGapStep = 0.5 % and fill-Courant 0.25 limits); the test asks for a monotone decrease and
-    < 1 %, < 0.3 %, < 0.3 %.
+    Measured: 1.04 %, 0.31 %, 0.17 % (order ≈ 1.7, then the time-step error floor of the
+    maxGapStep = 0.5 % and fill-Courant 0.25 limits; before issue 15 0.81 / 0.14 / 0.09 %, when a
+    front cell kept the volume it received above its capacity and expelled it through the
+    pressure over 8 steps, α up to 1.2 — now the excess spills ahead within the step, α ≤ 1);
+    the test asks for a monotone decrease and < 1.2 %, < 0.4 %, < 0.3 %.
     """
     card = dataclasses.replace(default_card(), HK=0.0)
     te, _, Fe = squeeze_force_analytic(card, H0, R0, H_END, SPEED, evolution=False)
@@ -82,7 +84,7 @@ def test_disc_mesh_convergence(tmp_path):
         err = _relative_error(res, lambda t, h: np.interp(t, te, Fe))
         rms.append(float(np.sqrt(np.mean(err**2))))
     assert rms[0] > rms[1] > rms[2], rms
-    assert rms[0] < 0.01 and rms[1] < 0.003 and rms[2] < 0.003, rms
+    assert rms[0] < 0.012 and rms[1] < 0.004 and rms[2] < 0.003, rms
 
 
 def test_long_strip_matches_the_plane_strain_law(tmp_path):

@@ -407,7 +407,7 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
         + f"application     {SOLVER};\nstartFrom       startTime;\nstartTime       0;\n"
         f"stopAt          endTime;\nendTime         {end:.12g};\ndeltaT          {end * 1e-4:.12g};\n"
         f"writeControl    adjustableRunTime;\nwriteInterval   {end / int(scene.n_writes):.12g};\n"
-        "purgeWrite      0;\nwriteFormat     ascii;\nwritePrecision  10;\nwriteCompression off;\n"
+        "purgeWrite      0;\nwriteFormat     ascii;\nwritePrecision  15;\nwriteCompression off;\n"
         "timeFormat      general;\ntimePrecision   10;\nrunTimeModifiable false;\n"
         f"maxDeltaT       {end / 50:.12g};\nmaxGapStep      0.005;\nmaxFillCo       0.25;\n")
     (case / "system" / "fvSchemes").write_text(

@@ -73,9 +73,12 @@ const scalar maxFillCo
 (
     runTime.controlDict().lookupOrDefault<scalar>("maxFillCo", 0.25)
 );
-const scalar fillRelaxation
+// Through-flow Courant number of the state transport (material sent out of a cell per step /
+// material it holds): limits the time step from the last fluxes; stateEqn.H sub-cycles the
+// transport if a step's own flux exceeds 1 anyway, so the states stay bounded
+const scalar maxFlowCo
 (
-    max(runTime.controlDict().lookupOrDefault<scalar>("fillRelaxation", 8), scalar(1))
+    runTime.controlDict().lookupOrDefault<scalar>("maxFlowCo", 1)
 );
 const scalar maxDeltaT
 (
@@ -187,6 +190,21 @@ surfaceScalarField phi
 
 // Fill fraction at the start of the step (the volume balance is written on it)
 scalarField alphaOld(alpha.primitiveField());
+
+// Fill bookkeeping of a step (alphaEqn.H -> stateEqn.H): the material thickness alpha h after
+// the gap flux, and the spill of the excess above the capacity as Jacobi sweeps of transfers
+// (donor, fraction of its content, receivers with their shares)
+scalarField volAfterFlux(alphaOld*h);
+DynamicList<label> spillSweepStart, spillDonor, spillReceiverStart, spillReceiver;
+DynamicList<scalar> spillFraction, spillShare;
+label nSpillSweeps = 0;
+scalar spilledVolume = 0;
+scalar flowCourant = 0;
+// relative round-off of a thickness (alpha h) and the sweep limit of the spill
+const scalar fillRoundOff = 1e-13;
+const label maxSpillSweeps(max(label(1000), 10*mesh.nCells()));
+// in-plane area of the mould, m^2
+const scalar mouldArea(gSum(cellArea));
 
 label nFullCells = 0;
 label nFreeCells = mesh.nCells();

@@ -1,9 +1,9 @@
 // Gap-averaged pressure, Reynolds lubrication equation with a free front:
-//     div( h^3/(12 mu) grad p ) = h_dot - (alpha^o - 1) h^o/(n dt)   in full cells,
-//     p = 0                                                  elsewhere,
-// whose source is h_dot in a full cell and also expels, over n = fillRelaxation steps, the volume
-// a cell received above its capacity when it filled up; the fill fraction keeps the exact volume
-// balance (docs/model_hele_shaw.md). A cell declared full slightly below 1 fills in one step.
+//     div( h^3/(12 mu) grad p ) = h_dot + (1 - alpha^o) h^o/dt   in full cells,
+//     p = 0                                               elsewhere,
+// whose source is h_dot in a full cell; a cell declared full slightly below 1 (alpha^o >=
+// 1 - fullTolerance) fills in one step, so a full cell ends every step with alpha = 1 exactly
+// (alphaEqn.H never leaves alpha above 1 beyond round-off: no excess to expel).
 // The front is placed inside the partially filled neighbour (ghost-fluid distance
 // (1/2 + alpha_N) of the centre spacing) so that p = 0 sits on the front, not on a cell centre.
 {
@@ -53,13 +53,8 @@
     {
         if (full[celli] > 0.5)
         {
-            // -h_dot, and the volume a cell received above its capacity when it filled up,
-            // expelled over fillRelaxation steps (at once it would kick the pressure)
             const scalar dt = runTime.deltaTValue();
-            const scalar excess = max(alphaOld[celli] - 1, scalar(0))*hOld;
-            source[celli] =
-                (h - hOld)/dt + (1 - alphaOld[celli])*hOld/dt*pos0(1 - alphaOld[celli])
-              - excess/(fillRelaxation*dt);
+            source[celli] = (h - hOld)/dt + (1 - alphaOld[celli])*hOld/dt;
             ++nFull;
         }
         else
