@@ -501,7 +501,7 @@ def run_squeeze(setup: SqueezeSetup, case_dir: str | Path, *, parallel: int = 1,
 
 _LOG_COLUMNS = ("time", "gap", "eps_dot", "charge_volume", "wetted_platen_area", "fibre_volume",
                 "mean_p_seg", "max_p_seg", "segregated_fraction", "platen_mean_M",
-                "max_tau_hash", "min_phi_fibre", "max_phi_fibre", "residual")
+                "max_tau_hash", "min_phi_fibre", "max_phi_fibre", "residual", "cuts")
 
 
 def read_squeeze_log(case_dir: str | Path) -> dict[str, np.ndarray]:
@@ -512,8 +512,9 @@ def read_squeeze_log(case_dir: str | Path) -> dict[str, np.ndarray]:
     dict of ndarray
         Columns ``time, gap, eps_dot, charge_volume, wetted_platen_area, fibre_volume,
         mean_p_seg, max_p_seg, segregated_fraction, platen_mean_M, max_tau_hash,
-        min_phi_fibre, max_phi_fibre, residual`` (wedge volumes and areas, SI units;
-        ``residual`` is the converged |dp|/|p| of the step's creeping-flow loop).
+        min_phi_fibre, max_phi_fibre, residual, cuts`` (wedge volumes and areas, SI units;
+        ``residual`` is the converged |dp|/|p| of the step's creeping-flow loop, ``cuts`` how
+        often the step's time step was halved before it converged).
     """
     from smcflow.foam.results import time_dirs
 
@@ -550,7 +551,9 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
     * ``segregated_fraction``: volume fraction of the charge with M < 1 (5.1);
     * ``platen_mean_M``: M averaged over the wetted moving platen;
     * ``worst_residual``: the largest converged |dp|/|p| of any step (a step above the
-      solver's ``pressureTolerance`` is never written: the run fails instead).
+      solver's ``pressureTolerance`` is never written: it is retried with half the time step,
+      up to ``maxTimeStepCuts`` times, then the run fails);
+    * ``time_step_cuts``: how often a time step was halved and retried over the run.
     """
     log = read_squeeze_log(case_dir)
     wf = setup.wedge_fraction
@@ -573,6 +576,7 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
         "platen_mean_M": log["platen_mean_M"].tolist(),
         "max_tau_hash_Pa": log["max_tau_hash"].tolist(),
         "worst_residual": float(np.max(log["residual"])),
+        "time_step_cuts": int(np.sum(log["cuts"])),
     }
     if setup.friction is not None:
         out["fibre_volume_m3"] = Vf.tolist()

@@ -12,6 +12,6 @@ if (Pstream::master())
     diagFilePtr()
         << "# time gap epsDot chargeVolume wettedPlatenArea fibreVolume"
         << " meanPSeg maxPSeg segregatedFraction platenMeanM maxTauHash"
-        << " minPhiFibre maxPhiFibre residual" << nl;
+        << " minPhiFibre maxPhiFibre residual cuts" << nl;
     diagFilePtr().precision(12);
 }

@@ -60,7 +60,15 @@ const scalar pressureTolerance
 (
     creepingDict.lookupOrDefault<scalar>("pressureTolerance", 1e-6)
 );
+// a step that does not converge is retried with half the time step, at most this often
+const label maxTimeStepCuts
+(
+    creepingDict.lookupOrDefault<label>("maxTimeStepCuts", 4)
+);
 scalar dpRel = GREAT;
+// time-step cuts of the run, and of the last accepted step (squeeze.dat, column cuts)
+label nTimeStepCuts = 0;
+label lastStepCuts = 0;
 // worst accepted |dp|/|p| of the run (squeeze.dat, last column)
 scalar worstResidual = 0;
 // relative mobility of across-gap pressure modes (convergence rate only)

@@ -14,7 +14,8 @@ if (affineMotion)
     const scalar sz = gapNew/gap;
     const scalar sr = spreading ? Foam::sqrt(gap/gapNew) : 1.0;
 
-    pointField newPoints(mesh.points());
+    // from the points at the start of the step (a retried step starts there again)
+    pointField newPoints(pointsStart);
     forAll(newPoints, pointi)
     {
         const vector& x = newPoints[pointi];

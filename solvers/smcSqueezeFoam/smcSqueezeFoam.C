@@ -62,6 +62,16 @@ int main(int argc, char *argv[])
 
     Info<< "\nStarting time loop\n" << endl;
 
+    // Cut-and-retry: a step whose creeping flow does not converge in
+    // nOuterCorrectors is taken back (time, platen, U, p, fluxes, VoF) and
+    // retried with half the time step, up to maxTimeStepCuts times; the rest of
+    // the original step is then covered with the cut step, and the step after
+    // it returns to the scheduled one. Only the affine platen motion can be
+    // taken back (its points are recomputed from the start of the step).
+    scalar cutTarget = -1;      // end time of the step being covered by cut steps
+    scalar dtScheduled = runTime.deltaTValue();
+    bool pendingWrite = false;  // a write time fell on a step that was cut
+
     while (runTime.run())
     {
         #include "readTimeControls.H"
@@ -72,59 +82,103 @@ int main(int argc, char *argv[])
             #include "setDeltaT.H"
         }
 
-        ++runTime;
-
-        Info<< "Time = " << runTime.timeName() << nl << endl;
-
-        // The moving platen squeezes the mesh
-        #include "platenMotion.H"
-
-        if (mesh.moving())
+        if (cutTarget > 0)
         {
-            phi = phiAbs;
-            fvc::makeRelative(phi, U);
+            runTime.setDeltaT
+            (
+                min(runTime.deltaTValue(), cutTarget - runTime.value()),
+                false
+            );
+        }
+        else
+        {
+            dtScheduled = runTime.deltaTValue();
         }
 
-        #include "platenKinematics.H"
+        #include "saveStepStart.H"
 
-        #include "extrapolateStart.H"
-
-        // --- Creeping-flow outer loop: momentum, then pressure (pEqn.H).
-        // A step that does not reach pressureTolerance is never accepted: the
-        // run stops with a fatal error that quotes the step (the moving mesh
-        // cannot be taken back to cut the step; rerun with more steps or a
-        // looser pressureTolerance, see docs/openfoam.md).
+        label stepCuts = 0;
         bool converged = false;
-        for (label outer = 0; outer < nOuterCorrectors; ++outer)
+        while (true)
         {
-            if (freeSurface && outer == 0)
+            ++runTime;
+
+            Info<< "Time = " << runTime.timeName() << nl << endl;
+
+            // The moving platen squeezes the mesh
+            #include "platenMotion.H"
+
+            if (mesh.moving())
             {
-                #include "alphaEqn.H"
+                phi = phiAbs;
+                fvc::makeRelative(phi, U);
             }
 
-            #include "UEqn.H"
-            #include "pEqn.H"
+            #include "platenKinematics.H"
 
-            if (dpRel < pressureTolerance)
+            #include "extrapolateStart.H"
+
+            // --- Creeping-flow outer loop: momentum, then pressure (pEqn.H).
+            // A step that does not reach pressureTolerance is never accepted.
+            converged = false;
+            for (label outer = 0; outer < nOuterCorrectors; ++outer)
             {
-                Info<< "Creeping flow converged in " << outer + 1
-                    << " iterations, |dp|/|p| = " << dpRel << endl;
-                converged = true;
+                if (freeSurface && outer == 0)
+                {
+                    #include "alphaEqn.H"
+                }
+
+                #include "UEqn.H"
+                #include "pEqn.H"
+
+                if (dpRel < pressureTolerance)
+                {
+                    Info<< "Creeping flow converged in " << outer + 1
+                        << " iterations, |dp|/|p| = " << dpRel << endl;
+                    converged = true;
+                    break;
+                }
+            }
+            if (converged)
+            {
                 break;
             }
-        }
-        if (!converged)
-        {
-            FatalErrorInFunction
-                << "creeping flow not converged at step " << runTime.timeIndex()
-                << " (t = " << runTime.value() << " s, gap = " << gap
-                << " m): |dp|/|p| = " << dpRel << " after " << nOuterCorrectors
-                << " iterations, tolerance " << pressureTolerance << nl
-                << "    Raise creepingFlow.nOuterCorrectors or pressureTolerance in"
-                << " system/fvSolution, or take more time steps."
-                << exit(FatalError);
+            if (stepCuts >= maxTimeStepCuts || !affineMotion)
+            {
+                FatalErrorInFunction
+                    << "creeping flow not converged at step " << runTime.timeIndex()
+                    << " (t = " << runTime.value() << " s, gap = " << gap
+                    << " m): |dp|/|p| = " << dpRel << " after " << nOuterCorrectors
+                    << " iterations, tolerance " << pressureTolerance << ", with the"
+                    << " time step cut " << stepCuts << " times to "
+                    << runTime.deltaTValue() << " s"
+                    << (affineMotion ? "" : " (a dynamicMesh motion is not retried)")
+                    << nl
+                    << "    Raise creepingFlow.nOuterCorrectors or pressureTolerance in"
+                    << " system/fvSolution, or take more time steps."
+                    << exit(FatalError);
+            }
+
+            // Take the step back and retry it with half the time step
+            pendingWrite = pendingWrite || runTime.writeTime();
+            const scalar dtFailed = runTime.deltaTValue();
+            const scalar dpFailed = dpRel;
+            #include "restoreStepStart.H"
+            if (cutTarget < 0)
+            {
+                cutTarget = stepStartTime + dtFailed;
+            }
+            runTime.setDeltaT(0.5*dtFailed, false);
+            ++stepCuts;
+            ++nTimeStepCuts;
+            Info<< "Retry: creeping flow not converged at t = "
+                << stepStartTime + dtFailed << " s (|dp|/|p| = " << dpFailed
+                << " after " << nOuterCorrectors << " iterations): time step cut to "
+                << runTime.deltaTValue() << " s (cut " << stepCuts << " of at most "
+                << maxTimeStepCuts << ")" << endl;
         }
         worstResidual = max(worstResidual, dpRel);
+        lastStepCuts = stepCuts;
 
         if (friction)
         {
@@ -133,12 +187,29 @@ int main(int argc, char *argv[])
 
         #include "writeDiagnostics.H"
 
-        runTime.write();
+        // the step that was cut is covered: back to the scheduled time step
+        bool forceWrite = false;
+        if (cutTarget > 0 && runTime.value() >= cutTarget - 1e-9*dtScheduled)
+        {
+            cutTarget = -1;
+            runTime.setDeltaT(dtScheduled, false);
+            forceWrite = pendingWrite;
+            pendingWrite = false;
+        }
+
+        if (forceWrite)
+        {
+            runTime.writeNow();
+        }
+        else
+        {
+            runTime.write();
+        }
 
         runTime.printExecutionTime(Info);
     }
 
-    Info<< "End\n" << endl;
+    Info<< "Time-step cuts: " << nTimeStepCuts << nl << "End\n" << endl;
 
     return 0;
 }

@@ -48,6 +48,6 @@
             << chargeVolume << ' ' << wetted << ' ' << fibreVolume << ' '
             << meanPSeg << ' ' << maxPSeg << ' ' << segFraction << ' '
             << platenM << ' ' << maxTau << ' ' << minPhi << ' ' << maxPhi
-            << ' ' << dpRel << endl;
+            << ' ' << dpRel << ' ' << lastStepCuts << endl;
     }
 }
