@@ -95,7 +95,7 @@ def run_hele_shaw(card, friction: str, h0: float, h_end: float, dx: float, out: 
     n = res.summary["n_cells"]
     gw, pmax = [], []
     for tn in time_dirs(res.case_dir)[1:]:
-        a = read_field(res.case_dir, tn, "alpha", n)
+        a = read_field(res.case_dir, tn, "alpha.charge", n)
         ps = read_field(res.case_dir, tn, "pSeg", n)
         gw.append(h0 - SPEED * float(tn))
         pmax.append(float(ps[a > 0].max()) if np.any(a > 0) else float("nan"))

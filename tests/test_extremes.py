@@ -108,7 +108,7 @@ def _check_run(out: Path, summary: dict, volume_tol: float) -> None:
         for k in ("pSeg",):
             if k in data:
                 assert data[k].min() >= -1e-9 and data[k].max() <= 1 + 1e-9, (vtu, k)
-        for k in ("phi", "phiB"):
+        for k in ("phiFibre",):
             if k in data:
                 assert data[k].min() >= -1e-9 and data[k].max() < 1, (vtu, k)
 

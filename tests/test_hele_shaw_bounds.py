@@ -20,7 +20,7 @@ from smcflow.scenes.outline import polygon, rectangle
 
 pytestmark = pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
 
-FILL, PHI = "alpha", "phiB"
+FILL, PHI = "alpha.charge", "phiFibre"   # the names both solvers write (docs/fields.md)
 
 
 def _check_bounds(scene, res):
@@ -41,8 +41,10 @@ def _check_bounds(scene, res):
         h = float(scene.press.gap(float(tn)))
         worst["volume"] = max(worst["volume"], abs(a.sum() * area * h / v0 - 1))
         held = a > 1e-9
-        # the material's bundle fraction stays φ0 (no segregation at this level)
-        worst["phi_over"] = max(worst["phi_over"], phi[held].max() - phi0)
+        # φ is the bundle volume per cell volume: α times the material's own, which stays φ0
+        # (no segregation at this level)
+        worst["phi_over"] = max(worst["phi_over"], (phi[held] / a[held]).max() - phi0,
+                                (phi - a * phi0).max())
         worst["phi_under"] = max(worst["phi_under"], -phi.min())
         assert np.all(np.abs(tag[held] - 1) < 1e-9), (tn, tag[held].min(), tag[held].max())
         assert c.min() >= 0 and c.max() <= 1

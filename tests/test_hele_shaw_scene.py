@@ -133,7 +133,7 @@ def test_written_case_holds_the_charge_volume(tmp_path):
     sc = _scene([c1, c2], final_gap=2e-3, start=6e-3)
     mesh, v0 = write_case(sc, tmp_path)
     assert v0 == pytest.approx(c1.volume + c2.volume, rel=5e-3)
-    alpha = np.array((tmp_path / "0" / "alpha").read_text().split("(")[1].split(")")[0].split(), float)
+    alpha = np.array((tmp_path / "0" / "alpha.charge").read_text().split("(")[1].split(")")[0].split(), float)
     # where the disc lies on the strip the stack is 4 + 2 mm: it touches the platen at the start gap
     assert alpha.max() == pytest.approx(1.0, rel=1e-12)
     assert np.sort(alpha)[len(alpha) // 2] == 0.0  # most of the box is empty

@@ -212,7 +212,7 @@ def test_charges_of_different_ply_counts_are_touched_in_turn(tmp_path):
     case = res.case_dir
     n = res.summary["n_cells"]
     last = time_dirs(case)[-1]
-    alpha, eps, tag = (read_field(case, last, f, n) for f in ("alpha", "eps", "tag"))
+    alpha, eps, tag = (read_field(case, last, f, n) for f in ("alpha.charge", "eps", "tag"))
     from smcflow.scenes.mesh2d import plane_mesh
     xy = plane_mesh(sc.mould, sc.cell_size).centres
     # cores whose material lay inside the discs (not the staircase rims) when it was touched
@@ -276,7 +276,7 @@ def test_spreading_squeeze_matches_the_resolved_solver(tmp_path):
         assert abs(ps_hs - ps_closed) < 0.005, (g, ps_hs, ps_closed)
     last = time_dirs(hs.case_dir)[-1]
     n = hs.summary["n_cells"]
-    alpha, p_seg = (read_field(hs.case_dir, last, f, n) for f in ("alpha", "pSeg"))
+    alpha, p_seg = (read_field(hs.case_dir, last, f, n) for f in ("alpha.charge", "pSeg"))
     assert p_seg[alpha > 0].max() >= 0.9 and d["max_p_seg"][-1] >= 0.9
 
 

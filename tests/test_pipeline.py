@@ -344,7 +344,7 @@ def test_gap_averaged_level_results_folder_and_closed_form(tmp_path):
     reader = pyvista.OpenFOAMReader(str(out / "case" / "case.foam"))      # DIR/case: ParaView's entry point
     reader.set_active_time_value(reader.time_values[-1])
     fields = reader.read()["internalMesh"].cell_data
-    assert {"pSeg", "alpha", "phiB"} <= set(fields.keys())
+    assert {"pSeg", "alpha.charge", "phiFibre", "pPlaten"} <= set(fields.keys())   # docs/fields.md
     assert (out / "vtk").is_dir()
     for f in ("force_gap.png", "fill_pattern.png", "pseg_map.png", "phi_map.png"):
         assert (out / "plots" / f).stat().st_size > 10_000, f      # real plots, not empty frames

@@ -378,14 +378,15 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     top = sum(np.where(f > 0, c.thickness, 0.0) for c, f in zip(scene.charges, fractions))
     contact = (top >= h0 * (1 - 1e-9))[mesh.mask].astype(float)
     card = scene.material
-    phi = np.where(alpha > 0, card.phi, 0.0)
+    # bundle volume per cell volume, α φ (docs/fields.md: the same field as smcSqueezeFoam's)
+    phi_fibre = card.phi * alpha
 
     for sub in ("0", "constant", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
     write_polymesh(mesh, case)
-    _write_scalar_field(case, "alpha", "[0 0 0 0 0 0 0]", alpha)
+    _write_scalar_field(case, "alpha.charge", "[0 0 0 0 0 0 0]", alpha)
     _write_scalar_field(case, "p", "[1 -1 -2 0 0 0 0]", np.zeros(mesh.n_cells))
-    _write_scalar_field(case, "phiB", "[0 0 0 0 0 0 0]", phi)
+    _write_scalar_field(case, "phiFibre", "[0 0 0 0 0 0 0]", phi_fibre)
     _write_scalar_field(case, "tag", "[0 0 0 0 0 0 0]", label[mesh.mask])
     _write_scalar_field(case, "contact", "[0 0 0 0 0 0 0]", contact)
 
@@ -590,7 +591,7 @@ def post_process(scene: MouldScene, case_dir: str | Path, mesh: PlaneMesh, volum
     times = time_dirs(case)
     last = times[-1]
     n = mesh.n_cells
-    alpha = read_field(case, last, "alpha", n)
+    alpha = read_field(case, last, "alpha.charge", n)
     tag = read_field(case, last, "tag", n)
     status = {}
     sp = case / "postProcessing" / "heleShaw" / "status.dat"
@@ -670,7 +671,7 @@ def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], his
     cmap = plt.get_cmap("viridis")
     tv = [float(t) for t in times]
     for k, tn in enumerate(times):
-        a = mesh.to_grid(read_field(case, tn, "alpha", n), fill=0.0)
+        a = mesh.to_grid(read_field(case, tn, "alpha.charge", n), fill=0.0)
         h = float(scene.press.gap(tv[k]))
         if a.max() >= 0.5 and a.min() < 0.5:
             ax.contour(x * 1e3, y * 1e3, a, levels=[0.5], colors=[cmap(k / max(len(times) - 1, 1))])
@@ -685,10 +686,10 @@ def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], his
 
     last = times[-1]
     fig, axs = plt.subplots(1, 3, figsize=(16, 4.5))
-    alpha = read_field(case, last, "alpha", n)
+    alpha = read_field(case, last, "alpha.charge", n)
     material = mesh.to_grid(alpha, fill=np.nan) >= 0.5
-    for ax, name, label in zip(axs, ("pSeg", "phiB", "tauHash"),
-                               ("p_seg (Eq. 5.2)", "bundle fraction φ (Eq. 4.32)", "τ# (Pa)")):
+    for ax, name, label in zip(axs, ("pSeg", "phiFibre", "tauHash"),
+                               ("p_seg (Eq. 5.2)", "bundle volume per cell volume αφ (Eq. 4.32)", "τ# (Pa)")):
         g = mesh.to_grid(read_field(case, last, name, n))
         g[~material] = np.nan
         im = ax.pcolormesh(x * 1e3, y * 1e3, g, shading="auto")

@@ -75,7 +75,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
 
         log(f"hele-shaw: resuming from the last write time t = {done[-1]} s")
         mesh = plane_mesh(ms.mould, ms.cell_size)
-        volume0 = float(hs.read_field(case, "0", "alpha", mesh.n_cells).sum()) * ms.press.start_gap * mesh.dx ** 2
+        volume0 = float(hs.read_field(case, "0", "alpha.charge", mesh.n_cells).sum()) * ms.press.start_gap * mesh.dx ** 2
         hist = case / "postProcessing" / "heleShaw" / "history.dat"
         if last >= ms.end_time * (1 - 1e-9):
             # interrupted after the solver (e.g. in foamToVTK): its history is complete, do not rerun
@@ -188,7 +188,7 @@ def _front_history(scene, ms, case: Path, mesh) -> list[tuple[float, float]]:
     out = []
     for tn in hs.time_dirs(case):
         try:
-            a = hs.read_field(case, tn, "alpha", mesh.n_cells)
+            a = hs.read_field(case, tn, "alpha.charge", mesh.n_cells)
         except Exception:  # a time folder without alpha (e.g. being written): skip it
             continue
         out.append((float(tn), front_position(coord, a, bin_width=1.5 * mesh.dx)))

@@ -19,7 +19,7 @@ from smcflow.errors import InputError
 from smcflow.scenes._level import LevelResult, cut_at_force_limit
 from smcflow.scenes.front import front_position
 
-FILL_NAMES = ("alpha.charge", "alpha")
+FILL_NAMES = ("alpha.charge",)
 
 
 def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | None = None):

@@ -193,8 +193,8 @@ def field_maps(res: LevelResult, index: int = -1) -> dict | None:
             if len(v) == len(pts):
                 fields[k] = np.asarray(v)
     xy = xyz[:, ax]
-    # one name per quantity whatever the level wrote: fill fraction, bundle fraction
-    for alias, name in (("alpha", "alpha.charge"), ("phiB", "phi"), ("phiFibre", "phi")):
+    # both solvers write one set of names (docs/fields.md); the maps call the bundle fraction phi
+    for alias, name in (("phiFibre", "phi"),):
         if alias in fields and name not in fields:
             fields[name] = fields[alias]
     names = "rxz" if tuple(ax) == (0, 2) and wedge else "xyz"

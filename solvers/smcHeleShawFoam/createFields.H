@@ -94,10 +94,11 @@ scalar hOld(h);
 scalar hDot(0);
 scalar epsDot(0);
 
-Info<< "Reading field alpha (fill fraction of the gap)\n" << endl;
+Info<< "Reading field alpha.charge (fill fraction of the gap)\n" << endl;
+// the charge's volume fraction of the cell, as smcSqueezeFoam's alpha.charge (docs/fields.md)
 volScalarField alpha
 (
-    IOobject("alpha", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    IOobject("alpha.charge", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
     mesh
 );
 
@@ -110,12 +111,24 @@ volScalarField p
 
 
 
-// Bundle volume fraction phi of the material (Eq. (4.32)), transported
-volScalarField phiB
+// Bundle volume per cell volume phiFibre = alpha phi (Eq. (4.32)), as smcSqueezeFoam's
+// (docs/fields.md); the state carried with the material is its own bundle fraction
+// phi = phiFibre/alpha, a ratio of contents (stateEqn.H)
+volScalarField phiFibre
 (
-    IOobject("phiB", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    IOobject("phiFibre", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
     mesh
 );
+volScalarField phiB
+(
+    IOobject("phiMaterial", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+    phiFibre
+);
+forAll(phiB, celli)
+{
+    phiB[celli] = alpha[celli] > 0 ? phiFibre[celli]/alpha[celli] : 0;
+}
+phiB.correctBoundaryConditions();
 
 // Charge label (1, 2, ...) carried by the material: weld lines are where labels meet
 volScalarField tag
@@ -171,6 +184,13 @@ volScalarField pSeg
     IOobject("pSeg", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
     mesh,
     dimensionedScalar(dimless, Zero)
+);
+// Normal stress on the platens p + tau# (Eq. (HS-4)), as smcSqueezeFoam's pPlaten
+volScalarField pPlaten
+(
+    IOobject("pPlaten", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar(dimPressure, Zero)
 );
 volVectorField U
 (

@@ -22,4 +22,6 @@
     tauHash.correctBoundaryConditions();
     M.correctBoundaryConditions();
     pSeg.correctBoundaryConditions();
+
+    pPlaten == p + tauHash;
 }

@@ -21,7 +21,8 @@ Description
       6. platen force and history                                  (platenForce.H)
     The run ends at endTime or when the mould is full.
 
-    Output: the fields alpha p tauHash epsHash M pSeg phiB tag eps U at the
+    Output: the fields alpha.charge p pPlaten tauHash epsHash M pSeg phiFibre
+    tag eps contact full U (docs/fields.md) at the
     write times, and postProcessing/heleShaw/history.dat (one line a step).
 
     Equations: docs/model_hele_shaw.md. SI units.
@@ -104,6 +105,7 @@ int main(int argc, char *argv[])
     if (Pstream::master())
     {
         OFstream status(runTime.globalPath()/"postProcessing"/"heleShaw"/"status.dat");
+        status.precision(15);   // the final gap enters the volume balance of the summary
         status
             << "filled " << (filled ? 1 : 0) << nl
             << "endTime " << runTime.value() << nl

@@ -152,6 +152,10 @@
         sk.correctBoundaryConditions();
     }
 
+    // the written bundle fraction per cell volume
+    phiFibre.primitiveFieldRef() = alpha.primitiveField()*phiB.primitiveField();
+    phiFibre.correctBoundaryConditions();
+
     if (nSub > 1)
     {
         Info<< "States: " << nSub << " sub-cycles (through-flow Courant " << courant << ")"
