@@ -1,8 +1,8 @@
 """Stability at the extremes of the parameter space (issue 8 §5).
 
 Each scene of the matrix either runs — finite positive forces, finite fields with 0 ≤ p_seg ≤ 1
-and 0 < φ < 1, a front that only advances, charge volume conserved (closed form: 1e-12; gap-averaged
-solver: 1e-3) — or is refused before any solver starts with an ``InputError`` naming the parameter.
+and 0 < φ < 1, 0 ≤ α ≤ 1, a front that only advances, charge volume conserved (closed form: 1e-12;
+gap-averaged solver: 1e-10, issue 15) — or is refused before any solver starts with an ``InputError`` naming the parameter.
 Most cases run the closed form and the gap-averaged solver on a 5–6 mm mesh; the edges
 (μ 10 → 1e5 Pa·s, H·K 0 → 1e8 Pa·s, C 0 → 1, 0.01 → 10 mm/s, h_end/h0 0.9 → 0.1, R/h = 200,
 ε# = 0 at and below the bulky fraction, α = 0.05) are those of the issue.
@@ -111,6 +111,9 @@ def _check_run(out: Path, summary: dict, volume_tol: float) -> None:
         for k in ("phiFibre",):
             if k in data:
                 assert data[k].min() >= -1e-9 and data[k].max() < 1, (vtu, k)
+        # issue 15: the fill fraction is bounded (VTK holds float32: its rounding, 6e-8)
+        if "alpha.charge" in data:
+            assert data["alpha.charge"].min() >= 0 and data["alpha.charge"].max() <= 1 + 6e-8, vtu
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -135,7 +138,7 @@ def test_extreme_gap_averaged(tmp_path, name):
     p.write_text(scene_text(**CASES[name], level="hele-shaw"))
     s = run_scene(p, tmp_path / "out", progress=False)
     assert s["fidelity_used"] == "hele-shaw"
-    _check_run(tmp_path / "out", s, 1e-3)
+    _check_run(tmp_path / "out", s, 1e-10)       # issue 15: the volume balance holds to round-off
     ref = run_scene(p, tmp_path / "ref", progress=False, level="analytic")
     # the gap-averaged force follows the closed form at the extremes too: on 5-6 mm cells within 5 %
     # of the peak force over the stroke (the release of the contacts, ε# → 0, is a kink in F(h))
