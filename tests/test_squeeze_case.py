@@ -108,3 +108,17 @@ def test_cli_negative_viscosity_is_an_input_error(tmp_path):
     assert r.returncode == 2
     assert "mu" in r.stderr and "Traceback" not in r.stderr
     assert main  # the entry point used above
+
+
+def test_squeeze_log_reads_the_cuts_column_and_older_logs(tmp_path):
+    """squeeze.dat's last column counts the time-step cuts of a step (issue 15); a log of a solver
+    built before cut-and-retry (one column fewer) reads with no cuts."""
+    from smcflow.foam.squeeze import read_squeeze_log
+
+    d = tmp_path / "postProcessing" / "squeeze" / "0"
+    d.mkdir(parents=True)
+    row = " ".join(["1"] * 13)
+    (d / "squeeze.dat").write_text(f"# header\n0.1 {row} 2\n0.2 {row}\n")
+    log = read_squeeze_log(tmp_path)
+    assert log["time"].tolist() == [0.1, 0.2] and log["cuts"].tolist() == [2.0, 0.0]
+    assert log["residual"].tolist() == [1.0, 1.0]

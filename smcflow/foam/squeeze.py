@@ -530,6 +530,8 @@ def read_squeeze_log(case_dir: str | Path) -> dict[str, np.ndarray]:
         for line in f.read_text().splitlines():
             if line.strip() and not line.startswith("#"):
                 vals = [float(x) for x in line.split()]
+                if len(vals) == len(_LOG_COLUMNS) - 1:   # a case of a solver before cut-and-retry
+                    vals.append(0.0)
                 if len(vals) == len(_LOG_COLUMNS):
                     rows.append(vals)
     if not rows:
