@@ -70,9 +70,11 @@ def test_quarter_disc_matches_4_12_and_4_13(friction, tmp_path):
 def test_disc_mesh_convergence(tmp_path):
     """RMS force error of the Newtonian disc vs Stefan's law on 5, 2.5, 1.25 mm cells.
 
-    Measured: 0.81 %, 0.14 %, 0.09 % (order ≈ 2.5, then the time-step error floor of the
-    maxGapStep = 0.5 % and fill-Courant 0.25 limits); the test asks for a monotone decrease and
-    < 1 %, < 0.3 %, < 0.3 %.
+    Measured: 1.04 %, 0.31 %, 0.17 % (order ≈ 1.7, then the time-step error floor of the
+    maxGapStep = 0.5 % and fill-Courant 0.25 limits; before issue 15 0.81 / 0.14 / 0.09 %, when a
+    front cell kept the volume it received above its capacity and expelled it through the
+    pressure over 8 steps, α up to 1.2 — now the excess spills ahead within the step, α ≤ 1);
+    the test asks for a monotone decrease and < 1.2 %, < 0.4 %, < 0.3 %.
     """
     card = dataclasses.replace(default_card(), HK=0.0)
     te, _, Fe = squeeze_force_analytic(card, H0, R0, H_END, SPEED, evolution=False)
@@ -82,7 +84,7 @@ def test_disc_mesh_convergence(tmp_path):
         err = _relative_error(res, lambda t, h: np.interp(t, te, Fe))
         rms.append(float(np.sqrt(np.mean(err**2))))
     assert rms[0] > rms[1] > rms[2], rms
-    assert rms[0] < 0.01 and rms[1] < 0.003 and rms[2] < 0.003, rms
+    assert rms[0] < 0.012 and rms[1] < 0.004 and rms[2] < 0.003, rms
 
 
 def test_long_strip_matches_the_plane_strain_law(tmp_path):
@@ -210,7 +212,7 @@ def test_charges_of_different_ply_counts_are_touched_in_turn(tmp_path):
     case = res.case_dir
     n = res.summary["n_cells"]
     last = time_dirs(case)[-1]
-    alpha, eps, tag = (read_field(case, last, f, n) for f in ("alpha", "eps", "tag"))
+    alpha, eps, tag = (read_field(case, last, f, n) for f in ("alpha.charge", "eps", "tag"))
     from smcflow.plane import plane_mesh
     xy = plane_mesh(sc.mould, sc.cell_size).centres
     # cores whose material lay inside the discs (not the staircase rims) when it was touched
@@ -274,7 +276,7 @@ def test_spreading_squeeze_matches_the_resolved_solver(tmp_path):
         assert abs(ps_hs - ps_closed) < 0.005, (g, ps_hs, ps_closed)
     last = time_dirs(hs.case_dir)[-1]
     n = hs.summary["n_cells"]
-    alpha, p_seg = (read_field(hs.case_dir, last, f, n) for f in ("alpha", "pSeg"))
+    alpha, p_seg = (read_field(hs.case_dir, last, f, n) for f in ("alpha.charge", "pSeg"))
     assert p_seg[alpha > 0].max() >= 0.9 and d["max_p_seg"][-1] >= 0.9
 
 

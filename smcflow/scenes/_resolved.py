@@ -19,7 +19,7 @@ from smcflow.errors import InputError
 from smcflow.scenes._level import LevelResult, cut_at_force_limit
 from smcflow.scenes.front import front_position
 
-FILL_NAMES = ("alpha.charge", "alpha")
+FILL_NAMES = ("alpha.charge",)
 
 
 def setup_for(scene, card, cells_gap: int | None = None, cells_radial: int | None = None):
@@ -121,7 +121,9 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         ft, fr = zip(*fronts)
         front = np.interp(t, ft, fr)
         scalars["front_radius_final_m"] = float(fr[-1])
-    scalars["worst_residual"] = float(np.max(sq.read_squeeze_log(case)["residual"]))
+    sqlog = sq.read_squeeze_log(case)
+    scalars["worst_residual"] = float(np.max(sqlog["residual"]))
+    scalars["time_step_cuts"] = int(np.sum(sqlog["cuts"]))
     scalars.update(_field_stats(vtks))
     t, gap, force, front = cut_at_force_limit(scene.press.force_limit, t, gap, force, front, scalars)
     return LevelResult(t, gap, force, front, scalars, case, tuple(vtks.values()))

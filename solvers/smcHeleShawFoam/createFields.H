@@ -73,9 +73,12 @@ const scalar maxFillCo
 (
     runTime.controlDict().lookupOrDefault<scalar>("maxFillCo", 0.25)
 );
-const scalar fillRelaxation
+// Through-flow Courant number of the state transport (material sent out of a cell per step /
+// material it holds): limits the time step from the last fluxes; stateEqn.H sub-cycles the
+// transport if a step's own flux exceeds 1 anyway, so the states stay bounded
+const scalar maxFlowCo
 (
-    max(runTime.controlDict().lookupOrDefault<scalar>("fillRelaxation", 8), scalar(1))
+    runTime.controlDict().lookupOrDefault<scalar>("maxFlowCo", 1)
 );
 const scalar maxDeltaT
 (
@@ -91,10 +94,11 @@ scalar hOld(h);
 scalar hDot(0);
 scalar epsDot(0);
 
-Info<< "Reading field alpha (fill fraction of the gap)\n" << endl;
+Info<< "Reading field alpha.charge (fill fraction of the gap)\n" << endl;
+// the charge's volume fraction of the cell, as smcSqueezeFoam's alpha.charge (docs/fields.md)
 volScalarField alpha
 (
-    IOobject("alpha", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    IOobject("alpha.charge", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
     mesh
 );
 
@@ -107,12 +111,24 @@ volScalarField p
 
 
 
-// Bundle volume fraction phi of the material (Eq. (4.32)), transported
-volScalarField phiB
+// Bundle volume per cell volume phiFibre = alpha phi (Eq. (4.32)), as smcSqueezeFoam's
+// (docs/fields.md); the state carried with the material is its own bundle fraction
+// phi = phiFibre/alpha, a ratio of contents (stateEqn.H)
+volScalarField phiFibre
 (
-    IOobject("phiB", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+    IOobject("phiFibre", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
     mesh
 );
+volScalarField phiB
+(
+    IOobject("phiMaterial", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::NO_WRITE),
+    phiFibre
+);
+forAll(phiB, celli)
+{
+    phiB[celli] = alpha[celli] > 0 ? phiFibre[celli]/alpha[celli] : 0;
+}
+phiB.correctBoundaryConditions();
 
 // Charge label (1, 2, ...) carried by the material: weld lines are where labels meet
 volScalarField tag
@@ -169,6 +185,13 @@ volScalarField pSeg
     mesh,
     dimensionedScalar(dimless, Zero)
 );
+// Normal stress on the platens p + tau# (Eq. (HS-4)), as smcSqueezeFoam's pPlaten
+volScalarField pPlaten
+(
+    IOobject("pPlaten", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+    mesh,
+    dimensionedScalar(dimPressure, Zero)
+);
 volVectorField U
 (
     IOobject("U", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
@@ -187,6 +210,21 @@ surfaceScalarField phi
 
 // Fill fraction at the start of the step (the volume balance is written on it)
 scalarField alphaOld(alpha.primitiveField());
+
+// Fill bookkeeping of a step (alphaEqn.H -> stateEqn.H): the material thickness alpha h after
+// the gap flux, and the spill of the excess above the capacity as Jacobi sweeps of transfers
+// (donor, fraction of its content, receivers with their shares)
+scalarField volAfterFlux(alphaOld*h);
+DynamicList<label> spillSweepStart, spillDonor, spillReceiverStart, spillReceiver;
+DynamicList<scalar> spillFraction, spillShare;
+label nSpillSweeps = 0;
+scalar spilledVolume = 0;
+scalar flowCourant = 0;
+// relative round-off of a thickness (alpha h) and the sweep limit of the spill
+const scalar fillRoundOff = 1e-13;
+const label maxSpillSweeps(max(label(1000), 10*mesh.nCells()));
+// in-plane area of the mould, m^2
+const scalar mouldArea(gSum(cellArea));
 
 label nFullCells = 0;
 label nFreeCells = mesh.nCells();
