@@ -97,6 +97,8 @@ def _setup(tmp: Path) -> None:
         press='speed_profile = [[6e-3, "fast"], [2e-3, 1e-3]]', extra="")))
     (tmp / "huge_ensemble.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
         press="speed = 1e-3", extra="\n[ensemble]\nrealizations = 100000000\n")))
+    (tmp / "huge_ensemble_float.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
+        press="speed = 1e-3", extra="\n[ensemble]\nrealizations = 1e8\n")))
     (tmp / "mm_scene.toml").write_text(textwrap.dedent(GOOD_SCENE.format(press="speed = 1e-3", extra=""))
                                        .replace("radius = 0.05", "radius = 50"))
     (tmp / "fine_mesh.toml").write_text(textwrap.dedent(GOOD_SCENE.format(
@@ -131,13 +133,17 @@ CASES = [
     ((*SQ, "--out", "o1"), "o1/case: the folder holds files smcflow did not write (my_notes.txt)"),
     ((*SQ,), "give --out DIR"),
     (("stack", "--seed", "-1"), "--seed"),
+    # sizes: refused before work with a memory and a time estimate (its cost model stated) and the override
     (("stack", "--n", "100000000"), "--allow-large"),
-    (("stack", "--n", "1e8"), "--n"),
+    (("stack", "--n", "1e8"), "on one core (~20 µs per bundle and ~2.5 µs per crossing"),
+    (("stack", "--n", "1.5"), "expected a whole number ≥ 1, got '1.5'"),
+    (("compact", "--n", "1e6"), "on one core (~1 ms per crossing"),
     (("stack", "--plot", "out/p.bmpx"), "unknown file type"),
     (("compact", "--n", "1000000"), "--allow-large"),
     (("run", "latin1.toml", "--out", "out"), "not a UTF-8 text file"),
     (("run", "string_profile.toml", "--out", "out"), "speed_profile"),
-    (("run", "huge_ensemble.toml", "--out", "out", "--ensemble"), "realizations"),
+    (("run", "huge_ensemble.toml", "--out", "out", "--ensemble"), "realizations = 100000000 needs about"),
+    (("run", "huge_ensemble_float.toml", "--out", "out", "--ensemble"), "realizations = 100000000 needs about"),
     (("run", "mm_scene.toml", "--out", "out"), "50 looks like millimetres"),
     (("run", "missing.toml", "--out", "out"), "scene file not found"),
     (("scene", "check", "mm_scene.toml"), "looks like millimetres"),

@@ -17,7 +17,10 @@ quantities        every length, speed, mass, density, viscosity ... option takes
                   ``1000Pa.s``), and is range-checked by :func:`smcflow.quantities.check`
                   ("50 looks like millimetres: write 0.05 or 50mm").
 ``--seed N``      a whole number ≥ 0.
-``--allow-large`` run although the size estimate (memory, cells) exceeds what this machine has.
+``--allow-large`` run although the size estimate exceeds what this machine has: memory over 80 % of
+                  the available memory, or a time estimate (a rough cost model per command, stated in
+                  the message) over a day.
+counts            ``--n``, ``realizations`` ...: a whole number; ``1e8`` is read as 100000000.
 
 A mistake in any of them is one ``error:`` line naming the option and the fix, before any work
 starts (:func:`smcflow.cli.main.main`).
@@ -35,7 +38,7 @@ from smcflow.errors import InputError
 from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
-           "seed_option", "allow_large_option", "write_json", "written_by_smcflow", "CARD_MARK", "check_size", "check_plane_cells", "available_memory",
+           "seed_option", "allow_large_option", "write_json", "written_by_smcflow", "CARD_MARK", "check_size", "check_plane_cells", "available_memory", "Count", "MAX_SECONDS",
            "PLOT_SUFFIXES"]
 
 #: File types matplotlib writes without extra packages.
@@ -239,31 +242,106 @@ def available_memory() -> int:
         return 1 << 62
 
 
-def check_size(what: str, estimate_bytes: float, allow: bool, *, hint: str = "") -> None:
-    """Refuse a job whose memory estimate exceeds 80 % of the available memory, unless ``allow``.
+#: Longest run smcflow starts without ``--allow-large``, by its time estimate (s): a day.
+MAX_SECONDS = 24 * 3600.0
+
+
+def _duration(seconds: float) -> str:
+    for unit, sec in (("years", 365.25 * 86400), ("days", 86400), ("h", 3600), ("min", 60)):
+        if seconds >= 2 * sec:
+            return f"{seconds / sec:.3g} {unit}"
+    return f"{seconds:.3g} s"
+
+
+def check_size(what: str, estimate_bytes: float, allow: bool, *, seconds: float | None = None, model: str = "",
+               hint: str = "") -> None:
+    """Refuse a job whose memory estimate exceeds 80 % of the available memory, or whose time
+    estimate exceeds :data:`MAX_SECONDS`, unless ``allow``.
+
+    Parameters
+    ----------
+    what : str
+        The job, e.g. "a stack of 100000000 bundles".
+    estimate_bytes : float
+        Memory estimate (bytes).
+    allow : bool
+        ``--allow-large`` was given.
+    seconds : float, optional
+        Time estimate (s) of the rough cost model ``model`` (stated in the message).
+    model : str
+        The cost model, e.g. "~2 µs per crossing".
+    hint : str
+        How to make the job smaller.
 
     Raises
     ------
     InputError
-        With the estimate, the memory available, and the override (``--allow-large``).
+        With both estimates, the memory available, the cost model and the override (``--allow-large``).
     """
     avail = available_memory()
-    if allow or estimate_bytes <= 0.8 * avail:
+    too_big = estimate_bytes > 0.8 * avail
+    too_long = seconds is not None and seconds > MAX_SECONDS
+    if allow or not (too_big or too_long):
         return
-    raise InputError(f"{what} needs about {estimate_bytes / 1e9:.3g} GB of memory, this machine has "
-                     f"{avail / 1e9:.3g} GB available{'; ' + hint if hint else ''}; make it smaller, or pass "
-                     "--allow-large to try anyway")
+    when = "" if seconds is None else (f" and about {_duration(seconds)} on one core"
+                                       + (f" ({model})" if model else "")
+                                       + (f", more than the {_duration(MAX_SECONDS)} smcflow starts unasked"
+                                          if too_long else ""))
+    raise InputError(f"{what} needs about {estimate_bytes / 1e9:.3g} GB of memory (this machine has "
+                     f"{avail / 1e9:.3g} GB available){when}{'; ' + hint if hint else ''}; make it smaller, or "
+                     "pass --allow-large to try anyway")
 
 
-def check_plane_cells(area: float, cell_size: float, allow: bool) -> None:
+#: Rough cost of the gap-averaged solver (smcHeleShawFoam): bytes per cell, and seconds per cell and
+#: time step on one core, with the number of time steps a plate run takes (order of magnitude).
+PLANE_BYTES_PER_CELL, PLANE_SECONDS_PER_CELL_STEP, PLANE_STEPS = 3e3, 5e-6, 500
+
+
+def check_plane_cells(area: float, cell_size: float, allow: bool, *, runs: int = 1) -> None:
     """Refuse a plane mesh of more cells than OpenFOAM can index, or than fit in memory (about
-    3 kB per cell for the gap-averaged solver), before any work starts."""
+    3 kB per cell for the gap-averaged solver) or in a day (~5 µs per cell and time step, ~500
+    steps), before any work starts; ``runs`` solves of it (an ensemble) multiply the time."""
     cells = area / cell_size ** 2
     if cells >= 2 ** 31 - 1:
         raise InputError(f"cell size {cell_size:g} m over {area:g} m² makes {cells:.3g} cells, beyond what "
                          "OpenFOAM can index (2³¹); use a larger cell size")
-    check_size(f"a plane mesh of {cells:.3g} cells (cell size {cell_size:g} m)", 3e3 * cells, allow,
+    check_size(f"{f'{runs} runs of ' if runs > 1 else ''}a plane mesh of {cells:.3g} cells (cell size {cell_size:g} m)",
+               PLANE_BYTES_PER_CELL * cells, allow,
+               seconds=runs * PLANE_SECONDS_PER_CELL_STEP * PLANE_STEPS * cells,
+               model=f"~{PLANE_SECONDS_PER_CELL_STEP * 1e6:g} µs per cell and time step, ~{PLANE_STEPS} steps"
+                     + (f", × {runs} runs" if runs > 1 else ""),
                hint="use a larger cell size")
+
+
+class Count(click.ParamType):
+    """A whole number ≥ ``minimum``: ``600``, or a float that is a whole number (``1e8``)."""
+
+    name = "count"
+
+    def __init__(self, minimum: int = 0):
+        self.minimum = minimum
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, int) and not isinstance(value, bool):
+            n = value
+        else:
+            text = str(value).strip().replace("_", "")
+            try:
+                n = int(text)
+            except ValueError:
+                try:
+                    f = float(text)
+                except ValueError:
+                    self.fail(f"expected a whole number ≥ {self.minimum}, got {value!r}", param, ctx)
+                if not (f == f and abs(f) != float("inf") and f.is_integer()):
+                    self.fail(f"expected a whole number ≥ {self.minimum}, got {value!r}", param, ctx)
+                n = int(f)
+        if n < self.minimum:
+            self.fail(f"expected a whole number ≥ {self.minimum}, got {value!r}", param, ctx)
+        return n
+
+    def get_metavar(self, param, ctx=None):
+        return "N"
 
 
 def stdout_is_json(json_out) -> bool:

@@ -9,7 +9,7 @@ import time
 import click
 import numpy as np
 
-from smcflow.cli._options import (OutputFile, allow_large_option, check_size, json_option, quantity, quiet_option,
+from smcflow.cli._options import (Count, OutputFile, allow_large_option, check_size, json_option, quantity, quiet_option,
                                   seed_option, write_json)
 from smcflow.errors import InputError
 
@@ -69,7 +69,7 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
 @click.command("compact")
 @click.option("--model", "model_kind", type=click.Choice(["shear", "bending", "timoshenko"]), default="shear",
               show_default=True, help="Beam kinematics, Eqs. (3.43), (3.42), (3.41).")
-@click.option("--n", type=click.IntRange(2), default=600, show_default=True, help="Number of bundles.")
+@click.option("--n", type=Count(2), default=600, show_default=True, help="Number of bundles; 1e4 is read as 10000.")
 @quantity("--length", kind="fibre", default=25e-3, show_default=True, help="Bundle length")
 @quantity("--width", kind="fibre", default=1e-3, show_default=True, help="Bundle width")
 @quantity("--thickness", kind="fibre", default=0.1e-3, show_default=True, help="Bundle thickness")
@@ -93,6 +93,7 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
     """Compact a random stack between platens (exact event-driven path with contact release)."""
     crossings = n * n * length * length / (np.pi * size * size)   # Buffon: expected crossings
     check_size(f"compacting {n} bundles (~{crossings:.3g} crossings)", 4e3 * n + 6e3 * crossings, allow_large,
+               seconds=1e-3 * crossings, model="~1 ms per crossing: contact events and sparse solves",
                hint="the crossings grow as n² (l/size)²")
     out = run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
               section=section, vtk=vtk, progress=not quiet and json_out != "-", max_layer_gap=max_layer_gap)

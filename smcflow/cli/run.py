@@ -5,19 +5,38 @@ import json
 
 import click
 
-from smcflow.cli._options import (allow_large_option, check_plane_cells, json_option, out_option, quantity,
-                                  quiet_option, write_json)
+from smcflow.cli._options import (allow_large_option, check_plane_cells, check_size, json_option, out_option,
+                                  quantity, quiet_option, write_json)
 from smcflow.scenes.fidelity import choose_fidelity
 
 
-def _check_size(scene, fidelity, allow_large: bool) -> None:
-    """The gap-averaged level's plane mesh, estimated before any work starts."""
+#: Rough cost of one solve of a scene by level, on one core: (seconds, bytes kept per ensemble member).
+#: The hele-shaw level is estimated from its plane mesh (check_plane_cells).
+_RUN_COST = {"analytic": (0.05, 1e5), "hele-shaw": (None, 1e5), "resolved": (600.0, 1e5)}
+
+
+def _check_size(scene, fidelity, allow_large: bool, ensemble: bool = False) -> None:
+    """Estimated before any work starts: the gap-averaged level's plane mesh, the mesostructure's
+    realizations and, with ``--ensemble``, the realizations of the ensemble."""
     level = choose_fidelity(scene, fidelity).level
+    runs = scene.ensemble.realizations if ensemble and scene.ensemble is not None else 1
     if level == "hele-shaw":
         xmin, ymin, xmax, ymax = scene.mould.bounds
         dx = (scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) \
             * 2.0 ** -scene.numerics.refine                                      # as scenes/_hele_shaw.py
-        check_plane_cells(scene.mould.area, dx, allow_large)
+        check_plane_cells(scene.mould.area, dx, allow_large, runs=runs)
+    seconds, kept = _RUN_COST.get(level, (0.05, 1e5))
+    if runs > 1:
+        check_size(f"[ensemble] realizations = {runs}", kept * runs, allow_large,
+                   seconds=None if seconds is None else seconds * runs,
+                   model=f"~{seconds:g} s per {level} run" if seconds is not None else "",
+                   hint="use fewer realizations")
+    meso = getattr(scene, "mesostructure", None)
+    if meso is not None and meso.realizations > 1:
+        per = 0.1 + 2e-5 * meso.bundles
+        check_size(f"[mesostructure] realizations = {meso.realizations} of {meso.bundles} bundles",
+                   2e3 * meso.bundles + 1e3 * meso.realizations, allow_large, seconds=per * meso.realizations,
+                   model="~0.1 s + 20 µs per bundle per realization", hint="use fewer realizations")
 
 
 @click.command("run")
@@ -60,7 +79,7 @@ def command(scene_file, out_dir, fidelity, tolerance, resume, post_only, ensembl
         return
     out = Path(out_dir) if out_dir else (scene.outputs.dir or Path("results") / scene.name)
     if not post_only:
-        _check_size(scene, fidelity, allow_large)
+        _check_size(scene, fidelity, allow_large, ensemble=ensemble)
     if ensemble:
         import dataclasses
 

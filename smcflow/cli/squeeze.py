@@ -80,7 +80,8 @@ def _claim_case(out_dir, case_dir, setup, allow_large: bool) -> Path:
         raise InputError(f"--cells-gap/--cells-radial: {setup.n_radial} × {setup.cells_gap} = {cells:.3g} cells "
                          "is beyond what OpenFOAM can index (2³¹); use fewer cells")
     check_size(f"a squeeze case of {cells:.3g} cells ({setup.n_radial} radial × {setup.cells_gap} across the gap)",
-               2e3 * cells, allow_large, hint="OpenFOAM needs about 2 kB per cell")
+               2e3 * cells, allow_large, seconds=2e-6 * cells * setup.steps,
+               model=f"~2 µs per cell and time step, {setup.steps} steps", hint="OpenFOAM needs about 2 kB per cell")
     lock_dir = Path(out_dir) if out_dir is not None else case.parent
     name = ".smcflow.lock" if out_dir is not None else f".{case.name}.smcflow.lock"
     click.get_current_context().with_resource(folder_lock(lock_dir, name))

@@ -8,7 +8,7 @@ import time
 
 import click
 
-from smcflow.cli._options import (PLOT_SUFFIXES, OutputFile, allow_large_option, check_size, json_option,
+from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputFile, allow_large_option, check_size, json_option,
                                   quantity, quiet_option, seed_option, write_json)
 from smcflow.errors import InputError
 from smcflow.quantities import check
@@ -24,13 +24,22 @@ def _parse_shape(spec: str) -> tuple[str, float | None]:
                      f"disk:DIAMETER (m), got {spec!r}")
 
 
-def _memory_estimate(n: int, length: float, size: float) -> float:
-    """Bytes a stack needs, roughly: ~2 kB per bundle and ~200 B per crossing, with the expected
-    number of crossings of n isotropic segments of length l in a periodic square of side L,
-    n² l² / (π L²) (Buffon's needle)."""
+def _crossings(n: int, length: float, size: float) -> float:
+    """The expected number of crossings of n isotropic segments of length l in a periodic square of
+    side L, n² l² / (π L²) (Buffon's needle)."""
     import math
-    crossings = n * n * length * length / (math.pi * size * size)
-    return 2e3 * n + 200.0 * crossings
+    return n * n * length * length / (math.pi * size * size)
+
+
+def _memory_estimate(n: int, length: float, size: float) -> float:
+    """Bytes a stack needs, roughly: ~2 kB per bundle and ~200 B per crossing."""
+    return 2e3 * n + 200.0 * _crossings(n, length, size)
+
+
+def _seconds_estimate(n: int, length: float, size: float) -> float:
+    """Seconds a stack takes on one core, roughly: ~20 µs per bundle and ~2.5 µs per crossing
+    (measured: 20000 bundles, 3.2·10⁷ crossings in 69 s on a loaded 2-core machine)."""
+    return 2e-5 * n + 2.5e-6 * _crossings(n, length, size)
 
 
 def _jsonable(d: dict) -> dict:
@@ -46,7 +55,7 @@ def _jsonable(d: dict) -> dict:
 
 
 @click.command("stack")
-@click.option("--n", "n", type=click.IntRange(1), default=600, show_default=True, help="Number of bundles (objects).")
+@click.option("--n", "n", type=Count(1), default=600, show_default=True, help="Number of bundles (objects); 1e4 is read as 10000.")
 @quantity("--length", kind="fibre", default=25e-3, show_default=True, help="Bundle length")
 @quantity("--width", kind="fibre", default=1e-3, show_default=True, help="Bundle width")
 @quantity("--thickness", kind="fibre", default=0.1e-3, show_default=True, help="Bundle thickness")
@@ -70,7 +79,9 @@ def command(n, length, width, thickness, size, seed, gamma, shape, vtk, plot, js
     from smcflow import mesostructure as ms
 
     kind, value = _parse_shape(shape)
-    check_size(f"a stack of {n} bundles", _memory_estimate(n, length, size), allow_large,
+    crossings = _crossings(n, length, size)
+    check_size(f"a stack of {n} bundles (~{crossings:.3g} crossings)", _memory_estimate(n, length, size), allow_large,
+               seconds=_seconds_estimate(n, length, size), model="~20 µs per bundle and ~2.5 µs per crossing",
                hint="the crossings grow as n² (l/size)²")
     t0 = time.perf_counter()
     if kind == "straight":

@@ -54,7 +54,9 @@ _CARD_OVERRIDES = ("mu", "HK", "C", "alpha", "fiber_fraction", "fiber_length", "
                    "bundle_thickness", "density", "name")
 _REQUIRED_TABLES = REQUIRED_TABLES
 # realizations beyond this are refused at load time (each is a full run: days of work at best)
-_MAX_REALIZATIONS = 10_000
+# realizations beyond this cannot be indexed; a large count below it is refused with a memory and time
+# estimate, and an override (--allow-large), by smcflow run before work starts (cli/run.py)
+_MAX_REALIZATIONS = 2 ** 31 - 1
 # the kind (smcflow.quantities) and range of each number of [material], from the scene format
 _MATERIAL_KINDS = {k: (key.kind, key.check_kw) for k, key in TABLES["material"].items()
                    if key.kind not in VALUE_TYPES}
@@ -443,11 +445,12 @@ def _checked(w, table, key, v, kind, index=None, **kw):
 
 def _int(w, table, key, d, default, minimum, maximum=None):
     v = d.get(key, default)
+    if isinstance(v, float) and v.is_integer():
+        v = int(v)                        # 1e8 is a whole number written as a float
     if not isinstance(v, int) or isinstance(v, bool) or v < minimum:
         raise w.error(table, key, f"expected a whole number ≥ {minimum}, got {v!r}")
     if maximum is not None and v > maximum:
-        raise w.error(table, key, f"expected at most {maximum}, got {v}: a run this large would not end "
-                      "in reasonable time; split it into several scenes")
+        raise w.error(table, key, f"expected at most {maximum}, got {v}: split it into several scenes")
     return v
 
 
