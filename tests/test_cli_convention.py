@@ -247,6 +247,34 @@ def test_every_command_has_json_and_quiet():
     assert not missing, missing
 
 
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+def test_mould_says_it_post_processes_and_reruns_in_its_own_folder(tmp_path):
+    """After the solver's bar, one line says what the silence is; a second mould into its own
+    results folder (its state.json) replaces its files."""
+    args = ("mould", "--cell-size", "20mm", "--stop-time", "2", "--out", "m", "--json", "m.json")
+    for _ in range(2):
+        p = _smcflow(*args, cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+        lines = p.stderr.replace("\r", "\n").splitlines()
+        ended = next(i for i, ln in enumerate(lines) if "smcHeleShawFoam" in ln and "ended" in ln)
+        assert lines[ended + 1] == "post-processing (history, foamToVTK, plots) …", lines[ended:]
+    assert json.loads((tmp_path / "m.json").read_text())["final_gap_m"] == pytest.approx(3e-3)
+    assert json.loads((tmp_path / "m" / "state.json").read_text())["status"] == "done"
+
+
+def test_field_panels_are_titled_by_time_and_gap(tmp_path):
+    import numpy as np
+
+    from smcflow.scenes._level import LevelResult
+    from smcflow.scenes.postprocess import _panel_title
+
+    vtu = tmp_path / "case" / "VTK" / "case_117" / "internal.vtu"
+    vtu.parent.mkdir(parents=True)
+    vtu.write_text("<?xml version='1.0'?>\n<!-- case='case' time='0.5' index='117' -->\n<VTKFile/>\n")
+    res = LevelResult(t=np.array([0.0, 1.0]), gap=np.array([6e-3, 2e-3]), force=np.array([1.0, 2.0]))
+    assert _panel_title(res, vtu) == "t = 0.5 s, h = 4 mm"
+
+
 def test_cli_reference_is_generated_from_the_code():
     from smcflow.cli._reference import cli_reference
 

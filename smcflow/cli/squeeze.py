@@ -304,6 +304,11 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         finally:
             if Path(case_dir).is_dir():   # the mark that lets a later run replace this case
                 (Path(case_dir) / CASE_MARK).write_text("written by smcflow squeeze\n")
+        if not quiet:        # the solver's bar has ended: say what the silence that follows is
+            steps = ["reference force"] + (["diagnostics"] if setup.free_surface or setup.spread or friction
+                                           is not None else []) + (["foamToVTK"] if vtk else []) \
+                + (["plots"] if plot_out else [])
+            click.echo(f"post-processing ({', '.join(steps)}) …", err=True)
         ref = reference_force(res.gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
                               card=ref_card, evolution=evolution)
         dev = res.force / ref - 1.0

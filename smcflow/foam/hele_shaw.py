@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -494,7 +495,7 @@ def read_field(case_dir: str | Path, time_name: str, name: str, n_cells: int) ->
 # --------------------------------------------------------------------------- running
 
 def run(scene: MouldScene, out_dir: str | Path, progress: bool = True, vtk: bool = True,
-        plots: bool = True, toolchain=None) -> HeleShawResult:
+        plots: bool = True, toolchain=None, log=None) -> HeleShawResult:
     """Write, run and post-process a scene.
 
     Parameters
@@ -511,6 +512,9 @@ def run(scene: MouldScene, out_dir: str | Path, progress: bool = True, vtk: bool
         Write the PNG plots.
     toolchain : Toolchain, optional
         OpenFOAM toolchain; found with :func:`smcflow.foam.toolchain.find_toolchain` by default.
+    log : callable, optional
+        Receives the line said when the solver ends and post-processing starts (by default it is
+        printed on stderr when ``progress``).
 
     Returns
     -------
@@ -532,6 +536,12 @@ def run(scene: MouldScene, out_dir: str | Path, progress: bool = True, vtk: bool
     t1 = time.perf_counter()
     run_solver(case, SOLVER, parallel=1, progress=progress, end_time=scene.end_time, toolchain=toolchain)
     t2 = time.perf_counter()
+    # foamToVTK and the plots take seconds to minutes after the solver's bar: say so
+    msg = "post-processing (" + ", ".join(["history"] + (["foamToVTK"] if vtk else []) + (["plots"] if plots else [])) + ") …"
+    if log is not None:
+        log(msg)
+    elif progress:
+        print(msg, file=sys.stderr, flush=True)
     result = post_process(scene, case, mesh, volume0, out, solver_seconds=t2 - t1, vtk=vtk, plots=plots,
                           toolchain=toolchain)
     result.summary["seconds"] = time.perf_counter() - t0
@@ -713,7 +723,7 @@ def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], his
         im = ax.pcolormesh(x * 1e3, y * 1e3, g, shading="auto")
         ax.plot(mv[:, 0], mv[:, 1], "k-", lw=1)
         ax.set_aspect("equal")
-        ax.set_title(f"{label} at t = {float(last):.3g} s")
+        ax.set_title(f"{label} at t = {float(last):.3g} s, h = {float(scene.press.gap(float(last))) * 1e3:.3g} mm")
         fig.colorbar(im, ax=ax, shrink=0.8)
     fig.savefig(out / "maps.png", dpi=110, bbox_inches="tight")
     plt.close(fig)

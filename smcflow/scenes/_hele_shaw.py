@@ -91,7 +91,8 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         log("hele-shaw: post-processing (history, fronts" + (", foamToVTK)" if scene.outputs.vtk else ")"))
         res = hs.post_process(ms, case, mesh, volume0, hdir, vtk=scene.outputs.vtk, plots=False, toolchain=tc)
     else:
-        res = hs.run(ms, hdir, progress=progress, vtk=scene.outputs.vtk, plots=False, toolchain=tc)
+        res = hs.run(ms, hdir, progress=progress, vtk=scene.outputs.vtk, plots=False, toolchain=tc,
+                     log=lambda m: log(f"hele-shaw: {m}"))       # said when the solver ends, before foamToVTK
         mesh = plane_mesh_of(ms)
     h = res.history
     t, gap, force = h["time"], h["gap"], h["force"]

@@ -117,7 +117,7 @@ def write_plots(out: Path, res: LevelResult, scene, level: str) -> list[Path]:
                 ax.set_aspect("equal")
             ax.set_xlabel(mp["axes"][0])
             ax.set_ylabel(mp["axes"][1])
-            ax.set_title(f"VTK {Path(mp['file']).parent.name}", fontsize=9)
+            ax.set_title(_panel_title(res, Path(mp["file"])), fontsize=9)
         fig.suptitle(f"{scene.name}: {label} in the charge")
         fig.tight_layout()
         files.append(pdir / fname)
@@ -152,6 +152,24 @@ def _tri(ax, maps, name, label, plt, vmin=None, vmax=None):
     vv = np.nan_to_num(v, nan=np.nanmin(v) if np.isfinite(v).any() else 0.0)
     im = ax.tripcolor(tri, vv, shading="gouraud", vmin=vmin, vmax=vmax, cmap="viridis")
     plt.colorbar(im, ax=ax, label=label)
+
+
+def _panel_title(res: LevelResult, vtu: Path) -> str:
+    """A field panel's title: its time and the gap then ("t = 12.5 s, h = 3.2 mm"), from the time
+    foamToVTK wrote in the file and the run's gap history."""
+    from smcflow.foam.results import vtk_times
+
+    try:
+        times = {p.resolve(): t for t, p in vtk_times(vtu.parents[2], vtu.parents[1].name).items()}
+    except (OSError, IndexError):
+        times = {}
+    t = times.get(vtu.resolve())
+    if t is None:
+        return f"VTK {vtu.parent.name}"
+    if len(res.t) and len(res.gap):
+        h = float(np.interp(t, np.asarray(res.t, float), np.asarray(res.gap, float)))
+        return f"t = {t:.3g} s, h = {h * 1e3:.3g} mm"
+    return f"t = {t:.3g} s"
 
 
 def _vtks(res: LevelResult) -> list[Path]:
