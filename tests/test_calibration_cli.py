@@ -114,7 +114,7 @@ def test_material_from_fit(tmp_path):
                                         "--h0", "6.4e-3", "--speed", "0.5e-3", "--fiber-length", "0.05",
                                         "--bundle-width", "0.001", "--bundle-thickness", "0.0001",
                                         "--fiber-fraction", "0.30", "--density", "1860", "--name", "LF",
-                                        "--out", str(out)], catch_exceptions=False)
+                                        "--card", str(out)], catch_exceptions=False)
     assert res.exit_code == 0, res.output
     c = MaterialCard.read(out)
     assert c.C == pytest.approx(0.7876, abs=1e-4)                       # Eq. (4.16), Table 4.8: 0.80
