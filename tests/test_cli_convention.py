@@ -74,6 +74,7 @@ def _setup(tmp: Path) -> None:
     (tmp / "latin1.toml").write_bytes(disc_scene().encode() + "# caf\xe9\n".encode("latin-1"))
     (tmp / "string_profile.toml").write_text(disc_scene(press='speed_profile = [[6e-3, "fast"], [2e-3, 1e-3]]'))
     (tmp / "huge_ensemble.toml").write_text(disc_scene(tail="\n[ensemble]\nrealizations = 100000000\n"))
+    (tmp / "huge_ensemble_float.toml").write_text(disc_scene(tail="\n[ensemble]\nrealizations = 1e8\n"))
     (tmp / "mm_scene.toml").write_text(disc_scene(charge_radius="50"))
     (tmp / "fine_mesh.toml").write_text(disc_scene(
         tail='\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = 2e-6\n'))
@@ -107,13 +108,17 @@ CASES = [
     ((*SQ, "--out", "o1"), "o1/case: the folder holds files smcflow did not write (my_notes.txt)"),
     ((*SQ,), "give --out DIR"),
     (("stack", "--seed", "-1"), "--seed"),
+    # sizes: refused before work with a memory and a time estimate (its cost model stated) and the override
     (("stack", "--n", "100000000"), "--allow-large"),
-    (("stack", "--n", "1e8"), "--n"),
+    (("stack", "--n", "1e8"), "on one core (~20 µs per bundle and ~2.5 µs per crossing"),
+    (("stack", "--n", "1.5"), "expected a whole number ≥ 1, got '1.5'"),
+    (("compact", "--n", "1e6"), "on one core (~1 ms per crossing"),
     (("stack", "--plot", "out/p.bmpx"), "unknown file type"),
     (("compact", "--n", "1000000"), "--allow-large"),
     (("run", "latin1.toml", "--out", "out"), "not a UTF-8 text file"),
     (("run", "string_profile.toml", "--out", "out"), "speed_profile"),
-    (("run", "huge_ensemble.toml", "--out", "out", "--ensemble"), "realizations"),
+    (("run", "huge_ensemble.toml", "--out", "out", "--ensemble"), "realizations = 100000000 needs about"),
+    (("run", "huge_ensemble_float.toml", "--out", "out", "--ensemble"), "realizations = 100000000 needs about"),
     (("run", "mm_scene.toml", "--out", "out"), "50 looks like millimetres"),
     (("run", "missing.toml", "--out", "out"), "scene file not found"),
     (("scene", "check", "mm_scene.toml"), "looks like millimetres"),
@@ -215,6 +220,34 @@ def test_every_command_has_json_and_quiet():
         if "--quiet" not in opts or not opts["--quiet"].is_flag:
             missing.append(f"{name}: --quiet")
     assert not missing, missing
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+def test_mould_says_it_post_processes_and_reruns_in_its_own_folder(tmp_path):
+    """After the solver's bar, one line says what the silence is; a second mould into its own
+    results folder (its state.json) replaces its files."""
+    args = ("mould", "--cell-size", "20mm", "--stop-time", "2", "--out", "m", "--json", "m.json")
+    for _ in range(2):
+        p = _smcflow(*args, cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+        lines = p.stderr.replace("\r", "\n").splitlines()
+        ended = next(i for i, ln in enumerate(lines) if "smcHeleShawFoam" in ln and "ended" in ln)
+        assert lines[ended + 1] == "post-processing (history, foamToVTK, plots) …", lines[ended:]
+    assert json.loads((tmp_path / "m.json").read_text())["final_gap_m"] == pytest.approx(3e-3)
+    assert json.loads((tmp_path / "m" / "state.json").read_text())["status"] == "done"
+
+
+def test_field_panels_are_titled_by_time_and_gap(tmp_path):
+    import numpy as np
+
+    from smcflow.scenes._level import LevelResult
+    from smcflow.scenes.postprocess import _panel_title
+
+    vtu = tmp_path / "case" / "VTK" / "case_117" / "internal.vtu"
+    vtu.parent.mkdir(parents=True)
+    vtu.write_text("<?xml version='1.0'?>\n<!-- case='case' time='0.5' index='117' -->\n<VTKFile/>\n")
+    res = LevelResult(t=np.array([0.0, 1.0]), gap=np.array([6e-3, 2e-3]), force=np.array([1.0, 2.0]))
+    assert _panel_title(res, vtu) == "t = 0.5 s, h = 4 mm"
 
 
 def test_cli_reference_is_generated_from_the_code():

@@ -68,7 +68,8 @@ def _claim_case(out_dir, case_dir, setup, allow_large: bool) -> Path:
         raise InputError(f"--cells-gap/--cells-radial: {setup.n_radial} × {setup.cells_gap} = {cells:.3g} cells "
                          "is beyond what OpenFOAM can index (2³¹); use fewer cells")
     check_size(f"a squeeze case of {cells:.3g} cells ({setup.n_radial} radial × {setup.cells_gap} across the gap)",
-               2e3 * cells, allow_large, hint="OpenFOAM needs about 2 kB per cell")
+               2e3 * cells, allow_large, seconds=2e-6 * cells * setup.steps,
+               model=f"~2 µs per cell and time step, {setup.steps} steps", hint="OpenFOAM needs about 2 kB per cell")
     lock_dir = Path(out_dir) if out_dir is not None else case.parent
     name = ".smcflow.lock" if out_dir is not None else f".{case.name}.smcflow.lock"
     click.get_current_context().with_resource(folder_lock(lock_dir, name))
@@ -269,6 +270,11 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
         finally:
             if Path(case_dir).is_dir():   # the mark that lets a later run replace this case
                 (Path(case_dir) / CASE_MARK).write_text("written by smcflow squeeze\n")
+        if not quiet:        # the solver's bar has ended: say what the silence that follows is
+            steps = ["reference force"] + (["diagnostics"] if setup.free_surface or setup.spread or friction
+                                           is not None else []) + (["foamToVTK"] if vtk else []) \
+                + (["plots"] if plot_out else [])
+            click.echo(f"post-processing ({', '.join(steps)}) …", err=True)
         ref = squeeze_force_at_gaps(res.gap, mu=visc, h0=h0, R0=R0, speed=speed, fill=fill,
                                     card=ref_card, evolution=evolution)
         dev = res.force / ref - 1.0
