@@ -222,7 +222,7 @@ def cmd_listing(a) -> None:
             phit = float(mesh.phi(tau))
             r = compact(s, BeamModel("timoshenko", G, a.young), phit, mesh=mesh)
             fo = r.final.force
-            rl = compact(s, BeamModel("timoshenko", G, a.young), phit, mesh=mesh, release=False, bond_touching=True)
+            rl = compact(s, BeamModel("timoshenko", G, a.young), phit, mesh=mesh, rule="listing")
             fl = rl.final.force
             con = rl.mesh.con_kind == CONTACT
             def mean_pos(x):

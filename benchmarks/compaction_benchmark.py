@@ -4,7 +4,7 @@ Runs, in one process tree on this machine:
   1. the listing (../shared/baselines/thesis_appendix_I.py) on its own 600 bundles, shear, 4 % -> 30 %;
   2. the listing on OUR 600 (and 100) bundles with --reduction 0 (every crossing, like smcflow);
   3. smcflow on the same bundles: exact path (release) and the listing's rule
-     (release=False, bond_touching=True, the listing's 2-thickness top clearance) to compare the
+     (rule="listing", the listing's 2-thickness top clearance) to compare the
      φ path and the mean force;
   4. Timoshenko Ψ = 0.3: the listing (--young 5.625e12) for --timo-iters events, smcflow to the φ
      it reached and to 30 %;
@@ -84,7 +84,7 @@ def compare_with_listing(n: int, tmp: Path) -> dict:
     mesh = build_mesh(s, 2 * e)
     phit = float(mesh.phi(tau))
     model = BeamModel("shear", 1e9)
-    lst, rl = ours(s, model, phit, mesh=mesh, release=False, bond_touching=True)
+    lst, rl = ours(s, model, phit, mesh=mesh, rule="listing")
     exa, rx = ours(s, model, phit, mesh=mesh)
     fb = d["contact_forces"]
     thr = 1e-9 * fb.max()

@@ -21,7 +21,7 @@ One run of this script, in one process tree:
    fibermat's Mat (centres, orientations, gravity layers) and fibermat's own crossings and abscissae,
    ``BeamModel("shear", 1e9, section="ellipse")`` (the same element stiffness), to the same Z_f:
    (a) the exact path (contacts released when their force would turn tensile), median of runs;
-   (b) fibermat's rule (``release=False, bond_touching=True``: every touching row is active and stays
+   (b) fibermat's rule (``rule="listing"``: every touching row is active and stays
    active), which should reproduce fibermat's path and forces;
    (c) smcflow's own crossing detection (``stack_bundles``) of the same bundles, exact path.
 
@@ -303,7 +303,7 @@ def main() -> None:
     out["smcflow_same_exact"], r_ex = median_runs(s_fm, ell, phi_same, a.repeat, mesh=mesh)
     print(json.dumps(dict(smcflow_same_exact=out["smcflow_same_exact"]), default=float), flush=True)
     out["smcflow_same_fibermat_rule"], r_fr = median_runs(s_fm, ell, phi_same, max(1, a.repeat - 1),
-                                                          mesh=mesh, release=False, bond_touching=True)
+                                                          mesh=mesh, rule="listing")
     print(json.dumps(dict(smcflow_same_fibermat_rule=out["smcflow_same_fibermat_rule"]), default=float), flush=True)
     # per-contact comparison, matched by (lower, upper) bundle pair (one crossing per pair in fibermat)
     key_fm = d["pair_a"].astype(np.int64) * a.n + d["pair_b"].astype(np.int64)

@@ -109,7 +109,7 @@ def test_release_matters_and_listing_path_costs_energy(small_stack):
     no release, tensile forces appear, and its state stores more energy than the exact minimiser."""
     model = MODELS["shear"]
     exact = compact(small_stack, model, 0.15)
-    listing = compact(small_stack, model, 0.15, release=False, bond_touching=True)
+    listing = compact(small_stack, model, 0.15, rule="listing")
     assert exact.releases > 0 and listing.releases == 0
     assert listing.final.force.min() < 0 <= exact.final.force.min() + 1e-9 * exact.final.force.max()
     K, _ = assembled(exact.mesh, model, small_stack)

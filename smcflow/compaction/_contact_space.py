@@ -208,7 +208,7 @@ class ContactSpace:
         ek, eb, es, ec, em = ek[order], eb[order], es[order], ec[order], em[order].astype(np.int64)
         gstart = np.flatnonzero(np.r_[True, eb[1:] != eb[:-1], True]).astype(np.int64)
         r, c, v = kr.assemble_entries(ek.astype(np.int64), eb.astype(np.int64), es, ec, em, gstart,
-                                      self.gs, self.ei, self.sigma, self.blen, self.eta)
+                                      (self.gs, self.ei, self.sigma, self.blen, self.eta))
         M = sp.csc_matrix((v, (r, c)), shape=(n0, n0))
         try:
             self.lu = splu(M, permc_spec="COLAMD", diag_pivot_thresh=0.1,

@@ -4,6 +4,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+#: the columns of the rigid modes of a bundle (``modes``, ``mode_rate``: nb × 2): translation a0,
+#: rotation a1 (the deflection a0 + a1 s/l)
+TRANSLATION, ROTATION = 0, 1
+
 
 @njit(cache=True)
 def flex(s1, s2, gs, ei):
@@ -23,8 +27,8 @@ def node_rates(node_force, bundle_start, node_s, gs, ei, mode_rate, blen, out):
     nb = bundle_start.size - 1
     for b in range(nb):
         i0, i1 = bundle_start[b], bundle_start[b + 1]
-        a0 = mode_rate[b, 0]
-        a1 = mode_rate[b, 1] / blen[b]
+        a0 = mode_rate[b, TRANSLATION]
+        a1 = mode_rate[b, ROTATION] / blen[b]
         q0 = 0.0
         q1 = 0.0
         loaded = False
@@ -70,7 +74,7 @@ def node_rotations(node_force, bundle_start, node_s, ei, mode_rate, blen, out):
             q0 += node_force[k]
             q1 += node_force[k] * node_s[k]
         p2 = 0.0
-        a1 = mode_rate[b, 1] / blen[b]
+        a1 = mode_rate[b, ROTATION] / blen[b]
         for k in range(i0, i1):
             f = node_force[k]
             s = node_s[k]
@@ -111,13 +115,16 @@ def scatter_forces_sub(active, lam, con_node, con_coef, node_map, nsub):
 
 
 @njit(cache=True)
-def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, gs, ei, sigma, blen, eta):
+def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, bundle_scales):
     """COO triplets of the contact-space matrix from per-bundle groups of entries.
 
     An entry is (unknown u, bundle b, abscissa s, coefficient, mode k or −1 for a constraint).
     constraint–constraint: c c' G(s, s'); constraint–mode k: c N_k(s) σ_b; mode–mode: −η_k σ_b on the
-    diagonal (vanishing regularisation of the rigid modes), 0 otherwise.
+    diagonal (vanishing regularisation of the rigid modes), 0 otherwise. ``bundle_scales`` =
+    (gs, ei, sigma, blen, eta): per-bundle rigidities, flexibility scale and length, and the
+    regularisation of each mode.
     """
+    gs, ei, sigma, blen, eta = bundle_scales
     total = 0
     ng = group_start.size - 1
     for g in range(ng):
@@ -169,65 +176,3 @@ def closing_rate_bound(du):
     if du.size == 0:
         return 1.0
     return max(hi - lo, 1.0 + hi, -lo, 1e-300)
-
-
-@njit(cache=True)
-def earlier(step, rate, best_step, best_rate):
-    """The ratio test's order of events: the smaller platen step first; at equal positive steps
-    the faster row (at zero steps the first row scanned, i.e. the least index: Murty's rule)."""
-    return step < best_step or (step == best_step and step > 0 and rate > best_rate)
-
-
-@njit(cache=True)
-def scan_rows(cand, aligned, gap, lam, lam_rate, is_active, du, gap_rate, frozen, tols):
-    """Gap rates of the candidate rows ``cand`` (sorted; all active rows included) and the smallest
-    platen step to the next event: (step, row, kind), kind 1 = an open row closes, 2 = an active
-    row's force vanishes (release); step = inf if none. ``aligned`` = (cn0, cn1, cc0, cc1, crate),
-    aligned with ``cand``: positions of the rows' nodes in ``du`` (−1: none), ∂g/∂V and ∂g/∂τ;
-    ``tols`` = (tol_rate, tol_lam, release).
-
-    Zero steps (degenerate points, where several rows touch without load) go to the smallest row
-    index (Murty's least-index rule), which cannot cycle for the positive-definite rate problem.
-    """
-    cn0, cn1, cc0, cc1, crate = aligned
-    tol_rate, tol_lam, release = tols
-    best = np.inf
-    best_rate = 0.0
-    row = -1
-    kind = 0
-    for t in range(cand.size):
-        c = cand[t]
-        r = crate[t] + cc0[t] * du[cn0[t]]
-        if cn1[t] >= 0:
-            r += cc1[t] * du[cn1[t]]
-        gap_rate[c] = r
-        if is_active[c]:
-            if not release:
-                continue
-            lr = lam_rate[c]
-            if lr < -tol_lam:
-                st = max(lam[c], 0.0) / (-lr)
-                if earlier(st, -lr, best, best_rate):
-                    best = st
-                    best_rate = -lr
-                    row = c
-                    kind = 2
-        elif r < -tol_rate and not frozen[c]:
-            st = max(gap[c], 0.0) / (-r)
-            if earlier(st, -r, best, best_rate):
-                best = st
-                best_rate = -r
-                row = c
-                kind = 1
-    return best, row, kind
-
-
-@njit(cache=True)
-def advance(cand, gap, gap_rate, act, lam, lam_rate, d):
-    """Move the candidate gaps and the active forces along their rates by a platen step d."""
-    for t in range(cand.size):
-        c = cand[t]
-        gap[c] += gap_rate[c] * d
-    for t in range(act.size):
-        c = act[t]
-        lam[c] += lam_rate[c] * d

@@ -106,9 +106,15 @@ class NetBase(NamedTuple):
     w: np.ndarray              # scratch (n0), zero outside calls
 
 
+#: the counters ``NetBorder.cnt``: border slots, nodes with a deviation, bundles with deviations,
+#: active rows
+BORDER, DEV_NODES, DEV_BUNDLES, N_ACTIVE = range(4)
+N_BORDER_COUNTERS = 4
+
+
 class NetBorder(NamedTuple):
     """The border of the updated factorisation and the active set."""
-    cnt: np.ndarray            # [border size, deviation nodes, bundles with deviations, active rows]
+    cnt: np.ndarray            # counters: BORDER, DEV_NODES, DEV_BUNDLES, N_ACTIVE
     key_type: np.ndarray       # key of each slot: type and id
     key_id: np.ndarray
     dslot: np.ndarray          # slot of a node's deviation (−1: none)
@@ -236,6 +242,25 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
     the nodes, −1 on entry and on exit. Returns False if the rows of a node do not form a forest
     (redundant rows).
     """
+    nodes, res, ptr, inc = _local_incidence(act, con_node, node_map, res_sub, pos)
+    nloc = nodes.size
+    unres = np.empty(nloc, np.int64)
+    for i in range(nloc):
+        unres[i] = ptr[i + 1] - ptr[i]
+    done = np.zeros(act.size, np.bool_)
+    nres = _peel(act, con_node, con_coef, nodes, res, (ptr, inc), unres, done, lam_out, pos)
+    ok = True
+    if nres < act.size:
+        ok, nres = _duplicate_platen_rows(act, con_node, con_coef, res, ptr, inc, unres, done, lam_out, nres)
+    for i in range(nloc):
+        pos[nodes[i]] = -1
+    return ok and nres == act.size
+
+
+@njit(cache=True)
+def _local_incidence(act, con_node, node_map, res_sub, pos):
+    """The nodes of the active rows (``pos``: node → local index), their residuals and the
+    incidence local node → active rows (CSR: ``ptr``, ``inc``)."""
     nodes = np.empty(2 * act.size, np.int64)
     nloc = 0
     for t in range(act.size):
@@ -249,17 +274,16 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
     res = np.empty(nloc)
     for i in range(nloc):
         res[i] = res_sub[node_map[nodes[i]]]
-    # incidence of the active rows per node
-    cnt = np.zeros(nloc + 1, np.int64)
+    ptr = np.zeros(nloc + 1, np.int64)
     for t in range(act.size):
         r = act[t]
-        cnt[pos[con_node[r, 0]] + 1] += 1
+        ptr[pos[con_node[r, 0]] + 1] += 1
         if con_node[r, 1] >= 0:
-            cnt[pos[con_node[r, 1]] + 1] += 1
+            ptr[pos[con_node[r, 1]] + 1] += 1
     for i in range(nloc):
-        cnt[i + 1] += cnt[i]
-    inc = np.empty(cnt[nloc], np.int64)
-    fill = cnt[:-1].copy()
+        ptr[i + 1] += ptr[i]
+    inc = np.empty(ptr[nloc], np.int64)
+    fill = ptr[:nloc].copy()
     for t in range(act.size):
         r = act[t]
         for j in range(2):
@@ -268,10 +292,15 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
                 i = pos[n]
                 inc[fill[i]] = t
                 fill[i] += 1
-    unres = np.empty(nloc, np.int64)
-    for i in range(nloc):
-        unres[i] = cnt[i + 1] - cnt[i]
-    done = np.zeros(act.size, np.bool_)
+    return nodes[:nloc], res, ptr, inc
+
+
+@njit(cache=True)
+def _peel(act, con_node, con_coef, nodes, res, incidence, unres, done, lam_out, pos):
+    """Resolve the rows of the forest from its leaves (a node with one unresolved row: that row's
+    force balances the node); returns the number of rows resolved. ``incidence``: (ptr, inc)."""
+    ptr, inc = incidence
+    nloc = nodes.size
     stack = np.empty(nloc + 1, np.int64)
     top = 0
     for i in range(nloc):
@@ -285,7 +314,7 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
         if unres[i] != 1:
             continue
         t = -1
-        for q in range(cnt[i], cnt[i + 1]):
+        for q in range(ptr[i], ptr[i + 1]):
             if not done[inc[q]]:
                 t = inc[q]
                 break
@@ -304,29 +333,29 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
             if unres[k] == 1:
                 stack[top] = k
                 top += 1
-    ok = True
-    if nres < act.size:
-        # duplicate platen rows on one node (coincident crossings): the first carries the force
-        for i in range(nloc):
-            if unres[i] <= 1:
-                continue
-            for q in range(cnt[i], cnt[i + 1]):
-                t = inc[q]
-                if not done[t] and con_node[act[t], 1] >= 0:
-                    ok = False
-            if not ok:
-                break
-            first = True
-            for q in range(cnt[i], cnt[i + 1]):
-                t = inc[q]
-                if not done[t]:
-                    lam_out[t] = res[i] / con_coef[act[t], 0] if first else 0.0
-                    first = False
-                    done[t] = True
-                    nres += 1
-    for i in range(nloc):
-        pos[nodes[i]] = -1
-    return ok and nres == act.size
+    return nres
+
+
+@njit(cache=True)
+def _duplicate_platen_rows(act, con_node, con_coef, res, ptr, inc, unres, done, lam_out, nres):
+    """Duplicate platen rows on one node (coincident crossings): the first carries the force.
+    Returns (ok, rows resolved); ok is False if a contact row is left (redundant rows)."""
+    for i in range(res.size):
+        if unres[i] <= 1:
+            continue
+        for q in range(ptr[i], ptr[i + 1]):
+            t = inc[q]
+            if not done[t] and con_node[act[t], 1] >= 0:
+                return False, nres
+        first = True
+        for q in range(ptr[i], ptr[i + 1]):
+            t = inc[q]
+            if not done[t]:
+                lam_out[t] = res[i] / con_coef[act[t], 0] if first else 0.0
+                first = False
+                done[t] = True
+                nres += 1
+    return True, nres
 
 
 # ------------------------------------------------------------------- LDLᵀ solves (QDLDL factors, NetBase)
@@ -401,7 +430,7 @@ def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
     z0, D0 = BT.z0, BT.D0
     e_idx, e_val, ne = e_col
     dj, dv, nd = d_col
-    k = cnt[0]
+    k = cnt[BORDER]
     key_type[k] = ktype
     key_id[k] = kid
     _set_slot(DT, ktype, kid, k)
@@ -437,7 +466,7 @@ def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
         S[k, j] = col[j]
     Ez0[k] = ez
     bb[k] = rhs
-    cnt[0] = k + 1
+    cnt[BORDER] = k + 1
 
 
 @njit(cache=True)
@@ -446,7 +475,7 @@ def _delete(DT, k):
     cnt, key_type, key_id = DT.cnt, DT.key_type, DT.key_id
     S, W, Ez0, bb, E_idx, E_val, E_n = DT.S, DT.W, DT.Ez0, DT.bb, DT.E_idx, DT.E_val, DT.E_n
     W_nz, W_cnt = DT.W_nz, DT.W_cnt
-    last = cnt[0] - 1
+    last = cnt[BORDER] - 1
     _set_slot(DT, key_type[k], key_id[k], -1)
     if k != last:
         for j in range(last + 1):
@@ -472,20 +501,12 @@ def _delete(DT, k):
     for q in range(W_cnt[last]):
         W[W_nz[last, q], last] = 0.0
     W_cnt[last] = 0
-    cnt[0] = last
+    cnt[BORDER] = last
 
 
 @njit(cache=True)
-def _add_deviation(MT, BT, DT, kappa, n):
-    """Give node n a deviation unknown δ_n (V̇_n = b(n) + δ_n)."""
-    bundle_start, node_s, node_bundle = MT.bundle_start, MT.node_s, MT.node_bundle
-    inc_start, inc_row, inc_coef, gs = MT.inc_start, MT.inc_row, MT.inc_coef, MT.gs
-    node_xi, node_v, left_base, right_base, is_base, node_group = BT.node_xi, BT.node_v, BT.left_base, BT.right_base, BT.is_base, BT.node_group
-    cnt, dslot, rslot, S = DT.cnt, DT.dslot, DT.rslot, DT.S
-    in_set, delta_count, dnodes, dbund = DT.in_set, DT.delta_count, DT.dnodes, DT.dbund
-    b = node_bundle[n]
-    lo, hi = bundle_start[b], bundle_start[b + 1]
-    gsb = gs[b]
+def _chain_neighbours(in_set, n, lo, hi):
+    """The nodes of the network's chain next to node n on its bundle (nodes lo..hi−1), −1: none."""
     left = n - 1
     while left >= lo and not in_set[left]:
         left -= 1
@@ -496,6 +517,49 @@ def _add_deviation(MT, BT, DT, kappa, n):
         right += 1
     if right >= hi:
         right = -1
+    return left, right
+
+
+@njit(cache=True)
+def _base_cross_term(MT, BT, n, gsb):
+    """Cross term of a deviation at node n: its row of the base Laplacian (over X; prescribed
+    groups go to the right-hand side), empty if n is not a base node. (e_idx, e_val, ne, rhs)."""
+    node_s = MT.node_s
+    node_xi, node_v, node_group = BT.node_xi, BT.node_v, BT.node_group
+    e_idx = np.empty(4, np.int64)
+    e_val = np.empty(4)
+    ne = 0
+    rhs = 0.0
+    if not BT.is_base[n]:
+        return e_idx, e_val, ne, rhs
+    for side in range(2):
+        nb_ = BT.left_base[n] if side == 0 else BT.right_base[n]
+        if nb_ < 0 or node_group[nb_] == node_group[n]:
+            continue
+        k_ = gsb / abs(node_s[n] - node_s[nb_])
+        for t in range(2):
+            node = n if t == 0 else nb_
+            cf = k_ if t == 0 else -k_
+            if node_xi[node] >= 0:
+                e_idx[ne] = node_xi[node]
+                e_val[ne] = cf
+                ne += 1
+            else:
+                rhs -= cf * node_v[node]
+    return e_idx, e_val, ne, rhs
+
+
+@njit(cache=True)
+def _add_deviation(MT, BT, DT, kappa, n):
+    """Give node n a deviation unknown δ_n (V̇_n = b(n) + δ_n)."""
+    bundle_start, node_s, node_bundle = MT.bundle_start, MT.node_s, MT.node_bundle
+    inc_start, inc_row, inc_coef, gs = MT.inc_start, MT.inc_row, MT.inc_coef, MT.gs
+    cnt, dslot, rslot, S = DT.cnt, DT.dslot, DT.rslot, DT.S
+    in_set, delta_count, dnodes, dbund = DT.in_set, DT.delta_count, DT.dnodes, DT.dbund
+    b = node_bundle[n]
+    lo, hi = bundle_start[b], bundle_start[b + 1]
+    gsb = gs[b]
+    left, right = _chain_neighbours(in_set, n, lo, hi)
     m = 3 + inc_start[n + 1] - inc_start[n]
     dj = np.empty(m, np.int64)
     dv = np.empty(m)
@@ -534,36 +598,17 @@ def _add_deviation(MT, BT, DT, kappa, n):
                 dj[nd] = j
                 dv[nd] = kappa * inc_coef[q]
                 nd += 1
-    # cross term of a base node: its row of the base Laplacian (over X; prescribed → rhs)
-    e_idx = np.empty(4, np.int64)
-    e_val = np.empty(4)
-    ne = 0
-    rhs = 0.0
-    if is_base[n]:
-        for side in range(2):
-            nb_ = left_base[n] if side == 0 else right_base[n]
-            if nb_ < 0 or node_group[nb_] == node_group[n]:
-                continue
-            k_ = gsb / abs(node_s[n] - node_s[nb_])
-            for t in range(2):
-                node = n if t == 0 else nb_
-                cf = k_ if t == 0 else -k_
-                if node_xi[node] >= 0:
-                    e_idx[ne] = node_xi[node]
-                    e_val[ne] = cf
-                    ne += 1
-                else:
-                    rhs -= cf * node_v[node]
-    dj[nd] = cnt[0]
+    e_idx, e_val, ne, rhs = _base_cross_term(MT, BT, n, gsb)
+    dj[nd] = cnt[BORDER]
     dv[nd] = diag
     nd += 1
     _append(BT, DT, 0, n, (e_idx, e_val, ne), (dj, dv, nd), rhs)
-    dnodes[cnt[1]] = n
-    cnt[1] += 1
+    dnodes[cnt[DEV_NODES]] = n
+    cnt[DEV_NODES] += 1
     in_set[n] = True
     if delta_count[b] == 0:
-        dbund[cnt[2]] = b
-        cnt[2] += 1
+        dbund[cnt[DEV_BUNDLES]] = b
+        cnt[DEV_BUNDLES] += 1
     delta_count[b] += 1
 
 
@@ -683,9 +728,9 @@ def slots_needed(BT, DT, c, activate):
 def activate_row(MT, BT, DT, kappa, c, border):
     """Make row c active; ``border`` False: update the active set only (a refactorisation follows)."""
     cnt, is_active, act, act_pos = DT.cnt, DT.is_active, DT.act, DT.act_pos
-    act_pos[c] = cnt[3]
-    act[cnt[3]] = c
-    cnt[3] += 1
+    act_pos[c] = cnt[N_ACTIVE]
+    act[cnt[N_ACTIVE]] = c
+    cnt[N_ACTIVE] += 1
     is_active[c] = True
     b0, b1 = _count(MT, DT, c, 1)
     if border:
@@ -699,11 +744,11 @@ def activate_row(MT, BT, DT, kappa, c, border):
 def release_row(MT, BT, DT, kappa, c, border):
     """Make row c inactive; ``border`` False: update the active set only (a refactorisation follows)."""
     cnt, rslot, is_active, act, act_pos, row_group = DT.cnt, DT.rslot, DT.is_active, DT.act, DT.act_pos, DT.row_group
-    i, last = act_pos[c], cnt[3] - 1
+    i, last = act_pos[c], cnt[N_ACTIVE] - 1
     moved = act[last]
     act[i] = moved
     act_pos[moved] = i
-    cnt[3] = last
+    cnt[N_ACTIVE] = last
     is_active[c] = False
     b0, b1 = _count(MT, DT, c, -1)
     if not border:
@@ -727,7 +772,7 @@ def solve_border(BT, DT):
     z0, work = BT.z0, BT.work
     cnt, dslot, S, W, Ez0, bb = DT.cnt, DT.dslot, DT.S, DT.W, DT.Ez0, DT.bb
     dval, dnodes, X, W_nz, W_cnt = DT.dval, DT.dnodes, DT.X, DT.W_nz, DT.W_cnt
-    k = cnt[0]
+    k = cnt[BORDER]
     if k == 0:
         X[:] = z0
         return True
@@ -743,7 +788,7 @@ def solve_border(BT, DT):
             work[i] += yj * W[i, j]
     if z0.size:
         _back_solve(BT, work, z0, X)
-    for t in range(cnt[1]):
+    for t in range(cnt[DEV_NODES]):
         n = dnodes[t]
         dval[n] = y[dslot[n]]
     return True
@@ -758,7 +803,7 @@ def node_rates_subset(DT, sub_base, sub_nodes, sub_start, sub_s, in_sub, out):
     i0, w0, i1, w1, c = sub_base
     _node_rates_sub(i0, w0, i1, w1, c, DT.X, out)
     cnt, dval, dbund = DT.cnt, DT.dval, DT.dbund
-    for t in range(cnt[2]):
+    for t in range(cnt[DEV_BUNDLES]):
         b = dbund[t]
         lo, hi = sub_start[b], sub_start[b + 1]
         prev = -1
@@ -782,6 +827,23 @@ def node_rates_subset(DT, sub_base, sub_nodes, sub_start, sub_s, in_sub, out):
     return out
 
 
+def net_mesh(mesh, gs) -> NetMesh:
+    """The static arrays of a contact mesh as :class:`NetMesh` (with the node → rows incidence)."""
+    nc, nn = mesh.n_constraints, mesh.n_nodes
+    cn = mesh.con_node
+    row_bundles = np.stack([mesh.node_bundle[cn[:, 0]],
+                            np.where(cn[:, 1] >= 0, mesh.node_bundle[np.maximum(cn[:, 1], 0)], -1)], 1)
+    rr = np.repeat(np.arange(nc), 2)
+    nodes = cn.ravel()
+    ok = nodes >= 0
+    order = np.argsort(nodes[ok], kind="stable")
+    inc_row = rr[ok][order]
+    inc_coef = mesh.con_coef.ravel()[ok][order]
+    inc_start = np.searchsorted(nodes[ok][order], np.arange(nn + 1))
+    return NetMesh(mesh.bundle_start, mesh.node_s, mesh.node_bundle, cn, mesh.con_coef, mesh.con_rate, inc_start,
+                   inc_row, inc_coef, np.asarray(gs, float), row_bundles, mesh.con_kind == TOP)
+
+
 # ---------------------------------------------------------------------------------- network
 class ShearNetwork:
     """Active set and the updated factorisation of the shear-model rate problem.
@@ -801,22 +863,8 @@ class ShearNetwork:
         self.kappa = float(np.median(self.gs / self.blen))   # scale of the constraint rows
         self.refactor_count = 0
         self.factor_seconds = 0.0
-        row_bundles = np.stack([mesh.node_bundle[mesh.con_node[:, 0]],
-                                np.where(mesh.con_node[:, 1] >= 0,
-                                         mesh.node_bundle[np.maximum(mesh.con_node[:, 1], 0)], -1)], 1)
-        # static incidence node -> rows
-        cn = mesh.con_node
-        rr = np.repeat(np.arange(nc), 2)
-        nodes = cn.ravel()
-        ok = nodes >= 0
-        order = np.argsort(nodes[ok], kind="stable")
-        inc_row = rr[ok][order]
-        inc_coef = mesh.con_coef.ravel()[ok][order]
-        inc_start = np.searchsorted(nodes[ok][order], np.arange(nn + 1))
-        self.MT = NetMesh(mesh.bundle_start, mesh.node_s, mesh.node_bundle, mesh.con_node, mesh.con_coef,
-                          mesh.con_rate, inc_start, inc_row, inc_coef, self.gs, row_bundles,
-                          mesh.con_kind == TOP)
-        self.cnt = np.zeros(4, np.int64)
+        self.MT = net_mesh(mesh, self.gs)
+        self.cnt = np.zeros(N_BORDER_COUNTERS, np.int64)
         self.is_active = np.zeros(nc, np.bool_)
         self.node_rows = np.zeros(nn, np.int64)
         self.bundle_rows = np.zeros(nb, np.int64)
@@ -888,11 +936,11 @@ class ShearNetwork:
         old = getattr(self, "DT", None)
         if old is not None and old.W.shape[1] == cap and old.W.shape[0] >= n0:
             W, W_nz = old.W, old.W_nz
-            _clear_columns(W, W_nz, old.W_cnt, int(self.cnt[0]))
+            _clear_columns(W, W_nz, old.W_cnt, int(self.cnt[BORDER]))
         else:
             width = max(n0, int(1.25 * n0) + 16)
             W, W_nz = np.zeros((width, cap)), np.zeros((cap, width), np.int64)
-        self.cnt[:3] = 0
+        self.cnt[BORDER] = self.cnt[DEV_NODES] = self.cnt[DEV_BUNDLES] = 0
         self.DT = NetBorder(
             cnt=self.cnt, key_type=np.zeros(cap, np.int64), key_id=np.zeros(cap, np.int64),
             dslot=-np.ones(nn, np.int64), rslot=-np.ones(nc, np.int64), pslot=-np.ones(nb, np.int64),
@@ -907,7 +955,7 @@ class ShearNetwork:
 
     def ensure_capacity(self, need):
         """Grow the border arrays so that ``need`` more slots fit."""
-        k = int(self.cnt[0])
+        k = int(self.cnt[BORDER])
         if k + need <= self.capacity:
             return
         cap = max(2 * self.capacity, k + need)
@@ -924,7 +972,7 @@ class ShearNetwork:
 
     def active_rows(self):
         """The active rows (unsorted), O(active)."""
-        return self.act[:self.cnt[3]].copy()
+        return self.act[:self.cnt[N_ACTIVE]].copy()
 
     def activate(self, c):
         """Make row c active (the event loop does this in compiled code; used for a bonded start)."""
@@ -968,7 +1016,24 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
 
     Returns (ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki, Kx); ok is False if a group is
     prescribed to both platens (a crushed crossing)."""
-    nn = node_bundle.size
+    lab, ng, node_group = _groups(base, act, con_node, is_contact, node_bundle.size)
+    ok, presc, gval = _prescribed(act, con_node, con_coef, is_contact, node_group, ng)
+    gu, gw, k = _chain_springs(base, node_bundle, node_group, node_s, gs)
+    _anchor_floating(gu, gw, presc, gval)
+    gx = -np.ones(ng, np.int64)
+    n0 = 0
+    for g in range(ng):
+        if not presc[g]:
+            gx[g] = n0
+            n0 += 1
+    rhs, Kp, Ki, Kx = _laplacian(gu, gw, k, gx, gval, n0)
+    return ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki, Kx
+
+
+@njit(cache=True)
+def _groups(base, act, con_node, is_contact, nn):
+    """Groups of base nodes tied by the active contacts (union–find): the label of each base node,
+    the number of groups and the group of every node (−1 off the base)."""
     nbase = base.size
     pos = -np.ones(nn, np.int64)
     for i in range(nbase):
@@ -992,6 +1057,13 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
     node_group = -np.ones(nn, np.int64)
     for i in range(nbase):
         node_group[base[i]] = lab[i]
+    return lab, ng, node_group
+
+
+@njit(cache=True)
+def _prescribed(act, con_node, con_coef, is_contact, node_group, ng):
+    """The groups under an active platen row and their rates (bottom: V̇ = 0; top: V̇ = −1, the
+    platen's, dg/dτ = 0); ok is False if a group is under both platens."""
     presc = np.zeros(ng, np.bool_)
     gval = np.zeros(ng)
     ok = True
@@ -999,12 +1071,19 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
         r = act[t]
         if not is_contact[r]:
             g = node_group[con_node[r, 0]]
-            v = 0.0 if con_coef[r, 0] > 0 else -1.0      # bottom: V̇ = 0; top: V̇ = −1 (dg/dτ = 0)
+            v = 0.0 if con_coef[r, 0] > 0 else -1.0
             if presc[g] and gval[g] != v:
                 ok = False
             presc[g] = True
             gval[g] = v
-    # chain springs between consecutive base nodes of a bundle (different groups)
+    return ok, presc, gval
+
+
+@njit(cache=True)
+def _chain_springs(base, node_bundle, node_group, node_s, gs):
+    """The springs GS/l between consecutive base nodes of a bundle in different groups: their two
+    groups and stiffness."""
+    nbase = base.size
     ns = 0
     for i in range(nbase - 1):
         u, w = base[i], base[i + 1]
@@ -1021,9 +1100,15 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
             gw[t] = node_group[w]
             k[t] = gs[node_bundle[u]] / (node_s[w] - node_s[u])
             t += 1
-    # floating components (no prescribed group): held in place at their first group (rate 0)
+    return gu, gw, k
+
+
+@njit(cache=True)
+def _anchor_floating(gu, gw, presc, gval):
+    """A floating component (no prescribed group) is held in place at its first group (rate 0)."""
+    ng = presc.size
     cf = np.arange(ng)
-    for t in range(ns):
+    for t in range(gu.size):
         a, b = _find(cf, gu[t]), _find(cf, gw[t])
         if a != b:
             cf[max(a, b)] = min(a, b)
@@ -1037,17 +1122,17 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
             anchored[rt] = True
             presc[g] = True          # g is the component's first group
             gval[g] = 0.0
-    gx = -np.ones(ng, np.int64)
-    n0 = 0
-    for g in range(ng):
-        if not presc[g]:
-            gx[g] = n0
-            n0 += 1
-    # K0 (upper triangle, CSC): per column j the rows i < j of springs, then the diagonal
+
+
+@njit(cache=True)
+def _laplacian(gu, gw, k, gx, gval, n0):
+    """K0 over the free groups (``gx``: unknown index, −1 prescribed at ``gval``), upper triangle,
+    CSC, per column j the rows i < j of the springs (duplicates summed) then the diagonal; and
+    its right-hand side. (rhs, Kp, Ki, Kx)."""
     rhs = np.zeros(n0)
     diag = np.zeros(n0)
-    cnt = np.zeros(n0 + 1, np.int64)
-    for t in range(ns):
+    ptr = np.zeros(n0 + 1, np.int64)
+    for t in range(gu.size):
         xa, xb = gx[gu[t]], gx[gw[t]]
         if xa >= 0:
             diag[xa] += k[t]
@@ -1058,13 +1143,13 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
             if xa < 0:
                 rhs[xb] += k[t] * gval[gu[t]]
         if xa >= 0 and xb >= 0:
-            cnt[max(xa, xb) + 1] += 1
+            ptr[max(xa, xb) + 1] += 1
     for j in range(n0):
-        cnt[j + 1] += cnt[j]
-    ri = np.empty(cnt[n0], np.int64)
-    rv = np.empty(cnt[n0])
-    fill = cnt[:-1].copy()
-    for t in range(ns):
+        ptr[j + 1] += ptr[j]
+    ri = np.empty(ptr[n0], np.int64)
+    rv = np.empty(ptr[n0])
+    fill = ptr[:n0].copy()
+    for t in range(gu.size):
         xa, xb = gx[gu[t]], gx[gw[t]]
         if xa >= 0 and xb >= 0:
             j = max(xa, xb)
@@ -1072,11 +1157,11 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
             rv[fill[j]] = -k[t]
             fill[j] += 1
     Kp = np.zeros(n0 + 1, np.int64)
-    Ki = np.empty(cnt[n0] + n0, np.int64)
-    Kx = np.empty(cnt[n0] + n0)
+    Ki = np.empty(ptr[n0] + n0, np.int64)
+    Kx = np.empty(ptr[n0] + n0)
     q = 0
     for j in range(n0):
-        lo, hi = cnt[j], cnt[j + 1]
+        lo, hi = ptr[j], ptr[j + 1]
         o = np.argsort(ri[lo:hi])
         last = -1
         for e in range(hi - lo):
@@ -1092,7 +1177,7 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
         Kx[q] = diag[j]
         q += 1
         Kp[j + 1] = q
-    return ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki[:q].copy(), Kx[:q].copy()
+    return rhs, Kp, Ki[:q].copy(), Kx[:q].copy()
 
 
 @njit(cache=True)

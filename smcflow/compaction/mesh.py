@@ -150,6 +150,35 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | No
     InputError
         If the stack has no crossing, or its arrays are inconsistent.
     """
+    pairs, absc, length, layer, dropped = _checked_crossings(stack, top_clearance, max_layer_gap)
+    n = stack.n
+    e_layer = float(np.max(stack.thickness))
+    z = layer * e_layer
+    thick = np.asarray(stack.thickness, float)
+    height_bulky = float((layer.max() + 1) * e_layer)
+    node_s, node_bundle, bundle_start, (end0, end1, p, q) = _nodes(n, pairs, absc, length)
+    H = height_bulky + float(top_clearance)
+    kinds, nodes, coefs, g0, rate, pair_id = _rows(pairs, (end0, end1, p, q), z, thick, H)
+    con_g0 = np.concatenate(g0)
+    # exact zeros for touching surfaces (layer arithmetic in floating point)
+    con_g0[np.abs(con_g0) < 1e-12 * e_layer] = 0.0
+    if np.any(con_g0 < 0):
+        raise InputError("stack: bundles interpenetrate in the bulky state (a crossing between bundles "
+                         "less than one thickness apart); check the layers")
+    i, j = pairs[:, 0], pairs[:, 1]
+    vol = float(np.sum(length * np.asarray(stack.width, float) * thick))
+    return ContactMesh(node_s=node_s, node_bundle=node_bundle.astype(np.int64),
+                       bundle_start=bundle_start.astype(np.int64),
+                       con_node=np.concatenate(nodes).astype(np.int64), con_coef=np.concatenate(coefs),
+                       con_g0=con_g0, con_rate=np.concatenate(rate), con_kind=np.concatenate(kinds),
+                       con_pair=np.concatenate(pair_id).astype(np.int64), height=H,
+                       height_bulky=height_bulky, volume=vol, area=float(stack.size) ** 2,
+                       height_solid=float(np.max(thick[i] + thick[j])), dropped=dropped)
+
+
+def _checked_crossings(stack, top_clearance, max_layer_gap):
+    """The stack's crossings (pairs, abscissae), lengths and layers, checked; the crossings left
+    out by ``max_layer_gap`` (None: none). (pairs, absc, length, layer, dropped)."""
     n = stack.n
     pairs = np.asarray(stack.pairs, dtype=np.int64).reshape(-1, 2)
     absc = np.asarray(stack.abscissae, float).reshape(-1, 2)
@@ -179,12 +208,14 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | No
         pairs, absc = pairs[keep], absc[keep]
         if pairs.shape[0] == 0:
             raise InputError(f"max_layer_gap: {max_layer_gap} leaves no crossing")
-    e_layer = float(np.max(stack.thickness))
-    z = layer * e_layer
-    thick = np.asarray(stack.thickness, float)
-    height_bulky = float((layer.max() + 1) * e_layer)
-    m = pairs.shape[0]
+    return pairs, absc, length, layer, dropped
 
+
+def _nodes(n, pairs, absc, length):
+    """Nodes of the bundles: both ends and one per crossing side, sorted by bundle and abscissa,
+    coincident ones merged. (node_s, node_bundle, bundle_start, (end0, end1, p, q)): the nodes of
+    the start and end of each bundle and of the lower (p) and upper (q) side of each crossing."""
+    m = pairs.shape[0]
     # raw nodes: 2 ends per bundle + one per crossing side
     raw_b = np.concatenate([np.arange(n), np.arange(n), pairs[:, 0], pairs[:, 1]])
     raw_s = np.concatenate([np.zeros(n), length, np.clip(absc[:, 0], 0, length[pairs[:, 0]]),
@@ -204,8 +235,15 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | No
     end1 = raw_node[n:2 * n]
     p = raw_node[2 * n:2 * n + m]
     q = raw_node[2 * n + m:]
+    return node_s, node_bundle, bundle_start, (end0, end1, p, q)
 
-    H = height_bulky + float(top_clearance)
+
+def _rows(pairs, ends_and_sides, z, thick, H):
+    """The constraint rows (kinds, nodes, coefficients, initial gaps, rates, crossing), Eq. (3.17):
+    per crossing the bottom platen under p, bundle j on bundle i, the top platen over q; per bundle
+    end the bottom and the top platen."""
+    end0, end1, p, q = ends_and_sides
+    n, m = end0.size, pairs.shape[0]
     i, j = pairs[:, 0], pairs[:, 1]
     kinds, nodes, coefs, g0, rate, pair_id = [], [], [], [], [], []
     ar = np.arange(m)
@@ -230,21 +268,7 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | No
     kinds.append(np.full(ne, TOP)); nodes.append(np.c_[ends, -np.ones(ne, np.int64)])
     coefs.append(np.c_[-np.ones(ne), np.zeros(ne)]); g0.append(H - z[be] - thick[be]); rate.append(-np.ones(ne))
     pair_id.append(-np.ones(ne, np.int64))
-
-    con_g0 = np.concatenate(g0)
-    # exact zeros for touching surfaces (layer arithmetic in floating point)
-    con_g0[np.abs(con_g0) < 1e-12 * e_layer] = 0.0
-    if np.any(con_g0 < 0):
-        raise InputError("stack: bundles interpenetrate in the bulky state (a crossing between bundles "
-                         "less than one thickness apart); check the layers")
-    vol = float(np.sum(length * np.asarray(stack.width, float) * thick))
-    return ContactMesh(node_s=node_s, node_bundle=node_bundle.astype(np.int64),
-                       bundle_start=bundle_start.astype(np.int64),
-                       con_node=np.concatenate(nodes).astype(np.int64), con_coef=np.concatenate(coefs),
-                       con_g0=con_g0, con_rate=np.concatenate(rate), con_kind=np.concatenate(kinds),
-                       con_pair=np.concatenate(pair_id).astype(np.int64), height=H,
-                       height_bulky=height_bulky, volume=vol, area=float(stack.size) ** 2,
-                       height_solid=float(np.max(thick[i] + thick[j])), dropped=dropped)
+    return kinds, nodes, coefs, g0, rate, pair_id
 
 
 def dropped_gaps(mesh: ContactMesh, stack: Stack, deflection: np.ndarray) -> np.ndarray:

@@ -59,6 +59,7 @@ small Ψ, as the thesis does for its bending series (Fig. 3.19).
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -68,7 +69,7 @@ from smcflow.compaction import _kernels as kr
 from smcflow.compaction import _network_path as npath
 from smcflow.compaction import _policy as pol
 from smcflow.compaction._contact_space import ContactSpace
-from smcflow.compaction._network import ShearNetwork
+from smcflow.compaction._network import ShearNetwork, net_mesh
 from smcflow.compaction.beam import BeamModel
 from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh
 from smcflow.errors import ConvergenceError, InputError
@@ -91,7 +92,7 @@ class CompactionState:
         Section rotation θ (bending/Timoshenko), rad.
     force : ndarray (nc,)
         Compressive force λ of every constraint row, N (0 on open rows; ≥ 0 unless the run
-        was made with ``release=False``).
+        was made with ``rule="listing"``).
     gap : ndarray (nc,)
         Gap of every row, m.
     """
@@ -152,6 +153,10 @@ class CompactionResult:
     refactorizations: int = 0
     factor_seconds: float = 0.0
 
+    def _replace_time(self, seconds: float) -> "CompactionResult":
+        """This result with the solver's wall time (mesh included)."""
+        return dataclasses.replace(self, seconds=seconds)
+
     @property
     def final(self) -> CompactionState:
         return self.states[-1]
@@ -165,10 +170,15 @@ class CompactionResult:
         return int(np.sum(self.kind == 2))
 
 
-def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
-            top_clearance: float = 0.0, max_events: int | None = None, refactor_every: int | None = None,
-            progress: bool = False, mesh: ContactMesh | None = None, release: bool = True,
-            bond_touching: bool = False, network: bool | None = None) -> CompactionResult:
+#: the rules of the path: the exact one (a contact whose force would turn tensile is released, a
+#: row enters the active set when it is pressed) and the thesis listing's (every touching row is
+#: active, at the start and after each event, and contacts never open: forces may become tensile)
+RULES = ("exact", "listing")
+
+
+def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(), mesh: ContactMesh | None = None,
+            rule: str = "exact", progress: bool = False, network: bool | None = None, max_events: int | None = None,
+            refactor_every: int | None = None) -> CompactionResult:
     """Compact a bulky stack between flat platens up to the volume fraction ``phi_target``.
 
     Parameters
@@ -181,28 +191,25 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
         Final bundle volume fraction (above the bulky one, below 1).
     record_phi : sequence of float
         Volume fractions at which the full state is stored (plus the final one).
-    top_clearance : float
-        Initial gap over the stack, m (0 = bulky state, platen on the highest bundles).
+    mesh : ContactMesh, optional
+        A mesh already built from ``stack`` (default ``build_mesh(stack)``: the bulky state, platen
+        on the highest bundles; ``build_mesh(stack, top_clearance)`` starts with a gap over it).
+    rule : {"exact", "listing"}
+        ``"exact"``: release a contact whose force would turn tensile (the exact path).
+        ``"listing"``: the thesis listing's rule, every touching row active (at the start and after
+        each event) and never released (forces may become tensile).
+    progress : bool
+        Show a tqdm bar over φ.
+    network : bool, optional
+        Shear model only: solve the rate problem as a spring network with an updated sparse
+        Cholesky factorisation (:mod:`smcflow.compaction._network`, the default) rather than in
+        contact space (``False``; both give the same path).
     max_events : int, optional
         Stop with :class:`ConvergenceError` beyond this number of events (default 50 per row).
     refactor_every : int, optional
         Largest border of the updated factorisation before refactorising (shear model on 600
         bundles: 128 on the spring network, 96 in contact space, growing as the square root of the
         stack; 16 for bending/Timoshenko, whose operator is less well conditioned).
-    progress : bool
-        Show a tqdm bar over φ.
-    mesh : ContactMesh, optional
-        A mesh already built from ``stack`` (``top_clearance`` is then ignored).
-    release : bool
-        Release a contact whose force would turn tensile (the exact path). ``False`` reproduces
-        the thesis listing, whose contacts never open (forces may become tensile).
-    bond_touching : bool
-        Make every touching row active (at the start and after each event), as the listing does
-        (``False``: a row enters the active set only when it is pressed).
-    network : bool, optional
-        Shear model only: solve the rate problem as a spring network with an updated sparse
-        Cholesky factorisation (:mod:`smcflow.compaction._network`, the default) rather than in
-        contact space (``False``; both give the same path).
 
     Returns
     -------
@@ -210,20 +217,63 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     """
     # the dense border solves are small: threaded BLAS only spins (badly so on a loaded machine)
     from threadpoolctl import threadpool_limits
-    with threadpool_limits(limits=1, user_api="blas"):
-        return _compact(stack, model, phi_target, record_phi=record_phi, top_clearance=top_clearance,
-                        max_events=max_events, refactor_every=refactor_every, progress=progress, mesh=mesh,
-                        release=release, bond_touching=bond_touching, network=network)
-
-
-def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events, refactor_every, progress,
-             mesh, release, bond_touching, network):
     t0 = time.perf_counter()
+    run = _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_events, refactor_every)
+    with threadpool_limits(limits=1, user_api="blas"):
+        bar = _PhiBar(progress, run.phi0, run.phi_target, model.kind)
+        if run.network:
+            res = _NetworkPath(run, ShearNetwork(run.mesh, run.gs, capacity=run.refactor_every + 32), bar).walk()
+        else:
+            res = _ContactPath(run, ContactSpace(run.mesh, run.gs, run.ei, model.rigid_modes), bar).walk()
+        bar.close()
+    return res._replace_time(time.perf_counter() - t0)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """A checked compaction run: its mesh, model, targets and options."""
+    mesh: ContactMesh
+    model: BeamModel
+    gs: np.ndarray
+    ei: np.ndarray
+    phi0: float
+    phi_target: float
+    rec_tau: tuple
+    rule: str
+    network: bool
+    max_events: int
+    refactor_every: int
+
+
+def _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_events, refactor_every) -> _Run:
+    """Check the input of :func:`compact` and fill in its defaults."""
     if not isinstance(model, BeamModel):
         raise InputError(f"model: expected a BeamModel, got {type(model).__name__}")
+    if rule not in RULES:
+        raise InputError(f"rule: expected one of {RULES}, got {rule!r}")
     if mesh is None:
-        mesh = build_mesh(stack, top_clearance)
+        mesh = build_mesh(stack)
     phi0 = float(mesh.phi(0.0))
+    phi_target = _checked_target(mesh, phi_target, phi0)
+    rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
+    rec_tau = [float(mesh.tau(p)) for p in rec]
+    rec_tau[0] = max(rec_tau[0], 0.0)
+    gs, ei = model.rigidities(stack.width, stack.thickness)
+    if network is None:
+        network = model.kind == "shear"
+    if network and model.kind != "shear":
+        raise InputError(f"network: the spring-network solver is for the shear model, got {model.kind!r}")
+    if refactor_every is None:
+        # the refactorisation grows faster with the stack than the border's running cost
+        refactor_every = (int((128 if network else 96) * max(1.0, np.sqrt(mesh.n_nodes / 6e4)))
+                          if model.kind == "shear" else 16)
+    if max_events is None:
+        max_events = 50 * mesh.n_constraints + 1000
+    return _Run(mesh, model, gs, ei, phi0, phi_target, tuple(rec_tau), rule, bool(network), int(max_events),
+                int(refactor_every))
+
+
+def _checked_target(mesh, phi_target, phi0) -> float:
     try:
         phi_target = float(phi_target)
     except (TypeError, ValueError):
@@ -236,298 +286,304 @@ def _compact(stack, model, phi_target, *, record_phi, top_clearance, max_events,
                          f"{1e3 * float(mesh.height - mesh.tau(phi_target)):.4g} mm apart, less than two "
                          f"crossing bundles are thick ({1e3 * mesh.height_solid:.4g} mm); expected a volume "
                          f"fraction below {mesh.phi_solid:.4g} (use more bundles or a smaller domain)")
-    rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
-    rec_tau = [float(mesh.tau(p)) for p in rec]
-    rec_tau[0] = max(rec_tau[0], 0.0)
-    gs, ei = model.rigidities(stack.width, stack.thickness)
-    if network is None:
-        network = model.kind == "shear"
-    if refactor_every is None:
-        # the refactorisation grows faster with the stack than the border's running cost
-        refactor_every = (int((128 if network else 96) * max(1.0, np.sqrt(mesh.n_nodes / 6e4)))
-                          if model.kind == "shear" else 16)
-    if network and model.kind != "shear":
-        raise InputError(f"network: the spring-network solver is for the shear model, got {model.kind!r}")
-    nc, nn, nb = mesh.n_constraints, mesh.n_nodes, mesh.n_bundles
-    if max_events is None:
-        max_events = 50 * nc + 1000
-    if network:
-        cs = ShearNetwork(mesh, gs, capacity=refactor_every + 32)
-        return _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, max_events=max_events,
-                                refactor_every=refactor_every, progress=progress, release=release,
-                                bond_touching=bond_touching, t0=t0)
-    cs = ContactSpace(mesh, gs, ei, model.rigid_modes)
-    gap = mesh.con_g0.copy()
-    lam = np.zeros(nc)
-    modes = np.zeros((nb, 2))
-    gap_rate = np.zeros(nc)
-    lam_rate = np.zeros(nc)
-    mode_rate = np.zeros((nb, 2))
-    tau = 0.0
-    tol_rate, tol_lam, tiny = _tolerances(mesh, cs)
-    ev_tau, ev_phi, ev_force, ev_active, ev_contacts, ev_kind = [], [], [], [], [], []
-    states = []
-    is_contact = mesh.con_kind == CONTACT
-    is_top = mesh.con_kind == TOP
-    ir = 0
-    bar = _PhiBar(progress, phi0, phi_target, model.kind)
-    n_contacts, n_active = _bond_touching_rows(mesh, cs) if bond_touching else (0, 0)
-    # candidate rows and their budget: see _policy
-    band = mesh.height * pol.BAND_FRACTION
-    cand = np.flatnonzero(gap <= band)
-    # Node subset. Shear model: the node rates are piecewise linear between loaded nodes, so
-    # they are only needed at the nodes of the candidate rows (which include the active ones),
-    # and by the maximum principle of the spring network −1 ≤ dV/dτ ≤ 0 everywhere, so no row
-    # closes faster than 1. Beams: all nodes (cubic pieces; the bound is taken over every node).
-    subset = model.kind == "shear"
-    ident = np.arange(nn, dtype=np.int64)
+    return phi_target
 
-    starts = mesh.bundle_start[:-1]
 
-    def node_subset(rows):
-        if not subset:
-            return ident, ident, mesh.bundle_start, mesh.node_s
-        nodes = mesh.con_node[rows].ravel()
-        # bundle starts too: their rates are the translation rates that rebuild V from λ
-        nodes = np.unique(np.concatenate([nodes[nodes >= 0], starts]))
-        nmap = np.full(nn, -1, np.int64)
-        nmap[nodes] = np.arange(nodes.size)
-        return nmap, nodes, np.searchsorted(mesh.node_bundle[nodes], np.arange(nb + 1)), mesh.node_s[nodes]
+def _rules(run, cs) -> pol.Rules:
+    """The policy's constants for this run (zero tests: :func:`_tolerances`)."""
+    tol_rate, tol_lam, tiny = _tolerances(run.mesh, cs)
+    listing = run.rule == "listing"
+    return pol.Rules(float(tol_rate), float(tol_lam), float(tiny), not listing, listing, run.model.kind == "shear")
 
-    def aligned(rows, nmap):
-        """Node positions, ∂g/∂V and ∂g/∂τ of the candidate rows, aligned with them."""
-        n1 = mesh.con_node[rows, 1]
-        return (nmap[mesh.con_node[rows, 0]], np.where(n1 >= 0, nmap[np.maximum(n1, 0)], -1),
-                mesh.con_coef[rows, 0].copy(), mesh.con_coef[rows, 1].copy(), mesh.con_rate[rows].copy())
 
-    node_map, sub_nodes, sub_start, sub_s = node_subset(cand)
-    cal = aligned(cand, node_map)
-    budget = band
-    passes_at = 0
-    act = np.zeros(0, np.int64)
-    # anti-cycling at degenerate points (_policy.degenerate_step)
-    frozen = np.zeros(nc, np.bool_)
-    st = np.zeros(pol.N_COUNTERS, np.int64)
-    toggle_cnt = np.zeros(nc, np.int64)
-    toggled = np.zeros(nc, np.int64)
-    no_flags = np.zeros(0, np.int64)
-    refine = model.kind != "shear"
-    eta_sig = np.outer(cs.sigma, cs.eta)
-    bstart = mesh.bundle_start[:-1]
-    nonempty = mesh.bundle_start[1:] > bstart
+_NO_EVENT = ("no further contact event and the target is not reached: the stack offers no resistance "
+             "(check the stack)")
+_CYCLE = "the active-set path cycles at a degenerate point (zero steps)"
 
-    def residual(keys_, y_):
+
+def _max_events(run, phi):
+    return ConvergenceError(f"more than max_events = {run.max_events} events before phi_target; reached phi = {phi:.4g}")
+
+
+class _ContactPath:
+    """The contact-space event loop: Python drives the solve (:class:`ContactSpace`) and the
+    compiled kernels and event policy (:mod:`smcflow.compaction._policy`) over the candidate rows.
+
+    Node subset. Shear model: the node rates are piecewise linear between loaded nodes, so they are
+    only needed at the nodes of the candidate rows (which include the active ones) and the bundle
+    starts (their rates are the translation rates that rebuild V from λ). Beams: every node (cubic
+    pieces; the closing-rate bound is taken over every node).
+    """
+
+    def __init__(self, run, cs, bar):
+        mesh = run.mesh
+        nc, nb, nn = mesh.n_constraints, mesh.n_bundles, mesh.n_nodes
+        self.run, self.cs, self.bar = run, cs, bar
+        self.MT = net_mesh(mesh, run.gs)
+        self.rules = _rules(run, cs)
+        self.lam, self.lam_rate = np.zeros(nc), np.zeros(nc)
+        self.modes, self.mode_rate = np.zeros((nb, 2)), np.zeros((nb, 2))
+        self.act = np.zeros(0, np.int64)
+        self.st, self.fs = np.zeros(pol.N_COUNTERS, np.int64), np.zeros(pol.N_FLOATS)
+        self.guard = pol.Guard(np.zeros(nc, np.bool_), np.zeros(nc, np.int64), np.zeros(nc, np.int64))
+        beams = run.model.kind != "shear"
+        self.in_set = np.full(nn, beams, np.bool_)      # beams: every node in the subset
+        self.refine = beams
+        self.band = mesh.height * pol.BAND_FRACTION
+        self.passes_at = 0
+        self.events, self.kinds = [], []    # per event: its row of the table (EV_*) and its kind
+        self.states = []
+        if self.rules.bond_touching:
+            self.st[pol.CONTACTS], self.st[pol.ACTIVE_ROWS] = _bond_touching_rows(mesh, cs)
+        self.refresh()
+
+    def refresh(self):
+        """Gaps of every row from the deflections; candidate rows (gap ≤ band) and their nodes."""
+        m = self.run.mesh
+        self._sync_forces()
+        v = _deflection(m, self.cs, self.run.gs, self.run.ei, self.act, self.lam, self.modes)
+        self.cr, nodes, self.node_map = pol.candidates(self.MT, m.con_g0, v, self.fs[pol.TAU], self.cs.is_active,
+                                                       self.guard.frozen, self.band, self.in_set)
+        self.rs = pol.row_state(self.cr.row.size)
+        on = self.cr.flag == pol.ACTIVE
+        self.rs.lam[on] = self.lam[self.cr.row[on]]
+        self.sub_start = np.searchsorted(m.node_bundle[nodes], np.arange(m.n_bundles + 1))
+        self.sub_s = m.node_s[nodes]
+        self.fs[pol.BUDGET] = self.band
+
+    def _sync_forces(self):
+        """The forces of the active rows back from the candidate arrays (the loop advances those)."""
+        cr = getattr(self, "cr", None)
+        if cr is not None:
+            on = cr.flag == pol.ACTIVE
+            self.lam[cr.row[on]] = self.rs.lam[on]
+
+    def solve(self):
+        """Force rates of the active rows and rigid-mode rates (refactorised when the border is full)."""
+        cs, nc = self.cs, self.run.mesh.n_constraints
+        if cs.border >= self.run.refactor_every or (self.st[pol.FORCE_REFACTOR] and cs.border):
+            cs.refactor()
+        self.st[pol.FORCE_REFACTOR] = 0
+        keys, y = cs.solve()
+        if self.refine:
+            # the operator of beams with pivoting chains is ill-conditioned (regularised rotations):
+            # one step of iterative refinement restores the exact rates
+            keys, y = cs.refine(keys, y, self._residual)
+        self.lam_rate[self.act] = 0.0
+        ck = keys < nc
+        self.act = keys[ck]
+        self.lam_rate[self.act] = y[ck]
+        self.mode_rate[:] = 0.0
+        mb, mi = np.divmod(keys[~ck] - nc, 2)
+        self.mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
+
+    def rates(self):
+        """Node rates on the subset; the candidate rows' force rates; the closing-rate bound."""
+        m, run = self.run.mesh, self.run
+        F = kr.scatter_forces_sub(self.act, self.lam_rate, m.con_node, m.con_coef, self.node_map, self.sub_s.size)
+        du = kr.node_rates(F, self.sub_start, self.sub_s, run.gs, run.ei, self.mode_rate, self.cs.blen,
+                           np.empty(self.sub_s.size))
+        on = self.cr.flag == pol.ACTIVE
+        self.rs.lam_rate[:] = 0.0
+        self.rs.lam_rate[on] = self.lam_rate[self.cr.row[on]]
+        self.fs[pol.BOUND] = pol.closing_bound(du, self.rules)
+        return du
+
+    def walk(self) -> CompactionResult:
+        rec_tau, ir = self.run.rec_tau, 0
+        while True:
+            self.solve()
+            du = self.rates()
+            while True:
+                step, row, kind = pol.ratio_test(self.cr, self.rs, du, self.rules)
+                if pol.needs_refresh(step, rec_tau[ir], self.fs):
+                    # the step may pass an excluded row: refresh every gap from the deflections, new band
+                    self.band = pol.next_band(self.band, len(self.events) - self.passes_at, self.cr.row.size)
+                    self.passes_at = len(self.events)
+                    self.refresh()
+                    du = self.rates()
+                    continue
+                d, stop = pol.advance_to(self.cr, self.rs, self.fs, step, rec_tau[ir])
+                if d > 0:
+                    self.modes += self.mode_rate * d
+                if not stop:
+                    break
+                self._sync_forces()
+                self.states.append(_state(self.run, self.cs, self.fs[pol.TAU], self.act, self.lam, self.modes))
+                ir += 1
+                if ir == len(rec_tau):
+                    return self.result()
+            if row < 0:
+                raise ConvergenceError(_NO_EVENT)
+            if not pol.degenerate_step(step, row, kind, self.st, self.guard, self.cr, self.rules.tiny):
+                raise ConvergenceError(_CYCLE)
+            self.event(row, kind)
+
+    def event(self, row, kind):
+        """Activate or release ``row`` (with the listing's bonding) and record the event."""
+        cr, rs, st, cs = self.cr, self.rs, self.st, self.cs
+        t = cr.pos[row]
+        if kind == pol.CLOSES:
+            pol.mark_active(cr, rs, t, st)
+            cs.activate(row)
+            if self.rules.bond_touching:  # the listing's rule: every touching row is active
+                for tt in pol.touching_rows(cr):
+                    pol.mark_active(cr, rs, tt, st)
+                    cs.activate(cr.row[tt])
+        else:
+            pol.mark_released(cr, rs, t, st, self.guard)
+            self.lam[row] = 0.0
+            cs.deactivate(row)
+        tau = float(self.fs[pol.TAU])
+        row_ = np.empty(npath.N_EV_COLUMNS)
+        row_[npath.EV_TAU], row_[npath.EV_FORCE] = tau, pol.top_sum(cr, rs.lam)
+        row_[npath.EV_ROWS], row_[npath.EV_CONTACTS] = st[pol.ACTIVE_ROWS], st[pol.CONTACTS]
+        self.events.append(row_)
+        self.kinds.append(kind)
+        n = len(self.events)
+        if n > self.run.max_events:
+            raise _max_events(self.run, float(self.run.mesh.phi(tau)))
+        if n % pol.PROGRESS_EVERY == 0:
+            self.bar.update(float(self.run.mesh.phi(tau)), n, int(st[pol.ACTIVE_ROWS]))
+
+    def result(self) -> CompactionResult:
+        ev = np.array(self.events, float).reshape(-1, npath.N_EV_COLUMNS)
+        return _result(self.run, self.cs, ev, np.array(self.kinds, np.int8), self.states)
+
+    def _residual(self, keys_, y_):
         """b − M y for the rate problem, from the beam responses (O(n))."""
+        m, cs, run = self.run.mesh, self.cs, self.run
+        nc, nb, nn = m.n_constraints, m.n_bundles, m.n_nodes
         lr = np.zeros(nc)
         ckk = keys_ < nc
         lr[keys_[ckk]] = y_[ckk]
         mr = np.zeros((nb, 2))
-        mkk = keys_[~ckk] - nc
-        b_, i_ = np.divmod(mkk, 2)
+        b_, i_ = np.divmod(keys_[~ckk] - nc, 2)
         mr[b_, i_] = y_[~ckk] * cs.sigma[b_]
         a_ = keys_[ckk]
-        Fr = kr.scatter_forces(a_, lr, mesh.con_node, mesh.con_coef, nn)
-        dur = kr.node_rates(Fr, mesh.bundle_start, mesh.node_s, gs, ei, mr, cs.blen, np.zeros(nn))
+        Fr = kr.scatter_forces(a_, lr, m.con_node, m.con_coef, nn)
+        dur = kr.node_rates(Fr, m.bundle_start, m.node_s, run.gs, run.ei, mr, cs.blen, np.zeros(nn))
         out = np.empty(keys_.size)
-        n0_, n1_ = mesh.con_node[a_, 0], mesh.con_node[a_, 1]
-        gr = mesh.con_rate[a_] + mesh.con_coef[a_, 0] * dur[n0_]
+        n0_, n1_ = m.con_node[a_, 0], m.con_node[a_, 1]
+        gr = m.con_rate[a_] + m.con_coef[a_, 0] * dur[n0_]
         m1 = n1_ >= 0
-        gr[m1] += mesh.con_coef[a_[m1], 1] * dur[n1_[m1]]
+        gr[m1] += m.con_coef[a_[m1], 1] * dur[n1_[m1]]
         out[ckk] = -gr
-        res0 = np.zeros(nb)
-        res1 = np.zeros(nb)
+        bstart = m.bundle_start[:-1]
+        nonempty = m.bundle_start[1:] > bstart
+        res0, res1 = np.zeros(nb), np.zeros(nb)
         res0[nonempty] = np.add.reduceat(Fr, bstart[nonempty])
-        res1[nonempty] = np.add.reduceat(Fr * mesh.node_s, bstart[nonempty]) / cs.blen[nonempty]
-        mode_res = np.where(i_ == 0, res0[b_], res1[b_]) * cs.sigma[b_] - eta_sig[b_, i_] * y_[~ckk]
+        res1[nonempty] = np.add.reduceat(Fr * m.node_s, bstart[nonempty]) / cs.blen[nonempty]
+        eta_sig = np.outer(cs.sigma, cs.eta)
+        mode_res = (np.where(i_ == kr.TRANSLATION, res0[b_], res1[b_]) * cs.sigma[b_]
+                    - eta_sig[b_, i_] * y_[~ckk])
         out[~ckk] = -mode_res
         return out
 
-    while True:
-        if cs.border >= refactor_every or (st[pol.FORCE_REFACTOR] and cs.border):
-            cs.refactor()
-        st[pol.FORCE_REFACTOR] = 0
-        keys, y = cs.solve()
-        if refine:
-            # the operator of beams with pivoting chains is ill-conditioned (regularised rotations):
-            # one step of iterative refinement restores the exact rates
-            keys, y = cs.refine(keys, y, residual)
-        lam_rate[act] = 0.0
-        ck = keys < nc
-        act = keys[ck]
-        lam_rate[act] = y[ck]
-        mode_rate[:] = 0.0
-        mk = keys[~ck] - nc
-        mb, mi = np.divmod(mk, 2)
-        mode_rate[mb, mi] = y[~ck] * cs.sigma[mb]
-        while True:
-            F = kr.scatter_forces_sub(act, lam_rate, mesh.con_node, mesh.con_coef, node_map, sub_s.size)
-            du = kr.node_rates(F, sub_start, sub_s, gs, ei, mode_rate, cs.blen, np.empty(sub_s.size))
-            bound = kr.closing_rate_bound(du)
-            if subset:
-                bound = max(bound, 1.0)
-            step, row, kind = kr.scan_rows(cand, cal, gap, lam, lam_rate, cs.is_active, du, gap_rate, frozen,
-                                           (tol_rate, tol_lam, bool(release)))
-            reach = min(step, rec_tau[ir] - tau) if ir < len(rec_tau) else step
-            if reach * bound <= budget:
-                break
-            # the step may pass an excluded row: refresh every gap from the deflections, new band
-            n_ev = len(ev_tau)
-            band = pol.next_band(band, n_ev - passes_at, cand.size)
-            passes_at = n_ev
-            v = _deflection(mesh, cs, gs, ei, act, lam, modes)
-            gap = mesh.gaps(v, tau)
-            gap[act] = np.maximum(gap[act], 0.0)
-            cand = np.flatnonzero((gap <= band) | cs.is_active)
-            node_map, sub_nodes, sub_start, sub_s = node_subset(cand)
-            cal = aligned(cand, node_map)
-            budget = band
-        # stop/record points come first when reached before the event
-        tau_event = tau + step
-        while ir < len(rec_tau) and rec_tau[ir] <= tau_event:
-            d = rec_tau[ir] - tau
-            if d > 0:
-                kr.advance(cand, gap, gap_rate, act, lam, lam_rate, d)
-                modes += mode_rate * d
-                tau = rec_tau[ir]
-                budget -= d * bound
-            states.append(_state(mesh, model, cs, gs, ei, tau, act, lam, modes))
-            ir += 1
-        if ir == len(rec_tau):
-            break
-        if row < 0:
-            raise ConvergenceError("no further contact event and the target is not reached: the stack "
-                                   "offers no resistance (check the stack)")
-        d = tau_event - tau
-        if d > 0:
-            kr.advance(cand, gap, gap_rate, act, lam, lam_rate, d)
-            modes += mode_rate * d
-            tau = tau_event
-            budget -= d * bound
-        if not pol.degenerate_step(step, tiny, row, kind, st, toggled, toggle_cnt, frozen, no_flags, no_flags):
-            raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
-        if kind == 1:
-            gap[row] = 0.0
-            cs.activate(row)
-            n_contacts += int(is_contact[row])
-            n_active += 1
-            if bond_touching:  # the listing's rule: every touching row is active
-                for c in cand[(gap[cand] <= pol.TOUCH_GAP) & ~cs.is_active[cand]]:
-                    cs.activate(c)
-                    n_contacts += int(is_contact[c])
-                    n_active += 1
-        else:
-            lam[row] = 0.0
-            cs.deactivate(row)
-            n_contacts -= int(is_contact[row])
-            n_active -= 1
-        ev_tau.append(tau)
-        ev_phi.append(float(mesh.phi(tau)))
-        ev_force.append(float(lam[act[is_top[act]]].sum()))
-        ev_active.append(n_active)
-        ev_contacts.append(n_contacts)
-        ev_kind.append(kind)
-        if len(ev_tau) > max_events:
-            raise ConvergenceError(f"more than max_events = {max_events} events before phi_target; "
-                                   f"reached phi = {ev_phi[-1]:.4g}")
-        if len(ev_tau) % pol.PROGRESS_EVERY == 0:
-            bar.update(ev_phi[-1], len(ev_tau), ev_active[-1])
-    bar.close()
-    return CompactionResult(tau=np.array(ev_tau), phi=np.array(ev_phi), platen_force=np.array(ev_force),
-                            active=np.array(ev_active, np.int64), contacts=np.array(ev_contacts, np.int64),
-                            kind=np.array(ev_kind, np.int8), states=states, mesh=mesh, model=model,
-                            seconds=time.perf_counter() - t0, refactorizations=cs.refactor_count,
-                            factor_seconds=cs.factor_seconds)
 
-
-def _compact_network(mesh, model, cs, gs, ei, phi0, phi_target, rec_tau, *, max_events, refactor_every, progress,
-                     release, bond_touching, t0):
+class _NetworkPath:
     """The shear path on the spring network: the compiled event loop (:mod:`._network_path`)
     driven from here for the candidate refresh, the refactorisations and the record points."""
-    nc, nb = mesh.n_constraints, mesh.n_bundles
-    tol_rate, tol_lam, tiny = _tolerances(mesh, cs)
-    path = npath.PathState(lam=np.zeros(nc), modes=np.zeros((nb, 2)), mode_rate=np.zeros(nb),
-                           frozen=np.zeros(nc, np.bool_), toggle_cnt=np.zeros(nc, np.int64),
-                           toggled=np.zeros(nc, np.int64), st=np.zeros(pol.N_COUNTERS, np.int64), fs=np.zeros(3),
-                           ev=np.zeros((4096, 4)), ev_kind=np.zeros(4096, np.int8))
-    lam, modes, frozen, st, fs = path.lam, path.modes, path.frozen, path.st, path.fs
-    bar = _PhiBar(progress, phi0, phi_target, model.kind)
-    opts = npath.LoopOptions(kappa=float(cs.kappa), refactor_every=int(refactor_every), tol_rate=float(tol_rate),
-                             tol_lam=float(tol_lam), tiny=float(tiny), release=bool(release),
-                             bond_touching=bool(bond_touching), max_events=int(max_events),
-                             progress_every=pol.PROGRESS_EVERY if bar.active else 0)
-    if bond_touching:
-        st[pol.CONTACTS], st[pol.ACTIVE_ROWS] = _bond_touching_rows(mesh, cs)
-    starts = mesh.bundle_start[:-1]
-    states = []
-    ir = 0
-    band = mesh.height * pol.BAND_FRACTION
-    passes_at = 0
-    sub = cr = scratch = None
 
-    def refresh():
+    def __init__(self, run, cs, bar):
+        mesh = run.mesh
+        nc, nb = mesh.n_constraints, mesh.n_bundles
+        self.run, self.cs, self.bar = run, cs, bar
+        rules = _rules(run, cs)
+        guard = pol.Guard(np.zeros(nc, np.bool_), np.zeros(nc, np.int64), np.zeros(nc, np.int64))
+        self.path = npath.PathState(lam=np.zeros(nc), modes=np.zeros((nb, 2)), mode_rate=np.zeros(nb), guard=guard,
+                                    st=np.zeros(pol.N_COUNTERS, np.int64), fs=np.zeros(pol.N_FLOATS),
+                                    ev=np.zeros((4096, npath.N_EV_COLUMNS)), ev_kind=np.zeros(4096, np.int8))
+        self.opts = npath.LoopOptions(kappa=float(cs.kappa), refactor_every=int(run.refactor_every), rules=rules,
+                                      max_events=int(run.max_events),
+                                      progress_every=pol.PROGRESS_EVERY if bar.active else 0)
+        if rules.bond_touching:
+            st = self.path.st
+            st[pol.CONTACTS], st[pol.ACTIVE_ROWS] = _bond_touching_rows(mesh, cs)
+        self.states = []
+        self.band = mesh.height * pol.BAND_FRACTION
+        self.passes_at = 0
+        self.refresh()
+
+    def refresh(self):
         """Gaps of every row from the deflections; candidate rows (gap ≤ band) and their nodes."""
-        nonlocal cr, sub, scratch
-        v = _deflection(mesh, cs, gs, ei, cs.active_rows(), lam, modes)
-        cand, cal, cpos, nodes, node_map = npath.candidates(cs.MT, mesh.con_g0, v, fs[npath.TAU], cs.is_active,
-                                                            frozen, band, cs.in_set)
-        cr = npath.CandRows(cand, cpos, *cal)
-        sub = npath.NodeSubset(nodes, node_map, cs.sub_base(nodes), mesh.node_s[nodes], mesh.node_bundle[nodes],
-                               node_map[starts], np.searchsorted(mesh.node_bundle[nodes], np.arange(nb + 1)))
-        scratch = npath.Scratch(np.empty(nodes.size), np.empty(nodes.size), np.empty(nc), cs.pos)
-        fs[npath.BUDGET] = band
+        m, cs, path = self.run.mesh, self.cs, self.path
+        nb = m.n_bundles
+        v = _deflection(m, cs, self.run.gs, self.run.ei, cs.active_rows(), path.lam, path.modes)
+        self.cr, nodes, node_map = pol.candidates(cs.MT, m.con_g0, v, path.fs[pol.TAU], cs.is_active,
+                                                  path.guard.frozen, self.band, cs.in_set)
+        self.sub = npath.NodeSubset(nodes, node_map, cs.sub_base(nodes), m.node_s[nodes], m.node_bundle[nodes],
+                                    node_map[m.bundle_start[:-1]],
+                                    np.searchsorted(m.node_bundle[nodes], np.arange(nb + 1)))
+        self.scratch = npath.scratch(nodes.size, m.n_constraints, cs.pos)
+        path.fs[pol.BUDGET] = self.band
 
-    refresh()
-    after_singular = False
-    while True:
-        code = npath.run(cs.MT, cs.BT, cs.DT, cr, sub, scratch, path, opts, rec_tau[ir])
+    def walk(self) -> CompactionResult:
+        run, cs = self.run, self.cs
+        ir = 0
+        after_singular = False
+        while True:
+            code = npath.run(cs.MT, cs.BT, cs.DT, self.cr, self.sub, self.scratch, self.path, self.opts,
+                             run.rec_tau[ir])
+            if code == npath.SINGULAR:
+                if after_singular:
+                    raise ConvergenceError("shear network: singular system (a cluster of bundles held by no platen)")
+                # a border row on a cluster the base holds in place: rebuild the base from the current
+                # active set (it anchors or holds every cluster) and solve that
+                code = npath.REFACTOR
+                after_singular = True
+            else:
+                after_singular = False
+            if code == npath.RECORD:
+                path = self.path
+                self.states.append(_state(run, cs, path.fs[pol.TAU], cs.active_rows(), path.lam, path.modes))
+                ir += 1
+                if ir == len(run.rec_tau):
+                    return self.result()
+            else:
+                self.handle(code)
+
+    def handle(self, code):
+        """What the compiled loop returned for, other than a record point."""
+        path, st, run = self.path, self.path.st, self.run
         n_ev = int(st[pol.EVENTS])
-        if code == npath.SINGULAR and not after_singular:
-            # a border row on a cluster the base holds in place: rebuild the base from the current
-            # active set (it anchors or holds every cluster) and solve that
-            after_singular = True
-            code = npath.REFACTOR
-        elif code == npath.SINGULAR:
-            raise ConvergenceError("shear network: singular system (a cluster of bundles held by no platen)")
-        else:
-            after_singular = False
-        if code == npath.RECORD:
-            states.append(_state(mesh, model, cs, gs, ei, fs[npath.TAU], cs.active_rows(), lam, modes))
-            ir += 1
-            if ir == len(rec_tau):
-                break
-        elif code == npath.PASS:
+        phi = float(run.mesh.phi(path.fs[pol.TAU]))
+        if code == npath.PASS:
             # the step may pass an excluded row: refresh every gap from the deflections, new band
-            band = pol.next_band(band, n_ev - passes_at, cr.row.size)
-            passes_at = n_ev
-            refresh()
+            self.band = pol.next_band(self.band, n_ev - self.passes_at, self.cr.row.size)
+            self.passes_at = n_ev
+            self.refresh()
         elif code == npath.REFACTOR:
-            cs.refactor()
+            self.cs.refactor()
             st[pol.STALE] = 0
-            sub = sub._replace(base=cs.sub_base(sub.nodes))
+            self.sub = self.sub._replace(base=self.cs.sub_base(self.sub.nodes))
         elif code == npath.EVFULL:
-            path = path._replace(ev=np.concatenate([path.ev, np.zeros_like(path.ev)]),
-                                 ev_kind=np.concatenate([path.ev_kind, np.zeros_like(path.ev_kind)]))
+            self.path = path._replace(ev=np.concatenate([path.ev, np.zeros_like(path.ev)]),
+                                      ev_kind=np.concatenate([path.ev_kind, np.zeros_like(path.ev_kind)]))
         elif code == npath.PROGRESS:
-            bar.update(float(mesh.phi(fs[npath.TAU])), n_ev, int(st[pol.ACTIVE_ROWS]))
+            self.bar.update(phi, n_ev, int(st[pol.ACTIVE_ROWS]))
         elif code == npath.NOEVENT:
-            raise ConvergenceError("no further contact event and the target is not reached: the stack "
-                                   "offers no resistance (check the stack)")
+            raise ConvergenceError(_NO_EVENT)
         elif code == npath.MAXEV:
-            raise ConvergenceError(f"more than max_events = {max_events} events before phi_target; "
-                                   f"reached phi = {float(mesh.phi(fs[npath.TAU])):.4g}")
+            raise _max_events(run, phi)
         elif code == npath.CYCLE:
-            raise ConvergenceError("the active-set path cycles at a degenerate point (zero steps)")
+            raise ConvergenceError(_CYCLE)
         else:
             raise ConvergenceError("shear network: the active rows do not form a forest (redundant rows)")
-    bar.close()
-    n_ev = int(st[pol.EVENTS])
-    ev, ev_kind = path.ev, path.ev_kind
-    tau = ev[:n_ev, 0].copy()
-    return CompactionResult(tau=tau, phi=mesh.phi(tau),
-                            platen_force=ev[:n_ev, 1].copy(), active=ev[:n_ev, 2].astype(np.int64),
-                            contacts=ev[:n_ev, 3].astype(np.int64), kind=ev_kind[:n_ev].copy(), states=states,
-                            mesh=mesh, model=model, seconds=time.perf_counter() - t0,
-                            refactorizations=cs.refactor_count, factor_seconds=cs.factor_seconds)
+
+    def result(self) -> CompactionResult:
+        n_ev = int(self.path.st[pol.EVENTS])
+        return _result(self.run, self.cs, self.path.ev[:n_ev], self.path.ev_kind[:n_ev].copy(), self.states)
+
+
+def _result(run, cs, ev, kind, states) -> CompactionResult:
+    """The result from the event table ``ev`` (columns ``_network_path.EV_*``) and the states."""
+    tau = ev[:, npath.EV_TAU].copy()
+    return CompactionResult(tau=tau, phi=run.mesh.phi(tau), platen_force=ev[:, npath.EV_FORCE].copy(),
+                            active=ev[:, npath.EV_ROWS].astype(np.int64),
+                            contacts=ev[:, npath.EV_CONTACTS].astype(np.int64), kind=kind, states=states,
+                            mesh=run.mesh, model=run.model, refactorizations=cs.refactor_count,
+                            factor_seconds=cs.factor_seconds)
 
 
 def _tolerances(mesh, cs):
@@ -575,7 +631,9 @@ def _deflection(mesh, cs, gs, ei, act, lam, modes):
     return kr.node_rates(F, mesh.bundle_start, mesh.node_s, gs, ei, modes, cs.blen, np.zeros(mesh.n_nodes))
 
 
-def _state(mesh, model, cs, gs, ei, tau, act, lam, modes) -> CompactionState:
+def _state(run, cs, tau, act, lam, modes) -> CompactionState:
+    """The equilibrium state at platen travel τ from the forces of the active rows and the modes."""
+    mesh, model, gs, ei = run.mesh, run.model, run.gs, run.ei
     f = np.zeros(mesh.n_constraints)
     f[act] = lam[act]
     v = _deflection(mesh, cs, gs, ei, act, f, modes)

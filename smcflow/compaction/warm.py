@@ -37,7 +37,7 @@ def warm_up() -> float:
     # refactor_every=2: the refactorisation branches run too (their kernels are called from Python)
     compact(stack, shear, 0.2, record_phi=(0.12,), refactor_every=2)
     compact(stack, shear, 0.2, record_phi=(0.12,), refactor_every=2, network=False)
-    compact(stack, shear, 0.2, mesh=build_mesh(stack, 2e-4), release=False, bond_touching=True)
+    compact(stack, shear, 0.2, mesh=build_mesh(stack, 2e-4), rule="listing")
     for kind in ("timoshenko", "bending"):
         compact(stack, BeamModel(kind, 1e9, 5.625e12), 0.2, refactor_every=2)
     return time.perf_counter() - t0
