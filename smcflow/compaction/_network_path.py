@@ -1,8 +1,9 @@
 """The event loop of the shear-model path, compiled (numba), on the spring network.
 
-Same algorithm as the generic loop of :mod:`smcflow.compaction.solver` (rates, next event by the
-candidate scan, advance, activation or release, Murty's rule and the anti-cycling guard at
-degenerate points), run without leaving compiled code from one event to the next: it returns to
+The same walk as the contact-space loop of :mod:`smcflow.compaction.solver`, with the same event
+policy (:mod:`smcflow.compaction._policy`: candidate rows, ratio test, advance, Murty's rule and
+the anti-cycling guard at degenerate points, activation and release), run without leaving
+compiled code from one event to the next: it returns to
 the Python driver only to refresh the candidate rows, to refactorise, at a record point or every
 ``progress_every`` events. Each event costs one dense border solve and one back solve with the
 base factor, a sparse forward solve per new border slot (:mod:`smcflow.compaction._network`) and

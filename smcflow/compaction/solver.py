@@ -49,6 +49,10 @@ regularisation of the rotation rates (1e-10 of the bundle's flexibility scale,
 ``_contact_space.ETA_ROTATION``) resolves it the same way, and one step of iterative refinement per
 event (beams only) keeps the determined rates exact. Verified against OSQP on the same QP (tests).
 
+Both loops (contact space: :class:`_ContactPath`, Python driving compiled kernels; spring network:
+:class:`_NetworkPath` driving :mod:`smcflow.compaction._network_path`) walk the path with one event
+policy, written once and compiled: :mod:`smcflow.compaction._policy`.
+
 Degenerate points (several rows touching without load) are resolved by Murty's least-index rule;
 a row toggled repeatedly by zero steps triggers a refactorisation (round-off of the updated
 factorisation), and, as a last resort, is held open until the platen moves.
