@@ -127,23 +127,27 @@ def main(argv=None):
 
 
 def conclusion(rows) -> str:
-    """The verdict of the measured rows (CHOLMOD pays where a ratio QDLDL/CHOLMOD exceeds 1)."""
-    best = [max(r["ratio_qdldl_over_cholmod"], r["ratio_qdldl_over_supernodal"]) for r in rows]
-    trend = ", ".join(f"{r['ratio_qdldl_over_supernodal']:.2f} at N = {r['n']}" for r in rows)
+    """The verdict of the measured rows: the usable CHOLMOD path is the simplicial factor with the
+    factors extracted for the solver's compiled sparse solves (ratio QDLDL/CHOLMOD > 1: it pays);
+    the supernodal factor alone is a bound the solver could only reach with CHOLMOD's own solves."""
+    usable = ", ".join(f"{r['ratio_qdldl_over_cholmod']:.2f} at N = {r['n']}" for r in rows)
+    bound = ", ".join(f"{r['ratio_qdldl_over_supernodal']:.2f} at N = {r['n']}" for r in rows)
     per_col = ", ".join(f"{r['nnz_L_qdldl'] / r['largest_n0']:.0f} at N = {r['n']}" for r in rows)
-    if max(best) <= 1.0:
-        verdict = ("**CHOLMOD does not pay at the measured sizes: QDLDL stays** (no dependency added). The base "
-                   "Laplacians of the spring network are sparse graph Laplacians whose AMD factor has few non-zeros "
-                   f"per column ({per_col}; both libraries find the same fill), so a supernodal code finds only "
-                   "small dense blocks, and the simplicial path costs more than QDLDL once the factors are "
-                   "extracted in the form the solver's compiled sparse solves use. The supernodal ratio "
-                   f"QDLDL/CHOLMOD grows with N ({trend}): CHOLMOD may pay beyond these sizes, where the "
-                   "refactorisations would have to use CHOLMOD's own solves.")
-    else:
-        where = ", ".join(str(r["n"]) for r, x in zip(rows, best) if x > 1.0)
-        verdict = (f"**CHOLMOD pays at N = {where}** (supernodal ratio QDLDL/CHOLMOD: {trend}; factor non-zeros "
-                   f"per column {per_col}).")
-    return (verdict + "\n\nTo rerun: `apt-get install libsuitesparse-dev` and `pip install \"scikit-sparse<0.5\"` "
+    share = ", ".join(f"{r['qdldl_s']:.0f} of {r['run_refactor_s']:.0f} s of refactorisation in a {r['run_wall_s']:.0f} s "
+                      f"run at N = {r['n']}" for r in rows)
+    gain = max(r["qdldl_s"] - min(r["cholmod_s"], r["cholmod_supernodal_s"]) for r in rows)
+    pays = any(r["ratio_qdldl_over_cholmod"] > 1.0 for r in rows)
+    verdict = ("**CHOLMOD pays** where the usable ratio exceeds 1." if pays else
+               "**CHOLMOD does not pay: QDLDL stays** (no dependency added).")
+    return (f"{verdict} Ratio QDLDL/CHOLMOD (> 1: CHOLMOD faster) with the factors the solver needs: {usable}; "
+            f"supernodal factor alone (a bound; the solver would then have to give up its compiled, reach-limited "
+            f"sparse forward solves for CHOLMOD's solves called from Python): {bound}. The base Laplacians are "
+            f"sparse graph Laplacians whose AMD factor has few non-zeros per column ({per_col}; both libraries "
+            f"find the same fill), so a supernodal code finds only small dense blocks. The most it would save is "
+            f"{gain:.0f} s, against the factorisation's share of the run ({share}; the rest of a refactorisation "
+            f"is building the base network), so fewer refactorisations "
+            f"(updates/downdates) or fewer events (sampled φ) are what would pay.\n\n"
+            "To rerun: `apt-get install libsuitesparse-dev` and `pip install \"scikit-sparse<0.5\"` "
             "(0.5 needs SuiteSparse 7; Debian 12 ships 5.12).\n")
 
 
