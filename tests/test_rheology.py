@@ -286,7 +286,7 @@ def test_squeeze_cli_analytic_reproduces_eq_4_13_from_a_fitted_card(tmp_path, k0
     geo = ["--fiber-length", "0.05", "--bundle-width", "0.001", "--bundle-thickness", "0.0001",
            "--fiber-fraction", "0.30", "--density", "1860"]
     r = CliRunner().invoke(material, ["from-fit", "--mu", "1310", "--mu0", "21.7e6", "--k0", str(k0), "--h0",
-                                      "6.4e-3", "--speed", "0.5e-3", *geo, "--out", str(card)])
+                                      "6.4e-3", "--speed", "0.5e-3", *geo, "--card", str(card)])
     assert r.exit_code == 0, r.output
     out = tmp_path / "s.json"
     r = CliRunner().invoke(squeeze, ["--fidelity", "analytic", "--material", str(card), "--h0", "6.4e-3",
