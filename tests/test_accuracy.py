@@ -15,6 +15,7 @@ import textwrap
 import numpy as np
 import pytest
 
+from conftest import disc_scene
 from smcflow.errors import ConvergenceError, InputError
 from smcflow.scenes._level import LevelResult
 from smcflow.scenes.accuracy import REFINEMENTS, relative_differences, solve_to_tolerance
@@ -84,31 +85,9 @@ def test_differences_compare_at_common_times():
     assert d["front"] == pytest.approx(0.02, rel=1e-9) and d["fill_time"] is None
 
 
-DISC = """
-[scene]
-name = "disc"
-[mould]
-shape = "disc"
-radius = 0.12
-[[charge]]
-shape = "disc"
-radius = 0.05
-plies = 3
-ply_thickness = 2.0e-3
-[press]
-speed = 1e-3
-final_gap = 3e-3
-[material]
-card = "smcflow:LF-SMC-30"
-segregation = false
-[fidelity]
-level = "hele-shaw"
-[numerics]
-cell_size = 0.01
-[outputs]
-vtk = false
-plots = false
-"""
+DISC = disc_scene(head='[scene]\nname = "disc"\n', mould_radius="0.12", ply_thickness="2.0e-3", final_gap="3e-3",
+                  tail='\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = 0.01\n\n'
+                       '[outputs]\nvtk = false\nplots = false\n')
 
 
 @pytest.mark.openfoam(solvers=["smcHeleShawFoam"])

@@ -45,6 +45,7 @@ import pytest
 
 from smcflow.calibration.synthetic import SERIES
 
+from conftest import disc_scene
 from test_solver_floor import MATERIALS
 
 HELE_SHAW = pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
@@ -55,35 +56,6 @@ CLI = [sys.executable, "-m", "smcflow.cli.main"]
 #: five, as for the figures in the module docstring; one keeps the file's run time down)
 SELF_ERROR_MATERIALS = ["Table 4.3 CF-SMC-50"]
 
-SCENE = """
-[scene]
-name = "floor"
-
-[mould]
-shape = "disc"
-radius = {mould!r}
-
-[[charge]]
-shape = "disc"
-radius = {R0!r}
-plies = 1
-ply_thickness = {h0!r}
-
-[press]
-speed = {speed!r}
-final_gap = {h_end!r}
-
-[material]
-card = "card.toml"
-segregation = false
-
-[fidelity]
-level = "hele-shaw"
-
-[outputs]
-vtk = false
-plots = false
-"""
 
 
 def _means(name):
@@ -112,7 +84,10 @@ def _card_and_scene(folder: Path, name: str) -> Path:
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     scene = folder / "scene.toml"
-    scene.write_text(SCENE.format(mould=MOULD_RADIUS, R0=R0, h0=h0, speed=s.speed, h_end=H_END))
+    scene.write_text(disc_scene(head='[scene]\nname = "floor"\n', mould_radius=repr(MOULD_RADIUS), charge_radius=repr(R0),
+                                plies="1", ply_thickness=repr(h0), press=f"speed = {s.speed!r}",
+                                final_gap=repr(H_END), card="card.toml",
+                                tail='\n[fidelity]\nlevel = "hele-shaw"\n\n[outputs]\nvtk = false\nplots = false\n'))
     return scene
 
 
