@@ -12,7 +12,7 @@ What it measures (benchmarks/results/compaction_beam_statistics.{json,md}):
    zero elastic energy is a rigid motion of every bundle, V = a + b s (Timoshenko/bending) or V = a
    (shear); the largest platen travel τ_c for which such motions keep every gap ≥ 0 is a linear
    programme (maximise τ, HiGHS). Up to φ_c = φ(τ_c) the exact minimiser carries no force at all.
-3. **listing**: the thesis listing (../shared/baselines/thesis_appendix_I.py, its Timoshenko branch
+3. **listing**: the thesis listing (``SMCFLOW_THESIS_LISTING``, ``benchmarks/_listing.py``; its Timoshenko branch
    ``--young``, default reduction) on the same bundles (``--input``), to 30 %, against smcflow.
 
 Per-realization results are cached (``--cache``) so runs can be resumed or extended.
@@ -39,7 +39,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 RESULTS = ROOT / "benchmarks" / "results"
-LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _listing import require_listing  # noqa: E402
 CACHE = Path(tempfile.gettempdir()) / "smcflow_beam_statistics"
 
 from smcflow.compaction import CONTACT, BeamModel, build_mesh, compact, rigid_motion_bound  # noqa: E402
@@ -208,7 +209,7 @@ def cmd_listing(a) -> None:
         for phi_t in a.phi:
             dump = tmp / "f.npz"
             pm = 1.0 / (1.0 / phi_t - c / v_over_a)
-            cmd = [sys.executable, str(LISTING), "--json", "--input", str(npz), "--young", str(a.young),
+            cmd = [sys.executable, str(require_listing()), "--json", "--input", str(npz), "--young", str(a.young),
                    "--phimax", repr(pm), "--dump", str(dump)]
             if a.reduction is not None:
                 cmd += ["--reduction", str(a.reduction)]

@@ -1,7 +1,7 @@
 """Compaction benchmark, side by side with the thesis listing (and fibermat when available).
 
 Runs, in one process tree on this machine:
-  1. the listing (../shared/baselines/thesis_appendix_I.py) on its own 600 bundles, shear, 4 % -> 30 %;
+  1. the listing (the thesis's Appendix I, ``SMCFLOW_THESIS_LISTING``, ``benchmarks/_listing.py``) on its own 600 bundles, shear, 4 % -> 30 %;
   2. the listing on OUR 600 (and 100) bundles with --reduction 0 (every crossing, like smcflow);
   3. smcflow on the same bundles: exact path (release) and the listing's rule
      (rule="listing", the listing's 2-thickness top clearance) to compare the
@@ -32,7 +32,8 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-LISTING = ROOT.parent / "shared" / "baselines" / "thesis_appendix_I.py"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _listing import require_listing  # noqa: E402
 RESULTS = ROOT / "benchmarks" / "results"
 sys.path.insert(0, str(ROOT))
 
@@ -43,7 +44,7 @@ E_TIMO = 5.625e12  # Ψ = (e/l)√(E/G) = 0.3
 
 
 def listing(args: list[str], dump: str | None = None) -> dict:
-    cmd = [sys.executable, str(LISTING), "--json", *args] + (["--dump", dump] if dump else [])
+    cmd = [sys.executable, str(require_listing()), "--json", *args] + (["--dump", dump] if dump else [])
     t = time.perf_counter()
     out = subprocess.run(cmd, capture_output=True, text=True, check=True)
     d = json.loads(out.stdout.strip().splitlines()[-1])
