@@ -279,3 +279,23 @@ def test_killed_smcflow_leaves_no_solver_running(tmp_path, sig, ranks):
     while _processes_under(tmp_path) and time.time() - t0 < 10:
         time.sleep(0.1)
     assert not _processes_under(tmp_path)
+
+
+def test_shipped_data_runs_from_any_folder(tmp_path, monkeypatch):
+    """``smcflow:REL`` names data shipped with smcflow in records/calibrate inputs (glob patterns
+    too), so the README's examples run from any folder; a pattern that matches nothing is one error."""
+    from click.testing import CliRunner
+
+    from smcflow.cli.main import cli
+
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(cli, ["records", "smcflow:records/LF-SMC-30_0.5mm_s/3*.csv", "--json", "-"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    names = sorted(Path(d["file"]).name for d in doc["records"])
+    assert names and all(n.startswith("3") and n.endswith(".csv") for n in names)
+    r = CliRunner().invoke(cli, ["records", "smcflow:records/none/*.csv"])
+    assert r.exit_code == 2 and "no file shipped with smcflow matches it" in r.output
+    r = CliRunner().invoke(cli, ["calibrate", "smcflow:records/LF-SMC-30_0.5mm_s/30.csv",
+                                 "--samples", "smcflow:records/nope.csv"])
+    assert r.exit_code == 2 and "no such file ships with smcflow" in r.output

@@ -39,7 +39,57 @@ from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
            "seed_option", "allow_large_option", "write_json", "written_by_smcflow", "CARD_MARK", "check_size", "check_plane_cells", "available_memory", "Count", "MAX_SECONDS",
-           "PLOT_SUFFIXES"]
+           "PLOT_SUFFIXES", "InputPath", "input_files"]
+
+#: The prefix of data shipped with smcflow (``smcflow:records/samples.csv``), as in scene files.
+SHIPPED = "smcflow:"
+
+
+def _shipped(value: str) -> list[Path]:
+    """The files of ``smcflow:REL`` under ``smcflow/data/`` (REL may be a glob pattern)."""
+    from smcflow.scenes.scene import shipped_data
+
+    target = shipped_data(value)
+    if any(ch in target.name for ch in "*?["):
+        found = sorted(target.parent.glob(target.name)) if target.parent.is_dir() else []
+        if not found:
+            raise InputError(f"{value}: no file shipped with smcflow matches it (under {target.parent})")
+        return found
+    if not target.exists():
+        raise InputError(f"{value}: no such file ships with smcflow ({target})")
+    return [target]
+
+
+class InputPath(click.Path):
+    """An input file: a path, or ``smcflow:REL`` for data shipped with smcflow, so that examples
+    run from any folder."""
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, str) and value.startswith(SHIPPED):
+            try:
+                found = _shipped(value)
+            except InputError as e:
+                self.fail(str(e), param, ctx)
+            if len(found) != 1:
+                self.fail(f"{value}: names {len(found)} files; give one", param, ctx)
+            return found[0]
+        return super().convert(value, param, ctx)
+
+
+def input_files(ctx, param, values) -> tuple[Path, ...]:
+    """Callback of a ``FILES...`` argument: each value a path, or ``smcflow:REL`` with an optional
+    glob pattern (``smcflow:records/LF-SMC-30_0.5mm_s/3*.csv``) expanded here."""
+    out: list[Path] = []
+    for v in values:
+        if str(v).startswith(SHIPPED):
+            try:
+                out.extend(_shipped(str(v)))
+            except InputError as e:
+                raise click.BadParameter(str(e), ctx=ctx, param=param) from None
+        else:
+            out.append(Path(v))
+    return tuple(out)
+
 
 #: File types matplotlib writes without extra packages.
 PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp")

@@ -15,20 +15,22 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import OutputDir, OutputFile, json_option, quantity, quiet_option, write_json
+from smcflow.cli._options import (InputPath, OutputDir, OutputFile, input_files, json_option, quantity, quiet_option,
+                                  write_json)
 from smcflow.errors import InputError
 
 
 @click.command(name="calibrate")
-@click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option("--samples", "sheet", type=click.Path(path_type=Path),
-              help="Sample sheet CSV: name, mass (g) [, density (kg/m3)].")
+@click.argument("files", nargs=-1, required=True, type=str, callback=input_files)
+@click.option("--samples", "sheet", type=InputPath(path_type=Path),
+              help="Sample sheet CSV: name, mass [, density] (a unit in the header or the cell; bare: SI); "
+                   "smcflow:records/samples.csv is the shipped one.")
 @quantity("--mass", kind="sample_mass", help="Mass of every sample (without a sheet)")
 @quantity("--density", kind="density", help="Density (when the sheet gives none)")
 @quantity("--films", kind="gap", allow_zero=True, default=0.0, show_default=True,
           help="Total thickness of the protective films")
-@click.option("--compliance", type=click.Path(path_type=Path),
-              help="Compliance record (platens closed on no sample).")
+@click.option("--compliance", type=InputPath(path_type=Path),
+              help="Compliance record (platens closed on no sample); smcflow:REL for shipped data.")
 @quantity("--open-position", kind="gap", help="Gap at the start of the record (for stroke/extension channels)")
 @click.option("--columns", help="Column mapping for plain CSV: time=COL[:UNIT],displacement=COL[:UNIT],force=COL[:UNIT].")
 @click.option("--displacement", type=click.Choice(["auto", "gap", "position", "stroke", "extension"]),

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import json_option, quiet_option, write_json
+from smcflow.cli._options import input_files, json_option, quiet_option, write_json
 from smcflow.errors import InputError
 
 __all__ = ["command", "records_document", "format_records"]
@@ -79,7 +79,7 @@ def format_records(doc: dict) -> str:
 
 
 @click.command(name="records")
-@click.argument("files", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.argument("files", nargs=-1, required=True, type=str, callback=input_files)
 @click.option("--columns", help="Column mapping: time=COL[:UNIT],displacement=COL[:UNIT],force=COL[:UNIT]; "
                                 "an empty COL keeps the column found by name (time=:s).")
 @json_option()
