@@ -299,3 +299,14 @@ def test_shipped_data_runs_from_any_folder(tmp_path, monkeypatch):
     r = CliRunner().invoke(cli, ["calibrate", "smcflow:records/LF-SMC-30_0.5mm_s/30.csv",
                                  "--samples", "smcflow:records/nope.csv"])
     assert r.exit_code == 2 and "no such file ships with smcflow" in r.output
+
+
+def test_no_progress_bar_carriage_returns_off_a_terminal(tmp_path):
+    """Off a terminal a tqdm bar would fill a log with carriage returns: calibrate's bar (like every
+    bar, smcflow.terminal) is drawn only on a terminal."""
+    p = _smcflow("calibrate", "smcflow:records/LF-SMC-30_0.5mm_s/3*.csv", "--samples", "smcflow:records/samples.csv",
+                 "--films", "0.1mm", "--open-position", "150mm",
+                 "--compliance", "smcflow:records/LF-SMC-30_0.5mm_s/compliance.csv", "--json", "fit.json",
+                 cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "\r" not in p.stderr and "fitted" in p.stdout + p.stderr

@@ -22,6 +22,7 @@ from smcflow.calibration.samples_sheet import SampleInfo, match_sample, read_sam
 from smcflow.calibration.squeeze_test import SqueezeTest, process_record
 from smcflow.errors import InputError
 from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction, eps_hash, shear_modulus_from_K
+from smcflow.terminal import stderr_is_terminal
 from smcflow.rheology.evolution import C0, relaxation_ratio
 from smcflow.rheology.material_card import MaterialCard, card_from_fit
 
@@ -73,6 +74,7 @@ class BatchResult:
 
     tests: list
     failed: list = field(default_factory=list)
+
 
 
 def _lookup(sheet: dict[str, SampleInfo], rec) -> SampleInfo | None:
@@ -143,7 +145,7 @@ def calibrate_files(paths, samples: str | Path | dict | None = None, mass: float
     tests, failed = [], []
     paths = [Path(p) for p in paths]
     it = paths
-    if progress:
+    if progress and stderr_is_terminal():       # off a terminal a bar would fill a log with carriage returns
         from tqdm import tqdm
         it = tqdm(paths, desc="calibrate", unit="file")
     for path in it:

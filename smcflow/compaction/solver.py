@@ -78,6 +78,7 @@ from smcflow.compaction.beam import BeamModel
 from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh
 from smcflow.errors import ConvergenceError, InputError
 from smcflow.mesostructure.stack import Stack
+from smcflow.terminal import stderr_is_terminal
 
 __all__ = ["CompactionState", "CompactionResult", "compact"]
 
@@ -178,6 +179,7 @@ class CompactionResult:
 #: row enters the active set when it is pressed) and the thesis listing's (every touching row is
 #: active, at the start and after each event, and contacts never open: forces may become tensile)
 RULES = ("exact", "listing")
+
 
 
 def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(), mesh: ContactMesh | None = None,
@@ -609,7 +611,7 @@ class _PhiBar:
 
     def __init__(self, progress, phi0, phi_target, kind):
         self.phi0, self.bar = phi0, None
-        if progress:
+        if progress and stderr_is_terminal():   # off a terminal a bar would fill a log with carriage returns
             from tqdm import tqdm
             self.bar = tqdm(total=round(100 * (phi_target - phi0), 2), unit="%φ", desc=f"compact {kind}")
 

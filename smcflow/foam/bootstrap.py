@@ -42,6 +42,7 @@ from pathlib import Path
 from typing import Iterator, Sequence
 
 from smcflow.errors import OpenFOAMError
+from smcflow.terminal import stderr_is_terminal
 from smcflow.foam.toolchain import (
     Toolchain,
     _find_libbin,
@@ -81,6 +82,7 @@ _STAMPS = ".smcflow-stamps"
 
 
 # ----------------------------------------------------------------------------- small helpers
+
 
 def _say(progress: bool, msg: str) -> None:
     if progress:
@@ -309,7 +311,7 @@ def _extract(tarball: Path, tree: Path, members: Sequence[str], progress: bool) 
 
     # tar -v names each member as it is written: a counter of files (the total is not known
     # before the whole bzip2 stream is read)
-    with tqdm(desc="extracting", unit="file", disable=not progress, leave=False) as bar:
+    with tqdm(desc="extracting", unit="file", disable=not (progress and stderr_is_terminal()), leave=False) as bar:
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              errors="replace")
         assert p.stdout is not None
@@ -371,7 +373,7 @@ def prepare_source_tree(tarball: Path, tree: Path, env: dict[str, str], *,
             return d, r.returncode, r.stdout + r.stderr
 
         with ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 1)) as pool, \
-                tqdm(total=len(dirs), desc="lnInclude", unit="lib", disable=not progress) as bar:
+                tqdm(total=len(dirs), desc="lnInclude", unit="lib", disable=not (progress and stderr_is_terminal())) as bar:
             for d, rc, out in pool.map(one, dirs):
                 bar.update()
                 if rc != 0:
@@ -427,7 +429,7 @@ def _run_with_compile_bar(cmd: Sequence[str], cwd: Path, env: dict[str, str], lo
     with open(log, "w") as out:
         p = subprocess.Popen(list(cmd), cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT)
     with tqdm(total=total or None, desc="compiling solvers", unit="file",
-              disable=not progress, leave=False) as bar, open(log, errors="replace") as follow:
+              disable=not (progress and stderr_is_terminal()), leave=False) as bar, open(log, errors="replace") as follow:
         buf = ""
         while True:
             rc = p.poll()

@@ -31,6 +31,7 @@ from typing import Sequence
 from smcflow.errors import InputError, OpenFOAMError
 from smcflow.foam.dictionary import decompose_par_dict, read_foam_dict, write_foam_dict
 from smcflow.foam.toolchain import Toolchain, find_toolchain
+from smcflow.terminal import stderr_is_terminal
 
 __all__ = ["RunResult", "run_utility", "run_solver", "fatal_message", "case_end_time", "folder_lock",
            "die_with_parent"]
@@ -227,14 +228,6 @@ def _log_tail(log: Path, nbytes: int = 2_000_000) -> str:
         return fh.read().decode(errors="replace")
 
 
-def _stderr_is_terminal() -> bool:
-    import sys
-    try:
-        return sys.stderr.isatty()
-    except (AttributeError, ValueError):
-        return False
-
-
 def _check_case(case: str | Path) -> Path:
     case = Path(case).resolve()
     if not case.is_dir():
@@ -262,7 +255,7 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
     env = dict(env, PWD=str(case))  # else OpenFOAM warns "PWD is not the cwd()" on every stack line
     last: float | None = None
     bar = None
-    plain = progress and progress_total is not None and not _stderr_is_terminal()
+    plain = progress and progress_total is not None and not stderr_is_terminal()
     if plain:
         # a bar redrawn with carriage returns would fill a log file: plain lines when not a terminal
         import sys
