@@ -74,7 +74,7 @@ def test_a_coarser_companion_that_cannot_be_meshed_is_skipped(tmp_path):
         return inner(r, folder)
 
     res, est = solve_to_tolerance(solve, "hele-shaw", tmp_path, 0.02, log=lambda m: None)
-    assert est.refinement == 0 and [r["refinement"] for r in est.runs] == [0, 1]
+    assert est.refinement == 0 and [r["refinement"] for r in est.runs] == [0, 1, 2]
 
 
 def test_differences_compare_at_common_times():

@@ -10,11 +10,13 @@ Quantities of interest and their errors (docs/accuracy.md):
 A *refinement* ``r`` divides every discretisation length and time step of the level by 2^r (the
 hele-shaw level: the in-plane cell and the time-step limits; the resolved level: the cells across
 the gap and along the radius, the fixed steps and the Courant number); ``r = 0`` is the scene's own
-settings, ``r = -1`` a run twice coarser. Two runs ``r`` and ``r + 1`` differ by ``d``; with the
+settings, ``r = -1`` and ``-2`` runs twice and four times coarser. Two runs ``r`` and ``r + 1`` differ by ``d``; with the
 order ``p`` of the level's discretisation, Richardson extrapolation gives the error of the finer
-run d / (2^p − 1) and that of the coarser d·2^p / (2^p − 1). The order is observed from three runs,
-p = log2(d01 / d12) for each quantity (clipped to [0.5, 4]); with two it is the level's nominal order (both solvers:
-first-order Euler steps and upwind transport, p = 1, which overestimates a higher-order error).
+run d / (2^p − 1) and that of the coarser d·2^p / (2^p − 1). No run is accepted before three exist:
+each quantity's order is observed from the last three, p = log2(d01 / d12); an order outside
+[0.5, 4] (the coarsest run not yet in the asymptotic range) is replaced by the level's nominal
+order (both solvers: first-order Euler steps and upwind transport, p = 1). The two coarser
+companions of the scene's own run cost 1/8 + 1/64 of it in the plane.
 
 The closed form (``analytic``) has no discretisation error: it is exact for the scenes it accepts.
 """
@@ -36,8 +38,12 @@ __all__ = ["ErrorEstimate", "relative_differences", "solve_to_tolerance", "NOMIN
 #: order of each level's discretisation in space and time together (Euler steps, upwind transport)
 NOMINAL_ORDER = {"hele-shaw": 1.0, "resolved": 1.0}
 #: the refinements tried, coarsest first: r = -1 is a run twice coarser than the scene's settings
-REFINEMENTS = (-1, 0, 1, 2)
-_ORDER_CLIP = (0.5, 4.0)
+REFINEMENTS = (-2, -1, 0, 1, 2)
+#: an observed order outside this range says the runs are not yet in the asymptotic range of the
+#: quantity: the nominal order is used instead
+_ORDER_RANGE = (0.5, 4.0)
+#: runs needed before a run is accepted: three, so that every order is observed
+_MIN_RUNS = 3
 
 
 @dataclass(frozen=True)
@@ -110,10 +116,12 @@ def relative_differences(a: LevelResult, b: LevelResult) -> dict:
 
 
 def _observed_order(d01: float | None, d12: float | None, nominal: float) -> float:
-    """p = log2(d01 / d12) of three runs, clipped to :data:`_ORDER_CLIP`; the nominal order when a
-    difference is missing or zero."""
+    """p = log2(d01 / d12) of three runs; the nominal order when a difference is missing or zero,
+    or when p falls outside :data:`_ORDER_RANGE` (the coarsest run outside the asymptotic range)."""
     if d01 and d12 and d01 > 0 and d12 > 0:
-        return float(np.clip(math.log2(d01 / d12), *_ORDER_CLIP))
+        p = math.log2(d01 / d12)
+        if _ORDER_RANGE[0] <= p <= _ORDER_RANGE[1]:
+            return float(p)
     return nominal
 
 
@@ -156,6 +164,7 @@ def solve_to_tolerance(solve: Callable[[int, Path], LevelResult], level: str, ou
     if not (0 < tolerance < 1):
         raise InputError(f"[fidelity] tolerance: expected a relative error in (0, 1), got {tolerance!r}")
     nominal = NOMINAL_ORDER[level]
+    e = None
     runs: dict[int, LevelResult] = {}
     diffs: dict[int, dict] = {}                   # diffs[r]: run r against run r + 1
     for r in REFINEMENTS:
@@ -169,12 +178,13 @@ def solve_to_tolerance(solve: Callable[[int, Path], LevelResult], level: str, ou
                 continue
             raise
         done = sorted(runs)
-        if len(done) < 2:
+        if len(done) < _MIN_RUNS:
             continue
-        a, b = done[-2], done[-1]
-        diffs[a] = relative_differences(runs[a], runs[b])
-        orders = {q: (_observed_order(diffs[done[-3]][q], diffs[a][q], nominal) if len(done) >= 3 else nominal)
-                  for q in diffs[a]}
+        for a, b in zip(done, done[1:]):
+            if a not in diffs:
+                diffs[a] = relative_differences(runs[a], runs[b])
+        a = done[-2]
+        orders = {q: _observed_order(diffs[done[-3]][q], diffs[a][q], nominal) for q in diffs[a]}
         for k in done:
             if k in diffs:                    # a finer companion exists: coarser-run estimate
                 est = _estimate(diffs[k], orders, finer=False)
@@ -191,7 +201,7 @@ def solve_to_tolerance(solve: Callable[[int, Path], LevelResult], level: str, ou
                 + f"; tolerance {tolerance:g})")
             if e.meets(tolerance):
                 return runs[k], e
-    worst = e.worst
+    worst = e.worst if e is not None else float("nan")
     raise ConvergenceError(f"accuracy: the {level} level does not reach the tolerance {tolerance:g} within "
                            f"{max(REFINEMENTS)} refinements (estimated error {worst:.3g} at refinement "
                            f"{max(runs):+d}); the runs are kept in {out}: raise [fidelity] tolerance, or set "
