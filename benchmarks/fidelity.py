@@ -139,24 +139,17 @@ def _run(scene, out: Path, level: str, numerics: dict) -> dict:
 
 def _estimates(runs: list[dict]) -> None:
     """The a-posteriori estimate of each run of one level's refinement sequence (coarsest first,
-    each twice finer), as ``smcflow run --tolerance`` makes it (:mod:`smcflow.scenes.accuracy`):
-    Richardson from the next finer run (order observed from three runs, else the nominal order);
-    the finest from its coarser companion."""
+    each twice finer), made by :func:`smcflow.scenes.accuracy.estimate_errors` as
+    ``smcflow run --tolerance`` makes it."""
     from smcflow.scenes._level import read_level
-    from smcflow.scenes.accuracy import NOMINAL_ORDER, _estimate, _observed_order, relative_differences
+    from smcflow.scenes.accuracy import NOMINAL_ORDER, estimate_errors
 
     ok = [r for r in runs if "out" in r]
     if len(ok) < 2:
         return
-    res = [read_level(Path(r["out"])) for r in ok]
-    diffs = [relative_differences(a, b) for a, b in zip(res, res[1:])]
-    nominal = NOMINAL_ORDER[ok[0]["level"]]
-    orders = {q: (_observed_order(diffs[-2][q], diffs[-1][q], nominal) if len(diffs) >= 2 else nominal)
-              for q in diffs[-1]}
+    est = estimate_errors({i: read_level(Path(r["out"])) for i, r in enumerate(ok)}, NOMINAL_ORDER[ok[0]["level"]])
     for i, r in enumerate(ok):
-        est = _estimate(diffs[i], orders, finer=False) if i < len(diffs) else _estimate(diffs[-1], orders, finer=True)
-        r["force_estimate"], r["front_estimate"] = est["force"], est["front"]
-        r["order_force"] = orders["force"]
+        r["force_estimate"], r["front_estimate"], r["order_force"] = est[i].force, est[i].front, est[i].order
 
 
 def _mark_errors(runs: list[dict], ref: dict, label: str) -> None:

@@ -32,7 +32,7 @@ import numpy as np
 from smcflow.errors import ConvergenceError, InputError
 from smcflow.scenes._level import LevelResult
 
-__all__ = ["ErrorEstimate", "relative_differences", "solve_to_tolerance", "NOMINAL_ORDER", "REFINEMENTS",
+__all__ = ["ErrorEstimate", "relative_differences", "estimate_errors", "solve_to_tolerance", "NOMINAL_ORDER", "REFINEMENTS",
            "closed_form_estimate"]
 
 #: order of each level's discretisation in space and time together (Euler steps, upwind transport)
@@ -135,6 +135,31 @@ def _estimate(diffs: dict, orders: dict, finer: bool) -> dict:
     return out
 
 
+def estimate_errors(runs: dict[int, LevelResult], nominal: float,
+                    tolerance: float | None = None) -> dict[int, ErrorEstimate]:
+    """The Richardson estimate of every run of a refinement sequence (each run twice finer than the
+    one before; at least two).
+
+    Each quantity's order is observed from the last three runs (:func:`_observed_order`), or is
+    ``nominal`` with two; a run with a finer companion gets the coarser-run estimate of that pair,
+    the finest run the finer-run estimate of its pair with the run before.
+    """
+    done = sorted(runs)
+    if len(done) < 2:
+        raise InputError("accuracy: an estimate needs at least two runs of a refinement sequence")
+    diffs = {a: relative_differences(runs[a], runs[b]) for a, b in zip(done, done[1:])}
+    last = diffs[done[-2]]
+    orders = {q: (_observed_order(diffs[done[-3]][q], last[q], nominal) if len(done) >= 3 else nominal)
+              for q in last}
+    record = tuple({"refinement": q, **({"differences_to_next": diffs[q]} if q in diffs else {})} for q in done)
+    out = {}
+    for k in done:
+        est = _estimate(diffs[k], orders, finer=False) if k in diffs else _estimate(last, orders, finer=True)
+        out[k] = ErrorEstimate("richardson", est["force"], est["front"], est["fill_time"], orders["force"], k,
+                               tolerance, record, dict(orders))
+    return out
+
+
 def solve_to_tolerance(solve: Callable[[int, Path], LevelResult], level: str, out: Path, tolerance: float, *,
                        log=print) -> tuple[LevelResult, ErrorEstimate]:
     """Run a level at successive refinements until one run's estimated error meets ``tolerance``.
@@ -166,38 +191,24 @@ def solve_to_tolerance(solve: Callable[[int, Path], LevelResult], level: str, ou
     nominal = NOMINAL_ORDER[level]
     e = None
     runs: dict[int, LevelResult] = {}
-    diffs: dict[int, dict] = {}                   # diffs[r]: run r against run r + 1
     for r in REFINEMENTS:
         folder = Path(out) / f"refine{r:+d}"
         try:
             log(f"accuracy: {level} at refinement {r:+d} (lengths and steps × 2^{-r:+d}) in {folder}")
             runs[r] = solve(r, folder)
-        except InputError as e:
+        except InputError as err:
             if r < 0:                         # e.g. a charge that covers no cell of the coarser mesh
-                log(f"accuracy: no coarser companion run ({e}); starting at the scene's settings")
+                log(f"accuracy: no coarser companion run ({err}); starting at the scene's settings")
                 continue
             raise
-        done = sorted(runs)
-        if len(done) < _MIN_RUNS:
+        if len(runs) < _MIN_RUNS:
             continue
-        for a, b in zip(done, done[1:]):
-            if a not in diffs:
-                diffs[a] = relative_differences(runs[a], runs[b])
-        a = done[-2]
-        orders = {q: _observed_order(diffs[done[-3]][q], diffs[a][q], nominal) for q in diffs[a]}
-        for k in done:
-            if k in diffs:                    # a finer companion exists: coarser-run estimate
-                est = _estimate(diffs[k], orders, finer=False)
-            else:                             # the finest run: from its coarser companion
-                est = _estimate(diffs[done[-2]], orders, finer=True)
-            e = ErrorEstimate("richardson", est["force"], est["front"], est["fill_time"], orders["force"], k,
-                              tolerance,
-                              tuple({"refinement": q, **({"differences_to_next": diffs[q]} if q in diffs else {})}
-                                    for q in done), dict(orders))
+        for k, e in estimate_errors(runs, nominal, tolerance).items():
             log(f"accuracy: refinement {k:+d}: estimated error force {e.force:.3g}"
                 + (f", front {e.front:.3g}" if e.front is not None else "")
                 + (f", fill time {e.fill_time:.3g}" if e.fill_time is not None else "")
-                + f" (orders " + ", ".join(f"{q} {p:.2g}" for q, p in orders.items() if diffs[a][q] is not None)
+                + " (orders " + ", ".join(f"{q} {p:.2g}" for q, p in e.orders.items()
+                                          if e.runs[-2]["differences_to_next"][q] is not None)
                 + f"; tolerance {tolerance:g})")
             if e.meets(tolerance):
                 return runs[k], e
