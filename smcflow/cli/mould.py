@@ -82,13 +82,16 @@ def scene_file_mould(path: str | Path, *, stop_time: float | None = None, log=la
     from smcflow.scenes.scene import load_scene
 
     p = Path(path)
-    if p.is_file():
+    try:
+        scene = load_scene(p)
+    except InputError as refused:
+        # read the file a second time only when it is refused: an old layout gets its translation
         try:
             data = tomllib.loads(p.read_text(encoding="utf-8"))
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError):
-            data = {}                    # load_scene says what is wrong, with the line
+        except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError):
+            raise refused from None      # load_scene's message says what is wrong, with the line
         _refuse_old_layout(p, data)
-    scene = load_scene(p)
+        raise
     card = resolve_material(scene.material, speed=scene.press.speed, log=log).card
     ms = mould_scene(scene, card)
     return dataclasses.replace(ms, stop_time=stop_time) if stop_time else ms
