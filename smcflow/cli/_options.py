@@ -47,17 +47,13 @@ SHIPPED = "smcflow:"
 
 def _shipped(value: str) -> list[Path]:
     """The files of ``smcflow:REL`` under ``smcflow/data/`` (REL may be a glob pattern)."""
-    from smcflow.scenes.scene import shipped_data
+    from smcflow.scenes.scene import is_pattern, matching_files
 
-    target = shipped_data(value)
-    if any(ch in target.name for ch in "*?["):
-        found = sorted(target.parent.glob(target.name)) if target.parent.is_dir() else []
-        if not found:
-            raise InputError(f"{value}: no file shipped with smcflow matches it (under {target.parent})")
-        return found
-    if not target.exists():
-        raise InputError(f"{value}: no such file ships with smcflow ({target})")
-    return [target]
+    target, found = matching_files(value)
+    if not found:
+        raise InputError(f"{value}: no file shipped with smcflow matches it (under {target.parent})"
+                         if is_pattern(target) else f"{value}: no such file ships with smcflow ({target})")
+    return found
 
 
 class InputPath(click.Path):

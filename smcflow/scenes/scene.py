@@ -38,7 +38,7 @@ from smcflow.scenes.scene_format import REQUIRED_TABLES, TABLES, VALUE_TYPES
 
 __all__ = [
     "Shape", "Mould", "Charge", "Press", "MaterialSource", "Numerics", "Outputs", "Mesostructure",
-    "Ensemble", "Scene", "load_scene", "parse_scene", "shipped_data", "FIDELITIES",
+    "Ensemble", "Scene", "load_scene", "parse_scene", "shipped_data", "matching_files", "is_pattern", "FIDELITIES",
     "ENSEMBLE_VARIATIONS",
 ]
 
@@ -558,6 +558,21 @@ def _resolve(base: Path, ref: str) -> Path:
     return shipped_data(ref) if ref.startswith("smcflow:") else base / ref
 
 
+def is_pattern(path: Path) -> bool:
+    """Whether the last part of a path is a glob pattern."""
+    return any(ch in path.name for ch in "*?[")
+
+
+def matching_files(ref: str, base: Path = Path(".")) -> tuple[Path, list[Path]]:
+    """The files a reference names: ``smcflow:REL`` (data shipped with smcflow) or a path relative
+    to ``base``, its last part possibly a glob pattern; returns the resolved target and the files
+    (sorted; empty when none exists)."""
+    target = _resolve(base, ref)
+    if is_pattern(target):
+        return target, sorted(target.parent.glob(target.name)) if target.parent.is_dir() else []
+    return target, [target] if target.is_file() else []
+
+
 def _material(w, d: dict, base: Path) -> MaterialSource:
     flags = {}
     for k in ("friction", "evolution", "segregation"):
@@ -593,17 +608,11 @@ def _material(w, d: dict, base: Path) -> MaterialSource:
         raise w.error("material", "records", f"expected a list of CSV file names, got {d['records']!r}")
     paths = []
     for r in recs:
-        if any(ch in r for ch in "*?["):
-            pat = _resolve(base, r)
-            found = sorted(pat.parent.glob(pat.name)) if pat.parent.is_dir() else []
-            if not found:
-                raise w.error("material", "records", f"no record file matches {pat}")
-            paths.extend(found)
-            continue
-        p = _resolve(base, r)
-        if not p.is_file():
-            raise w.error("material", "records", f"record file not found: {p}")
-        paths.append(p)
+        target, found = matching_files(r, base)
+        if not found:
+            raise w.error("material", "records", f"no record file matches {target}" if is_pattern(target)
+                          else f"record file not found: {target}")
+        paths.extend(found)
     for key in ("compliance", "samples"):
         if key in d and not isinstance(d[key], str):
             raise w.error("material", key, f"expected a file name, got {d[key]!r}")
