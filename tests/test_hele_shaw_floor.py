@@ -28,8 +28,8 @@ largest measured self-error and one of the two shortest strokes (193 default ste
 Run time of this file: 5.7 min at a load of ~10 on 2 cores, about 2 min idle (solver CPU time
 5 × 6 s + ~45 s, plus the CLI's start-up and post-processing).
 
-Note: smcHeleShawFoam logs the force of a step at the gap at the start of the step, so the
-history ends one step (≈ 0.5 % of the gap) above 1.8 mm: checked as h_last ≤ 1.8 mm × 1.01.
+smcHeleShawFoam logs each step's force at the state at the start of the step and, after the
+last step, the force of the final state, so the history ends at 1.8 mm: checked to 1e-9.
 """
 from __future__ import annotations
 
@@ -124,7 +124,7 @@ def test_hele_shaw_default_reproduces_4_13_over_the_stroke(default_run, name):
     print(f"\n{name}: hele-shaw (smcflow run, defaults) vs (4.13): max |F/F_ref - 1| = {100 * np.abs(err).max():.3f} % "
           f"over h = {h[0] * 1e3:.3f} -> {h[-1] * 1e3:.3f} mm ({len(h)} steps), {wall:.0f} s")
     assert h[0] == pytest.approx(h0, rel=1e-9)
-    assert H_END <= h[-1] <= H_END * 1.01
+    assert h[-1] == pytest.approx(H_END, rel=1e-9)
     assert np.all(np.diff(h) < 0)
     assert np.abs(err).max() <= 0.05
 

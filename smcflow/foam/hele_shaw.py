@@ -623,7 +623,7 @@ def post_process(scene: MouldScene, case_dir: str | Path, mesh: PlaneMesh, volum
         for line in sp.read_text().splitlines():
             k, _, v = line.partition(" ")
             status[k] = float(v)
-    # the history holds the state at the start of each step; the end state is the last fields
+    # the history holds the state at the start of each step, then the final state (finalForce.H)
     final_gap = float(status.get("gap", scene.end_gap))
     flow_len, _ = _front_position(mesh, alpha, scene.flow_axis)
     xmin, ymin, xmax, ymax = scene.mould.bounds

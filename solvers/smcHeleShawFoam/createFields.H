@@ -93,6 +93,8 @@ scalar h(gapFunction->value(runTime.value()));
 scalar hOld(h);
 scalar hDot(0);
 scalar epsDot(0);
+// time of the state whose platen force platenForce.H logs (the start of the step; see finalForce.H)
+scalar forceTime(runTime.value());
 
 Info<< "Reading field alpha.charge (fill fraction of the gap)\n" << endl;
 // the charge's volume fraction of the cell, as smcSqueezeFoam's alpha.charge (docs/fields.md)

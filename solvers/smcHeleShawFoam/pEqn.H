@@ -1,5 +1,6 @@
 // Gap-averaged pressure, Reynolds lubrication equation with a free front:
 //     div( h^3/(12 mu) grad p ) = h_dot + (1 - alpha^o) h^o/dt   in full cells,
+// (h_dot the secant of the step, gapUpdate.H)
 //     p = 0                                               elsewhere,
 // whose source is h_dot in a full cell; a cell declared full slightly below 1 (alpha^o >=
 // 1 - fullTolerance) fills in one step, so a full cell ends every step with alpha = 1 exactly
@@ -54,7 +55,7 @@
         if (full[celli] > 0.5)
         {
             const scalar dt = runTime.deltaTValue();
-            source[celli] = (h - hOld)/dt + (1 - alphaOld[celli])*hOld/dt;
+            source[celli] = hDot + (1 - alphaOld[celli])*hOld/dt;
             ++nFull;
         }
         else

@@ -1,8 +1,9 @@
 // Platen force F = int (p + tau#) dA over the contact area (Eqs. (4.8), (4.12)): the viscous
 // pressure acts where the gap is full, the friction stress wherever the material touches the
 // platens (a front cell by the fraction alpha of its area that the material covers).
-// Evaluated on the state at the start of the step (time t - dt, gap hOld); the volume is that
-// of the same state.
+// Evaluated on the state at the start of the step (time forceTime = t - dt, gap hOld); the
+// volume is that of the same state. After the time loop, finalForce.H evaluates it once more
+// on the final state (forceTime = t, gap h).
 {
     const scalarField& a = alphaOld;
     const scalarField w
@@ -27,7 +28,7 @@
     if (Pstream::master())
     {
         historyFile()
-            << runTime.value() - runTime.deltaTValue() << tab << hOld << tab << hDot << tab << epsDot << tab
+            << forceTime << tab << hOld << tab << hDot << tab << epsDot << tab
             << Fv + Ff << tab << Fv << tab << Ff << tab << area << tab << volume << tab
             << nFullCells << tab << nFreeCells << tab << pSegMean << tab << tauMean << endl;
     }

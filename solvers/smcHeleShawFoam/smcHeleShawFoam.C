@@ -19,11 +19,13 @@ Description
       4. transport of the material state (eps, phi, charge label)  (stateEqn.H)
       5. friction stress tau#, regime M and p_seg                  (frictionUpdate.H)
       6. platen force and history                                  (platenForce.H)
-    The run ends at endTime or when the mould is full.
+    The run ends at endTime or when the mould is full; the force of the final state is then
+    logged once more (finalForce.H), so the history ends at the final gap.
 
     Output: the fields alpha.charge p pPlaten tauHash epsHash M pSeg phiFibre
     tag eps contact full U (docs/fields.md) at the
-    write times, and postProcessing/heleShaw/history.dat (one line a step).
+    write times, and postProcessing/heleShaw/history.dat (one line a step, at the
+    state at its start, and a last line at the final state).
 
     Equations: docs/model_hele_shaw.md. SI units.
 \*---------------------------------------------------------------------------*/
@@ -75,6 +77,7 @@ int main(int argc, char *argv[])
         alphaOld = alpha.primitiveField();
 
         #include "gapUpdate.H"
+        forceTime = runTime.value() - runTime.deltaTValue();
         #include "pEqn.H"
         #include "frictionUpdate.H"
         #include "platenForce.H"
@@ -101,6 +104,8 @@ int main(int argc, char *argv[])
     {
         runTime.writeNow();
     }
+
+    #include "finalForce.H"
 
     if (Pstream::master())
     {
