@@ -20,7 +20,7 @@ from smcflow.calibration.velocity import smoothed
 from smcflow.rheology.material_card import MaterialCard, card_from_fit
 from smcflow.rheology.squeeze import squeeze_force_history
 
-__all__ = ["RoundTrip", "round_trip", "plot_round_trip"]
+__all__ = ["RoundTrip", "round_trip", "plot_round_trip", "write_round_trip_csv"]
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,8 @@ class RoundTrip:
         Card from the test's own fit.
     time, gap : ndarray
         Flow phase P2–P3: time (s) and measured thickness (m).
+    closing_speed : ndarray
+        −ḣ of the record along it, m/s (the calibrator's smoothed strain rate × h).
     record, record_smooth, model, simulation : ndarray
         Force, N: measured, measured smoothed, fitted model, closed-form simulation with the card.
     max_error : float
@@ -48,6 +50,7 @@ class RoundTrip:
     card: MaterialCard
     time: np.ndarray
     gap: np.ndarray
+    closing_speed: np.ndarray
     record: np.ndarray
     record_smooth: np.ndarray
     model: np.ndarray
@@ -96,8 +99,28 @@ def round_trip(test, geometry, density: float | None = None, smooth: float = 0.5
         max_err = float(np.max(np.abs(sim / Fs - 1.0)))
         rms = float(np.sqrt(np.mean((sim / F - 1.0) ** 2)))
         merr = float(np.max(np.abs(sim / model - 1.0)))
-    return RoundTrip(name=str(test.name), card=card, time=t, gap=test.h, record=F, record_smooth=Fs,
+    return RoundTrip(name=str(test.name), card=card, time=t, gap=test.h,
+                     closing_speed=test.eps_dot * test.h, record=F, record_smooth=Fs,
                      model=model, simulation=sim, max_error=max_err, rms_error=rms, model_error=merr)
+
+
+def _file_stem(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+
+
+def write_round_trip_csv(rt: RoundTrip, outdir: str | Path) -> Path:
+    """The round trip's series as ``<name>_check.csv`` (SI): the data behind the plot, and the
+    record's own gap history for a field-level simulation (a scene's ``speed_profile``)."""
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{_file_stem(rt.name)}_check.csv"
+    cols = {"time_s": rt.time, "gap_m": rt.gap, "closing_speed_m_s": rt.closing_speed,
+            "force_record_N": rt.record, "force_record_smooth_N": rt.record_smooth,
+            "force_model_N": rt.model, "force_simulation_N": rt.simulation}
+    rows = np.column_stack(list(cols.values()))
+    header = ",".join(cols)
+    np.savetxt(path, rows, delimiter=",", header=header, comments="", fmt="%.10g")
+    return path
 
 
 def plot_round_trip(rt: RoundTrip, outdir: str | Path) -> Path:
@@ -126,8 +149,7 @@ def plot_round_trip(rt: RoundTrip, outdir: str | Path) -> Path:
     ax2.grid(True, alpha=0.3)
     ax2.invert_xaxis()
     fig.tight_layout()
-    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in rt.name)
-    path = out / f"{safe}_check.png"
+    path = out / f"{_file_stem(rt.name)}_check.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

@@ -53,7 +53,8 @@ from smcflow.errors import InputError
 @click.option("--check", is_flag=True,
               help="Round trip: re-simulate each record with the card of its own fit (closed form, "
                    "along its measured gap history) and report the force error over its flow phase; "
-                   "plots record vs model vs simulation into --out (or next to --json).")
+                   "plots record vs model vs simulation into --out (or next to --json), with "
+                   "their data as <record>_check.csv.")
 @quiet_option()
 def command(files, sheet, mass, density, films, compliance, open_position, columns, displacement,
             fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha, eta_fm, plots,
@@ -90,7 +91,7 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
     doc = batch_to_json(result, geometry, eta_fm)
     checks = []
     if check:
-        from smcflow.calibration.round_trip import plot_round_trip, round_trip
+        from smcflow.calibration.round_trip import plot_round_trip, round_trip, write_round_trip_csv
         if plots is not None:
             cdir = plots
         elif json_out != "-":
@@ -101,6 +102,7 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
             rt = round_trip(t, geometry, density)
             checks.append(rt)
             plot_round_trip(rt, cdir)
+            write_round_trip_csv(rt, cdir)
         doc["check"] = [dict(rt.to_dict(), file=t.source) for rt, t in zip(checks, result.tests)]
     write_json(doc, json_out)
     if not quiet and json_out != "-":

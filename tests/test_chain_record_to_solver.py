@@ -1,0 +1,131 @@
+"""The whole chain as a user runs it: press record → ``smcflow calibrate`` → material card →
+``smcflow run`` (smcHeleShawFoam, OpenFOAM) along the record's own gap history → the same record.
+
+The record is a full realistic one from :mod:`smcflow.calibration.press_records` (a fast approach
+from 150 mm, deceleration, compaction of the plies, a closing speed that sags towards the end, a
+hold, a nonlinear machine compliance with a seating term, films, force noise and drift), written
+in an instrument layout and read back by the real reader; its machine's compliance record goes
+with it, as a user would measure it. The drawn cases (seeded) cover both signs of k0.
+
+1. ``smcflow calibrate REC --compliance C --films … --mass … --density … --diameter …
+   --open-position … <bundle geometry> --card card.toml --json fit.json --check`` fits the record,
+   writes its card and the round trip ``<name>_check.csv`` (flow phase: time, measured gap, closing
+   speed, force recorded, smoothed, fitted and re-simulated in closed form).
+2. A disc scene: the charge of the fitted h0 and R0 centred on disc platens larger than its final
+   radius, closing along the record's own (gap, speed) history from the check file
+   (``speed_profile``) to the last gap of its flow phase, ``level = "hele-shaw"``, the card from 1.,
+   no segregation (the calibration assumes none, (4.9)), default numerics.
+3. ``smcflow run`` → ``force.csv``; the solver's force, interpolated to the record's gaps, is
+   compared with the record (smoothed over 0.5 s: the white force noise is not a model error).
+
+Floor (issue 13: "every record, calibrated and re-simulated, is reproduced within 5 % over its flow
+phase"), here at the field level: max |F_solver / F_record − 1| ≤ 5 % over the flow phase; and the
+solver agrees with the card's closed form along the same history within 1 %.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from smcflow.calibration import press_records as P
+from smcflow.calibration.synthetic import SERIES
+
+from conftest import disc_scene
+
+CLI = [sys.executable, "-m", "smcflow.cli.main"]
+#: (seed, table, k0/τ0#): a record with k0 > 0 (friction falls as the network relaxes) and one with
+#: k0 < −τ0# (the network compacts and the friction grows)
+CASES = [(11, "LF-SMC-30_0.5mm_s", 0.5), (12, "CF-SMC-50_1mm_s", -1.2)]
+
+
+def _run(args, cwd):
+    r = subprocess.run(CLI + args, cwd=cwd, capture_output=True, text=True)
+    assert r.returncode == 0, f"smcflow {' '.join(args)}\n{r.stdout}\n{r.stderr}"
+    return r
+
+
+def _csv(path: Path) -> dict[str, np.ndarray]:
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(x[k]) for x in rows]) for k in rows[0]}
+
+
+def _speed_profile(gap: np.ndarray, speed: np.ndarray, n: int = 60) -> list[tuple[float, float]]:
+    """(gap, speed) pairs along the record's flow phase, gaps strictly decreasing."""
+    order = np.argsort(-gap)
+    g, v = gap[order], speed[order]
+    edges = np.linspace(g[0], g[-1], n + 1)
+    pairs = [(float(g[0]), float(np.mean(v[: max(3, g.size // (4 * n))])))]
+    for a, b in zip(edges[1:-1], edges[2:]):
+        m = (g <= a) & (g > b)
+        if m.any():
+            pairs.append((float(np.mean(g[m])), float(np.mean(v[m]))))
+    pairs.append((float(g[-1]), float(np.mean(v[-max(3, g.size // (4 * n)):]))))
+    out = [pairs[0]]
+    for p in pairs[1:]:
+        if p[0] < out[-1][0] * (1 - 1e-6):
+            out.append(p)
+    return out
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+@pytest.mark.parametrize("seed, table, ratio", CASES)
+def test_record_card_solver_reproduces_the_record(tmp_path, seed, table, ratio):
+    level = "hele-shaw"     # the gap-resolved solver runs constant speeds only (it refuses a profile)
+    rng = np.random.default_rng(seed)
+    spec = P.random_spec(rng, table=table, layout="bluehill3")
+    spec = P.random_spec(np.random.default_rng(seed), table=table, layout="bluehill3",
+                         k0=ratio * spec.tau0)
+    rec, comp, truth = P.write_press_record(spec, rng, tmp_path, "press")
+    s = SERIES[table]
+
+    # 1. calibrate, as a user would: the files, the machine's compliance record, the nominal films
+    _run(["calibrate", str(rec), "--compliance", str(comp), "--films", f"{spec.films_nominal * 1e3!r}mm",
+          "--mass", f"{spec.mass * 1e3!r}g", "--density", repr(spec.density),
+          "--diameter", f"{spec.diameter * 1e3!r}mm", "--open-position", f"{spec.open_position * 1e3!r}mm",
+          "--fiber-length", repr(s.fiber_length), "--bundle-width", repr(s.bundle_width),
+          "--bundle-thickness", repr(s.bundle_thickness), "--fiber-fraction", repr(s.fiber_fraction),
+          "--card", "card.toml", "--json", "fit.json", "--check", "--quiet"], tmp_path)
+    fit = json.loads((tmp_path / "fit.json").read_text())
+    (t,) = fit["samples"]
+    checks = sorted((tmp_path / "fit_check").glob("*_check.csv"))
+    assert len(checks) == 1
+    rt = _csv(checks[0])
+    gap, speed = rt["gap_m"], rt["closing_speed_m_s"]
+    h0, R0 = t["h0"], t["R0"]
+    assert gap[0] == pytest.approx(h0, rel=1e-2)      # the fitted h0 vs the first gap of P2-P3
+
+    # 2. the scene: the fitted charge (h0, R0), closed along the record's own gap history
+    prof = _speed_profile(gap, speed)
+    prof[0] = (max(h0, prof[0][0]), prof[0][1])
+    final_gap = prof[-1][0]
+    mould = float(1.25 * R0 * np.sqrt(h0 / final_gap))
+    press = "speed_profile = [" + ", ".join(f"[{g!r}, {v!r}]" for g, v in prof) + "]"
+    scene = tmp_path / "scene.toml"
+    scene.write_text(disc_scene(head='[scene]\nname = "chain"\n', mould_radius=repr(mould),
+                                charge_radius=repr(R0), plies="1", ply_thickness=repr(h0), press=press,
+                                final_gap=repr(final_gap), card="card.toml",
+                                tail=f'\n[fidelity]\nlevel = "{level}"\n\n[outputs]\nvtk = false\nplots = false\n'))
+
+    # 3. the field-level simulation with the card, compared with the record
+    _run(["run", "scene.toml", "--out", "res", "--quiet"], tmp_path)
+    sim = _csv(tmp_path / "res" / "force.csv")
+    hs, Fs = sim["gap_m"][::-1], sim["force_N"][::-1]
+    assert hs[0] == pytest.approx(final_gap, rel=1e-6)
+    inside = (gap <= hs[-1]) & (gap >= hs[0])
+    assert inside.mean() > 0.98
+    F_solver = np.interp(gap[inside], hs, Fs)
+    err_record = np.abs(F_solver / rt["force_record_smooth_N"][inside] - 1)
+    err_closed = np.abs(F_solver / rt["force_simulation_N"][inside] - 1)
+    print(f"\n{level}, {table} k0/tau0# = {spec.k0 / spec.tau0:+.2f}, {spec.rate:.0f} Hz, h {h0 * 1e3:.3f} -> "
+          f"{final_gap * 1e3:.3f} mm: solver vs record max {100 * err_record.max():.2f} %, "
+          f"vs the card's closed form {100 * err_closed.max():.2f} %; calibration check "
+          f"{100 * fit['check'][0]['max_error']:.2f} %")
+    assert err_record.max() <= 0.05
+    assert err_closed.max() <= 0.01
