@@ -5,7 +5,8 @@ The record is a full realistic one from :mod:`smcflow.calibration.press_records`
 from 150 mm, deceleration, compaction of the plies, a closing speed that sags towards the end, a
 hold, a nonlinear machine compliance with a seating term, films, force noise and drift), written
 in an instrument layout and read back by the real reader; its machine's compliance record goes
-with it, as a user would measure it. The drawn cases (seeded) cover both signs of k0.
+with it, as a user would measure it. The drawn cases (seeded) cover both signs of k0. The shipped
+record of the issue's own example (LF-SMC-30 specimen 30, the README's calibrate command) too.
 
 1. ``smcflow calibrate REC --compliance C --films … --mass … --density … --diameter …
    --open-position … <bundle geometry> --card card.toml --json fit.json --check`` fits the record,
@@ -74,58 +75,77 @@ def _speed_profile(gap: np.ndarray, speed: np.ndarray, n: int = 60) -> list[tupl
     return out
 
 
-@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
-@pytest.mark.parametrize("seed, table, ratio", CASES)
-def test_record_card_solver_reproduces_the_record(tmp_path, seed, table, ratio):
-    level = "hele-shaw"     # the gap-resolved solver runs constant speeds only (it refuses a profile)
-    rng = np.random.default_rng(seed)
-    spec = P.random_spec(rng, table=table, layout="bluehill3")
-    spec = P.random_spec(np.random.default_rng(seed), table=table, layout="bluehill3",
-                         k0=ratio * spec.tau0)
-    rec, comp, truth = P.write_press_record(spec, rng, tmp_path, "press")
-    s = SERIES[table]
-
-    # 1. calibrate, as a user would: the files, the machine's compliance record, the nominal films
-    _run(["calibrate", str(rec), "--compliance", str(comp), "--films", f"{spec.films_nominal * 1e3!r}mm",
-          "--mass", f"{spec.mass * 1e3!r}g", "--density", repr(spec.density),
-          "--diameter", f"{spec.diameter * 1e3!r}mm", "--open-position", f"{spec.open_position * 1e3!r}mm",
-          "--fiber-length", repr(s.fiber_length), "--bundle-width", repr(s.bundle_width),
-          "--bundle-thickness", repr(s.bundle_thickness), "--fiber-fraction", repr(s.fiber_fraction),
-          "--card", "card.toml", "--json", "fit.json", "--check", "--quiet"], tmp_path)
-    fit = json.loads((tmp_path / "fit.json").read_text())
+def _chain(folder: Path, calibrate_args: list[str], label: str) -> tuple[float, float]:
+    """calibrate → card and check file → disc scene along the record's gap history → smcflow run;
+    returns max |F_solver/F_record − 1| and max |F_solver/F_closed form − 1| over the flow phase."""
+    _run(["calibrate", *calibrate_args, "--card", "card.toml", "--json", "fit.json", "--check", "--quiet"],
+         folder)
+    fit = json.loads((folder / "fit.json").read_text())
     (t,) = fit["samples"]
-    checks = sorted((tmp_path / "fit_check").glob("*_check.csv"))
+    checks = sorted((folder / "fit_check").glob("*_check.csv"))
     assert len(checks) == 1
     rt = _csv(checks[0])
     gap, speed = rt["gap_m"], rt["closing_speed_m_s"]
     h0, R0 = t["h0"], t["R0"]
     assert gap[0] == pytest.approx(h0, rel=1e-2)      # the fitted h0 vs the first gap of P2-P3
 
-    # 2. the scene: the fitted charge (h0, R0), closed along the record's own gap history
+    # the scene: the fitted charge (h0, R0), closed along the record's own gap history
     prof = _speed_profile(gap, speed)
     prof[0] = (max(h0, prof[0][0]), prof[0][1])
     final_gap = prof[-1][0]
     mould = float(1.25 * R0 * np.sqrt(h0 / final_gap))
     press = "speed_profile = [" + ", ".join(f"[{g!r}, {v!r}]" for g, v in prof) + "]"
-    scene = tmp_path / "scene.toml"
-    scene.write_text(disc_scene(head='[scene]\nname = "chain"\n', mould_radius=repr(mould),
-                                charge_radius=repr(R0), plies="1", ply_thickness=repr(h0), press=press,
-                                final_gap=repr(final_gap), card="card.toml",
-                                tail=f'\n[fidelity]\nlevel = "{level}"\n\n[outputs]\nvtk = false\nplots = false\n'))
+    # the gap-resolved solver runs constant speeds only (it refuses a profile): hele-shaw
+    (folder / "scene.toml").write_text(disc_scene(
+        head='[scene]\nname = "chain"\n', mould_radius=repr(mould), charge_radius=repr(R0), plies="1",
+        ply_thickness=repr(h0), press=press, final_gap=repr(final_gap), card="card.toml",
+        tail='\n[fidelity]\nlevel = "hele-shaw"\n\n[outputs]\nvtk = false\nplots = false\n'))
 
-    # 3. the field-level simulation with the card, compared with the record
-    _run(["run", "scene.toml", "--out", "res", "--quiet"], tmp_path)
-    sim = _csv(tmp_path / "res" / "force.csv")
+    # the field-level simulation with the card, compared with the record
+    _run(["run", "scene.toml", "--out", "res", "--quiet"], folder)
+    sim = _csv(folder / "res" / "force.csv")
     hs, Fs = sim["gap_m"][::-1], sim["force_N"][::-1]
     assert hs[0] == pytest.approx(final_gap, rel=1e-6)
     inside = (gap <= hs[-1]) & (gap >= hs[0])
     assert inside.mean() > 0.98
     F_solver = np.interp(gap[inside], hs, Fs)
-    err_record = np.abs(F_solver / rt["force_record_smooth_N"][inside] - 1)
-    err_closed = np.abs(F_solver / rt["force_simulation_N"][inside] - 1)
-    print(f"\n{level}, {table} k0/tau0# = {spec.k0 / spec.tau0:+.2f}, {spec.rate:.0f} Hz, h {h0 * 1e3:.3f} -> "
-          f"{final_gap * 1e3:.3f} mm: solver vs record max {100 * err_record.max():.2f} %, "
-          f"vs the card's closed form {100 * err_closed.max():.2f} %; calibration check "
-          f"{100 * fit['check'][0]['max_error']:.2f} %")
-    assert err_record.max() <= 0.05
-    assert err_closed.max() <= 0.01
+    err_record = float(np.abs(F_solver / rt["force_record_smooth_N"][inside] - 1).max())
+    err_closed = float(np.abs(F_solver / rt["force_simulation_N"][inside] - 1).max())
+    print(f"\n{label}, h {h0 * 1e3:.3f} -> {final_gap * 1e3:.3f} mm: hele-shaw solver vs record max "
+          f"{100 * err_record:.2f} %, vs the card's closed form {100 * err_closed:.2f} %; calibration "
+          f"check (closed form vs record) {100 * fit['check'][0]['max_error']:.2f} %")
+    return err_record, err_closed
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+@pytest.mark.parametrize("seed, table, ratio", CASES)
+def test_full_press_record_card_solver_reproduces_the_record(tmp_path, seed, table, ratio):
+    rng = np.random.default_rng(seed)
+    spec = P.random_spec(rng, table=table, layout="bluehill3")
+    spec = P.random_spec(np.random.default_rng(seed), table=table, layout="bluehill3",
+                         k0=ratio * spec.tau0)
+    rec, comp, _ = P.write_press_record(spec, rng, tmp_path, "press")
+    s = SERIES[table]
+    # as a user would: the files, the machine's compliance record, the nominal films, the charge
+    args = [str(rec), "--compliance", str(comp), "--films", f"{spec.films_nominal * 1e3!r}mm",
+            "--mass", f"{spec.mass * 1e3!r}g", "--density", repr(spec.density),
+            "--diameter", f"{spec.diameter * 1e3!r}mm", "--open-position", f"{spec.open_position * 1e3!r}mm",
+            "--fiber-length", repr(s.fiber_length), "--bundle-width", repr(s.bundle_width),
+            "--bundle-thickness", repr(s.bundle_thickness), "--fiber-fraction", repr(s.fiber_fraction)]
+    label = f"{table} k0/tau0# = {spec.k0 / spec.tau0:+.2f}, {spec.rate:.0f} Hz"
+    err_record, err_closed = _chain(tmp_path, args, label)
+    assert err_record <= 0.05
+    assert err_closed <= 0.01
+
+
+@pytest.mark.openfoam(solvers=["smcHeleShawFoam"])
+def test_shipped_record_card_solver_reproduces_the_record(tmp_path):
+    """The issue's own example: LF-SMC-30 specimen 30, with the README's calibrate command."""
+    args = ["smcflow:records/LF-SMC-30_0.5mm_s/30.csv", "--samples", "smcflow:records/samples.csv",
+            "--films", "0.1mm", "--open-position", "150mm",
+            "--compliance", "smcflow:records/LF-SMC-30_0.5mm_s/compliance.csv",
+            "--fiber-length", "50mm", "--bundle-width", "1mm", "--bundle-thickness", "0.1mm",
+            "--fiber-fraction", "0.3"]
+    err_record, err_closed = _chain(tmp_path, args, "shipped LF-SMC-30 specimen 30")
+    assert err_record <= 0.05
+    assert err_closed <= 0.01
