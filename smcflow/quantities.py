@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from smcflow.errors import InputError
 
 __all__ = ["Kind", "KINDS", "SI_FACTORS", "QuantityError", "check", "parse_quantity", "describe", "looks_like", "positive",
-           "unit_interval"]
+           "unit_interval", "within", "integer", "choice"]
 
 
 @dataclass(frozen=True)
@@ -340,3 +340,74 @@ def unit_interval(name: str, value, *, open_low: bool = True):
         rng = "(0, 1]" if open_low else "[0, 1]"
         raise InputError(f"{name}: expected a value in {rng}, got {value!r}")
     return float(arr) if arr.ndim == 0 else arr
+
+
+def _prefix(name: str, where: str | None) -> str:
+    return (f"{where}: " if where else "") + (f"{name}: " if name else "")
+
+
+def within(name: str, value, low: float, high: float, *, open_low: bool = False, open_high: bool = False,
+           where: str | None = None, unit: str = "", why: str = "") -> float:
+    """``value`` as float, finite and in the interval from ``low`` to ``high``, else
+    :class:`QuantityError`: the check of a number whose range is set by the model, not by a unit
+    (``fiber_fraction`` in (0, 2/π), ``alpha`` in (0, 1], a time-step scale in (0, 16]).
+
+    The message has the style of :func:`check`: "WHERE: NAME: expected a value in (0, 1] (WHY),
+    got 1.5".
+
+    Parameters
+    ----------
+    name : str
+        The parameter, as the user wrote it.
+    value : float, int or numpy scalar
+    low, high : float
+        The ends of the interval (SI).
+    open_low, open_high : bool
+        Whether the interval excludes its low or high end.
+    where : str, optional
+        Where the value was read, put before the name.
+    unit : str
+        The SI unit, shown after the interval.
+    why : str
+        Why the interval is what it is, shown after it.
+
+    Returns
+    -------
+    float
+    """
+    rng = f"{'(' if open_low else '['}{low:g}, {high:g}{')' if open_high else ']'}{' ' + unit if unit else ''}"
+    reason = f"expected a value in {rng}" + (f" ({why})" if why else "")
+    if isinstance(value, bool) or not (isinstance(value, (int, float)) or
+                                       (hasattr(value, "dtype") and getattr(value, "ndim", 1) == 0)):
+        why_ = f"{reason}, got {value!r}"
+        raise QuantityError(_prefix(name, where) + why_, why_)
+    v = float(value)
+    ok = (math.isfinite(v) and (v > low if open_low else v >= low) and (v < high if open_high else v <= high))
+    if not ok:
+        why_ = f"{reason}, got {v:g}"
+        raise QuantityError(_prefix(name, where) + why_, why_)
+    return v
+
+
+def integer(name: str, value, minimum: int = 1, *, where: str | None = None, maximum: int | None = None) -> int:
+    """``value`` as int, a whole number ≥ ``minimum`` (and ≤ ``maximum``), else :class:`QuantityError`
+    in the style of :func:`check` ("NAME: expected an integer ≥ 1, got 0")."""
+    bound = f"≥ {minimum}" + (f" and ≤ {maximum}" if maximum is not None else "")
+    ok = not isinstance(value, bool)
+    try:
+        v = int(value) if ok and float(value) == int(value) else None
+    except (TypeError, ValueError, OverflowError):
+        v = None
+    if v is None or v < minimum or (maximum is not None and v > maximum):
+        why = f"expected an integer {bound}, got {value!r}"
+        raise QuantityError(_prefix(name, where) + why, why)
+    return v
+
+
+def choice(name: str, value, options, *, where: str | None = None) -> str:
+    """``value`` if it is one of ``options``, else :class:`QuantityError` in the style of
+    :func:`check` ("NAME: expected one of a, b, got 'c'")."""
+    if value not in tuple(options):
+        why = f"expected one of {', '.join(map(str, options))}, got {value!r}"
+        raise QuantityError(_prefix(name, where) + why, why)
+    return value

@@ -298,3 +298,30 @@ def test_squeeze_cli_analytic_reproduces_eq_4_13_from_a_fitted_card(tmp_path, k0
     ref = np.pi * R ** 2 * (1.5 * (R / h) ** 2 * 1310 * 0.5e-3 / h
                             + np.maximum(21.7e6 * 0.5e-3 / 6.4e-3 - k0 * np.log(6.4e-3 / h), 0.0))
     np.testing.assert_allclose(F, ref, rtol=1e-9)
+
+
+def test_bundle_geometry_has_one_definition_shared_by_card_and_calibration():
+    # issue 16: BundleGeometry duplicated MaterialCard; now the card derives φ, r, ε0# from it
+    from smcflow.calibration.batch import BundleGeometry as CalibrationGeometry
+    from smcflow.rheology import BundleGeometry
+    assert CalibrationGeometry is BundleGeometry
+    card = lf_card(alpha=0.9)
+    geo = BundleGeometry(0.05, 1e-3, 1e-4, 0.30, 0.9)
+    assert card.bundles == geo
+    assert (card.phi, card.r, card.eps_hash) == (geo.phi, geo.r, geo.eps_hash)
+    assert geo.eps_hash == pytest.approx(math.pi / 2 * 0.30 * 0.9 * math.pi / 4 * 50 - 1, rel=1e-12)
+
+
+@pytest.mark.parametrize("kw,message", [
+    (dict(fiber_length=50), r"fiber_length: .*50 looks like millimetres: write 0\.05 or 50mm"),
+    (dict(fiber_fraction=0.7), r"fiber_fraction: expected a value in \(0, 0\.63662\) \(so that"),
+    (dict(alpha=0.0), r"alpha: expected a value in \(0, 1\]"),
+])
+def test_bundle_geometry_and_card_give_the_same_message(kw, message):
+    from smcflow.rheology import BundleGeometry
+    args = dict(LF, alpha=1.0)
+    args.update(kw)
+    with pytest.raises(InputError, match=message):
+        BundleGeometry(**args)
+    with pytest.raises(InputError, match="material card 'LF': " + message):
+        lf_card(**kw)

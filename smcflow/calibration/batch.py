@@ -21,7 +21,8 @@ from smcflow.calibration.records import read_records
 from smcflow.calibration.samples_sheet import SampleInfo, match_sample, read_samples_sheet
 from smcflow.calibration.squeeze_test import SqueezeTest, process_record
 from smcflow.errors import InputError
-from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction, eps_hash, shear_modulus_from_K
+from smcflow.rheology.bundle_geometry import BundleGeometry   # the one definition, shared with the card
+from smcflow.rheology.descriptors import shear_modulus_from_K
 from smcflow.terminal import stderr_is_terminal
 from smcflow.rheology.evolution import C0, relaxation_ratio
 from smcflow.rheology.material_card import MaterialCard, card_from_fit
@@ -30,42 +31,6 @@ __all__ = ["BundleGeometry", "BatchResult", "calibrate_files", "summarize", "der
            "format_table", "batch_to_json", "card_from_batch", "SUMMARY_KEYS"]
 
 SUMMARY_KEYS = ("mu", "mu0", "k0", "h0", "R0")
-
-
-@dataclass(frozen=True)
-class BundleGeometry:
-    """Bundle geometry and fibre fraction of the tested compound, SI units."""
-
-    fiber_length: float
-    bundle_width: float
-    bundle_thickness: float
-    fiber_fraction: float
-    alpha: float = 1.0
-
-    def __post_init__(self):
-        for f in ("fiber_length", "bundle_width", "bundle_thickness"):
-            v = getattr(self, f)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise InputError(f"{f} must be a positive length in m, got {v!r}")
-        if not 0 < self.fiber_fraction < 2 / math.pi:
-            raise InputError(f"fiber_fraction must be in (0, 2/pi), got {self.fiber_fraction!r}")
-        if not 0 < self.alpha <= 1:
-            raise InputError(f"alpha must be in (0, 1], got {self.alpha!r}")
-
-    @property
-    def phi(self) -> float:
-        """Bundle fraction (4.32)."""
-        return float(bundle_fraction(self.fiber_fraction))
-
-    @property
-    def r(self) -> float:
-        """Aspect ratio (4.33)."""
-        return aspect_ratio(self.fiber_length, self.bundle_width)
-
-    @property
-    def eps_hash(self) -> float:
-        """ε0# (4.1)."""
-        return float(eps_hash(self.phi, self.r, self.alpha))
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,7 @@ Descriptors φ (4.32), r (4.33), ε# (4.1), K (4.14); friction σ# (4.2), η (4.
 C0 (4.16), k0/(η0K) (Table 4.9) and the evolution law ε# = (ε0# − κε)⁺ e^(−ε), κ = αrC − ε0#
 (docs/model.md), which gives (4.13) exactly at constant speed; regimes M (5.1), p_seg (5.2). SI units.
 """
+from smcflow.rheology.bundle_geometry import BundleGeometry
 from smcflow.rheology.descriptors import (aspect_ratio, bundle_fraction, eps_hash,
                                           shear_modulus_from_K, stiffness_K)
 from smcflow.rheology.evolution import (C0, eta0_K, friction_stress, kappa_from_C, network_strain,
@@ -19,7 +20,7 @@ from smcflow.rheology.squeeze import (R0, radius, squeeze_force_analytic, squeez
                                       squeeze_stress_first_order)
 
 __all__ = [
-    "MaterialCard", "card_from_fit", "default_card", "DEFAULT_CARD_NAME", "read_card", "card_path", "shipped_cards",
+    "MaterialCard", "BundleGeometry", "card_from_fit", "default_card", "DEFAULT_CARD_NAME", "read_card", "card_path", "shipped_cards",
     "bundle_fraction", "aspect_ratio", "eps_hash", "stiffness_K", "shear_modulus_from_K",
     "sigma_hash", "friction_coefficient", "friction_parameter_H", "tau_hash", "mu_hash",
     "R0", "radius", "squeeze_stress", "squeeze_stress_first_order", "squeeze_stress_evolved",

@@ -24,7 +24,6 @@ It is stored as TOML, SI units::
 """
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import asdict, dataclass, fields
 from importlib import resources
@@ -33,9 +32,8 @@ from pathlib import Path
 import tomli_w
 
 from smcflow.errors import InputError
-from smcflow.quantities import check
-from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction
-from smcflow.rheology.descriptors import eps_hash as _eps_hash
+from smcflow.quantities import QuantityError, check
+from smcflow.rheology.bundle_geometry import BUNDLE_FIELDS, BundleGeometry
 from smcflow.rheology.evolution import C0 as _C0
 from smcflow.rheology.evolution import kappa_from_C as _kappa
 from smcflow.rheology.friction import mu_hash as _mu_hash
@@ -48,7 +46,7 @@ DEFAULT_CARD_NAME = "LF-SMC-30"
 _SECTIONS = {
     "material": ("name", "description", "density"),
     "rheology": ("mu", "HK", "C"),
-    "bundles": ("fiber_length", "bundle_width", "bundle_thickness", "fiber_fraction", "alpha"),
+    "bundles": BUNDLE_FIELDS,
 }
 _UNITS = {"density": "kg/m3", "mu": "Pa s", "HK": "Pa s", "C": "-", "fiber_length": "m",
           "bundle_width": "m", "bundle_thickness": "m", "fiber_fraction": "-", "alpha": "-"}
@@ -101,45 +99,44 @@ class MaterialCard:
     description: str = ""
 
     def __post_init__(self):
+        where = f"material card {self.name!r}"
         if not isinstance(self.name, str) or not self.name.strip():
-            raise InputError(f"material card: name must be a non-empty string, got {self.name!r}")
-        for f in ("mu", "HK", "C", "fiber_length", "bundle_width", "bundle_thickness",
-                  "fiber_fraction", "density", "alpha"):
-            v = getattr(self, f)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InputError(f"material card {self.name!r}: {f} must be a finite number "
-                                 f"({_UNITS[f]}), got {v!r}")
-            object.__setattr__(self, f, float(v))
-        for f in ("fiber_length", "bundle_width", "bundle_thickness", "density"):
-            # the one plausibility check of smcflow.quantities ("50 looks like millimetres")
-            check(f, getattr(self, f), "density" if f == "density" else "fibre",
-                  where=f"material card {self.name!r}")
-        for f in ("mu", "HK"):
-            if getattr(self, f) < 0:
-                raise InputError(f"material card {self.name!r}: {f} must be >= 0 (Pa s), got {getattr(self, f)!r}")
-        if not 0 < self.fiber_fraction < 2 / math.pi:
-            raise InputError(f"material card {self.name!r}: fiber_fraction must be in (0, 2/pi) so that the "
-                             f"bundle fraction (pi/2) phi_f stays below 1, got {self.fiber_fraction!r}")
-        if not 0 < self.alpha <= 1:
-            raise InputError(f"material card {self.name!r}: alpha must be in (0, 1], got {self.alpha!r}")
+            raise QuantityError(f"material card: name: expected a non-empty string, got {self.name!r}",
+                                f"name: expected a non-empty string, got {self.name!r}")
+        # the one range check of smcflow.quantities ("50 looks like millimetres")
+        for f in ("mu", "HK", "C", "density"):
+            object.__setattr__(self, f, check(f, getattr(self, f), _KINDS[f], where=where,
+                                              allow_zero=f in ("mu", "HK")))
+        try:
+            geometry = BundleGeometry(*(getattr(self, f) for f in BUNDLE_FIELDS))
+        except QuantityError as e:
+            raise QuantityError(f"{where}: {e}", e.reason) from None
+        for f in BUNDLE_FIELDS:
+            object.__setattr__(self, f, getattr(geometry, f))
         if not isinstance(self.description, str):
-            raise InputError(f"material card {self.name!r}: description must be a string")
+            raise QuantityError(f"{where}: description: expected a string, got {self.description!r}",
+                                f"description: expected a string, got {self.description!r}")
 
     # derived descriptors -------------------------------------------------------------
     @property
+    def bundles(self) -> BundleGeometry:
+        """The card's bundle geometry (l_f, w_b, e_b, φ_f, α), the one definition of φ, r, ε0#."""
+        return BundleGeometry(*(getattr(self, f) for f in BUNDLE_FIELDS))
+
+    @property
     def phi(self) -> float:
         """Bundle volume fraction φ = (π/2) φ_f, Eq. (4.32)."""
-        return float(bundle_fraction(self.fiber_fraction))
+        return self.bundles.phi
 
     @property
     def r(self) -> float:
         """Bundle aspect ratio r = (π/4) l_f / w_b, Eq. (4.33)."""
-        return aspect_ratio(self.fiber_length, self.bundle_width)
+        return self.bundles.r
 
     @property
     def eps_hash(self) -> float:
         """Initial mesostructure compaction strain ε# = (φ α r − 1)⁺, Eq. (4.1)."""
-        return float(_eps_hash(self.phi, self.r, self.alpha))
+        return self.bundles.eps_hash
 
     @property
     def kappa(self) -> float:
