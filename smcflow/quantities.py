@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from smcflow.errors import InputError
 
 __all__ = ["Kind", "KINDS", "SI_FACTORS", "QuantityError", "check", "parse_quantity", "describe", "looks_like", "positive",
-           "unit_interval", "within", "integer", "choice"]
+           "unit_interval", "within", "integer", "choice", "finite"]
 
 
 @dataclass(frozen=True)
@@ -304,12 +304,15 @@ def check(name: str, value, kind: str, where: str | None = None, *, low: float |
     return v
 
 
-def positive(name: str, value, *, allow_zero: bool = False, array: bool = False):
+def positive(name: str, value, *, allow_zero: bool = False, array: bool = False, scalar: bool = False):
     """``value`` as float (or float array with ``array=True``), every element finite and > 0
     (≥ 0 with ``allow_zero``), else :class:`~smcflow.errors.InputError`: the unit-free check of a
-    function's own arguments (SI inside), with the message style of :func:`check`."""
+    function's own arguments (SI inside), with the message style of :func:`check`.
+    ``scalar=True`` refuses an array (and a bool): the argument is one number."""
     import numpy as np
 
+    if scalar and (isinstance(value, bool) or np.ndim(value) != 0):
+        raise InputError(f"{name}: expected a number (SI units), got {value!r}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -324,6 +327,19 @@ def positive(name: str, value, *, allow_zero: bool = False, array: bool = False)
     if arr.ndim == 0 and not array:
         return float(arr)
     return arr
+
+
+def finite(name: str, value, *, where: str | None = None) -> float:
+    """``value`` as float, a finite number of any sign, else :class:`QuantityError` in the style
+    of :func:`check` ("NAME: expected a finite number (SI units), got nan")."""
+    try:
+        v = None if isinstance(value, bool) else float(value)
+    except (TypeError, ValueError):
+        v = None
+    if v is None or not math.isfinite(v):
+        why = f"expected a finite number (SI units), got {value!r}"
+        raise QuantityError(_prefix(name, where) + why, why)
+    return v
 
 
 def unit_interval(name: str, value, *, open_low: bool = True):

@@ -168,9 +168,9 @@ def test_bad_inputs(tmp_path):
     with pytest.raises(InputError, match="no flow phase"):
         process_record(_record(comp, "compliance.csv"), 0.1, 1860, open_position=0.150)
     rec = _record(S.raw_record(s, s.samples[0], rng))
-    with pytest.raises(InputError, match="mass must be positive"):
+    with pytest.raises(InputError, match="the sample mass: expected a positive value"):
         process_record(rec, 0.0, 1860)
-    with pytest.raises(InputError, match="density must be positive"):
+    with pytest.raises(InputError, match="the density: expected a positive value"):
         process_record(rec, 0.1, -1)
     with pytest.raises(InputError, match="compliance file not found"):
         calibrate_files([RECORDS / "formats" / "35_bluehill3.csv"], mass=0.1, density=1860,

@@ -103,7 +103,7 @@ def test_sample_sheet(tmp_path):
     s = read_samples_sheet(p)
     assert s["A"].mass == pytest.approx(0.0957) and s["A"].density == pytest.approx(1860.0)
     p.write_text("name,mass (g)\nA,95.7\nB,-3\n")
-    with pytest.raises(InputError, match=r"line 3, column 'mass \(g\)': the mass must be positive"):
+    with pytest.raises(InputError, match=r"line 3, column 'mass \(g\)': the mass: expected a positive value"):
         read_samples_sheet(p)
     p.write_text("name,mass (g)\nA,abc\n")
     with pytest.raises(InputError, match="line 2.*not a number"):

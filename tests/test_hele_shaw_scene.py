@@ -89,12 +89,12 @@ def test_press_profiles():
     p = Press.constant_speed(6e-3, 3e-3, 1e-3)
     assert p.end_time == pytest.approx(3.0) and p.final_gap == 3e-3
     # linear ramp from 0 to 2 mm/s over 1 s, then 2 mm/s: stroke 1 mm + 2 mm/s * (t - 1)
-    q = Press.speed_profile(6e-3, 3e-3, [0.0, 1.0], [0.0 + 1e-9, 2e-3])
+    q = Press.time_profile(6e-3, 3e-3, [0.0, 1.0], [0.0 + 1e-9, 2e-3])
     assert q.gap(1.0) == pytest.approx(6e-3 - 1e-3, rel=1e-6)
     assert q.end_time == pytest.approx(1.0 + 2e-3 / 2e-3, rel=1e-6)
     assert q.final_gap == pytest.approx(3e-3)
     with pytest.raises(InputError, match="decrease"):
-        Press(np.array([0.0, 1.0]), np.array([3e-3, 4e-3]))
+        Press.from_table(np.array([0.0, 1.0]), np.array([3e-3, 4e-3]))
     with pytest.raises(InputError, match="smaller than start_gap"):
         Press.constant_speed(3e-3, 4e-3, 1e-3)
 

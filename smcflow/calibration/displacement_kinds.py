@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.quantities import choice
 
 __all__ = ["KINDS", "decide_kind", "to_platen_gap", "compressive"]
 
@@ -56,7 +57,7 @@ def decide_kind(displacement, force, name_kind: str | None = None, declared: str
     """
     if declared != "auto":
         if declared not in KINDS:
-            raise InputError(f"displacement kind must be auto, {', '.join(KINDS)}; got {declared!r}")
+            return choice("displacement kind", declared, ("auto", *KINDS))
         return declared
     d = np.asarray(displacement, float)
     i3 = int(np.argmax(np.asarray(force, float)))
@@ -80,7 +81,7 @@ def to_platen_gap(displacement, kind: str, open_position: float | None = None, w
     if kind in ("gap", "position"):
         return d.copy()
     if kind not in KINDS:
-        raise InputError(f"displacement kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        choice("displacement kind", kind, KINDS)
     if open_position is None:
         article = "an" if kind == "extension" else "a"
         raise InputError(f"{where}: the displacement column {column!r} is {article} {kind} from the open "

@@ -50,7 +50,7 @@ def initial_stress_regression(sigma0, eps_hash, eps_dot, phi_m) -> InitialStress
     if s.size < 2:
         raise InputError("initial-stress regression needs at least two tests")
     if np.any(pm <= 0) or np.any(pm >= 1):
-        raise InputError("phi_m must be in (0, 1)")
+        raise InputError(f"phi_m: expected values in (0, 1) (the matrix fraction 1 - phi_f), got {phi_m!r}")
     x = e * r / pm
     y = s / pm
     sxx = float(x @ x)

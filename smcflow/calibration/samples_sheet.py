@@ -122,7 +122,7 @@ def read_samples_sheet(path: str | Path) -> dict[str, SampleInfo]:
                                  f"a unit suffix such as {'95.6g' if what == 'mass' else '1.86g/cm3'} is "
                                  "accepted)") from None
         if not v > 0:
-            raise InputError(f"{where}: line {line}, column {col!r}: the {what} must be positive, got {cell!r}")
+            raise InputError(f"{where}: line {line}, column {col!r}: the {what}: expected a positive value, got {cell!r}")
         return v
 
     out: dict[str, SampleInfo] = {}

@@ -88,7 +88,7 @@ def platen_gap(record: Record, force: np.ndarray, open_position: float | None = 
     reports too. ``force`` is the compressive force (N).
     """
     if kind != "auto" and kind not in KINDS:
-        raise InputError(f"displacement kind must be auto, gap, position, stroke or extension, got {kind!r}")
+        choice("displacement kind", kind, ("auto", *KINDS))
     kind = decide_kind(record.displacement, force, getattr(record, "name_kind", None), kind)
     return to_platen_gap(record.displacement, kind, open_position, record.source, record.columns[1])
 
@@ -230,21 +230,11 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
         Non-positive mass/density, no flow phase, a non-positive gap, an implausible fit.
     """
     where = f"{record.source}" + (f" [{record.name}]" if record.name not in record.source else "")
-    try:
-        mass = float(mass)
-        density = float(density)
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: mass and density must be numbers") from None
-    if not (np.isfinite(mass) and mass > 0):
-        raise InputError(f"{where}: the sample mass must be positive, got {mass!r} kg")
-    if not (np.isfinite(density) and density > 0):
-        raise InputError(f"{where}: the density must be positive, got {density!r} kg/m3")
     # the one range check of smcflow.quantities: 95 (grams as kg) or 1.86 (g/cm³ as kg/m³) are
     # unit mistakes, refused with what to write, whichever way they came in (flag, sheet, API)
-    check("the sample mass", mass, "sample_mass", where)
-    check("the density", density, "density", where)
-    if films < 0:
-        raise InputError(f"{where}: film thickness must be >= 0, got {films!r} m")
+    mass = check("the sample mass", mass, "sample_mass", where)
+    density = check("the density", density, "density", where)
+    films = check("film thickness", films, "gap", where, low=0.0)
     t = record.time
     F = np.asarray(record.force, float)
     if F[np.argmax(np.abs(F))] < 0:

@@ -12,7 +12,6 @@ plane-strain squeeze law for a long strip. SI units throughout; the CLI converts
 from __future__ import annotations
 
 import json
-import math
 import re
 import sys
 import time
@@ -26,7 +25,9 @@ from smcflow.rheology import MaterialCard, default_card
 from smcflow.foam.dictionary import foam_header as _foam_header
 from smcflow.foam.friction import write_friction_properties
 from smcflow.foam.polymesh import write_polymesh
-from smcflow.plane import Outline, PlaneMesh, cell_fractions, contains, plane_mesh, rectangle, with_semicircular_notch
+from smcflow.press import Press
+from smcflow.quantities import check, choice, integer, within
+from smcflow.plane import Charge, Outline, PlaneMesh, cell_fractions, contains, plane_mesh, rectangle, with_semicircular_notch
 
 __all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
            "write_case", "run", "post_process", "read_history", "read_field", "time_dirs",
@@ -38,134 +39,6 @@ __all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
 FRICTION_MODELS = ("evolving", "frozen", "none")
 _CPP_MODEL = {"evolving": "evolving", "frozen": "frozen", "none": "frictionless"}
 SOLVER = "smcHeleShawFoam"
-
-
-@dataclass(frozen=True)
-class Charge:
-    """One SMC charge laid in the mould.
-
-    Attributes
-    ----------
-    outline : Outline
-        Its planar outline, m.
-    plies : int
-        Number of stacked plies (≥ 1).
-    ply_thickness : float
-        Thickness of one ply, m.
-    """
-
-    outline: Outline
-    plies: int = 1
-    ply_thickness: float = 2e-3
-
-    def __post_init__(self):
-        if isinstance(self.plies, bool) or not isinstance(self.plies, (int, np.integer)) or self.plies < 1:
-            raise InputError(f"charge {self.outline.name}: plies must be an integer ≥ 1, got {self.plies!r}")
-        if not (isinstance(self.ply_thickness, (int, float)) and math.isfinite(self.ply_thickness)
-                and self.ply_thickness > 0):
-            raise InputError(f"charge {self.outline.name}: ply_thickness must be a positive length in m, "
-                             f"got {self.ply_thickness!r}")
-
-    @property
-    def thickness(self) -> float:
-        """Charge thickness plies × ply_thickness, m."""
-        return self.plies * float(self.ply_thickness)
-
-    @property
-    def volume(self) -> float:
-        """Charge volume area × thickness, m³."""
-        return self.outline.area * self.thickness
-
-
-@dataclass(frozen=True)
-class Press:
-    """Closing profile of the press as a gap table h(t), piecewise linear, strictly decreasing.
-
-    Attributes
-    ----------
-    times : ndarray
-        Times from 0, s.
-    gaps : ndarray
-        Gap between the platens at those times, m; ``gaps[-1]`` is the final gap.
-    """
-
-    times: np.ndarray
-    gaps: np.ndarray
-
-    def __post_init__(self):
-        t = np.asarray(self.times, float)
-        h = np.asarray(self.gaps, float)
-        if t.ndim != 1 or t.shape != h.shape or len(t) < 2:
-            raise InputError("press: times and gaps must be 1-D arrays of the same length ≥ 2")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(h))):
-            raise InputError("press: times (s) and gaps (m) must be finite")
-        if t[0] != 0 or np.any(np.diff(t) <= 0):
-            raise InputError("press: times must start at 0 s and increase strictly")
-        if np.any(h <= 0) or np.any(np.diff(h) >= 0):
-            raise InputError("press: gaps must be positive (m) and decrease strictly (the press closes)")
-        object.__setattr__(self, "times", t)
-        object.__setattr__(self, "gaps", h)
-
-    @classmethod
-    def constant_speed(cls, start_gap: float, final_gap: float, speed: float) -> "Press":
-        """Close from ``start_gap`` to ``final_gap`` at constant speed (m, m, m/s)."""
-        for k, v in (("start_gap", start_gap), ("final_gap", final_gap), ("speed", speed)):
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise InputError(f"press: {k} must be positive, got {v!r}")
-        if final_gap >= start_gap:
-            raise InputError(f"press: final_gap ({final_gap} m) must be smaller than start_gap ({start_gap} m)")
-        return cls(np.array([0.0, (start_gap - final_gap) / speed]), np.array([start_gap, final_gap]))
-
-    @classmethod
-    def speed_profile(cls, start_gap: float, final_gap: float, times, speeds, samples: int = 200) -> "Press":
-        """Close from ``start_gap`` with a piecewise-linear speed v(t) (s, m/s) until ``final_gap``.
-
-        The last speed is held beyond the last time until the final gap is reached.
-        """
-        t = np.asarray(times, float)
-        v = np.asarray(speeds, float)
-        if t.ndim != 1 or t.shape != v.shape or len(t) < 1 or t[0] != 0 or np.any(np.diff(t) <= 0):
-            raise InputError("press: speed profile times must start at 0 s and increase, one speed per time")
-        if np.any(~np.isfinite(v)) or np.any(v <= 0):
-            raise InputError("press: speed profile speeds must be positive (m/s)")
-        if not final_gap < start_gap:
-            raise InputError(f"press: final_gap ({final_gap} m) must be smaller than start_gap ({start_gap} m)")
-        stroke = start_gap - final_gap
-        # travel at the knots (trapezoidal, exact for piecewise-linear v)
-        s_knots = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
-        if s_knots[-1] < stroke:
-            t_end = t[-1] + (stroke - s_knots[-1]) / v[-1]
-            t = np.append(t, t_end)
-            v = np.append(v, v[-1])
-        tt = np.unique(np.concatenate([t, np.linspace(0, t[-1], samples)]))
-        vv = np.interp(tt, t, v)
-        s = np.concatenate([[0.0], np.cumsum(0.5 * (vv[1:] + vv[:-1]) * np.diff(tt))])
-        # first sample at or past the stroke (the last one when round-off leaves it short)
-        k = min(max(int(np.searchsorted(s, stroke)), 1), len(s) - 1)
-        # end exactly at the final gap
-        t_end = tt[k - 1] + (stroke - s[k - 1]) / max(0.5 * (vv[k - 1] + vv[k]), 1e-300)
-        tt = np.append(tt[:k], t_end)
-        h = np.append(start_gap - s[:k], final_gap)
-        return cls(tt, h)
-
-    @property
-    def final_gap(self) -> float:
-        """Gap at the end of the stroke, m."""
-        return float(self.gaps[-1])
-
-    @property
-    def start_gap(self) -> float:
-        """Gap at t = 0, m."""
-        return float(self.gaps[0])
-
-    @property
-    def end_time(self) -> float:
-        """Time at which the final gap is reached, s."""
-        return float(self.times[-1])
-
-    def gap(self, t) -> np.ndarray:
-        """Gap at time(s) t, m."""
-        return np.interp(t, self.times, self.gaps)
 
 
 @dataclass(frozen=True)
@@ -215,16 +88,15 @@ class MouldScene:
             raise InputError("scene: friction 'linearised' is gone: 'evolving' now reproduces the "
                              "calibrated (4.13) exactly at constant speed and stays a local law "
                              "(τ# ∝ ε̇, never negative); use friction = \"evolving\"")
-        if self.friction not in FRICTION_MODELS:
-            raise InputError(f"scene: friction must be one of {', '.join(FRICTION_MODELS)}, got {self.friction!r}")
-        if self.flow_axis not in ("x", "y"):
-            raise InputError(f"scene: flow_axis must be 'x' or 'y', got {self.flow_axis!r}")
-        if self.stop_time is not None and not (math.isfinite(self.stop_time) and self.stop_time > 0):
-            raise InputError(f"scene: stop_time must be a positive time in s, got {self.stop_time!r}")
-        if int(self.n_writes) < 1:
-            raise InputError(f"scene: n_writes must be ≥ 1, got {self.n_writes!r}")
-        if not (math.isfinite(self.time_step_scale) and 0 < self.time_step_scale <= 16):
-            raise InputError(f"scene: time_step_scale must be in (0, 16], got {self.time_step_scale!r}")
+        choice("friction", self.friction, FRICTION_MODELS, where="scene")
+        choice("flow_axis", self.flow_axis, ("x", "y"), where="scene")
+        if self.stop_time is not None:
+            object.__setattr__(self, "stop_time", check("stop_time", self.stop_time, "time", where="scene", low=1e-12))
+        object.__setattr__(self, "n_writes", integer("n_writes", self.n_writes, 1, where="scene"))
+        object.__setattr__(self, "time_step_scale", within("time_step_scale", self.time_step_scale, 0.0, 16.0,
+                                                           open_low=True, where="scene"))
+        if self.press.start_gap is None:
+            object.__setattr__(self, "press", self.press.starting_at(max(c.thickness for c in self.charges)))
 
     @property
     def end_time(self) -> float:

@@ -36,12 +36,15 @@ from __future__ import annotations
 import math
 import shutil
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.press import Press
+from smcflow.quantities import choice, integer, positive, within
 from smcflow.foam.friction import write_friction_properties
 from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, raw, uniform, update_foam_dict,
                                      write_foam_dict)
@@ -69,11 +72,8 @@ def template_dir() -> Path:
                      "run smcflow from its source checkout (pip install -e .)")
 
 
-def _positive(name: str, value: float) -> float:
-    v = float(value)
-    if not math.isfinite(v) or v <= 0:
-        raise InputError(f"{name}: expected a finite positive number, got {value!r}")
-    return v
+#: one finite positive number (SI), checked by smcflow.quantities, the one range-check module
+_positive = partial(positive, scalar=True)
 
 
 @dataclass(frozen=True)
@@ -234,24 +234,24 @@ class SqueezeSetup:
                 raise InputError(f"platen_radius: the charge reaches R0·√(h0/h_end) = {R_end:.4g} m at "
                                  f"the end of the stroke (Eq. (4.7)); expected a larger domain, got "
                                  f"{self.platen_radius} m (or None for a charge filling the platens)")
-        if int(self.cells_gap) != self.cells_gap or self.cells_gap < 2:
-            raise InputError(f"cells_gap: expected an integer >= 2, got {self.cells_gap!r}")
-        if self.cells_radial is not None and (int(self.cells_radial) != self.cells_radial
-                                              or self.cells_radial < 2):
-            raise InputError(f"cells_radial: expected an integer >= 2, got {self.cells_radial!r}")
-        if self.geometry not in ("wedge", "3d"):
-            raise InputError(f"geometry: expected 'wedge' or '3d', got {self.geometry!r}")
+        integer("cells_gap", self.cells_gap, 2)
+        if self.cells_radial is not None:
+            integer("cells_radial", self.cells_radial, 2)
+        choice("geometry", self.geometry, ("wedge", "3d"))
         if self.geometry == "3d" and (self.spread or self.platen_radius is not None):
             raise InputError("geometry '3d': only a charge filling fixed square platens is "
                              "written (no spread, no platen_radius); use the wedge for a "
                              "spreading or VoF charge")
-        if not 0 < float(self.wedge_deg) <= 10:
-            raise InputError(f"wedge_deg: expected an angle in (0, 10] degrees, got {self.wedge_deg!r}")
-        if int(self.steps) != self.steps or self.steps < 2:
-            raise InputError(f"steps: expected an integer >= 2, got {self.steps!r}")
-        if int(self.writes) != self.writes or self.writes < 1:
-            raise InputError(f"writes: expected an integer >= 1, got {self.writes!r}")
+        within("wedge_deg", self.wedge_deg, 0.0, 10.0, open_low=True, unit="degrees")
+        integer("steps", self.steps, 2)
+        integer("writes", self.writes, 1)
         _positive("courant", self.courant)
+
+    @property
+    def press(self) -> Press:
+        """The press of this squeeze, the one :class:`smcflow.press.Press`: constant ``speed``
+        from ``h0`` to ``h_end``."""
+        return Press.constant_speed(self.h0, self.h_end, self.speed)
 
     @property
     def air_viscosity(self) -> float:
@@ -270,8 +270,8 @@ class SqueezeSetup:
 
     @property
     def stroke_time(self) -> float:
-        """Duration of the stroke (h0 − h_end)/speed, s."""
-        return (self.h0 - self.h_end) / self.speed
+        """Duration of the stroke (h0 − h_end)/speed, s (that of :attr:`press`)."""
+        return self.press.end_time
 
     @property
     def n_radial(self) -> int:

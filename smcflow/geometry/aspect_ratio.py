@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from smcflow.geometry._checks import positive
+from smcflow.quantities import positive
 
 __all__ = [
     "aspect_ratio",

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.geometry._checks import positive
+from smcflow.quantities import positive
 
 __all__ = [
     "measuring_operator",

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.geometry._checks import positive, unit_interval
+from smcflow.quantities import positive, unit_interval
 
 __all__ = ["shape_parameter_convex", "shape_parameter_tape", "shape_parameter_from_crossings",
            "expected_crossings"]

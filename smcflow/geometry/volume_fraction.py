@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.geometry._checks import positive, unit_interval
+from smcflow.quantities import positive, unit_interval
 
 __all__ = [
     "bulky_fraction",

@@ -191,6 +191,7 @@ def generate_stack(n: int, length: Size = 25e-3, width: Size = 1e-3, thickness: 
     thickness = _positive("thickness", thickness, n, rng)
     if np.any(width > length):
         k = int(np.argmax(width > length))
-        raise InputError(f"width: a fibre bundle must be at least as long as it is wide; bundle {k} has "
-                         f"width {width[k]:.4g} m > length {length[k]:.4g} m (use a tape or disk shape)")
+        raise InputError(f"width: expected at most the length (a fibre bundle is at least as long as it is "
+                         f"wide), got width {width[k]:.4g} m > length {length[k]:.4g} m for bundle {k}; "
+                         "use a tape or disk shape")
     return stack_bundles(x, y, theta, length, width, thickness, size, gamma=gamma, alpha_theory=a_th)

@@ -167,7 +167,8 @@ def generate_polyline_stack(n: int, length: float = 25e-3, width: float = 1e-3, 
     t0 = time.perf_counter()
     size = _check_common(n, size, length=length, width=width, thickness=thickness)
     if width > length:
-        raise InputError(f"width: a fibre bundle must be at least as long as it is wide, got width {width} m > length {length} m")
+        raise InputError(f"width: expected at most the length (a fibre bundle is at least as long as it is "
+                         f"wide), got width {width} m > length {length} m")
     if length > size:
         raise InputError(f"length: {length} m is longer than the periodic domain (size = {size} m)")
     rng = _rng(rng, seed)

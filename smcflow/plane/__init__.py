@@ -5,8 +5,10 @@ and the OpenFOAM case writers (``smcflow.foam``) both build on it, neither is im
 
 ``outline``  :class:`Outline` polygons: rectangles, polygons, discs, sectors, the semicircular
              notch; point-in-polygon (:func:`contains`) and grid coverage (:func:`cell_fractions`)
+``charge``   :class:`Charge` (outline, plies, ply thickness, mass) and :class:`Shape`
 ``mesh``     :class:`PlaneMesh`, :func:`plane_mesh`: the grid cells kept inside an outline
 """
+from smcflow.plane.charge import Charge, Shape
 from smcflow.plane.mesh import PlaneMesh, plane_mesh
 from smcflow.plane.outline import (Outline, cell_fractions, contains, disc, polygon, rectangle, sector,
                                    with_semicircular_notch)
@@ -14,5 +16,5 @@ from smcflow.plane.outline import (Outline, cell_fractions, contains, disc, poly
 __all__ = [
     "Outline", "rectangle", "polygon", "disc", "sector", "with_semicircular_notch", "contains",
     "cell_fractions",
-    "PlaneMesh", "plane_mesh",
+    "PlaneMesh", "plane_mesh", "Charge", "Shape",
 ]

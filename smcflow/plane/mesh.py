@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.quantities import check
 from smcflow.plane.outline import Outline, contains
 
 __all__ = ["PlaneMesh", "plane_mesh"]
@@ -95,8 +96,7 @@ def plane_mesh(outline: Outline, cell_size: float, depth: float | None = None) -
     InputError
         Non-positive cell size, fewer than 4 cells, or more than 4 million cells.
     """
-    if not np.isfinite(cell_size) or cell_size <= 0:
-        raise InputError(f"mesh: cell_size must be a positive length in m, got {cell_size!r}")
+    cell_size = check("cell_size", cell_size, "length", where="mesh")
     xmin, ymin, xmax, ymax = outline.bounds
     nx = int(np.ceil((xmax - xmin) / cell_size - 1e-9))
     ny = int(np.ceil((ymax - ymin) / cell_size - 1e-9))

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.quantities import check
 
 __all__ = ["Outline", "rectangle", "polygon", "disc", "sector", "with_semicircular_notch",
            "contains", "cell_fractions"]
@@ -76,11 +77,11 @@ def polygon(points, name: str = "polygon") -> Outline:
     try:
         v = np.asarray(points, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{name}: vertices must be a list of (x, y) pairs in m, got {points!r}") from None
+        raise InputError(f"{name}: vertices: expected a list of (x, y) pairs in m, got {points!r}") from None
     if v.ndim != 2 or v.shape[1] != 2:
-        raise InputError(f"{name}: vertices must be a list of (x, y) pairs in m, got shape {v.shape}")
+        raise InputError(f"{name}: vertices: expected a list of (x, y) pairs in m, got shape {v.shape}")
     if not np.all(np.isfinite(v)):
-        raise InputError(f"{name}: vertices must be finite numbers (m)")
+        raise InputError(f"{name}: vertices: expected finite numbers (m), got {points!r}")
     if len(v) > 1 and np.allclose(v[0], v[-1]):
         v = v[:-1]
     if len(v) < 3:
@@ -109,9 +110,7 @@ def rectangle(x0: float, y0: float, width: float, height: float, name: str = "re
     name : str
         Label used in messages.
     """
-    for k, v in (("width", width), ("height", height)):
-        if not np.isfinite(v) or v <= 0:
-            raise InputError(f"{name}: {k} must be a positive length in m, got {v!r}")
+    width, height = (check(k, v, "length", where=name) for k, v in (("width", width), ("height", height)))
     return polygon([(x0, y0), (x0 + width, y0), (x0 + width, y0 + height), (x0, y0 + height)], name)
 
 
@@ -129,8 +128,7 @@ def disc(cx: float, cy: float, radius: float, name: str = "disc", segments: int 
     segments : int
         Number of polygon edges.
     """
-    if not np.isfinite(radius) or radius <= 0:
-        raise InputError(f"{name}: radius must be a positive length in m, got {radius!r}")
+    radius = check("radius", radius, "length", where=name)
     t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
     # polygon of the same area as the circle: R_poly^2 * n/2 sin(2 pi/n) = pi R^2
     rp = radius * np.sqrt(2 * np.pi / (segments * np.sin(2 * np.pi / segments)))
@@ -154,11 +152,10 @@ def sector(cx: float, cy: float, radius: float, theta0: float, theta1: float, na
     segments : int
         Number of edges of the full circle the arc is cut from.
     """
-    if not np.isfinite(radius) or radius <= 0:
-        raise InputError(f"{name}: radius must be a positive length in m, got {radius!r}")
+    radius = check("radius", radius, "length", where=name)
     span = theta1 - theta0
     if not 0 < span < 2 * np.pi:
-        raise InputError(f"{name}: need 0 < theta1 - theta0 < 2π rad, got {span!r}")
+        raise InputError(f"{name}: theta1 - theta0: expected a value in (0, 2π) rad, got {span!r}")
     k = max(int(np.ceil(segments * span / (2 * np.pi))), 2)
     dth = span / k
     # chord polygon of the same area as the arc segment it replaces
@@ -196,8 +193,7 @@ def with_semicircular_notch(outline: Outline, centre: tuple[float, float], radiu
     InputError
         Centre not on an edge, or the notch does not fit on the edge.
     """
-    if not np.isfinite(radius) or radius <= 0:
-        raise InputError(f"notch: radius must be a positive length in m, got {radius!r}")
+    radius = check("radius", radius, "length", where="notch")
     v = outline.vertices
     c = np.asarray(centre, float)
     n = len(v)

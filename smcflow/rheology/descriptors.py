@@ -5,9 +5,14 @@ Bundle volume fraction φ (4.32), bundle aspect ratio r (4.33), mesostructure co
 """
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
-from smcflow.rheology._checks import positive
+from smcflow.quantities import positive as _positive
+
+#: one finite positive number (SI), checked by smcflow.quantities, the one range-check module
+positive = partial(_positive, scalar=True)
 
 __all__ = ["bundle_fraction", "aspect_ratio", "eps_hash", "stiffness_K", "shear_modulus_from_K"]
 

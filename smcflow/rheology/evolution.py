@@ -41,7 +41,8 @@ def eta0_K(mu0_hash: float, eps_dot0: float, phi: float, r: float, alpha: float 
     e0 = float(_eps_hash(phi, r, alpha))
     if e0 <= 0:
         from smcflow.errors import InputError
-        raise InputError(f"φαr − 1 must be positive for H·K = μ0#/ε0# to exist (φ={phi}, α={alpha}, r={r})")
+        raise InputError(f"phi*alpha*r - 1: expected a positive value for H*K = mu0#/eps0# to exist "
+                         f"(the bundles in contact), got {phi * alpha * r - 1:.3g} (phi={phi}, alpha={alpha}, r={r})")
     return mu0_hash / e0 * eps_dot0 * alpha * r
 
 

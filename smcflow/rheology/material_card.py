@@ -32,7 +32,7 @@ from pathlib import Path
 import tomli_w
 
 from smcflow.errors import InputError
-from smcflow.quantities import QuantityError, check
+from smcflow.quantities import QuantityError, check, finite, positive
 from smcflow.rheology.bundle_geometry import BUNDLE_FIELDS, BundleGeometry
 from smcflow.rheology.evolution import C0 as _C0
 from smcflow.rheology.evolution import kappa_from_C as _kappa
@@ -167,7 +167,7 @@ class MaterialCard:
         for sec, keys in _SECTIONS.items():
             table = data.get(sec, {})
             if not isinstance(table, dict):
-                raise InputError(f"{source}: [{sec}] must be a table")
+                raise InputError(f"{source}: [{sec}]: expected a table, got {table!r}")
             for k in table:
                 if k not in keys:
                     raise InputError(f"{source}: unknown key {k!r} in [{sec}]; expected one of {', '.join(keys)}")
@@ -263,11 +263,10 @@ def card_from_fit(name: str, mu: float, mu0_hash: float, k0: float, h0: float, s
     -------
     MaterialCard
     """
-    from smcflow.rheology._checks import finite, positive
-    mu0_hash = positive("mu0", mu0_hash)
+    mu0_hash = positive("mu0", mu0_hash, scalar=True)
     k0 = finite("k0", k0)
-    h0 = positive("h0", h0)
-    speed = positive("speed", speed)
+    h0 = positive("h0", h0, scalar=True)
+    speed = positive("speed", speed, scalar=True)
     probe = MaterialCard(name=name, mu=mu, HK=0.0, C=0.0, fiber_length=fiber_length,
                          bundle_width=bundle_width, bundle_thickness=bundle_thickness,
                          fiber_fraction=fiber_fraction, density=density, alpha=alpha)

@@ -8,14 +8,19 @@ force).
 """
 from __future__ import annotations
 
+from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.rheology._checks import positive
+from smcflow.quantities import integer, within
+from smcflow.quantities import positive as _positive
 from smcflow.rheology.evolution import friction_stress, kappa_from_C
 from smcflow.rheology.friction import mu_hash as _mu_hash
+
+#: one finite positive number (SI), checked by smcflow.quantities, the one range-check module
+positive = partial(_positive, scalar=True)
 
 if TYPE_CHECKING:  # pragma: no cover
     from smcflow.rheology.material_card import MaterialCard
@@ -59,9 +64,7 @@ def radius(h: float | np.ndarray, h0: float, R0: float) -> float | np.ndarray:
     float or ndarray
         R, m.
     """
-    h = np.asarray(h, float)
-    if np.any(h <= 0):
-        raise InputError("radius: the gap h must be positive (m)")
+    h = _positive("radius: h (the gap)", h, array=True)
     return (R0 * np.sqrt(h0 / h))[()]
 
 
@@ -215,10 +218,8 @@ def squeeze_force_analytic(card: "MaterialCard", h0: float, R0: float, h_end: fl
     R0 = positive("R0", R0)
     h_end = positive("h_end", h_end)
     speed = positive("speed", speed)
-    if h_end >= h0:
-        raise InputError(f"h_end must be smaller than h0 (got h_end={h_end} m, h0={h0} m)")
-    if int(n) < 2:
-        raise InputError(f"n must be at least 2, got {n}")
+    within("h_end", h_end, 0.0, h0, open_low=True, open_high=True, unit="m", why="below h0: the press closes")
+    n = integer("n", n, 2)
     t = np.linspace(0.0, (h0 - h_end) / speed, int(n))
     gap = h0 - speed * t
     gap[-1] = h_end
@@ -252,9 +253,7 @@ def squeeze_force_history(card: "MaterialCard", h: np.ndarray, eps_dot: np.ndarr
     ndarray
         Force, N.
     """
-    h = np.asarray(h, float)
-    if np.any(h <= 0):
-        raise InputError("squeeze_force_history: the gap h must be positive (m)")
+    h = _positive("squeeze_force_history: h (the gap)", h, array=True)
     e = np.asarray(eps_dot, float)
     R = R0 * np.sqrt(h0 / h)
     eps = np.log(h0 / h)
@@ -306,9 +305,7 @@ def squeeze_force_at_gaps(gap: np.ndarray, *, mu: float, h0: float, R0: float, s
     h0 = positive("h0", h0)
     R0 = positive("R0", R0)
     speed = positive("speed", speed)
-    gap = np.asarray(gap, float)
-    if np.any(~(gap > 0)):
-        raise InputError("squeeze_force_at_gaps: the gap h must be positive (m)")
+    gap = _positive("squeeze_force_at_gaps: gap", gap, array=True)
     if card is None:
         R = np.full_like(gap, R0) if fill else radius(gap, h0, R0)
         return np.pi * R ** 2 * squeeze_stress(mu, 0.0, R, gap, speed / gap)

@@ -16,18 +16,11 @@ from smcflow.scenes._level import LevelResult, cut_at_force_limit
 from smcflow.scenes.front import front_position
 
 
-def press_table(scene, samples: int = 400):
-    """The press of a scene as a gap table h(t): constant speed, or t(h) = ∫ dh / v(h) for a
-    speed profile given as (gap, speed) pairs."""
-    from smcflow.foam.hele_shaw import Press
-
-    h0, h_end = scene.h0, scene.press.final_gap
-    if scene.press.speed is not None:
-        return Press.constant_speed(h0, h_end, scene.press.speed)
-    g = np.linspace(h0, h_end, samples)
-    inv = 1.0 / np.array([scene.press.speed_at(x) for x in g])
-    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * -np.diff(g))])
-    return Press(t, g)
+def press_table(scene):
+    """The press of a scene closing from its thickest charge: its gap table h(t) is that of
+    :class:`smcflow.press.Press` (constant speed, or t(h) = ∫ dh / v(h) for a speed profile
+    given as (gap, speed) pairs)."""
+    return scene.press.starting_at(scene.h0)
 
 
 def mould_scene(scene, card, cell_size: float | None = None):
@@ -38,7 +31,7 @@ def mould_scene(scene, card, cell_size: float | None = None):
     xmin, ymin, xmax, ymax = scene.mould.bounds
     refine = scene.numerics.refine
     dx = (cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) * 2.0 ** -refine
-    charges = tuple(hs.Charge(c.outline, c.plies, c.ply_thickness) for c in scene.charges)
+    charges = scene.charges          # the one Charge of smcflow.plane, as the case writer takes it
     press = press_table(scene)
     T = press.end_time
     n_writes = max(1, int(round(T / scene.numerics.write_interval))) if scene.numerics.write_interval else 10

@@ -188,7 +188,7 @@ def ensemble_members(scene: Scene, out_dir: str | Path, ensemble: Ensemble | Non
             s = scene
             varied: dict = {}
             if "speed" in ens.vary:
-                s = dataclasses.replace(s, press=dataclasses.replace(s.press, speed=float(v)))
+                s = dataclasses.replace(s, press=dataclasses.replace(s.press, speed=float(v), speed_profile=()))
                 varied["speed"] = float(v)
             if base_card is not None:
                 c = perturbed_card(base_card, se, rng)

@@ -31,7 +31,9 @@ from pathlib import Path
 from smcflow.errors import InputError
 from smcflow.quantities import QuantityError, check, parse_quantity
 from smcflow.plane import outline as _ol
+from smcflow.plane.charge import Charge, Shape   # the one charge, shared with foam/
 from smcflow.plane.outline import Outline
+from smcflow.press import Press                  # the one press, shared with foam/
 from smcflow.plane.outline import contains as _contains
 from smcflow.rheology.material_card import shipped_card_file
 from smcflow.scenes.scene_format import REQUIRED_TABLES, TABLES, VALUE_TYPES
@@ -94,19 +96,6 @@ class _Where:
 
 
 @dataclass(frozen=True)
-class Shape:
-    """How a scene specified an outline: its ``kind`` (``disc``, ``rectangle``, ``polygon``) and,
-    for a disc, the exact ``radius`` and ``center`` (m). The geometry itself is the
-    :class:`smcflow.plane.Outline` polygon; this records what the closed form needs
-    (a disc's polygon has the circle's area, not its radius)."""
-
-    kind: str
-    radius: float | None = None
-    center: tuple[float, float] = (0.0, 0.0)
-    notches: int = 0
-
-
-@dataclass(frozen=True)
 class Mould:
     """The mould cavity (or the platens of a squeeze): its outline polygon and how it was given."""
 
@@ -126,52 +115,6 @@ class Mould:
     def bounds(self) -> tuple[float, float, float, float]:
         """(xmin, ymin, xmax, ymax), m."""
         return self.outline.bounds
-
-
-@dataclass(frozen=True)
-class Charge:
-    """One charge: its outline, ``plies`` plies of ``ply_thickness`` each (m), optional mass (kg),
-    and how its outline was given (``shape``)."""
-
-    outline: Outline
-    plies: int
-    ply_thickness: float
-    mass: float | None = None
-    name: str = ""
-    shape: Shape = Shape("polygon")
-
-    @property
-    def thickness(self) -> float:
-        """Initial charge thickness h0 = plies × ply thickness, m."""
-        return self.plies * self.ply_thickness
-
-    @property
-    def volume(self) -> float:
-        """Charge volume, m³."""
-        return self.outline.area * self.thickness
-
-
-@dataclass(frozen=True)
-class Press:
-    """Press closing: constant ``speed`` (m/s) or a ``speed_profile`` of (gap m, speed m/s)
-    pairs, to ``final_gap`` (m); optional ``force_limit`` (N)."""
-
-    final_gap: float
-    speed: float | None = None
-    speed_profile: tuple[tuple[float, float], ...] = ()
-    force_limit: float | None = None
-
-    def speed_at(self, gap: float) -> float:
-        """Closing speed (m/s, > 0) at a given gap, linear in the profile between its points."""
-        if not self.speed_profile:
-            return float(self.speed)
-        pts = sorted(self.speed_profile)
-        if gap <= pts[0][0]:
-            return pts[0][1]
-        for (g0, v0), (g1, v1) in zip(pts, pts[1:]):
-            if gap <= g1:
-                return v0 + (v1 - v0) * (gap - g0) / (g1 - g0)
-        return pts[-1][1]
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,220 @@
+"""The press: how the platens close, the one representation of every scene, level and solver.
+
+A press closes to ``final_gap`` (m) in one of three ways:
+
+* at a constant ``speed`` (m/s);
+* along a ``speed_profile`` of (gap m, speed m/s) pairs, linear in the gap between them (the
+  scene format's ``[press] speed_profile``);
+* along an explicit ``schedule`` of (time s, gap m) pairs, piecewise linear in time (a measured
+  or computed closing, :meth:`Press.from_table`, :meth:`Press.time_profile`);
+
+with an optional ``force_limit`` (N). The gap table h(t) that the gap-averaged solver reads
+(:attr:`Press.times`, :attr:`Press.gaps`) needs the gap at t = 0, ``start_gap``: a scene leaves
+it to the charges it lays (the thickest charge, :meth:`Press.starting_at`). For a speed profile
+given against the gap, t(h) = ∫ dh / v(h) (trapezoidal). SI units; every value passes the one
+range check of :mod:`smcflow.quantities`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from smcflow.quantities import QuantityError, check, positive
+
+__all__ = ["Press"]
+
+#: Samples of the gap table of a speed profile given against the gap.
+PROFILE_SAMPLES = 400
+
+
+def _fail(name: str, why: str) -> QuantityError:
+    return QuantityError(f"press: {name}: {why}", why)
+
+
+@dataclass(frozen=True)
+class Press:
+    """The press closing (see the module docstring), SI units.
+
+    Attributes
+    ----------
+    final_gap : float
+        Gap at the end of the stroke, m.
+    speed : float or None
+        Constant closing speed, m/s.
+    speed_profile : tuple of (gap, speed)
+        Closing speed against the gap, m and m/s, at least two pairs.
+    force_limit : float or None
+        The press stops closing at this force, N.
+    start_gap : float or None
+        Gap at t = 0, m; None until the charges set it (:meth:`starting_at`).
+    schedule : tuple of (time, gap)
+        An explicit gap table from t = 0, s and m, strictly decreasing gaps.
+    """
+
+    final_gap: float
+    speed: float | None = None
+    speed_profile: tuple = ()
+    force_limit: float | None = None
+    start_gap: float | None = None
+    schedule: tuple = ()
+    _table: tuple = field(default=(), init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        given = [k for k in ("speed", "speed_profile", "schedule") if getattr(self, k) not in (None, ())]
+        if len(given) != 1:
+            raise _fail("speed", "expected one of speed, speed_profile or a (time, gap) schedule, got "
+                        + (" and ".join(given) if given else "none"))
+        set_ = lambda k, v: object.__setattr__(self, k, v)   # noqa: E731 (frozen dataclass)
+        if self.schedule:
+            t, h = self._checked_schedule(self.schedule)
+            set_("schedule", tuple(zip(t.tolist(), h.tolist())))
+            if self.start_gap is not None and abs(self.start_gap - h[0]) > 1e-12 * h[0]:
+                raise _fail("start_gap", f"expected the schedule's first gap {h[0]:g} m, got {self.start_gap!r}")
+            set_("start_gap", float(h[0]))
+            set_("final_gap", float(h[-1]))
+        set_("final_gap", check("final_gap", self.final_gap, "gap", where="press"))
+        if self.speed is not None:
+            set_("speed", check("speed", self.speed, "speed", where="press"))
+        if self.speed_profile:
+            set_("speed_profile", self._checked_profile(self.speed_profile))
+        if self.force_limit is not None:
+            set_("force_limit", check("force_limit", self.force_limit, "force", where="press", low=1e-6))
+        if self.start_gap is not None:
+            set_("start_gap", check("start_gap", self.start_gap, "gap", where="press"))
+            if not self.final_gap < self.start_gap:
+                raise _fail("final_gap", f"expected a gap smaller than start_gap ({self.start_gap:g} m): the "
+                            f"press closes, got {self.final_gap:g} m")
+            set_("_table", self._gap_table())
+
+    # validation -------------------------------------------------------------------
+    @staticmethod
+    def _checked_schedule(schedule):
+        try:
+            a = np.asarray(schedule, dtype=float)
+        except (TypeError, ValueError):
+            raise _fail("schedule", f"expected (time s, gap m) pairs, got {schedule!r}") from None
+        if a.ndim != 2 or a.shape[1] != 2 or len(a) < 2:
+            raise _fail("schedule", "expected at least two (time s, gap m) pairs")
+        t, h = a[:, 0], a[:, 1]
+        if not np.all(np.isfinite(a)):
+            raise _fail("schedule", "expected finite times (s) and gaps (m)")
+        if t[0] != 0 or np.any(np.diff(t) <= 0):
+            raise _fail("times", f"expected times that start at 0 s and increase strictly, got {t.tolist()}")
+        if np.any(h <= 0) or np.any(np.diff(h) >= 0):
+            raise _fail("gaps", f"expected positive gaps (m) that decrease strictly (the press closes), "
+                        f"got {h.tolist()}")
+        return t, h
+
+    @staticmethod
+    def _checked_profile(profile) -> tuple:
+        pairs = tuple(tuple(p) for p in profile)
+        if len(pairs) < 2 or any(len(p) != 2 for p in pairs):
+            raise _fail("speed_profile", "expected a list of (gap m, speed m/s) pairs, at least two")
+        return tuple((check("speed_profile", g, "gap", where="press"),
+                      check("speed_profile", v, "speed", where="press")) for g, v in pairs)
+
+    # construction -----------------------------------------------------------------
+    @classmethod
+    def constant_speed(cls, start_gap: float, final_gap: float, speed: float) -> "Press":
+        """Close from ``start_gap`` to ``final_gap`` at constant ``speed`` (m, m, m/s)."""
+        return cls(final_gap, speed=speed, start_gap=start_gap)
+
+    @classmethod
+    def from_table(cls, times, gaps) -> "Press":
+        """The press of a gap table h(t): ``times`` from 0 (s), strictly decreasing ``gaps`` (m)."""
+        t, h = np.asarray(times, float), np.asarray(gaps, float)
+        if t.ndim != 1 or t.shape != h.shape:
+            raise _fail("schedule", f"expected as many times as gaps, got {t.shape} and {h.shape}")
+        return cls(float(h[-1]) if h.size else 0.0, schedule=tuple(zip(t.tolist(), h.tolist())))
+
+    @classmethod
+    def time_profile(cls, start_gap: float, final_gap: float, times, speeds, samples: int = 200) -> "Press":
+        """Close from ``start_gap`` with a piecewise-linear speed v(t) (s, m/s) until ``final_gap``.
+
+        The last speed is held beyond the last time until the final gap is reached.
+        """
+        t = np.asarray(times, float)
+        v = np.asarray(speeds, float)
+        if t.ndim != 1 or t.shape != v.shape or len(t) < 1 or t[0] != 0 or np.any(np.diff(t) <= 0):
+            raise _fail("times", "expected times that start at 0 s and increase, one speed per time")
+        v = positive("press: speeds", v, array=True)
+        start_gap = check("start_gap", start_gap, "gap", where="press")
+        final_gap = check("final_gap", final_gap, "gap", where="press")
+        if not final_gap < start_gap:
+            raise _fail("final_gap", f"expected a gap smaller than start_gap ({start_gap:g} m): the press "
+                        f"closes, got {final_gap:g} m")
+        stroke = start_gap - final_gap
+        # travel at the knots (trapezoidal, exact for piecewise-linear v)
+        s_knots = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+        if s_knots[-1] < stroke:
+            t = np.append(t, t[-1] + (stroke - s_knots[-1]) / v[-1])
+            v = np.append(v, v[-1])
+        tt = np.unique(np.concatenate([t, np.linspace(0, t[-1], samples)]))
+        vv = np.interp(tt, t, v)
+        s = np.concatenate([[0.0], np.cumsum(0.5 * (vv[1:] + vv[:-1]) * np.diff(tt))])
+        # first sample at or past the stroke (the last one when round-off leaves it short)
+        k = min(max(int(np.searchsorted(s, stroke)), 1), len(s) - 1)
+        # end exactly at the final gap
+        t_end = tt[k - 1] + (stroke - s[k - 1]) / max(0.5 * (vv[k - 1] + vv[k]), 1e-300)
+        return cls.from_table(np.append(tt[:k], t_end), np.append(start_gap - s[:k], final_gap))
+
+    def starting_at(self, start_gap: float) -> "Press":
+        """This press closing from ``start_gap`` (m), e.g. the thickest charge of a scene."""
+        if self.schedule:
+            return self
+        return replace(self, start_gap=start_gap)
+
+    # the closing ------------------------------------------------------------------
+    def speed_at(self, gap: float) -> float:
+        """Closing speed (m/s, > 0) at a given gap, linear in the profile between its points."""
+        if self.speed is not None:
+            return float(self.speed)
+        if self.schedule:
+            t, h = self._table
+            i = int(np.clip(np.searchsorted(-h, -gap), 1, len(h) - 1))
+            return float((h[i - 1] - h[i]) / (t[i] - t[i - 1]))
+        pts = sorted(self.speed_profile)
+        if gap <= pts[0][0]:
+            return pts[0][1]
+        for (g0, v0), (g1, v1) in zip(pts, pts[1:]):
+            if gap <= g1:
+                return v0 + (v1 - v0) * (gap - g0) / (g1 - g0)
+        return pts[-1][1]
+
+    def _gap_table(self) -> tuple[np.ndarray, np.ndarray]:
+        h0, h_end = self.start_gap, self.final_gap
+        if self.schedule:
+            a = np.asarray(self.schedule, float)
+            return a[:, 0].copy(), a[:, 1].copy()
+        if self.speed is not None:
+            return np.array([0.0, (h0 - h_end) / self.speed]), np.array([h0, h_end])
+        g = np.linspace(h0, h_end, PROFILE_SAMPLES)
+        inv = 1.0 / np.array([self.speed_at(x) for x in g])
+        t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * -np.diff(g))])
+        return t, g
+
+    def _need_start(self) -> tuple[np.ndarray, np.ndarray]:
+        if not self._table:
+            raise _fail("start_gap", "the gap table h(t) needs the gap at t = 0: lay the charges "
+                        "(Press.starting_at(thickness)) or give start_gap")
+        return self._table
+
+    @property
+    def times(self) -> np.ndarray:
+        """Times of the gap table from 0, s."""
+        return self._need_start()[0]
+
+    @property
+    def gaps(self) -> np.ndarray:
+        """Gaps of the gap table, m; ``gaps[-1]`` is the final gap."""
+        return self._need_start()[1]
+
+    @property
+    def end_time(self) -> float:
+        """Time at which the final gap is reached, s."""
+        return float(self.times[-1])
+
+    def gap(self, t) -> np.ndarray:
+        """Gap at time(s) t, m."""
+        return np.interp(t, self.times, self.gaps)

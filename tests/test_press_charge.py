@@ -1,0 +1,81 @@
+"""One Charge and one Press (issue 16): the scene model, the gap-averaged case writer and the
+gap-resolved squeeze take the same classes, defined once (smcflow/plane/charge.py, smcflow/press.py)."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from smcflow.errors import InputError
+from smcflow.plane import Charge, rectangle
+from smcflow.press import Press
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_one_definition_of_each_in_the_package():
+    defined = {"Charge": [], "Press": []}
+    for path in sorted((ROOT / "smcflow").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ClassDef) and node.name in defined:
+                defined[node.name].append(path.relative_to(ROOT).as_posix())
+    assert defined == {"Charge": ["smcflow/plane/charge.py"], "Press": ["smcflow/press.py"]}
+
+
+def test_scene_and_foam_names_are_the_same_classes():
+    from smcflow.foam import hele_shaw
+    from smcflow import scenes
+    assert scenes.Charge is hele_shaw.Charge is Charge
+    assert scenes.Press is hele_shaw.Press is Press
+
+
+def test_scene_press_becomes_the_mould_scene_press_unchanged(tmp_path):
+    from conftest import disc_scene
+    from smcflow.scenes import load_scene
+    from smcflow.scenes._hele_shaw import mould_scene
+    from smcflow.rheology import default_card
+
+    p = tmp_path / "s.toml"
+    p.write_text(disc_scene())
+    s = load_scene(p)
+    ms = mould_scene(s, default_card())
+    assert ms.charges == s.charges                      # the scene's charges, not copies of another class
+    assert ms.press.speed == s.press.speed and ms.press.final_gap == s.press.final_gap
+    assert ms.press.start_gap == pytest.approx(s.h0)
+    assert ms.press.end_time == pytest.approx((s.h0 - 2e-3) / 1e-3)
+
+
+def test_three_ways_of_closing_give_one_gap_table():
+    const = Press.constant_speed(6e-3, 2e-3, 1e-3)
+    prof = Press(2e-3, speed_profile=((6e-3, 1e-3), (2e-3, 1e-3))).starting_at(6e-3)
+    table = Press.from_table([0.0, 2.0, 4.0], [6e-3, 4e-3, 2e-3])
+    timed = Press.time_profile(6e-3, 2e-3, [0.0], [1e-3])
+    for p in (prof, table, timed):
+        assert p.end_time == pytest.approx(const.end_time, rel=1e-9)
+        assert p.gap(1.5) == pytest.approx(const.gap(1.5), rel=1e-9)
+        assert p.speed_at(3e-3) == pytest.approx(1e-3, rel=1e-9)
+
+
+def test_press_refusals_name_the_parameter():
+    with pytest.raises(InputError, match=r"press: final_gap: expected a gap smaller than start_gap"):
+        Press.constant_speed(3e-3, 4e-3, 1e-3)
+    with pytest.raises(InputError, match=r"press: speed: 500 m/s is outside .* 500 looks like millimetres per second: write 0\.5 or 500mm/s"):
+        Press(2e-3, speed=0.5 * 1e3)
+    with pytest.raises(InputError, match=r"press: speed: expected one of speed, speed_profile"):
+        Press(2e-3)
+    with pytest.raises(InputError, match=r"press: gaps: expected positive gaps .* decrease"):
+        Press.from_table(np.array([0.0, 1.0]), np.array([3e-3, 4e-3]))
+    with pytest.raises(InputError, match=r"press: start_gap: the gap table h\(t\) needs the gap at t = 0"):
+        Press(2e-3, speed=1e-3).times
+
+
+def test_charge_checks_and_derived_values():
+    c = Charge(rectangle(0, 0, 0.1, 0.2, "strip"), plies=3, ply_thickness="2mm", mass="95g")
+    assert c.thickness == pytest.approx(6e-3) and c.mass == pytest.approx(0.095)
+    assert c.volume == pytest.approx(0.02 * 6e-3)
+    with pytest.raises(InputError, match=r"charge strip: plies: expected an integer ≥ 1, got 0"):
+        Charge(rectangle(0, 0, 0.1, 0.2, "strip"), plies=0)
+    with pytest.raises(InputError, match=r"charge strip: ply_thickness: .*2 looks like millimetres"):
+        Charge(rectangle(0, 0, 0.1, 0.2, "strip"), ply_thickness=2)
