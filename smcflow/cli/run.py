@@ -5,38 +5,8 @@ import json
 
 import click
 
-from smcflow.cli._options import (allow_large_option, check_plane_cells, check_size, json_option, out_option,
-                                  quantity, quiet_option, write_json)
+from smcflow.cli._options import allow_large_option, json_option, out_option, quantity, quiet_option, write_json
 from smcflow.scenes.fidelity import choose_fidelity
-
-
-#: Rough cost of one solve of a scene by level, on one core: (seconds, bytes kept per ensemble member).
-#: The hele-shaw level is estimated from its plane mesh (check_plane_cells).
-_RUN_COST = {"analytic": (0.05, 1e5), "hele-shaw": (None, 1e5), "resolved": (600.0, 1e5)}
-
-
-def _check_size(scene, fidelity, allow_large: bool, ensemble: bool = False) -> None:
-    """Estimated before any work starts: the gap-averaged level's plane mesh, the mesostructure's
-    realizations and, with ``--ensemble``, the realizations of the ensemble."""
-    level = choose_fidelity(scene, fidelity).level
-    runs = scene.ensemble.realizations if ensemble and scene.ensemble is not None else 1
-    if level == "hele-shaw":
-        xmin, ymin, xmax, ymax = scene.mould.bounds
-        dx = (scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) \
-            * 2.0 ** -scene.numerics.refine                                      # as scenes/_hele_shaw.py
-        check_plane_cells(scene.mould.area, dx, allow_large, runs=runs)
-    seconds, kept = _RUN_COST.get(level, (0.05, 1e5))
-    if runs > 1:
-        check_size(f"[ensemble] realizations = {runs}", kept * runs, allow_large,
-                   seconds=None if seconds is None else seconds * runs,
-                   model=f"~{seconds:g} s per {level} run" if seconds is not None else "",
-                   hint="use fewer realizations")
-    meso = getattr(scene, "mesostructure", None)
-    if meso is not None and meso.realizations > 1:
-        per = 0.1 + 2e-5 * meso.bundles
-        check_size(f"[mesostructure] realizations = {meso.realizations} of {meso.bundles} bundles",
-                   2e3 * meso.bundles + 1e3 * meso.realizations, allow_large, seconds=per * meso.realizations,
-                   model="~0.1 s + 20 µs per bundle per realization", hint="use fewer realizations")
 
 
 @click.command("run")
@@ -78,29 +48,25 @@ def command(scene_file, out_dir, fidelity, tolerance, resume, post_only, ensembl
             click.echo(json.dumps(doc, indent=2, ensure_ascii=False))
         return
     out = Path(out_dir) if out_dir else (scene.outputs.dir or Path("results") / scene.name)
-    if not post_only:
-        _check_size(scene, fidelity, allow_large, ensemble=ensemble)
+    # the size check is run_scene's and run_ensemble's own, the same for a script
     if ensemble:
         import dataclasses
 
-        from smcflow.scenes.ensemble import make_executor, run_ensemble
+        from smcflow.scenes.ensemble import run_ensemble
 
         if scene.ensemble is None:
             raise click.UsageError(f"{scene_file}: --ensemble needs an [ensemble] table in the scene")
-        ex = make_executor(scheduler or scene.ensemble.scheduler, scene.ensemble.workers)
         if fidelity:
             scene = dataclasses.replace(scene, fidelity=fidelity)
-        try:
-            summary = run_ensemble(scene, out, executor=ex, progress=not quiet)
-        finally:
-            ex.close()
+        summary = run_ensemble(scene, out, progress=not quiet, scheduler=scheduler, allow_large=allow_large)
         if json_out is not None:
             write_json(summary, json_out)
         if json_out != "-":
             click.echo(json.dumps({k: summary[k] for k in ("scene", "executor", "members", "bands", "seconds")},
                                   indent=2))
         return
-    summary = run_scene(scene, out, resume=resume, post_only=post_only, progress=not quiet, level=fidelity)
+    summary = run_scene(scene, out, resume=resume, post_only=post_only, progress=not quiet, level=fidelity,
+                        allow_large=allow_large)
     if json_out is not None:
         write_json(summary, json_out)
     if json_out != "-":

@@ -23,14 +23,21 @@ def press_table(scene):
     return scene.press.starting_at(scene.h0)
 
 
+def plane_cell_size(scene, cell_size: float | None = None) -> float:
+    """The in-plane cell size of the scene's plane mesh, m: ``cell_size``, else ``[numerics]
+    cell_size``, else 1/80 of the mould's larger extent; divided by 2^refine."""
+    xmin, ymin, xmax, ymax = scene.mould.bounds
+    dx = cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0
+    return dx * 2.0 ** -scene.numerics.refine
+
+
 def mould_scene(scene, card, cell_size: float | None = None):
     """The :class:`MouldScene` of a scene, with its cell size (m); ``[numerics] refine`` divides the
     cell and every time-step limit by 2^refine (:mod:`smcflow.scenes.accuracy`)."""
     from smcflow.foam import hele_shaw as hs
 
-    xmin, ymin, xmax, ymax = scene.mould.bounds
     refine = scene.numerics.refine
-    dx = (cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) * 2.0 ** -refine
+    dx = plane_cell_size(scene, cell_size)
     charges = scene.charges          # the one Charge of smcflow.plane, as the case writer takes it
     press = press_table(scene)
     T = press.end_time

@@ -32,7 +32,9 @@ from typing import Any, Callable, Protocol, Sequence
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.scenes.fidelity import choose_fidelity
 from smcflow.scenes.scene import Ensemble, Scene, load_scene
+from smcflow.scenes.scene_size import check_scene_size
 
 __all__ = ["Executor", "LocalExecutor", "DaskExecutor", "make_executor", "Member", "ensemble_members",
            "run_member", "run_ensemble", "force_bands", "Bands"]
@@ -225,7 +227,8 @@ def run_member(member: Member) -> dict:
                                     material=dataclasses.replace(scene.material, overrides=over))
         varied.update(alpha=over["alpha"], phi_star_measured=d.phi_star_measured)
     t0 = time.perf_counter()
-    summary = run_scene(scene, member.out_dir, progress=False)
+    # the ensemble's size, all members together, was checked by run_ensemble before any started
+    summary = run_scene(scene, member.out_dir, progress=False, allow_large=True)
     from smcflow.scenes._level import read_level
 
     res = read_level(member.out_dir)
@@ -298,7 +301,8 @@ def _claim_ensemble_folder(out: Path, scene: Scene) -> None:
 
 
 def run_ensemble(scene: Scene | str | Path, out_dir: str | Path, *, executor: Executor | None = None,
-                 standard_errors: dict | None = None, progress: bool = True) -> dict:
+                 standard_errors: dict | None = None, progress: bool = True, scheduler: str | None = None,
+                 allow_large: bool = False) -> dict:
     """Run a scene's ensemble and aggregate it.
 
     Writes ``ensemble.json`` (members and band statistics), ``ensemble_bands.csv`` and
@@ -311,11 +315,16 @@ def run_ensemble(scene: Scene | str | Path, out_dir: str | Path, *, executor: Ex
     out_dir : path
         Ensemble folder.
     executor : Executor, optional
-        Default: :func:`make_executor` from the scene's ``scheduler``/``workers``.
+        Default: :func:`make_executor` from ``scheduler`` (else the scene's) and the scene's ``workers``.
     standard_errors : dict, optional
         For ``material`` variation when the scene gives a card instead of records.
     progress : bool
         Progress bar.
+    scheduler : str, optional
+        Dask scheduler address, when no ``executor`` is given (default: the scene's).
+    allow_large : bool
+        ``--allow-large``: start even when all realizations together exceed the machine
+        (:func:`smcflow.scenes.scene_size.check_scene_size`, runs = realizations).
 
     Returns
     -------
@@ -325,11 +334,15 @@ def run_ensemble(scene: Scene | str | Path, out_dir: str | Path, *, executor: Ex
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
     out = Path(out_dir)
+    if scene.ensemble is None:
+        raise InputError("ensemble: the scene has no [ensemble] table")
+    # sizes before work starts (no folder claimed, no executor started), whoever calls
+    check_scene_size(scene, choose_fidelity(scene).level, allow_large, runs=scene.ensemble.realizations)
     _claim_ensemble_folder(out, scene)
     members = ensemble_members(scene, out, standard_errors=standard_errors)
     own = executor is None
     if own:
-        executor = make_executor(scene.ensemble.scheduler, scene.ensemble.workers)
+        executor = make_executor(scheduler or scene.ensemble.scheduler, scene.ensemble.workers)
     t0 = time.perf_counter()
     try:
         results = executor.map(run_member, members, progress=progress)

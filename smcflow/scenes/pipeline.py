@@ -39,6 +39,7 @@ from smcflow.scenes.material import resolve_material
 from smcflow.scenes.postprocess import write_plots
 from smcflow.scenes.accuracy import closed_form_estimate, solve_to_tolerance
 from smcflow.scenes.scene import Scene, load_scene
+from smcflow.scenes.scene_size import check_scene_size
 
 __all__ = ["run_scene", "solve_level", "LEVELS", "scene_hash", "check_results_folder", "OWN_NAMES"]
 
@@ -100,7 +101,8 @@ def solve_level(level: str, scene: Scene, card: MaterialCard, out: Path, *, resu
 
 
 def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = False,
-              post_only: bool = False, progress: bool = True, level: str | None = None) -> dict:
+              post_only: bool = False, progress: bool = True, level: str | None = None,
+              allow_large: bool = False) -> dict:
     """Run a scene end to end and return its summary (also written to ``summary.json``).
 
     Parameters
@@ -118,6 +120,9 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
         Live progress (log lines and a progress bar on stderr).
     level : str, optional
         Override the scene's fidelity level.
+    allow_large : bool
+        Start a run larger than this machine by the estimate of
+        :func:`smcflow.scenes.scene_size.check_scene_size` (``--allow-large``).
 
     Returns
     -------
@@ -127,7 +132,8 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     Raises
     ------
     InputError
-        Bad scene, material or records (before any solver starts), or nothing to post-process.
+        Bad scene, material or records (before any solver starts), a run too large for the
+        machine (with its estimate), or nothing to post-process.
     """
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
@@ -136,6 +142,8 @@ def run_scene(scene: Scene | str | Path, out_dir: str | Path, *, resume: bool = 
     if not post_only:
         # an explicit level that does not fit the scene fails here, before anything is written
         choice = choose_fidelity(scene, level)
+        # sizes before work starts, whoever calls (the CLI and a script alike)
+        check_scene_size(scene, choice.level, allow_large)
     check_results_folder(out, scene, written=OWN_NAMES)
     from smcflow.foam.runner import folder_lock
 
