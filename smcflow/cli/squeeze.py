@@ -30,9 +30,9 @@ import numpy as np
 from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, check_size,
                                   json_option, out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
-# the file that marks a case folder as written by ``smcflow squeeze``: only such a folder is cleared,
-# and only of what smcflow writes (smcflow.foam.squeeze.clear_case)
-from smcflow.foam.squeeze import CASE_MARK
+# the case object of a squeeze folder, with the mark that says smcflow wrote it: only such a
+# folder is cleared, and only of what smcflow writes (smcflow.foam.case.Case.clear)
+from smcflow.foam.squeeze import squeeze_case
 from smcflow.rheology.material_card import read_card
 from smcflow.rheology.squeeze import radius, squeeze_force_at_gaps
 
@@ -54,11 +54,8 @@ def _claim_case(out_dir, case_dir, setup, allow_large: bool) -> Path:
     if case.exists() and not case.is_dir():
         raise InputError(f"{case}: is a file; the OpenFOAM case needs a folder")
     if case.is_dir() and any(case.iterdir()):
-        from smcflow.foam.squeeze import unknown_case_entries
-
         # a folder without the mark is the user's entirely; a marked one may still hold a user's file
-        names = (sorted(p.name for p in case.iterdir()) if not (case / CASE_MARK).is_file()
-                 else unknown_case_entries(case))
+        names = squeeze_case(case).foreign_entries()
         if names:
             raise InputError(f"{case}: the folder holds files smcflow did not write ({', '.join(names[:3])}"
                              f"{', ...' if len(names) > 3 else ''}); smcflow never deletes them: move them out, "
@@ -269,7 +266,7 @@ def command(fidelity, mu, material, h0, h_end, R0, speed, charge, platen_radius,
             res = run_squeeze(setup, case_dir, parallel=parallel, progress=not quiet)
         finally:
             if Path(case_dir).is_dir():   # the mark that lets a later run replace this case
-                (Path(case_dir) / CASE_MARK).write_text("written by smcflow squeeze\n")
+                squeeze_case(case_dir).write_mark("written by smcflow squeeze\n")
         if not quiet:        # the solver's bar has ended: say what the silence that follows is
             steps = ["reference force"] + (["diagnostics"] if setup.free_surface or setup.spread or friction
                                            is not None else []) + (["foamToVTK"] if vtk else []) \

@@ -4,11 +4,14 @@ runner (serial and MPI) with progress and clear errors, and result readers.
 ``toolchain``   :func:`find_toolchain` -> :class:`Toolchain` (run/build environments, solvers, MPI)
 ``bootstrap``   ``smcflow.foam.bootstrap.bootstrap()``: Debian package + source headers + wmake +
                 ``solvers/Allwmake`` (not re-exported here: the function would hide the module)
+``case``        :class:`Case`: one case folder, its time and processor folders (PyFoam's
+                ``SolutionDirectory``), logs, start/end times, restart point, ownership and clearing
 ``dictionary``  OpenFOAM dictionaries with PyFoam; ``blockMeshDict`` builders
 ``runner``      :func:`run_utility`, :func:`run_solver` raising :class:`~smcflow.errors.OpenFOAMError`
 ``results``     :func:`read_forces`, :func:`foam_to_vtk`, :func:`read_fields`, :func:`write_case_foam`
 """
 from smcflow.foam.bootstrap import pending_steps
+from smcflow.foam.case import Case
 from smcflow.foam.dictionary import (
     block_mesh_dict,
     box_block_mesh,
@@ -45,7 +48,7 @@ from smcflow.foam.toolchain import (Toolchain, cache_dir, expected_libraries, ex
 __all__ = [
     "Toolchain", "find_toolchain", "cache_dir", "expected_solvers", "expected_libraries", "mpi_works",
     "FRICTION_MODELS", "friction_properties", "write_friction_properties",
-    "pending_steps",
+    "pending_steps", "Case",
     "foam_header", "foam_dict_text", "write_foam_dict", "read_foam_dict", "update_foam_dict", "copy_case_template",
     "vector", "dimensions", "uniform", "nonuniform", "raw",
     "block_mesh_dict", "box_block_mesh", "decompose_par_dict",

@@ -41,6 +41,7 @@ from PyFoam.Basics.DataStructures import (
 from PyFoam.Basics.FoamFileGenerator import FoamFileGenerator
 
 from smcflow.errors import InputError
+from smcflow.foam.case import Case
 
 __all__ = [
     "vector",
@@ -280,12 +281,14 @@ def copy_case_template(template: str | Path, case: str | Path, *, overwrite: boo
     case : path
         Destination; must not exist unless ``overwrite``.
     overwrite : bool
-        Remove an existing ``case`` first.
+        Clear an existing ``case`` first: only what a case of smcflow and OpenFOAM holds
+        (:meth:`smcflow.foam.case.Case.clear`); a folder with the user's files is refused.
 
     Raises
     ------
     InputError
-        When the template has no ``system/controlDict`` or ``case`` exists.
+        When the template has no ``system/controlDict``, ``case`` exists (without ``overwrite``)
+        or holds files smcflow did not write.
     """
     template, case = Path(template), Path(case)
     if not (template / "system" / "controlDict").is_file():
@@ -293,8 +296,8 @@ def copy_case_template(template: str | Path, case: str | Path, *, overwrite: boo
     if case.exists():
         if not overwrite:
             raise InputError(f"case folder {case} exists; pass overwrite=True to replace it")
-        shutil.rmtree(case)
-    shutil.copytree(template, case)
+        Case(case).clear()
+    shutil.copytree(template, case, dirs_exist_ok=True)
     return case
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from smcflow.errors import InputError, OpenFOAMError
 from smcflow.rheology import MaterialCard, default_card
+from smcflow.foam.case import Case
 from smcflow.foam.dictionary import foam_header as _foam_header
 from smcflow.foam.friction import write_friction_properties
 from smcflow.foam.polymesh import write_polymesh
@@ -317,15 +318,9 @@ def read_history(case_dir: str | Path) -> dict[str, np.ndarray]:
 
 
 def time_dirs(case_dir: str | Path) -> list[str]:
-    """Written time folders of a case, sorted by time (``0`` included)."""
-    out = []
-    for p in Path(case_dir).iterdir():
-        if p.is_dir():
-            try:
-                out.append((float(p.name), p.name))
-            except ValueError:
-                pass
-    return [n for _, n in sorted(out)]
+    """Names of the written time folders of a case, sorted by time (``0`` included):
+    :meth:`smcflow.foam.case.Case.time_names`."""
+    return Case(case_dir).time_names()
 
 
 _NUM = re.compile(r"internalField\s+(uniform\s+([^;]+);|nonuniform\s+List<(\w+)>\s*(\d+)\s*\()", re.S)

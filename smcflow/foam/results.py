@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.foam.case import time_folders
 from smcflow.foam.runner import run_utility
 from smcflow.foam.toolchain import Toolchain
 
@@ -107,17 +108,9 @@ def _to_components(values: np.ndarray, legacy: bool, path: Path) -> tuple[np.nda
     return pres + visc + por, pres, visc, por
 
 
-def time_dirs(folder: str | Path) -> list[tuple[float, Path]]:
-    """Sub-folders of ``folder`` whose names are numbers, sorted by that number."""
-    out = []
-    folder = Path(folder)
-    if folder.is_dir():
-        for d in folder.iterdir():
-            try:
-                out.append((float(d.name), d))
-            except ValueError:
-                continue
-    return sorted(out, key=lambda x: x[0])
+#: ``(time, path)`` of the numbered sub-folders of a case or of a function object's output, sorted:
+#: :func:`smcflow.foam.case.time_folders`, the listing of :class:`~smcflow.foam.case.Case`.
+time_dirs = time_folders
 
 
 def read_forces(case: str | Path, name: str = "forces") -> ForceHistory:

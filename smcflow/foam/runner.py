@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Sequence
 
 from smcflow.errors import InputError, OpenFOAMError
+from smcflow.foam.case import Case
 from smcflow.foam.dictionary import decompose_par_dict, read_foam_dict, write_foam_dict
 from smcflow.foam.toolchain import Toolchain, find_toolchain
 from smcflow.terminal import stderr_is_terminal
@@ -229,22 +230,12 @@ def _log_tail(log: Path, nbytes: int = 2_000_000) -> str:
 
 
 def _check_case(case: str | Path) -> Path:
-    case = Path(case).resolve()
-    if not case.is_dir():
-        raise InputError(f"case folder {case} does not exist")
-    if not (case / "system" / "controlDict").is_file():
-        raise InputError(f"case folder {case}: expected the file system/controlDict")
-    return case
+    return Case(case).checked().path
 
 
 def case_end_time(case: str | Path) -> tuple[float, float]:
-    """``(startTime, endTime)`` of a case, read from ``system/controlDict`` (seconds)."""
-    pf = read_foam_dict(Path(case) / "system" / "controlDict")
-    try:
-        return float(pf["startTime"]), float(pf["endTime"])
-    except (KeyError, TypeError, ValueError) as e:
-        raise InputError(f"{Path(case) / 'system' / 'controlDict'}: expected numeric startTime and "
-                         f"endTime entries ({e})") from e
+    """``(startTime, endTime)`` of a case, read from ``system/controlDict`` (:meth:`Case.end_time`)."""
+    return Case(case).end_time()
 
 
 def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
@@ -375,7 +366,7 @@ def run_utility(case: str | Path, name: str, args: Sequence[str] = (),
     case = _check_case(case)
     tc = toolchain or find_toolchain()
     exe = tc.require(name)
-    log = case / (log_name or f"log.{name}")
+    log = case / log_name if log_name else Case(case).log(name)
     return _execute([str(exe), *map(str, args)], case, log, dict(tc.run_env), what=name,
                     timeout=timeout)
 
@@ -436,7 +427,7 @@ def run_solver(case: str | Path, solver: str, parallel: int = 1, progress: bool 
             raise InputError(f"run_solver(end_time): expected a finite time, got {end_time}")
         end = float(end_time)
     env = dict(tc.run_env)
-    log = case / f"log.{solver}"
+    log = Case(case).log(solver)
     if parallel == 1:
         return _execute([str(exe), *map(str, args)], case, log, env, what=solver,
                         progress_total=(start, end), progress=progress, timeout=timeout)

@@ -43,6 +43,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.foam.case import CASE_ENTRIES as _CASE_ENTRIES
+from smcflow.foam.case import Case, time_folders
 from smcflow.press import Press
 from smcflow.quantities import choice, integer, positive, within
 from smcflow.foam.friction import write_friction_properties
@@ -55,7 +57,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["FrictionSetup", "SqueezeSetup", "SqueezeResult", "SOLVER", "template_dir",
            "write_squeeze_case", "run_squeeze", "read_squeeze_result", "read_squeeze_log",
-           "squeeze_diagnostics", "read_internal_field", "write_times"]
+           "squeeze_diagnostics", "read_internal_field", "write_times", "squeeze_case", "CASE_MARK"]
 
 #: The project's OpenFOAM application for squeeze flows (solvers/smcSqueezeFoam).
 SOLVER = "smcSqueezeFoam"
@@ -371,52 +373,33 @@ def _initial_alpha(setup: SqueezeSetup) -> np.ndarray:
     return np.tile(frac, n_z)
 
 
-#: The file that marks a case folder as written by ``smcflow squeeze``.
+#: The file that says smcflow wrote a squeeze case (its folder may then be cleared, see :class:`Case`).
 CASE_MARK = ".smcflow-squeeze-case"
 #: What smcflow and OpenFOAM write at the top of a squeeze case (besides time folders, ``log.*``
 #: and ``processor*``): only these are ever deleted.
-CASE_ENTRIES = ("constant", "system", "postProcessing", "VTK", "case.foam", "dynamicCode", CASE_MARK)
+CASE_ENTRIES = (*_CASE_ENTRIES, CASE_MARK)
 
 
-def _is_case_entry(name: str) -> bool:
-    if name in CASE_ENTRIES or name.startswith(("log.", "processor")):
-        return True
-    try:
-        float(name)                                   # a time folder: 0, 0.001, 1e-05
-        return True
-    except ValueError:
-        return False
+def squeeze_case(case_dir: str | Path) -> Case:
+    """The :class:`~smcflow.foam.case.Case` of a squeeze case folder, with its mark."""
+    return Case(case_dir, mark=CASE_MARK)
 
 
 def unknown_case_entries(case_dir: str | Path) -> list[str]:
-    """The names at the top of ``case_dir`` that neither smcflow nor OpenFOAM writes in a squeeze case
-    (the user's files): a case holding any of them is never cleared."""
-    case = Path(case_dir)
-    return sorted(p.name for p in case.iterdir() if not _is_case_entry(p.name)) if case.is_dir() else []
+    """The user's files at the top of ``case_dir`` (:meth:`Case.unknown_entries`): a case holding
+    any of them is never cleared."""
+    return squeeze_case(case_dir).unknown_entries()
 
 
 def clear_case(case_dir: str | Path) -> None:
-    """Delete what an earlier squeeze wrote in ``case_dir`` (time folders, ``constant``, ``system``,
-    logs, ``postProcessing``, ``VTK``, ``processor*``, ``case.foam``, the mark), and nothing else.
+    """Delete what an earlier squeeze wrote in ``case_dir``, and nothing else (:meth:`Case.clear`).
 
     Raises
     ------
     InputError
         The folder holds files smcflow did not write: nothing is deleted.
     """
-    case = Path(case_dir)
-    if not case.is_dir():
-        raise InputError(f"{case}: is a file; the OpenFOAM case needs a folder")
-    unknown = unknown_case_entries(case)
-    if unknown:
-        raise InputError(f"{case}: holds files smcflow did not write ({', '.join(unknown[:3])}"
-                         f"{', ...' if len(unknown) > 3 else ''}); smcflow never deletes them: move them "
-                         "out, or give a new or empty folder")
-    for p in case.iterdir():
-        if p.is_dir() and not p.is_symlink():
-            shutil.rmtree(p)
-        else:
-            p.unlink()
+    squeeze_case(case_dir).clear()
 
 
 def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: bool = True) -> Path:
@@ -442,7 +425,7 @@ def write_squeeze_case(setup: SqueezeSetup, case_dir: str | Path, *, overwrite: 
     if case.exists():
         if not overwrite:
             raise InputError(f"case folder {case} exists; pass overwrite=True to replace it")
-        clear_case(case)
+        squeeze_case(case).clear()
     shutil.copytree(template_dir(), case, dirs_exist_ok=True)
 
     if setup.geometry == "3d":
@@ -564,10 +547,8 @@ def read_squeeze_log(case_dir: str | Path) -> dict[str, np.ndarray]:
         ``residual`` is the converged |dp|/|p| of the step's creeping-flow loop, ``cuts`` how
         often the step's time step was halved before it converged).
     """
-    from smcflow.foam.results import time_dirs
-
     base = Path(case_dir) / "postProcessing" / "squeeze"
-    starts = time_dirs(base)
+    starts = time_folders(base)
     if not starts:
         raise InputError(f"no solver diagnostics in {base}: did smcSqueezeFoam run in {case_dir}?")
     rows: list[list[float]] = []
@@ -636,10 +617,8 @@ def squeeze_diagnostics(setup: SqueezeSetup, case_dir: str | Path) -> dict:
 
 
 def write_times(case_dir: str | Path) -> list[float]:
-    """Write times of a (reconstructed) case, without the initial time."""
-    from smcflow.foam.results import time_dirs
-
-    return [t for t, d in time_dirs(Path(case_dir)) if t > 0 and (d / "U").is_file()]
+    """Write times of a (reconstructed) case, without the initial time (:meth:`Case.write_times`)."""
+    return Case(case_dir).write_times("U")
 
 
 def read_internal_field(case_dir: str | Path, time: float, name: str) -> np.ndarray:
@@ -648,12 +627,10 @@ def read_internal_field(case_dir: str | Path, time: float, name: str) -> np.ndar
     (foamToVTK's float32 output is for plots; identities like p_seg = (M + 1) e^(−M) are
     checked on these.) A ``uniform`` field is returned as a one-element array.
     """
-    from smcflow.foam.results import time_dirs
-
-    match = [d for t, d in time_dirs(Path(case_dir)) if abs(t - time) <= 1e-9 * max(1.0, abs(time))]
-    if not match:
+    folder = Case(case_dir).time_dir(time)
+    if folder is None:
         raise InputError(f"read_internal_field: no time {time:g} in {case_dir}")
-    f = match[0] / name
+    f = folder / name
     if not f.is_file():
         raise InputError(f"read_internal_field: field {name} not written at {time:g} in {case_dir}")
     text = f.read_text()

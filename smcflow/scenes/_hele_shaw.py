@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from smcflow.foam.case import Case
 from smcflow.scenes._level import LevelResult, cut_at_force_limit
 from smcflow.scenes.front import front_position
 
@@ -70,7 +71,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     if resume and (case / "system" / "controlDict").is_file():
         from smcflow.scenes._restart import last_complete_time
         last = last_complete_time(case, log=log)
-    done = hs.time_dirs(case) if last > 0 else []
+    done = Case(case).time_names() if last > 0 else []
     if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
         from smcflow.plane import plane_mesh
@@ -189,7 +190,7 @@ def _front_history(scene, ms, case: Path, mesh) -> list[tuple[float, float]]:
     else:
         coord = cen[:, 0] - scene.mould.bounds[0]
     out = []
-    for tn in hs.time_dirs(case):
+    for tn in Case(case).time_names():
         try:
             a = hs.read_field(case, tn, "alpha.charge", mesh.n_cells)
         except Exception:  # a time folder without alpha (e.g. being written): skip it

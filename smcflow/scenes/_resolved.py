@@ -71,7 +71,8 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
           cells_gap: int | None = None, cells_radial: int | None = None) -> LevelResult:
     """Run (or continue) the resolved squeeze of a scene; fields converted to VTK."""
     from smcflow.foam import squeeze as sq
-    from smcflow.foam.results import foam_to_vtk, time_dirs
+    from smcflow.foam.case import Case
+    from smcflow.foam.results import foam_to_vtk
     from smcflow.foam.runner import run_solver
     from smcflow.foam.toolchain import find_toolchain
 
@@ -87,7 +88,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     if resume and (case / "system" / "controlDict").is_file():
         from smcflow.scenes._restart import last_complete_time
         last = last_complete_time(case, log=log)
-    done = [t for t, _ in time_dirs(case)] if last > 0 else []
+    done = [t for t, _ in Case(case).times()] if last > 0 else []
     if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
 
