@@ -36,20 +36,20 @@ def _raised_messages(path: Path):
                 yield node.lineno, text
 
 
-def test_no_input_error_says_must_be():
+def test_no_input_error_says_must():
     old = []
     for path in sorted((ROOT / "smcflow").rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
         if rel in NOT_YET:
             continue
-        old += [f"{rel}:{line}: {text!r}" for line, text in _raised_messages(path) if " must be " in text]
+        old += [f"{rel}:{line}: {text!r}" for line, text in _raised_messages(path) if re.search(r"\bmust\b", text)]
     assert not old, "messages in the old style (write 'NAME: expected ..., got ...'):\n" + "\n".join(old)
 
 
 def test_the_static_scan_sees_an_old_message(tmp_path):
     p = tmp_path / "m.py"
     p.write_text('def f(x):\n    raise InputError(f"x must be positive, got {x}")\n')
-    assert [t for _, t in _raised_messages(p) if " must be " in t]
+    assert [t for _, t in _raised_messages(p) if re.search(r"\bmust\b", t)]
 
 
 @pytest.mark.parametrize("call,message", [

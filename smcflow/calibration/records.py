@@ -462,7 +462,7 @@ def _read_table(txt: _Text, p: Path, mapping, found=None) -> list[Record]:
         if bad.size:
             k = int(bad[0]) + 1
             raise InputError(f"{where}: {txt.line_word} {first + k}, column {m.time.cell!r}: time {t[k]:g} s is "
-                             f"not after the previous {t[k - 1]:g} s (time must increase); check that "
+                             f"not after the previous {t[k - 1]:g} s (expected increasing times); check that "
                              f"{m.time.cell!r} is the time column (--columns time=NAME:UNIT)")
         for col, a in zip(m.columns, (t, d, f)):
             bad = np.nonzero(~np.isfinite(a))[0]

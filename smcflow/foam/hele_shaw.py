@@ -170,8 +170,8 @@ def _check_scene(scene: MouldScene, mesh: PlaneMesh, fractions: list[np.ndarray]
     """Refuse scenes the solver cannot answer, with the reason and the fix."""
     mould = scene.mould
     if not scene.material.mu > 0:
-        raise InputError(f"material {scene.material.name}: the gap-averaged flow needs a viscosity mu > 0 "
-                         f"(Pa s), got {scene.material.mu!r}")
+        raise InputError(f"material {scene.material.name}: mu: expected a viscosity > 0 (Pa s) for the "
+                         f"gap-averaged flow, got {scene.material.mu!r}")
     for k, (c, f) in enumerate(zip(scene.charges, fractions), start=1):
         name = f"charge {k} ({c.outline.name})"
         v = c.outline.vertices

@@ -97,7 +97,7 @@ def stack_bundles(x: np.ndarray, y: np.ndarray, theta: np.ndarray, length: np.nd
         dims[nm] = a
     length, width, thickness = dims["length"], dims["width"], dims["thickness"]
     if not (y.size == theta.size == n):
-        raise InputError(f"bundles: x, y and theta must have the same number of entries, got "
+        raise InputError(f"bundles: x, y, theta: expected the same number of entries, got "
                          f"{n}, {y.size}, {theta.size}")
     _check_bundles(x, y, theta, length, size)
     for nm, a in (("width", width), ("thickness", thickness)):

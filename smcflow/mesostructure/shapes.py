@@ -210,7 +210,8 @@ def generate_tape_stack(n: int, length: float = 25e-3, width: float = 6e-3, thic
     if width > length:
         raise InputError(f"width: expected width <= length for a tape (swap them), got {width} m > {length} m")
     if np.hypot(length, width) > size:
-        raise InputError(f"size: the periodic domain ({size} m) must exceed the tape diagonal ({np.hypot(length, width):.4g} m)")
+        raise InputError(f"size: expected a periodic domain larger than the tape diagonal "
+                         f"({np.hypot(length, width):.4g} m), got {size} m")
     rng = _rng(rng, seed)
     x = rng.random(n) * size
     y = rng.random(n) * size
