@@ -79,3 +79,12 @@ def test_charge_checks_and_derived_values():
         Charge(rectangle(0, 0, 0.1, 0.2, "strip"), plies=0)
     with pytest.raises(InputError, match=r"charge strip: ply_thickness: .*2 looks like millimetres"):
         Charge(rectangle(0, 0, 0.1, 0.2, "strip"), ply_thickness=2)
+
+
+def test_a_mould_scene_closes_its_press_from_the_thickest_charge():
+    from smcflow.foam.hele_shaw import MouldScene
+    charges = (Charge(rectangle(0, 0, 0.05, 0.05, "a"), plies=2), Charge(rectangle(0.1, 0, 0.05, 0.05, "b"), plies=3))
+    ms = MouldScene(rectangle(0, 0, 0.2, 0.1, "box"), charges, Press(3e-3, speed=1e-3))
+    assert ms.press.start_gap == pytest.approx(6e-3) and ms.end_time == pytest.approx(3.0)
+    with pytest.raises(InputError, match=r"scene: time_step_scale: expected a value in \(0, 16\], got 20"):
+        MouldScene(rectangle(0, 0, 0.2, 0.1, "box"), charges, Press(3e-3, speed=1e-3), time_step_scale=20)
