@@ -167,7 +167,8 @@ def generate_polyline_stack(n: int, length: float = 25e-3, width: float = 1e-3, 
     t0 = time.perf_counter()
     size = _check_common(n, size, length=length, width=width, thickness=thickness)
     if width > length:
-        raise InputError(f"width: a fibre bundle must be at least as long as it is wide, got width {width} m > length {length} m")
+        raise InputError(f"width: expected at most the length (a fibre bundle is at least as long as it is "
+                         f"wide), got width {width} m > length {length} m")
     if length > size:
         raise InputError(f"length: {length} m is longer than the periodic domain (size = {size} m)")
     rng = _rng(rng, seed)
@@ -209,7 +210,8 @@ def generate_tape_stack(n: int, length: float = 25e-3, width: float = 6e-3, thic
     if width > length:
         raise InputError(f"width: expected width <= length for a tape (swap them), got {width} m > {length} m")
     if np.hypot(length, width) > size:
-        raise InputError(f"size: the periodic domain ({size} m) must exceed the tape diagonal ({np.hypot(length, width):.4g} m)")
+        raise InputError(f"size: expected a periodic domain larger than the tape diagonal "
+                         f"({np.hypot(length, width):.4g} m), got {size} m")
     rng = _rng(rng, seed)
     x = rng.random(n) * size
     y = rng.random(n) * size

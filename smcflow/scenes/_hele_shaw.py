@@ -12,22 +12,24 @@ from pathlib import Path
 
 import numpy as np
 
+from smcflow.foam.case import Case
 from smcflow.scenes._level import LevelResult, cut_at_force_limit
 from smcflow.scenes.front import front_position
 
 
-def press_table(scene, samples: int = 400):
-    """The press of a scene as a gap table h(t): constant speed, or t(h) = ∫ dh / v(h) for a
-    speed profile given as (gap, speed) pairs."""
-    from smcflow.foam.hele_shaw import Press
+def press_table(scene):
+    """The press of a scene closing from its thickest charge: its gap table h(t) is that of
+    :class:`smcflow.press.Press` (constant speed, or t(h) = ∫ dh / v(h) for a speed profile
+    given as (gap, speed) pairs)."""
+    return scene.press.starting_at(scene.h0)
 
-    h0, h_end = scene.h0, scene.press.final_gap
-    if scene.press.speed is not None:
-        return Press.constant_speed(h0, h_end, scene.press.speed)
-    g = np.linspace(h0, h_end, samples)
-    inv = 1.0 / np.array([scene.press.speed_at(x) for x in g])
-    t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * -np.diff(g))])
-    return Press(t, g)
+
+def plane_cell_size(scene, cell_size: float | None = None) -> float:
+    """The in-plane cell size of the scene's plane mesh, m: ``cell_size``, else ``[numerics]
+    cell_size``, else 1/80 of the mould's larger extent; divided by 2^refine."""
+    xmin, ymin, xmax, ymax = scene.mould.bounds
+    dx = cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0
+    return dx * 2.0 ** -scene.numerics.refine
 
 
 def mould_scene(scene, card, cell_size: float | None = None):
@@ -35,10 +37,9 @@ def mould_scene(scene, card, cell_size: float | None = None):
     cell and every time-step limit by 2^refine (:mod:`smcflow.scenes.accuracy`)."""
     from smcflow.foam import hele_shaw as hs
 
-    xmin, ymin, xmax, ymax = scene.mould.bounds
     refine = scene.numerics.refine
-    dx = (cell_size or scene.numerics.cell_size or max(xmax - xmin, ymax - ymin) / 80.0) * 2.0 ** -refine
-    charges = tuple(hs.Charge(c.outline, c.plies, c.ply_thickness) for c in scene.charges)
+    dx = plane_cell_size(scene, cell_size)
+    charges = scene.charges          # the one Charge of smcflow.plane, as the case writer takes it
     press = press_table(scene)
     T = press.end_time
     n_writes = max(1, int(round(T / scene.numerics.write_interval))) if scene.numerics.write_interval else 10
@@ -70,7 +71,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
     if resume and (case / "system" / "controlDict").is_file():
         from smcflow.scenes._restart import last_complete_time
         last = last_complete_time(case, log=log)
-    done = hs.time_dirs(case) if last > 0 else []
+    done = Case(case).time_names() if last > 0 else []
     if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
         from smcflow.plane import plane_mesh
@@ -189,7 +190,7 @@ def _front_history(scene, ms, case: Path, mesh) -> list[tuple[float, float]]:
     else:
         coord = cen[:, 0] - scene.mould.bounds[0]
     out = []
-    for tn in hs.time_dirs(case):
+    for tn in Case(case).time_names():
         try:
             a = hs.read_field(case, tn, "alpha.charge", mesh.n_cells)
         except Exception:  # a time folder without alpha (e.g. being written): skip it
