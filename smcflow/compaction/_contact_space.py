@@ -216,7 +216,7 @@ class ContactSpace:
         except RuntimeError as err:
             raise ConvergenceError(f"contact-space matrix is singular ({err}); the active set "
                                    "is degenerate (redundant contacts)") from None
-        self.b0 = np.array([self._rhs(k) for k in keys])
+        self.b0 = np.where(keys < self.nc, -self.mesh.con_rate[np.minimum(keys, self.nc - 1)], 0.0)
         self.z0 = self.lu.solve(self.b0)
         self.Z = np.zeros((n0, 16))
         self.refactor_count += 1
@@ -363,11 +363,12 @@ class ContactSpace:
         rb0[pos[inb]] = r[inb]
         ak = np.array(self.bkeys, np.int64)
         rbb = np.zeros(ak.size)
-        if ak.size:
-            lut = {int(kk): i for i, kk in enumerate(keys)}
-            for i, kk in enumerate(ak):
-                if kk >= 0:
-                    rbb[i] = r[lut[int(kk)]]
+        added = ak >= 0
+        if added.any():
+            # the residual of each added key, by the key's position in ``keys`` (keys are distinct)
+            where = np.empty(self.nkeys, np.int64)
+            where[keys] = np.arange(keys.size)
+            rbb[added] = r[where[ak[added]]]
         k2, dy = self.solve(rb0, rbb)
         return keys, y + dy
 
