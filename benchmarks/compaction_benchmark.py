@@ -12,10 +12,14 @@ Runs, in one process tree on this machine:
   6. scale: shear to 30 % for N in --scale (L = 50 mm √(N/600)), time vs N and fitted exponent.
   7. first call (--only-first-call): the cold compile on an empty numba cache (the set-up's
      warm_up), then the first `smcflow compact` of the 600-bundle case in a fresh process.
+  8. beams (--only-beams): Timoshenko Ψ = 0.3 and bending (E = 5.625e12 Pa, G = 1 GPa), 4 % -> 30 %,
+     on 600 bundles with a baseline commit's code side by side, and on --beam-scale sizes with a
+     time cap; its own files benchmarks/results/compaction_beams.json and .md.
 Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
 
 Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
        [--only-default | --only-reduced | --only-scale | --only-first-call]   (one part, merged into the JSON)
+       [--only-beams [--beam-scale 600 5000] [--beam-baseline COMMIT] [--beam-cap SECONDS]]
 """
 from __future__ import annotations
 
@@ -193,6 +197,108 @@ def first_call(repeat: int = 3) -> dict:
     return out
 
 
+#: one beam run in a fresh process (its own numba cache warm-up and peak RSS, VmHWM): the source
+#: tree on sys.path, then N, the model kind and Young's modulus; prints one JSON line
+_BEAM_RUN = """
+import json, os, sys, time
+sys.path.insert(0, sys.argv[1])
+import numpy as np
+from smcflow.compaction import BeamModel, compact
+from smcflow.mesostructure import generate_stack
+n, kind, young = int(sys.argv[2]), sys.argv[3], float(sys.argv[4])
+model = BeamModel(kind, 1e9, young)
+compact(generate_stack(40, 10e-3, 1e-3, 0.1e-3, 15e-3, seed=0), model, 0.2)   # compile or load the kernels
+L = 50e-3 * np.sqrt(n / 600)
+s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0)
+load = os.getloadavg()
+t = time.perf_counter()
+r = compact(s, model, 0.3)
+w = time.perf_counter() - t
+f = r.final.contact_forces
+print(json.dumps(dict(n=n, size=L, model=kind, young=young, wall_s=w, events=r.events, releases=r.releases,
+                      refactorizations=r.refactorizations, factor_s=r.factor_seconds, nodes=r.mesh.n_nodes,
+                      mean_contact_force=float(f.mean()), platen_force=r.final.platen_force,
+                      load_before=load, load_after=os.getloadavg(),
+                      maxrss_mb=[int(l.split()[1]) for l in open("/proc/self/status")
+                                 if l.startswith("VmHWM")][0] / 1024)))
+"""
+
+
+def _beam_run(tree: Path, n: int, kind: str, cap: float) -> dict:
+    """One beam run (:data:`_BEAM_RUN`) of the code in ``tree``, stopped after ``cap`` seconds."""
+    cmd = [sys.executable, "-c", _BEAM_RUN, str(tree), str(n), kind, repr(E_TIMO)]
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    load = os.getloadavg()
+    t = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env, timeout=cap)
+    except subprocess.TimeoutExpired:
+        return dict(n=n, model=kind, finished=False, cap_s=cap, wall_s=time.perf_counter() - t, load_before=load,
+                    load_after=os.getloadavg())
+    d = json.loads(p.stdout.strip().splitlines()[-1])
+    d["finished"] = True
+    return d
+
+
+def _baseline_tree(commit: str, into: Path) -> Path:
+    """The ``smcflow`` package of ``commit`` (git archive), to run the old code side by side."""
+    tar = subprocess.run(["git", "-C", str(ROOT), "archive", commit, "smcflow"], capture_output=True, check=True)
+    subprocess.run(["tar", "-x", "-C", str(into)], input=tar.stdout, check=True)
+    return into
+
+
+def beams_section(ns, baseline: str, cap: float) -> dict:
+    """Timoshenko Ψ = 0.3 and bending to 30 %: the baseline commit and this tree side by side at
+    600 bundles (alternating, in fresh processes), then this tree at each N of ``ns`` (L = 50 mm
+    √(N/600)), each run stopped after ``cap`` seconds (recorded as not finished)."""
+    rev = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
+                         text=True).stdout.strip()
+    out: dict = dict(machine=dict(cpus=os.cpu_count(), load=os.getloadavg()), baseline=baseline, tree=rev,
+                     cap_s=cap, side_by_side=[], scale=[])
+    with tempfile.TemporaryDirectory() as tmp:
+        old = _baseline_tree(baseline, Path(tmp))
+        for kind in ("timoshenko", "bending"):
+            pair = dict(model=kind, baseline=_beam_run(old, 600, kind, cap), tree=_beam_run(ROOT, 600, kind, cap))
+            if pair["baseline"]["finished"] and pair["tree"]["finished"]:
+                pair["speedup"] = pair["baseline"]["wall_s"] / pair["tree"]["wall_s"]
+            out["side_by_side"].append(pair)
+            print(json.dumps(pair), flush=True)
+            _save_beams(out)
+    for n in ns:
+        for kind in ("timoshenko", "bending"):
+            d = _beam_run(ROOT, n, kind, cap)
+            out["scale"].append(d)
+            print(json.dumps(d), flush=True)
+            _save_beams(out)
+    return out
+
+
+def _save_beams(out: dict) -> None:
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "compaction_beams.json").write_text(json.dumps(out, indent=1, default=float))
+    (RESULTS / "compaction_beams_table.md").write_text(_beams_table(out))
+
+
+def _beam_row(label: str, d: dict) -> str:
+    load = f"{d['load_before'][0]:.2f} → {d['load_after'][0]:.2f}"
+    if not d.get("finished"):
+        return f"| {label} | {d['n']} | > {d['cap_s']:.0f} (stopped) | – | – | – | {load} |"
+    return (f"| {label} | {d['n']} | {d['wall_s']:.1f} | {d['events']} ({d['releases']} releases) | "
+            f"{d['refactorizations']} ({d['factor_s']:.1f} s) | {d['maxrss_mb']:.0f} | {load} |")
+
+
+def _beams_table(out: dict) -> str:
+    """The beam section's table (markdown), from its JSON."""
+    lines = ["| model, code | N | wall s | events | refactorisations (s) | peak RSS MB | load (1 min) |",
+             "|---|---|---|---|---|---|---|"]
+    for p in out["side_by_side"]:
+        lines.append(_beam_row(f"{p['model']}, baseline {out['baseline']}", p["baseline"]))
+        lines.append(_beam_row(f"{p['model']}, this tree {out['tree']}", p["tree"]))
+    for d in out["scale"]:
+        lines.append(_beam_row(f"{d['model']}, this tree {out['tree']}", d))
+    return "\n".join(lines) + "\n"
+
+
 def _save(out: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
@@ -214,7 +320,16 @@ def main() -> None:
                          "side; recorded under 'default_repeat' in the JSON")
     ap.add_argument("--only-first-call", action="store_true",
                     help="only the cold compile and the first `smcflow compact` after set-up; merged into the JSON")
+    ap.add_argument("--only-beams", action="store_true",
+                    help="only the beam models (Timoshenko Ψ = 0.3, bending) at 600 bundles beside a baseline commit "
+                         "and at --beam-scale sizes; written to benchmarks/results/compaction_beams.json")
+    ap.add_argument("--beam-scale", type=int, nargs="*", default=[5000])
+    ap.add_argument("--beam-baseline", default="7c6bc92", help="commit whose code runs beside this tree")
+    ap.add_argument("--beam-cap", type=float, default=300.0, help="seconds after which a beam run is stopped")
     a = ap.parse_args()
+    if a.only_beams:
+        beams_section(a.beam_scale, a.beam_baseline, a.beam_cap)
+        return
     if a.only_first_call:
         out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
         out.setdefault("first_call", []).append(first_call())
