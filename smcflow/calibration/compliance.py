@@ -55,16 +55,18 @@ class Compliance:
 def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
     """Measure δ(F) from a record of the platens closing on no sample.
 
-    The loading branch (contact to force maximum) is averaged in ``bins`` geometrically spaced
-    force bins; the
-    displacement direction (gap decreasing or stroke increasing) is read from the data.
+    The loading branch (contact to force maximum), zeroed on the force just before the contact,
+    gives δ(F) by a fit of the force on the time-smoothed displacement with a convex, increasing
+    stiffness curve whose contact is fitted too (:func:`_stiffness_fit`): no force bins, no
+    extrapolation of a few noisy samples to the contact. The displacement direction (gap
+    decreasing or stroke increasing) is read from the data.
 
     Parameters
     ----------
     record : Record
         Compliance record (any supported layout).
-    bins : int, default 60
-        Number of force bins.
+    bins : int, default 80
+        Unused (the force bins of an earlier estimate); kept for compatibility.
 
     Returns
     -------
@@ -110,36 +112,12 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
     # the loading branch is the last run above the threshold that ends at the force maximum
     under = np.nonzero(F[: i3 + 1] <= thr)[0]
     ic = int(under[-1]) + 1 if under.size else int(above[0])
-    Fl = F[ic:i3 + 1]
-    xl = x[ic:i3 + 1]
-    sign = 1.0 if xl[-1] >= xl[0] else -1.0          # stroke grows, gap shrinks
-    # contact position by extrapolating the first loaded points to F = thr
-    d = sign * (xl - xl[0])
-    edges = np.geomspace(thr, fmax, bins + 1)     # fine bins where the seating curve bends
-    idx = np.clip(np.digitize(Fl, edges) - 1, 0, bins - 1)
-    cnt = np.bincount(idx, minlength=bins)
-    ok = cnt > 0
-    fb = (np.bincount(idx, Fl, bins)[ok] / cnt[ok])
-    db = (np.bincount(idx, d, bins)[ok] / cnt[ok])
-    db = np.maximum.accumulate(db)
-    # deflection is counted from the first loaded sample, already past contact: a straight line
-    # through the loaded samples below 3× the threshold (at least four), extrapolated to F = 0,
-    # gives the deflection at contact (a quadratic through four samples is unstable when the
-    # force noise exceeds the force step between samples, as in a slow, finely sampled record).
-    # A record so fast that the force steps between samples dwarf the noise keeps the quadratic
-    # through the first four (it follows the seating curve's bend where a line cannot).
-    m = max(3, int(np.count_nonzero(Fl <= 3.0 * thr)))
-    step = float(np.median(np.diff(Fl[:min(Fl.size, 8)]))) if Fl.size > 2 else 0.0
-    quiet = step > 20.0 * noise
-    if not quiet and m <= Fl.size and np.ptp(Fl[:m]) > 0:
-        icpt = float(np.polyval(np.polyfit(Fl[:m], d[:m], 1), 0.0))
-        db = db - min(icpt, db[0])
-    elif min(4, Fl.size) >= 3:
-        icpt = float(np.polyval(np.polyfit(Fl[:4], d[:4], 2), 0.0))
-        db = db - min(icpt, db[0])
-    force = np.concatenate([[0.0], fb])
-    defl = np.concatenate([[0.0], np.maximum(db, 0.0)])
-    keep = np.concatenate([[True], np.diff(force) > 0])
+    sign = 1.0 if x[i3] >= x[ic] else -1.0          # stroke grows, gap shrinks
+    try:
+        force, defl = _stiffness_fit(t, F, sign * (x - x[ic]), ic, i3)
+    except InputError as e:
+        raise InputError(f"{record.source}: {e}") from None
+    keep = np.concatenate([[True], np.diff(force) > 1e-9 * fmax])
     travel, f_top = float(defl[keep][-1]), float(force[keep][-1])
     if travel > MAX_DEFLECTION:
         sample = ("this looks like a sample record (a charge squeezed), not a compliance record "
@@ -158,3 +136,98 @@ def compliance_from_record(record: Record, bins: int = 80) -> Compliance:
                          f"{travel * 1e3:.3g} mm under load (up to {f_top / 1e3:.3g} kN), more than the "
                          f"{MAX_DEFLECTION * 1e3:g} mm a load train deflects: {sample}")
     return Compliance(force=force[keep], deflection=defl[keep], source=record.source)
+
+
+#: Displacement before the contact (m) that the stiffness fit includes: it pins where the force
+#: leaves zero
+PRE_CONTACT = 30e-6
+#: Ratio of successive knots of the piecewise-linear stiffness curve
+KNOT_RATIO = 1.4
+
+
+def _smooth_in_time(t: np.ndarray, x: np.ndarray, max_degree: int = 8) -> np.ndarray:
+    """``x`` smoothed by one Chebyshev least-squares polynomial in t (degree by BIC, 1 … ``max_degree``).
+
+    The crosshead of a compliance record moves smoothly (a constant command speed): one
+    polynomial averages the encoder noise over every sample of the loading branch.
+    """
+    from numpy.polynomial import chebyshev as C
+
+    n = t.size
+    u = 2.0 * (t - t[0]) / max(float(t[-1] - t[0]), 1e-300) - 1.0
+    best = None
+    for deg in range(1, int(max(1, min(max_degree, n - 3))) + 1):
+        c = C.chebfit(u, x, deg)
+        rss = float(np.sum((C.chebval(u, c) - x) ** 2))
+        bic = n * np.log(max(rss / n, 1e-300)) + (deg + 1) * np.log(n)
+        if best is None or bic < best[0]:
+            best = (bic, c)
+    return C.chebval(u, best[1])
+
+
+def _stiffness_fit(t: np.ndarray, F: np.ndarray, d: np.ndarray, ic: int, i3: int,
+                   max_points: int = 400) -> tuple[np.ndarray, np.ndarray]:
+    """δ(F) of a loading branch from the force regressed on the smoothed displacement.
+
+    The displacement ``d`` (m, growing under load, 0 at sample ``ic``, the first above the force
+    threshold; ``i3`` the force maximum) is smoothed in time (:func:`_smooth_in_time`), from
+    :data:`PRE_CONTACT` before the contact. The force is then fitted as a function of it, where
+    its noise is (the encoder's is averaged out):
+
+        F(d) = a (d − d_c)⁺ + b (d − d_c)⁺²/y₁ + Σ_j u_j (d − k_j)⁺,   a, b, u_j ≥ 0,
+
+    a convex, increasing curve that is zero before the contact d_c: the load train stiffens as its
+    joints seat, then deflects linearly (thesis §4.3.4). The knots k_j are geometric from
+    y₁ = max(2 µm, one sample step) past the first loaded sample up to the maximum (ratio
+    :data:`KNOT_RATIO`); the coefficients by non-negative least squares, d_c by a bounded 1-D
+    search between the first smoothed sample and the first loaded one. Long records are averaged
+    in consecutive time bins first (at most ``max_points``; the first 60 samples kept as they are).
+
+    Returns
+    -------
+    force, deflection : ndarray
+        δ(F) = d − d_c tabulated at increasing forces from 0 (piecewise linear between knots).
+    """
+    from scipy.optimize import minimize_scalar, nnls
+
+    i0 = ic
+    while i0 > 0 and (d[i0 - 1] > -PRE_CONTACT or ic - i0 < 5):
+        i0 -= 1
+    dh = _smooth_in_time(np.asarray(t[i0:i3 + 1], float), np.asarray(d[i0:i3 + 1], float))
+    Fs = np.asarray(F[i0:i3 + 1], float)
+    step = float(np.median(np.abs(np.diff(dh)))) if dh.size > 1 else 0.0
+    y1 = max(2e-6, step)
+    d1 = float(dh[ic - i0])
+    top = float(dh[-1] - d1)
+    if not top > y1:
+        raise InputError("compliance record: the loading branch is too short to measure a deflection")
+    nk = max(1, int(np.floor(np.log(top / y1) / np.log(KNOT_RATIO))))
+    knots = d1 + np.geomspace(y1, top, nk + 1)[:-1]
+    m = dh.size
+    if m > max_points:
+        keep = min(m, 60)
+        edges = np.unique(np.concatenate([np.arange(keep), np.linspace(keep, m, max_points - keep + 1).astype(int)]))
+        cnt = np.diff(edges).astype(float)
+        db, Fb = np.add.reduceat(dh, edges[:-1]) / cnt, np.add.reduceat(Fs, edges[:-1]) / cnt
+    else:
+        db, Fb, cnt = dh, Fs, np.ones(m)
+    w = np.sqrt(cnt)
+
+    def design(dc, dd):
+        y = np.maximum(dd - dc, 0.0)
+        return np.column_stack([y, y * y / y1, np.maximum(dd[:, None] - knots[None, :], 0.0)])
+
+    def solve(dc):
+        A = design(dc, db)
+        sc = np.abs(A).max(axis=0)
+        sc = np.where(sc > 0, sc, 1.0)
+        u, rn = nnls((A / sc) * w[:, None], Fb * w)
+        return u / sc, rn
+
+    lo = float(dh[0])
+    dc = float(minimize_scalar(lambda c: solve(c)[1], bounds=(lo, d1), method="bounded",
+                               options={"xatol": 1e-9}).x) if d1 > lo else d1
+    u, _ = solve(dc)
+    grid = np.unique(np.concatenate([dc + np.linspace(0.0, knots[0] - dc, 12),
+                                     np.linspace(knots[0], dh[-1], 60), knots, [dh[-1]]]))
+    return design(dc, grid) @ u, grid - dc
