@@ -106,6 +106,57 @@ def _vertex(t: np.ndarray, y: np.ndarray, i: int) -> float:
     return float(t[i] + np.clip(tv, tt[0], tt[-1]))
 
 
+def _flank_fit(t: np.ndarray, F: np.ndarray, rate: np.ndarray, i1: int, t0: float, t1: float,
+               level: float, left: float = 3.0, right: float = 1.0) -> tuple[float, float] | None:
+    """P0 and P1 refined by a fit of the force itself over the compaction peak's rising flank.
+
+    The 10 % crossing of a smoothed rate is where the rate's noise matters most (a few noisy
+    samples below the level move P0 towards P1: tens of newtons on a 1 kN compaction give a rate
+    noise of a quarter of the peak at 1 kHz). The force is not differentiated here:
+    F = b + A Φ((t − c)/σ), the integral of a Gaussian rate peak centred on P1 (a symmetric peak,
+    as P2 = P1 + (P1 − P0) takes it), is fitted by least squares to the samples from c − ``left`` σ
+    to c + ``right`` σ, refitted with the window moving with (c, σ) until it settles. It starts
+    from P1 of the smoothed rate and the larger of the σ its 10 % and its half-height widths give
+    (a Gaussian's half-widths at 10 % and 50 % are 2.15 σ and 1.18 σ). P0 = c − σ √(2 ln(1/level)),
+    where that Gaussian rate is at ``level`` of its peak; P1 = c. None (keep the rate's points)
+    unless the fit converges to a rising flank of 0.25–4 × the starting σ within 2 σ of P1.
+    """
+    from scipy.optimize import least_squares
+    from scipy.special import ndtr
+
+    sig = (t1 - t0) / np.sqrt(2.0 * np.log(1.0 / level))
+    lo = i1
+    while lo > 0 and rate[lo - 1] >= 0.5 * rate[i1]:
+        lo -= 1
+    if lo > 0 and rate[i1] > 0:
+        sig = max(sig, float(t1 - t[lo]) / np.sqrt(2.0 * np.log(2.0)))
+    if not (np.isfinite(sig) and sig > 0):
+        return None
+    sig_start, c = sig, t1
+    for _ in range(6):
+        m = (t >= c - left * sig) & (t <= c + right * sig)
+        if np.count_nonzero(m) < 6:
+            return None
+        tt, ff = t[m], F[m]
+        amp = float(np.ptp(ff)) or 1.0
+
+        def res(p, tt=tt, ff=ff):
+            return p[0] + p[1] * ndtr((tt - p[2]) / np.exp(p[3])) - ff
+
+        r = least_squares(res, [float(ff[0]), amp / ndtr(right), c, np.log(sig)],
+                          x_scale=[amp, amp, sig, 0.3], max_nfev=200)
+        _, A, c_new, ls = (float(v) for v in r.x)
+        s_new = float(np.exp(ls))
+        if not (r.success and A > 0 and 0.25 * sig_start <= s_new <= 4.0 * sig_start
+                and abs(c_new - t1) <= 2.0 * sig_start):
+            return None
+        done = abs(c_new - c) < 1e-3 * sig and abs(s_new / sig - 1.0) < 1e-3
+        c, sig = c_new, s_new
+        if done:
+            break
+    return c - np.sqrt(2.0 * np.log(1.0 / level)) * sig, c
+
+
 def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float = 0.1,
             min_flow_points: int = 20, where: str = "record", gap: np.ndarray | None = None) -> Segments:
     """Find P0–P3 in a compressive force record.
@@ -204,6 +255,10 @@ def segment(t: np.ndarray, force: np.ndarray, window: float = 0.3, level: float 
     half = t1 - t0
     half = float(np.sqrt(max(half * half - 2.0 * np.log(1.0 / level) * var, 0.25 * half * half)))
     t0 = t1 - half
+    fl = _flank_fit(t[: i3 + 1], F[: i3 + 1], seg, i1, t0, t1, level)
+    if fl is not None:
+        t0, t1 = fl
+    half = t1 - t0
     t2 = t1 + half
     i2 = int(np.searchsorted(t, t2))
     need = max(8, min(int(min_flow_points), int(0.5 * (i3 - i1))))
