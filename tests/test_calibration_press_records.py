@@ -17,8 +17,13 @@ density and diameter.
 One record in ten goes through a file in an instrument layout and the real reader
 (``read_records``); the others are handed to ``process_record`` as the same quantised arrays
 (writing and parsing 200 records of up to 50 000 lines would take the test's whole time budget).
+
+``SMCFLOW_PRESS_SEED=<int>`` runs the same evaluation on another seed (the figures are printed
+with ``pytest -s``); docs/calibration.md §4 reports the committed seed and two others.
 """
 from __future__ import annotations
+
+import os
 
 import numpy as np
 import pytest
@@ -29,7 +34,7 @@ from smcflow.calibration.records import Record
 from smcflow.errors import InputError
 
 N_RECORDS = 200
-SEED = 20261216
+SEED = int(os.environ.get("SMCFLOW_PRESS_SEED", "20261216"))
 
 
 def _record(d: dict, name: str) -> Record:
@@ -129,15 +134,32 @@ def test_uncertainty_of_mu_is_honest(outcomes):
     assert 0.7 <= f["z_mu_std"] <= 1.6 and f["z_mu_over_3"] <= 0.03, f
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 floor not met: 91.0 % of the 200 records come back within "
+@pytest.mark.xfail(strict=True, reason="issue 13 floor not met: 94.0 % of the 200 records come back within "
                    "10 %/5 %/15 %, 2.5 % are refused (μ not identified: its total standard error > 10 %), "
-                   "6.5 % are outside without a refusal (μ off by 10–27 %, within 2–5 total standard "
-                   "errors). μ is carried by the curvature of the (R/h)² term and a 10 µm film "
-                   "uncertainty moves it by ~3 % (median total se of μ 4–5 %): docs/model.md §8, "
-                   "docs/calibration.md §4")
+                   "3.5 % are outside without a refusal (μ off by 10–16 % and/or k0 by 1–1.6 tolerances, "
+                   "1.4–3.8 of its total standard errors; all CF-SMC-50 or HP-SMC-26 at 11 Hz, low forces). The gap's "
+                   "compliance, P2 and films are no longer what limits it (given the true compliance, P2 "
+                   "and film thickness: 191): μ of a 1–5 kN record with 10–60 N of force noise is known "
+                   "to 4–9 % (1σ). Seeds 1 and 2: 92.5 % and 96.0 %: docs/calibration.md §4")
 def test_issue_floor_97_percent_within_tolerance_rest_refused(outcomes):
     f = _figures(outcomes)
     assert f["within"] >= 0.97 and f["silent"] == 0, f
+
+
+def test_compliance_record_gives_the_machine_deflection():
+    # δ(F) from a compliance record of the generator (10 Hz – 1 kHz, 10–60 N, 0.3–2 µm, seating
+    # 10–40 µm over 1.5–4 kN) within 3 µm of the machine's from 1 kN to the force limit, its
+    # shape (max − min of the error) within 2.5 µm: measured 1.7 µm and 1.5 µm over 40 records
+    # (the force-binned estimate it replaced: 6.5 µm and 4.8 µm)
+    rng = np.random.default_rng(13)
+    worst, shape = 0.0, 0.0
+    for i in range(40):
+        spec = P.random_spec(rng)
+        c = compliance_from_record(_record(P.compliance_record(spec, rng), "c"))
+        F = np.geomspace(1e3, spec.max_force, 50)
+        e = c.deflection_at(F) - spec.deflection(F)
+        worst, shape = max(worst, float(np.abs(e).max())), max(shape, float(np.ptp(e)))
+    assert worst < 3e-6 and shape < 2.5e-6, (worst, shape)
 
 
 @pytest.mark.parametrize("rate,k0_over_tau0", [(10.0, -1.3), (100.0, 0.6), (1000.0, -0.5)])

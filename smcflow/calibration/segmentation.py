@@ -7,7 +7,9 @@
   the peak (sub-sample);
 - P0: the last point before P1 where the smoothed derivative is below 10 % of its P1 value,
   interpolated between samples, then corrected for the widening of the peak by the smoothing
-  itself (the box filters' variances add to the peak's: docs/calibration.md);
+  itself (the box filters' variances add to the peak's: docs/calibration.md); then P0 and P1 are
+  refined by a least-squares fit of the force over the peak's rising flank with the integral of
+  a Gaussian rate peak (:func:`_flank_fit`), which needs no differentiated, noisy rate;
 - P2 = P1 + (P1 − P0) (the peak is taken symmetric about the inflection at P1), a time between
   samples (``t2``); the flow phase starts at the first sample at or after it;
 - P3: the force maximum at the end of the compression: the largest force within 0.1 s of the
