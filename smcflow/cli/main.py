@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> None:
     path and the fix, never as a traceback: smcflow's own errors and a bad option (exit 2), a file
     that cannot be read or written (exit 1), memory exhausted (exit 1), Ctrl-C (exit 130)."""
     try:
-        rv = cli.main(args=argv, standalone_mode=False)
+        rv = cli.main(args=argv, prog_name="smcflow", standalone_mode=False)   # also as python -m smcflow.cli
     except (click.exceptions.Abort, KeyboardInterrupt):
         click.echo("error: interrupted (Ctrl-C); `smcflow run SCENE --out DIR --resume` continues a run", err=True)
         sys.exit(130)
