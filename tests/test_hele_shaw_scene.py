@@ -147,3 +147,29 @@ def test_plate_mould_scene_is_the_thesis_geometry():
     assert sc.charges[0].outline.area == pytest.approx(0.6 * 0.2)
     assert sc.mould.bounds == pytest.approx((0.0, 0.0, 0.875, 0.6))
     assert sc.press.final_gap == 4e-3
+
+
+def _small_scene(final_gap=2.5e-3):
+    return MouldScene(rectangle(0, 0, 0.1, 0.1), (Charge(rectangle(0, 0, 0.05, 0.1), plies=2),),
+                      Press(final_gap, speed=1e-3), cell_size=0.01)
+
+
+def test_write_case_clears_an_earlier_case_and_keeps_the_users_files(tmp_path):
+    """A second run into the same folder must not inherit the first run's time folders (the last
+    one was read as the final state); a folder holding a user's file is refused, nothing deleted."""
+    case = tmp_path / "case"
+    write_case(_small_scene(), case)
+    for t in ("0.5", "2"):                       # time folders of an earlier, longer run
+        (case / t).mkdir()
+        (case / t / "alpha.charge").write_text("old")
+    (case / "log.smcHeleShawFoam").write_text("old log")
+    write_case(_small_scene(3e-3), case)
+    assert sorted(p.name for p in case.iterdir()) == ["0", "constant", "system"]
+    assert "3 mm" in (case / "constant" / "pressProperties").read_text()
+
+    (case / "2").mkdir()
+    (case / "notes.txt").write_text("mine")
+    with pytest.raises(InputError, match=r"holds files smcflow did not write \(notes.txt\)"):
+        write_case(_small_scene(), case)
+    assert (case / "notes.txt").read_text() == "mine" and (case / "2").is_dir()
+    assert "3 mm" in (case / "constant" / "pressProperties").read_text()

@@ -222,7 +222,9 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     scene : MouldScene
         The scene.
     case_dir : str or Path
-        Folder to create (its ``0``, ``constant``, ``system`` are overwritten).
+        Folder to create. An earlier case there is cleared first (:meth:`Case.clear`: its time
+        folders, ``constant``, ``system``, logs, ``postProcessing``, ...), so that no time folder of
+        an earlier run is read as this run's; a folder holding anything else is refused.
 
     Returns
     -------
@@ -233,7 +235,8 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     ------
     InputError
         A charge outside the mould, a final gap not below the charge, an overfilled cavity,
-        a start gap below the charge.
+        a start gap below the charge; a case folder holding files smcflow did not write (nothing
+        is deleted).
     """
     case = Path(case_dir)
     mesh = plane_mesh(scene.mould, scene.cell_size)
@@ -254,6 +257,8 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     # bundle volume per cell volume, α φ (docs/fields.md: the same field as smcSqueezeFoam's)
     phi_fibre = card.phi * alpha
 
+    if case.exists():
+        Case(case).clear()     # an earlier run's time folders would be read as this run's
     for sub in ("0", "constant", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
     write_polymesh(mesh, case)
