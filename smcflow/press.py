@@ -29,7 +29,11 @@ PROFILE_SAMPLES = 400
 
 
 def _fail(name: str, why: str) -> QuantityError:
-    return QuantityError(f"press: {name}: {why}", why)
+    """The refusal of a press value; ``key`` is the parameter, for a reader that adds its own place
+    (the scene reader adds the file and line)."""
+    err = QuantityError(f"press: {name}: {why}", why)
+    err.key = name
+    return err
 
 
 @dataclass(frozen=True)
@@ -43,7 +47,8 @@ class Press:
     speed : float or None
         Constant closing speed, m/s.
     speed_profile : tuple of (gap, speed)
-        Closing speed against the gap, m and m/s, at least two pairs.
+        Closing speed against the gap, m and m/s, at least two pairs, gaps strictly decreasing
+        (the order of the closing).
     force_limit : float or None
         The press stops closing at this force, N.
     start_gap : float or None
@@ -69,8 +74,10 @@ class Press:
         if self.schedule:
             t, h = self._checked_schedule(self.schedule)
             set_("schedule", tuple(zip(t.tolist(), h.tolist())))
-            if self.start_gap is not None and abs(self.start_gap - h[0]) > 1e-12 * h[0]:
-                raise _fail("start_gap", f"expected the schedule's first gap {h[0]:g} m, got {self.start_gap!r}")
+            for name, value, given in (("start_gap", h[0], self.start_gap), ("final_gap", h[-1], self.final_gap)):
+                if given is not None and abs(check(name, given, "gap", where="press") - value) > 1e-12 * value:
+                    raise _fail(name, f"expected the schedule's {'first' if name == 'start_gap' else 'last'} "
+                                f"gap {value:g} m, got {given!r}")
             set_("start_gap", float(h[0]))
             set_("final_gap", float(h[-1]))
         set_("final_gap", check("final_gap", self.final_gap, "gap", where="press"))
@@ -108,11 +115,20 @@ class Press:
 
     @staticmethod
     def _checked_profile(profile) -> tuple:
-        pairs = tuple(tuple(p) for p in profile)
+        try:
+            pairs = tuple(tuple(p) for p in profile) if not isinstance(profile, str) else ()
+        except TypeError:
+            pairs = ()
         if len(pairs) < 2 or any(len(p) != 2 for p in pairs):
             raise _fail("speed_profile", "expected a list of (gap m, speed m/s) pairs, at least two")
-        return tuple((check("speed_profile", g, "gap", where="press"),
-                      check("speed_profile", v, "speed", where="press")) for g, v in pairs)
+        pairs = tuple((check("speed_profile", g, "gap", where="press"),
+                       check("speed_profile", v, "speed", where="press")) for g, v in pairs)
+        gaps = [g for g, _ in pairs]
+        if any(b >= a for a, b in zip(gaps, gaps[1:])):
+            # two speeds at one gap, or a list in another order than the closing's (a time series)
+            raise _fail("speed_profile", "expected gaps that decrease strictly from pair to pair (the "
+                        f"order of the closing), got {', '.join(f'{g:g}' for g in gaps)} m")
+        return pairs
 
     # construction -----------------------------------------------------------------
     @classmethod
@@ -126,6 +142,8 @@ class Press:
         t, h = np.asarray(times, float), np.asarray(gaps, float)
         if t.ndim != 1 or t.shape != h.shape:
             raise _fail("schedule", f"expected as many times as gaps, got {t.shape} and {h.shape}")
+        if t.size < 2:
+            raise _fail("schedule", "expected at least two (time s, gap m) pairs")
         return cls(float(h[-1]) if h.size else 0.0, schedule=tuple(zip(t.tolist(), h.tolist())))
 
     @classmethod
@@ -174,7 +192,7 @@ class Press:
             t, h = self._table
             i = int(np.clip(np.searchsorted(-h, -gap), 1, len(h) - 1))
             return float((h[i - 1] - h[i]) / (t[i] - t[i - 1]))
-        pts = sorted(self.speed_profile)
+        pts = self.speed_profile[::-1]          # increasing gaps
         if gap <= pts[0][0]:
             return pts[0][1]
         for (g0, v0), (g1, v1) in zip(pts, pts[1:]):
@@ -183,15 +201,19 @@ class Press:
         return pts[-1][1]
 
     def _gap_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times, gaps), read-only: the press is frozen, so is its table."""
         h0, h_end = self.start_gap, self.final_gap
         if self.schedule:
             a = np.asarray(self.schedule, float)
-            return a[:, 0].copy(), a[:, 1].copy()
-        if self.speed is not None:
-            return np.array([0.0, (h0 - h_end) / self.speed]), np.array([h0, h_end])
-        g = np.linspace(h0, h_end, PROFILE_SAMPLES)
-        inv = 1.0 / np.array([self.speed_at(x) for x in g])
-        t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * -np.diff(g))])
+            t, g = a[:, 0].copy(), a[:, 1].copy()
+        elif self.speed is not None:
+            t, g = np.array([0.0, (h0 - h_end) / self.speed]), np.array([h0, h_end])
+        else:
+            g = np.linspace(h0, h_end, PROFILE_SAMPLES)
+            inv = 1.0 / np.array([self.speed_at(x) for x in g])
+            t = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * -np.diff(g))])
+        t.flags.writeable = False
+        g.flags.writeable = False
         return t, g
 
     def _need_start(self) -> tuple[np.ndarray, np.ndarray]:

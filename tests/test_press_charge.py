@@ -71,6 +71,48 @@ def test_press_refusals_name_the_parameter():
         Press(2e-3, speed=1e-3).times
 
 
+
+@pytest.mark.parametrize("profile, why", [
+    (((2e-3, 1e-3), (6e-3, 0.5e-3)), r"expected gaps that decrease strictly .* got 0\.002, 0\.006 m"),
+    (((3e-3, 1e-3), (3e-3, 0.5e-3)), r"expected gaps that decrease strictly .* got 0\.003, 0\.003 m"),
+    (((6e-3, 1e-3), (2e-3, 0.5e-3), (4e-3, 2e-3)), r"expected gaps that decrease strictly"),
+    (5, r"expected a list of \(gap m, speed m/s\) pairs"),
+])
+def test_a_speed_profile_is_in_the_order_of_the_closing(profile, why):
+    """Rising, repeated or shuffled gaps are a mistake (two speeds at one gap, a time series):
+    refused, not sorted silently; a number is not a profile (it raised TypeError)."""
+    with pytest.raises(InputError, match=r"press: speed_profile: " + why):
+        Press(2e-3, speed_profile=profile)
+
+
+def test_a_schedule_and_its_given_gaps_agree():
+    sched = ((0.0, 6e-3), (2.0, 2e-3))
+    assert Press(2e-3, schedule=sched, start_gap="6mm").start_gap == pytest.approx(6e-3)   # was a TypeError
+    with pytest.raises(InputError, match=r"press: final_gap: expected the schedule's last gap 0\.002 m, got 0\.001"):
+        Press(1e-3, schedule=sched)                     # was silently replaced by 2 mm
+    with pytest.raises(InputError, match=r"press: start_gap: expected the schedule's first gap 0\.006 m"):
+        Press(2e-3, schedule=sched, start_gap=5e-3)
+    with pytest.raises(InputError, match=r"press: schedule: expected at least two"):
+        Press.from_table([], [])
+
+
+def test_the_gap_table_of_a_frozen_press_is_read_only():
+    p = Press.constant_speed(6e-3, 2e-3, 1e-3)
+    with pytest.raises(ValueError):
+        p.times[-1] = 1.0
+    assert p.end_time == pytest.approx(4.0)
+
+
+def test_a_scene_reports_the_press_refusal_at_its_line(tmp_path):
+    from conftest import disc_scene
+    from smcflow.scenes import load_scene
+
+    p = tmp_path / "s.toml"
+    p.write_text(disc_scene(press="speed_profile = [[2e-3, 1e-3], [4e-3, 0.5e-3]]"))
+    with pytest.raises(InputError, match=r"s\.toml, line \d+: \[press\] speed_profile: expected gaps that "
+                                         r"decrease strictly"):
+        load_scene(p)
+
 def test_charge_checks_and_derived_values():
     c = Charge(rectangle(0, 0, 0.1, 0.2, "strip"), plies=3, ply_thickness="2mm", mass="95g")
     assert c.thickness == pytest.approx(6e-3) and c.mass == pytest.approx(0.095)

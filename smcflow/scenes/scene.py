@@ -310,7 +310,10 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
     if final_gap >= h0:
         raise w.error("press", "final_gap", f"the final gap {final_gap:g} m is not smaller than the charge "
                       f"thickness {h0:g} m: the press would never touch the charge")
-    press = Press(final_gap, speed, profile, force_limit)
+    try:
+        press = Press(final_gap, speed, profile, force_limit)
+    except QuantityError as e:        # the press's own checks (e.g. the profile's order), at its line
+        raise w.error("press", getattr(e, "key", None), e.reason) from None
 
     material = _material(w, data["material"], base)
     fid = data.get("fidelity", {})
