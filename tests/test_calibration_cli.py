@@ -176,3 +176,33 @@ def test_implausible_fits_are_failed_not_averaged(tmp_path):
                                                          d / "compliance.csv", "--diameter", "80mm", "--json",
                                                          tmp_path / "x.json", "--quiet")])
     assert p.exit_code != 0 and "no record could be processed" in str(p.exception or p.output)
+
+
+def test_check_never_overwrites_a_users_check_file_and_replaces_its_own(tmp_path):
+    """``--check`` writes NAME_check.csv into --out: a file of that name that smcflow did not write
+    (no header of its columns) is refused before anything is written; its own is replaced on a rerun."""
+    d = RECORDS / "LF-SMC-30_0.5mm_s"
+    args = [d / "30.csv", "--samples", RECORDS / "samples.csv", "--films", "0.1mm", "--open-position", "150mm",
+            "--compliance", d / "compliance.csv", *LF_GEOMETRY, "--check", "--quiet"]
+    out = tmp_path / "plots"
+    out.mkdir()
+    (out / "30_check.csv").write_text("my own measurements\n1,2,3\n")
+    res = CliRunner().invoke(calibrate, [str(a) for a in (*args, "--out", out, "--json", tmp_path / "f.json")])
+    assert res.exit_code != 0
+    assert "30_check.csv: exists and was not written by smcflow" in str(res.exception)
+    assert (out / "30_check.csv").read_text() == "my own measurements\n1,2,3\n"
+    assert sorted(p.name for p in out.iterdir()) == ["30_check.csv"] and not (tmp_path / "f.json").exists()
+
+    (out / "30_check.csv").unlink()
+    for _ in range(2):                                   # the second run replaces smcflow's own file
+        run([*args, "--out", out, "--json", tmp_path / "f.json"])
+    assert (out / "30_check.csv").read_text().startswith("time_s,gap_m,closing_speed_m_s,")
+
+
+def test_fiber_fraction_above_two_over_pi_is_refused_at_the_flag(tmp_path):
+    res = CliRunner().invoke(calibrate, [str(a) for a in (
+        RECORDS / "LF-SMC-30_0.5mm_s" / "30.csv", "--samples", RECORDS / "samples.csv", "--fiber-length", "50mm",
+        "--bundle-width", "1mm", "--bundle-thickness", "0.1mm", "--fiber-fraction", "0.7",
+        "--json", tmp_path / "f.json")])
+    assert res.exit_code == 2
+    assert "Invalid value for '--fiber-fraction': 0.7 is outside the plausible range [1e-06, 0.63662]" in res.output

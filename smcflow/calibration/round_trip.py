@@ -17,10 +17,16 @@ import numpy as np
 
 from smcflow.calibration.fit import model_stress
 from smcflow.calibration.velocity import smoothed
+from smcflow.errors import InputError
 from smcflow.rheology.material_card import MaterialCard, card_from_fit
 from smcflow.rheology.squeeze import squeeze_force_history
 
-__all__ = ["RoundTrip", "round_trip", "plot_round_trip", "write_round_trip_csv"]
+__all__ = ["RoundTrip", "round_trip", "plot_round_trip", "write_round_trip_csv", "round_trip_csv_path",
+           "check_round_trip_csv", "CHECK_COLUMNS"]
+
+#: The columns of ``<name>_check.csv`` (SI); its header line is also the mark that smcflow wrote it.
+CHECK_COLUMNS = ("time_s", "gap_m", "closing_speed_m_s", "force_record_N", "force_record_smooth_N",
+                 "force_model_N", "force_simulation_N")
 
 
 @dataclass(frozen=True)
@@ -108,18 +114,47 @@ def _file_stem(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 
+def round_trip_csv_path(name: str, outdir: str | Path) -> Path:
+    """Where :func:`write_round_trip_csv` writes the round trip of record ``name``."""
+    return Path(outdir) / f"{_file_stem(str(name))}_check.csv"
+
+
+def check_round_trip_csv(path: str | Path) -> None:
+    """Refuse to replace ``path`` unless smcflow wrote it (its first line is the header of
+    :data:`CHECK_COLUMNS`): smcflow never overwrites a file it did not write.
+
+    Raises
+    ------
+    InputError
+        ``path`` is a folder, or a file that smcflow did not write.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{p}: is a folder; the round trip's data needs this file name: move it, or give "
+                         "another --out folder")
+    if p.exists() or p.is_symlink():
+        try:
+            with open(p, encoding="utf-8") as f:
+                first = f.readline().strip()
+        except (OSError, UnicodeDecodeError):
+            first = ""
+        if first != ",".join(CHECK_COLUMNS):
+            raise InputError(f"{p}: exists and was not written by smcflow (its first line is not the header "
+                             f"{','.join(CHECK_COLUMNS[:2])},...); smcflow never overwrites it: give another "
+                             "--out folder")
+
+
 def write_round_trip_csv(rt: RoundTrip, outdir: str | Path) -> Path:
-    """The round trip's series as ``<name>_check.csv`` (SI): the data behind the plot, and the
-    record's own gap history for a field-level simulation (a scene's ``speed_profile``)."""
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / f"{_file_stem(rt.name)}_check.csv"
-    cols = {"time_s": rt.time, "gap_m": rt.gap, "closing_speed_m_s": rt.closing_speed,
-            "force_record_N": rt.record, "force_record_smooth_N": rt.record_smooth,
-            "force_model_N": rt.model, "force_simulation_N": rt.simulation}
-    rows = np.column_stack(list(cols.values()))
-    header = ",".join(cols)
-    np.savetxt(path, rows, delimiter=",", header=header, comments="", fmt="%.10g")
+    """The round trip's series as ``<name>_check.csv`` (SI, columns :data:`CHECK_COLUMNS`): the data
+    behind the plot, and the record's own gap history for a field-level simulation (a scene's
+    ``speed_profile``). An existing file is replaced only if smcflow wrote it
+    (:func:`check_round_trip_csv`)."""
+    path = round_trip_csv_path(rt.name, outdir)
+    check_round_trip_csv(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cols = (rt.time, rt.gap, rt.closing_speed, rt.record, rt.record_smooth, rt.model, rt.simulation)
+    np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(CHECK_COLUMNS), comments="",
+               fmt="%.10g")
     return path
 
 

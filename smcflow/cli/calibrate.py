@@ -18,6 +18,7 @@ import click
 from smcflow.cli._options import (InputPath, OutputDir, OutputFile, input_files, json_option, quantity, quiet_option,
                                   write_json)
 from smcflow.errors import InputError
+from smcflow.rheology.bundle_geometry import MAX_FIBER_FRACTION
 
 
 @click.command(name="calibrate")
@@ -39,7 +40,8 @@ from smcflow.errors import InputError
 @quantity("--fiber-length", kind="fibre", help="Fibre length l_f")
 @quantity("--bundle-width", kind="fibre", help="Bundle width w_b")
 @quantity("--bundle-thickness", kind="fibre", help="Bundle thickness e_b")
-@quantity("--fiber-fraction", kind="fraction", low=1e-6, high=0.999, help="Fibre volume fraction φ_f")
+@quantity("--fiber-fraction", kind="fraction", low=1e-6, high=MAX_FIBER_FRACTION,
+          help="Fibre volume fraction φ_f (below 2/π: the bundle fraction (π/2) φ_f stays below 1)")
 @quantity("--alpha", kind="fraction", low=1e-3, default=1.0, show_default=True, help="Angular factor α")
 @quantity("--eta-fm", kind="time", low=1e-9, help="Friction constant η_fm, to derive G_f (thesis: 0.05 s)")
 @click.option("--out", "--plots", "plots", type=OutputDir(), help="Results folder: figures like Figs 4.14–4.26 "
@@ -91,13 +93,19 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
     doc = batch_to_json(result, geometry, eta_fm)
     checks = []
     if check:
-        from smcflow.calibration.round_trip import plot_round_trip, round_trip, write_round_trip_csv
+        from smcflow.calibration.round_trip import (check_round_trip_csv, plot_round_trip, round_trip,
+                                                    round_trip_csv_path, write_round_trip_csv)
         if plots is not None:
             cdir = plots
         elif json_out != "-":
             cdir = json_out.parent / (json_out.stem + "_check")
         else:
             raise InputError("--check with --json - needs --out DIR for its plots")
+        if cdir.exists() and not cdir.is_dir():
+            raise InputError(f"{cdir}: is a file; --check writes its plots and data into this folder: "
+                             "give --out DIR")
+        for t in result.tests:          # before anything is written: no user's file is replaced
+            check_round_trip_csv(round_trip_csv_path(t.name, cdir))
         for t in result.tests:
             rt = round_trip(t, geometry, density)
             checks.append(rt)
