@@ -78,7 +78,7 @@ def check_size(what: str, estimate_bytes: float, allow: bool, *, seconds: float 
                                        + (f", more than the {_duration(MAX_SECONDS)} smcflow starts unasked"
                                           if too_long else ""))
     raise InputError(f"{what} needs about {estimate_bytes / 1e9:.3g} GB of memory (this machine has "
-                     f"{avail / 1e9:.3g} GB available){when}{'; ' + hint if hint else ''}; make it smaller, or "
+                     f"{avail / 1e9:.3g} GB available){when}; {hint or 'make it smaller'}, or "
                      "pass --allow-large (allow_large=True from Python) to try anyway")
 
 
@@ -100,4 +100,4 @@ def check_plane_cells(area: float, cell_size: float, allow: bool, *, runs: int =
                seconds=runs * PLANE_SECONDS_PER_CELL_STEP * PLANE_STEPS * cells,
                model=f"~{PLANE_SECONDS_PER_CELL_STEP * 1e6:g} µs per cell and time step, ~{PLANE_STEPS} steps"
                      + (f", × {runs} runs" if runs > 1 else ""),
-               hint="use a larger cell size")
+               hint="use a larger cell size" + (" or fewer realizations" if runs > 1 else ""))

@@ -49,3 +49,16 @@ def test_the_cli_refusal_is_the_python_one(tmp_path, monkeypatch):
     with pytest.raises(InputError) as e:
         run_scene(load_scene(tmp_path / "s.toml"), tmp_path / "out", progress=False)
     assert str(e.value) == str(r.exception)
+
+
+def test_the_refusal_says_how_to_make_the_job_smaller_once():
+    from smcflow.job_size import check_plane_cells
+
+    with pytest.raises(InputError) as e:
+        check_plane_cells(0.02, 5e-3, False, runs=10 ** 6)        # 800 cells, a million runs: 23 days
+    msg = str(e.value)
+    assert "; use a larger cell size or fewer realizations, or pass --allow-large" in msg
+    assert "make it smaller" not in msg
+    with pytest.raises(InputError) as e:
+        check_plane_cells(0.02, 2e-5, False)                      # 5e7 cells: 150 GB
+    assert "; use a larger cell size, or pass --allow-large" in str(e.value)
