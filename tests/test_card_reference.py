@@ -7,7 +7,7 @@ from click.testing import CliRunner
 
 from smcflow.cli.main import cli
 from smcflow.errors import InputError
-from smcflow.rheology import DEFAULT_CARD_NAME, card_path, default_card, read_card, shipped_cards
+from smcflow.rheology import DEFAULT_CARD_NAME, MaterialCard, card_path, default_card, read_card, shipped_cards
 from smcflow.scenes.scene import shipped_data
 
 SQUEEZE = ["squeeze", "--fidelity", "analytic", "--h0", "6.4e-3", "--h-end", "1.8e-3", "--R0", "0.05",
@@ -33,6 +33,14 @@ def test_an_unknown_card_names_the_shipped_ones(ref, message):
     with pytest.raises(InputError, match=message) as e:
         card_path(ref)
     assert f"smcflow:{DEFAULT_CARD_NAME}" in str(e.value)
+
+
+def test_a_folder_given_as_card_is_called_a_folder(tmp_path):
+    (tmp_path / "cards").mkdir()
+    with pytest.raises(InputError, match=r"material card .*cards: is a folder; give a card TOML file"):
+        card_path("cards", tmp_path)                 # it said "file not found" of a folder that exists
+    with pytest.raises(InputError, match=r"material card .*cards: is a folder; expected a card TOML file"):
+        MaterialCard.read(tmp_path / "cards")
 
 
 @pytest.mark.parametrize("ref", [f"smcflow:{DEFAULT_CARD_NAME}", DEFAULT_CARD_NAME])

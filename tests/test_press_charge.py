@@ -130,3 +130,8 @@ def test_a_mould_scene_closes_its_press_from_the_thickest_charge():
     assert ms.press.start_gap == pytest.approx(6e-3) and ms.end_time == pytest.approx(3.0)
     with pytest.raises(InputError, match=r"scene: time_step_scale: expected a value in \(0, 16\], got 20"):
         MouldScene(rectangle(0, 0, 0.2, 0.1, "box"), charges, Press(3e-3, speed=1e-3), time_step_scale=20)
+
+
+def test_a_charge_needs_an_outline():
+    with pytest.raises(InputError, match=r"charge: outline: expected an Outline .*, got 'rect'"):
+        Charge("rect")                                  # was AttributeError: 'str' object has no attribute 'name'

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from smcflow.plane.outline import Outline
-from smcflow.quantities import check, integer
+from smcflow.quantities import QuantityError, check, integer
 
 __all__ = ["Charge", "Shape"]
 
@@ -57,6 +57,9 @@ class Charge:
     shape: Shape = Shape("polygon")
 
     def __post_init__(self):
+        if not isinstance(self.outline, Outline):
+            why = (f"expected an Outline (smcflow.plane: rectangle, disc, polygon, ...), got {self.outline!r}")
+            raise QuantityError(f"charge {self.name}: outline: {why}" if self.name else f"charge: outline: {why}", why)
         where = f"charge {self.name or self.outline.name}"
         object.__setattr__(self, "plies", integer("plies", self.plies, 1, where=where))
         object.__setattr__(self, "ply_thickness", check("ply_thickness", self.ply_thickness, "gap", where=where))

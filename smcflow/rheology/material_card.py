@@ -196,7 +196,7 @@ class MaterialCard:
         """
         p = Path(path)
         if not p.is_file():
-            raise InputError(f"material card {p}: file not found")
+            raise InputError(f"material card {p}: {'is a folder; expected a card TOML file' if p.is_dir() else 'file not found'}")
         try:
             data = tomllib.loads(p.read_text(encoding="utf-8"))
         except tomllib.TOMLDecodeError as e:
@@ -319,7 +319,8 @@ def card_path(ref: str | Path, base: str | Path | None = None) -> Path:
         return p
     if ref and "/" not in ref and shipped_card_file(ref).is_file():
         return shipped_card_file(ref)
-    raise InputError(f"material card {p}: file not found; give a card TOML file or a shipped card "
+    found = "is a folder" if p.is_dir() else "file not found"
+    raise InputError(f"material card {p}: {found}; give a card TOML file or a shipped card "
                      f"(shipped: {shipped})")
 
 
