@@ -43,12 +43,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.foam.case import CASE_ENTRIES as _CASE_ENTRIES
 from smcflow.foam.case import Case, time_folders
 from smcflow.press import Press
 from smcflow.quantities import choice, integer, positive, within
 from smcflow.foam.friction import write_friction_properties
-from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, raw, uniform, update_foam_dict,
+from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, uniform, update_foam_dict,
                                      write_foam_dict)
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -375,20 +374,11 @@ def _initial_alpha(setup: SqueezeSetup) -> np.ndarray:
 
 #: The file that says smcflow wrote a squeeze case (its folder may then be cleared, see :class:`Case`).
 CASE_MARK = ".smcflow-squeeze-case"
-#: What smcflow and OpenFOAM write at the top of a squeeze case (besides time folders, ``log.*``
-#: and ``processor*``): only these are ever deleted.
-CASE_ENTRIES = (*_CASE_ENTRIES, CASE_MARK)
 
 
 def squeeze_case(case_dir: str | Path) -> Case:
     """The :class:`~smcflow.foam.case.Case` of a squeeze case folder, with its mark."""
     return Case(case_dir, mark=CASE_MARK)
-
-
-def unknown_case_entries(case_dir: str | Path) -> list[str]:
-    """The user's files at the top of ``case_dir`` (:meth:`Case.unknown_entries`): a case holding
-    any of them is never cleared."""
-    return squeeze_case(case_dir).unknown_entries()
 
 
 def clear_case(case_dir: str | Path) -> None:
