@@ -325,3 +325,13 @@ def test_bundle_geometry_and_card_give_the_same_message(kw, message):
         BundleGeometry(**args)
     with pytest.raises(InputError, match="material card 'LF': " + message):
         lf_card(**kw)
+
+
+def test_bundle_geometry_takes_a_percentage_as_the_command_line_does():
+    from smcflow.rheology import BundleGeometry
+    assert BundleGeometry("50mm", "1mm", "0.1mm", "30%").fiber_fraction == pytest.approx(0.30)  # was refused
+    assert BundleGeometry(0.05, 1e-3, 1e-4, 0.3, "90%").alpha == pytest.approx(0.9)
+    with pytest.raises(InputError, match=r"^fiber_fraction: expected a number with an optional unit \(%\), got 'lots'"):
+        BundleGeometry(0.05, 1e-3, 1e-4, "lots")
+    with pytest.raises(InputError, match=r"^fiber_fraction: expected a value in \(0, 0.63662\)"):
+        BundleGeometry(0.05, 1e-3, 1e-4, "70%")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from smcflow.quantities import check, within
+from smcflow.quantities import QuantityError, check, parse_quantity, within
 from smcflow.rheology.descriptors import aspect_ratio, bundle_fraction
 from smcflow.rheology.descriptors import eps_hash as _eps_hash
 
@@ -24,6 +24,15 @@ BUNDLE_FIELDS = ("fiber_length", "bundle_width", "bundle_thickness", "fiber_frac
 MAX_FIBER_FRACTION = 2 / math.pi
 
 
+def _fraction(name: str, value: str) -> float:
+    """A fraction written with its unit (``"30%"``) as a number, refused in the style of
+    :func:`~smcflow.quantities.check` ("NAME: expected a number ...")."""
+    try:
+        return parse_quantity(value, "fraction")
+    except QuantityError as e:
+        raise QuantityError(f"{name}: {e.reason}", e.reason) from None
+
+
 @dataclass(frozen=True)
 class BundleGeometry:
     """Bundle geometry and fibre fraction of a compound, SI units.
@@ -33,7 +42,7 @@ class BundleGeometry:
     fiber_length, bundle_width, bundle_thickness : float
         Bundle geometry l_f, w_b, e_b, m (a unit suffix such as ``"50mm"`` is accepted).
     fiber_fraction : float
-        Fibre volume fraction φ_f, in (0, 2/π).
+        Fibre volume fraction φ_f, in (0, 2/π) (``"30%"`` is accepted, as on the command line).
     alpha : float, default 1
         Angular factor α in (0, 1] (1: planar isotropic).
 
@@ -52,6 +61,9 @@ class BundleGeometry:
     def __post_init__(self):
         for f in ("fiber_length", "bundle_width", "bundle_thickness"):
             object.__setattr__(self, f, check(f, getattr(self, f), "fibre"))
+        for f in ("fiber_fraction", "alpha"):     # "30%": the unit rule of every other quantity
+            if isinstance(getattr(self, f), str):
+                object.__setattr__(self, f, _fraction(f, getattr(self, f)))
         object.__setattr__(self, "fiber_fraction", within(
             "fiber_fraction", self.fiber_fraction, 0.0, MAX_FIBER_FRACTION, open_low=True, open_high=True,
             why="so that the bundle fraction (pi/2) phi_f stays below 1"))
