@@ -48,7 +48,8 @@ class Press:
         Constant closing speed, m/s.
     speed_profile : tuple of (gap, speed)
         Closing speed against the gap, m and m/s, at least two pairs, gaps strictly decreasing
-        (the order of the closing).
+        (the order of the closing), the first above ``final_gap``; linear between the pairs, held
+        constant beyond the first and the last.
     force_limit : float or None
         The press stops closing at this force, N.
     start_gap : float or None
@@ -85,6 +86,10 @@ class Press:
             set_("speed", check("speed", self.speed, "speed", where="press"))
         if self.speed_profile:
             set_("speed_profile", self._checked_profile(self.speed_profile))
+            if self.speed_profile[0][0] <= self.final_gap:
+                # none of it is on the stroke: a unit or a typing mistake, not a closing
+                raise _fail("speed_profile", f"expected gaps above final_gap ({self.final_gap:g} m), where the "
+                            f"press closes, got {self.speed_profile[0][0]:g} m and below")
         if self.force_limit is not None:
             set_("force_limit", check("force_limit", self.force_limit, "force", where="press", low=1e-6))
         if self.start_gap is not None:

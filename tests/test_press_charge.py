@@ -77,6 +77,8 @@ def test_press_refusals_name_the_parameter():
     (((3e-3, 1e-3), (3e-3, 0.5e-3)), r"expected gaps that decrease strictly .* got 0\.003, 0\.003 m"),
     (((6e-3, 1e-3), (2e-3, 0.5e-3), (4e-3, 2e-3)), r"expected gaps that decrease strictly"),
     (5, r"expected a list of \(gap m, speed m/s\) pairs"),
+    (((1.5e-3, 1e-3), (1e-3, 0.5e-3)), r"expected gaps above final_gap \(0\.002 m\), where the press closes, "
+                                       r"got 0\.0015 m and below"),
 ])
 def test_a_speed_profile_is_in_the_order_of_the_closing(profile, why):
     """Rising, repeated or shuffled gaps are a mistake (two speeds at one gap, a time series):

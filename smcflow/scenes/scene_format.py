@@ -81,8 +81,8 @@ TABLES: dict[str, dict[str, Key]] = {
     },
     "press": {
         "speed": Key("speed", "constant closing speed (or speed_profile)"),
-        "speed_profile": Key("pairs", "closing speed against the gap, linear between the pairs; gaps "
-                                       "decreasing strictly (the order of the closing)"),
+        "speed_profile": Key("pairs", "closing speed against the gap, linear between the pairs and held "
+                                       "beyond them; gaps decreasing strictly (the order of the closing)"),
         "final_gap": Key("gap", "gap at the end of the stroke (smaller than the thickest charge)"),
         "force_limit": Key("force", "the run stops where the press force exceeds it", "none"),
     },
