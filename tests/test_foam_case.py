@@ -64,6 +64,26 @@ def test_clear_deletes_only_what_a_case_holds(tmp_path):
     assert list(c.path.iterdir()) == []
 
 
+def test_a_users_file_named_like_a_processor_or_a_log_folder_is_never_cleared(tmp_path):
+    """``processor*`` and ``log.*`` were entries by their prefix alone: a user's
+    ``processor_notes.txt`` or ``processors_backup/`` was deleted by clear()."""
+    case = tmp_path / "case"
+    for d in ("system", "0", "processor0", "processors4_0-1", "processors_backup", "log.dir"):
+        (case / d).mkdir(parents=True)
+    for f in ("processor_notes.txt", "log.smcHeleShawFoam", "processor1"):
+        (case / f).write_text("x")
+    c = Case(case)
+    assert c.unknown_entries() == ["log.dir", "processor1", "processor_notes.txt", "processors_backup"]
+    with pytest.raises(InputError, match="holds files smcflow did not write"):
+        c.clear()
+    assert (case / "processor_notes.txt").is_file() and (case / "processors_backup").is_dir()
+    for n in c.unknown_entries():
+        p = case / n
+        p.rmdir() if p.is_dir() else p.unlink()
+    c.clear()
+    assert list(case.iterdir()) == []
+
+
 def test_checked_names_the_missing_control_dict(tmp_path):
     with pytest.raises(InputError, match="does not exist"):
         Case(tmp_path / "nope").checked()

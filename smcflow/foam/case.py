@@ -16,12 +16,13 @@ folder's ctime, in whole seconds, so a time written in the same second would be 
 
 Ownership (docs/design.md §7): smcflow never deletes what it did not write. :meth:`Case.clear`
 deletes only the entries a case of smcflow and OpenFOAM hold (``system``, ``constant``, time
-folders, ``log.*``, ``processor*``, ``postProcessing``, ``VTK``, ``case.foam``, ``dynamicCode``,
+folders, ``log.*`` files, ``processorN`` folders, ``postProcessing``, ``VTK``, ``case.foam``, ``dynamicCode``,
 the mark) and refuses, deleting nothing, when the folder holds anything else.
 """
 from __future__ import annotations
 
 import math
+import re
 import shutil
 from pathlib import Path
 
@@ -29,9 +30,13 @@ from smcflow.errors import InputError
 
 __all__ = ["Case", "CASE_ENTRIES", "time_folders"]
 
-#: What smcflow and OpenFOAM write at the top of a case (besides time folders, ``log.*`` and
-#: ``processor*``): only these are ever deleted.
+#: What smcflow and OpenFOAM write at the top of a case (besides time folders, ``log.*`` files and
+#: ``processorN`` folders): only these are ever deleted.
 CASE_ENTRIES = ("constant", "system", "postProcessing", "VTK", "case.foam", "dynamicCode")
+
+
+#: ``processorN`` (decomposed) and ``processorsN`` / ``processorsN_A-B`` (collated) folders.
+_PROCESSOR = re.compile(r"processors?\d+(_\d+-\d+)?")
 
 
 def _number(name: str) -> float | None:
@@ -179,8 +184,11 @@ class Case:
     # ownership ----------------------------------------------------------------------
     def _is_entry(self, p: Path) -> bool:
         name = p.name
-        return (name in CASE_ENTRIES or name == self.mark or name.startswith(("log.", "processor"))
-                or (_number(name) is not None and p.is_dir() and not p.is_symlink()))   # a time folder
+        real_dir = p.is_dir() and not p.is_symlink()
+        return (name in CASE_ENTRIES or name == self.mark
+                or (name.startswith("log.") and p.is_file())                       # log.<application>
+                or (_PROCESSOR.fullmatch(name) is not None and real_dir)            # decomposed case
+                or (_number(name) is not None and real_dir))                        # a time folder
 
     def is_marked(self) -> bool:
         """Whether the case holds smcflow's mark (it wrote the case)."""
@@ -210,7 +218,7 @@ class Case:
 
     def clear(self) -> None:
         """Delete what an earlier case wrote here (time folders, ``constant``, ``system``, logs,
-        ``postProcessing``, ``VTK``, ``processor*``, ``case.foam``, the mark), and nothing else.
+        ``postProcessing``, ``VTK``, ``processorN``, ``case.foam``, the mark), and nothing else.
 
         Raises
         ------
