@@ -137,3 +137,15 @@ def test_a_mould_scene_closes_its_press_from_the_thickest_charge():
 def test_a_charge_needs_an_outline():
     with pytest.raises(InputError, match=r"charge: outline: expected an Outline .*, got 'rect'"):
         Charge("rect")                                  # was AttributeError: 'str' object has no attribute 'name'
+
+
+def test_a_mould_scene_names_a_wrong_charge_press_or_cell_size():
+    from smcflow.foam.hele_shaw import MouldScene
+    box, strip = rectangle(0, 0, 0.2, 0.1, "box"), Charge(rectangle(0, 0, 0.05, 0.1, "strip"), plies=2)
+    assert MouldScene(box, strip, Press(3e-3, speed=1e-3)).charges == (strip,)   # was TypeError: not iterable
+    with pytest.raises(InputError, match=r"scene: charges\[0\]: expected a Charge"):
+        MouldScene(box, (rectangle(0, 0, 0.05, 0.1),), Press(3e-3, speed=1e-3))
+    with pytest.raises(InputError, match=r"scene: press: expected a Press .*, got 0\.001"):
+        MouldScene(box, (strip,), 1e-3)                # was AttributeError: 'float' object has no attribute
+    with pytest.raises(InputError, match=r"scene: cell_size: 50 m is outside .* 50 looks like millimetres"):
+        MouldScene(box, (strip,), Press(3e-3, speed=1e-3), cell_size=50)

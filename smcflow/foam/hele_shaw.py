@@ -82,9 +82,18 @@ class MouldScene:
     time_step_scale: float = 1.0
 
     def __post_init__(self):
+        if isinstance(self.charges, Charge):
+            object.__setattr__(self, "charges", (self.charges,))      # one charge, not a tuple of one
         object.__setattr__(self, "charges", tuple(self.charges))
         if not self.charges:
             raise InputError("scene: at least one charge is needed")
+        for k, c in enumerate(self.charges):
+            if not isinstance(c, Charge):
+                raise InputError(f"scene: charges[{k}]: expected a Charge (smcflow.plane.Charge), got {c!r}")
+        if not isinstance(self.press, Press):
+            raise InputError(f"scene: press: expected a Press (smcflow.press.Press, e.g. "
+                             f"Press.constant_speed(start_gap, final_gap, speed)), got {self.press!r}")
+        object.__setattr__(self, "cell_size", check("cell_size", self.cell_size, "length", where="scene"))
         if self.friction == "linearised":
             raise InputError("scene: friction 'linearised' is gone: 'evolving' now reproduces the "
                              "calibrated (4.13) exactly at constant speed and stays a local law "
