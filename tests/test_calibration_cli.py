@@ -205,4 +205,5 @@ def test_fiber_fraction_above_two_over_pi_is_refused_at_the_flag(tmp_path):
         "--bundle-width", "1mm", "--bundle-thickness", "0.1mm", "--fiber-fraction", "0.7",
         "--json", tmp_path / "f.json")])
     assert res.exit_code == 2
-    assert "Invalid value for '--fiber-fraction': 0.7 is outside the plausible range [1e-06, 0.63662]" in res.output
+    assert ("Invalid value for '--fiber-fraction': expected a value in (0, 0.63662) (so that the bundle "
+            "fraction (pi/2) phi_f stays below 1), got 0.7") in res.output

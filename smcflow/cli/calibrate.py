@@ -18,7 +18,7 @@ import click
 from smcflow.cli._options import (InputPath, OutputDir, OutputFile, input_files, json_option, quantity, quiet_option,
                                   write_json)
 from smcflow.errors import InputError
-from smcflow.rheology.bundle_geometry import MAX_FIBER_FRACTION
+from smcflow.quantities import QuantityError
 
 
 @click.command(name="calibrate")
@@ -40,7 +40,7 @@ from smcflow.rheology.bundle_geometry import MAX_FIBER_FRACTION
 @quantity("--fiber-length", kind="fibre", help="Fibre length l_f")
 @quantity("--bundle-width", kind="fibre", help="Bundle width w_b")
 @quantity("--bundle-thickness", kind="fibre", help="Bundle thickness e_b")
-@quantity("--fiber-fraction", kind="fraction", low=1e-6, high=MAX_FIBER_FRACTION,
+@quantity("--fiber-fraction", kind="fraction", low=1e-6, high=0.999,
           help="Fibre volume fraction φ_f (below 2/π: the bundle fraction (π/2) φ_f stays below 1)")
 @quantity("--alpha", kind="fraction", low=1e-3, default=1.0, show_default=True, help="Angular factor α")
 @quantity("--eta-fm", kind="time", low=1e-9, help="Friction constant η_fm, to derive G_f (thesis: 0.05 s)")
@@ -75,7 +75,11 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
         if any(v is None for v in geo_opts):
             raise InputError("bundle geometry needs all of --fiber-length, --bundle-width, "
                              "--bundle-thickness and --fiber-fraction")
-        geometry = BundleGeometry(fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha)
+        try:
+            geometry = BundleGeometry(fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha)
+        except QuantityError as e:        # a model bound (φ_f < 2/π): the flag's name, as for a unit
+            flag = "--" + str(e).split(":", 1)[0].replace("_", "-")
+            raise click.BadParameter(e.reason, ctx=click.get_current_context(), param_hint=f"'{flag}'") from None
     if check and geometry is None:
         raise InputError("--check needs the bundle geometry (--fiber-length, --bundle-width, "
                          "--bundle-thickness, --fiber-fraction) to build each record's card")
