@@ -149,3 +149,14 @@ def test_a_mould_scene_names_a_wrong_charge_press_or_cell_size():
         MouldScene(box, (strip,), 1e-3)                # was AttributeError: 'float' object has no attribute
     with pytest.raises(InputError, match=r"scene: cell_size: 50 m is outside .* 50 looks like millimetres"):
         MouldScene(box, (strip,), Press(3e-3, speed=1e-3), cell_size=50)
+
+
+def test_a_scene_without_speed_names_both_ways_of_closing(tmp_path):
+    from conftest import disc_scene
+    from smcflow.scenes import load_scene
+
+    p = tmp_path / "s.toml"
+    p.write_text(disc_scene(press=""))
+    with pytest.raises(InputError, match=r"s\.toml, line \d+: \[press\]: missing key 'speed' \(m/s\), or "
+                                         r"'speed_profile'"):
+        load_scene(p)

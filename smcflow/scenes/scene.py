@@ -303,6 +303,8 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
             pairs.append((_checked(w, "press", "speed_profile", g, "gap"),
                           _checked(w, "press", "speed_profile", v, "speed")))
         profile = tuple(pairs)
+    elif "speed" not in p:
+        raise w.error("press", None, "missing key 'speed' (m/s), or 'speed_profile' ([gap, speed] pairs)")
     else:
         speed = _qty(w, "press", "speed", p, "speed")
     force_limit = _qty(w, "press", "force_limit", p, "force", low=1e-6) if "force_limit" in p else None
