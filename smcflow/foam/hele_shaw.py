@@ -82,9 +82,18 @@ class MouldScene:
     time_step_scale: float = 1.0
 
     def __post_init__(self):
+        if isinstance(self.charges, Charge):
+            object.__setattr__(self, "charges", (self.charges,))      # one charge, not a tuple of one
         object.__setattr__(self, "charges", tuple(self.charges))
         if not self.charges:
             raise InputError("scene: at least one charge is needed")
+        for k, c in enumerate(self.charges):
+            if not isinstance(c, Charge):
+                raise InputError(f"scene: charges[{k}]: expected a Charge (smcflow.plane.Charge), got {c!r}")
+        if not isinstance(self.press, Press):
+            raise InputError(f"scene: press: expected a Press (smcflow.press.Press, e.g. "
+                             f"Press.constant_speed(start_gap, final_gap, speed)), got {self.press!r}")
+        object.__setattr__(self, "cell_size", check("cell_size", self.cell_size, "length", where="scene"))
         if self.friction == "linearised":
             raise InputError("scene: friction 'linearised' is gone: 'evolving' now reproduces the "
                              "calibrated (4.13) exactly at constant speed and stays a local law "
@@ -222,7 +231,9 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     scene : MouldScene
         The scene.
     case_dir : str or Path
-        Folder to create (its ``0``, ``constant``, ``system`` are overwritten).
+        Folder to create. An earlier case there is cleared first (:meth:`Case.clear`: its time
+        folders, ``constant``, ``system``, logs, ``postProcessing``, ...), so that no time folder of
+        an earlier run is read as this run's; a folder holding anything else is refused.
 
     Returns
     -------
@@ -233,7 +244,8 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     ------
     InputError
         A charge outside the mould, a final gap not below the charge, an overfilled cavity,
-        a start gap below the charge.
+        a start gap below the charge; a case folder holding files smcflow did not write (nothing
+        is deleted).
     """
     case = Path(case_dir)
     mesh = plane_mesh(scene.mould, scene.cell_size)
@@ -254,6 +266,8 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     # bundle volume per cell volume, α φ (docs/fields.md: the same field as smcSqueezeFoam's)
     phi_fibre = card.phi * alpha
 
+    if case.exists():
+        Case(case).clear()     # an earlier run's time folders would be read as this run's
     for sub in ("0", "constant", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
     write_polymesh(mesh, case)

@@ -303,6 +303,8 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
             pairs.append((_checked(w, "press", "speed_profile", g, "gap"),
                           _checked(w, "press", "speed_profile", v, "speed")))
         profile = tuple(pairs)
+    elif "speed" not in p:
+        raise w.error("press", None, "missing key 'speed' (m/s), or 'speed_profile' ([gap, speed] pairs)")
     else:
         speed = _qty(w, "press", "speed", p, "speed")
     force_limit = _qty(w, "press", "force_limit", p, "force", low=1e-6) if "force_limit" in p else None
@@ -310,7 +312,10 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
     if final_gap >= h0:
         raise w.error("press", "final_gap", f"the final gap {final_gap:g} m is not smaller than the charge "
                       f"thickness {h0:g} m: the press would never touch the charge")
-    press = Press(final_gap, speed, profile, force_limit)
+    try:
+        press = Press(final_gap, speed, profile, force_limit)
+    except QuantityError as e:        # the press's own checks (e.g. the profile's order), at its line
+        raise w.error("press", getattr(e, "key", None), e.reason) from None
 
     material = _material(w, data["material"], base)
     fid = data.get("fidelity", {})
