@@ -10,12 +10,16 @@ Runs, in one process tree on this machine:
      it reached and to 30 %;
   5. (fibermat 1.0.12: see benchmarks/compaction_vs_fibermat.py)
   6. scale: shear to 30 % for N in --scale (L = 50 mm √(N/600)), time vs N and fitted exponent.
+  8. sampled φ (--only-sampled): compact_sampled (the equilibrium at sampled platen positions by a
+     warm-started active set) vs N, the event path side by side where it finishes, states compared;
+     writes benchmarks/results/compaction_sampled.json and .md.
   7. first call (--only-first-call): the cold compile on an empty numba cache (the set-up's
      warm_up), then the first `smcflow compact` of the 600-bundle case in a fresh process.
 Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
 
 Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
        [--only-default | --only-reduced | --only-scale | --only-first-call]   (one part, merged into the JSON)
+       [--only-sampled [--sampled-ns 600 ... 20000] [--sampled-events-up-to 5000] [--samples 100]]
 """
 from __future__ import annotations
 
@@ -193,6 +197,116 @@ def first_call(repeat: int = 3) -> dict:
     return out
 
 
+# ------------------------------------------------------------------ sampled φ (issue 17)
+SAMPLED_RECORD = (0.1, 0.2)
+
+_SAMPLED_RUN = """
+import json, sys, time; import numpy as np; sys.path.insert(0, {root!r})
+from smcflow.compaction import BeamModel, compact, compact_sampled, warm_up
+from smcflow.mesostructure import generate_stack
+mode, n, samples, dump = {mode!r}, {n}, {samples}, {dump!r}
+model = BeamModel('shear', 1e9)
+small = generate_stack(40, 10e-3, 1e-3, 0.1e-3, 15e-3, seed=0)
+warm_up() if mode == 'events' else compact_sampled(small, model, 0.2, samples=4)   # compiled kernels, not timed
+L = 50e-3 * np.sqrt(n / 600); s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, L, seed=0)
+t = time.perf_counter()
+r = (compact(s, model, 0.3, record_phi={rec!r}) if mode == 'events'
+     else compact_sampled(s, model, 0.3, record_phi={rec!r}, samples=samples))
+w = time.perf_counter() - t
+np.savez(dump, **{{f'force{{i}}': st.force for i, st in enumerate(r.states)}},
+         **{{f'v{{i}}': st.deflection for i, st in enumerate(r.states)}})
+print(json.dumps(dict(mode=mode, n=n, size=L, wall_s=w, steps=r.events, factorizations=r.refactorizations,
+                      factor_s=r.factor_seconds, nodes=r.mesh.n_nodes, platen_force=r.final.platen_force,
+                      maxrss_mb=[int(l.split()[1]) for l in open('/proc/self/status') if l.startswith('VmHWM')][0] / 1024)))
+"""
+
+
+def _sampled_process(mode: str, n: int, samples: int, dump: Path) -> dict:
+    """One run (``mode`` "events" or "sampled") of the N-bundle shear case in its own process."""
+    code = _SAMPLED_RUN.format(root=str(ROOT), mode=mode, n=n, samples=samples, dump=str(dump), rec=SAMPLED_RECORD)
+    load = os.getloadavg()
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    d = json.loads(p.stdout.strip().splitlines()[-1])
+    d["load_before"], d["load_after"] = load, os.getloadavg()
+    print(json.dumps(d), flush=True)
+    return d
+
+
+def _state_difference(n: int, a: Path, b: Path) -> dict:
+    """The unique parts of two runs' states (forces of every row, deflections of the loaded
+    bundles, :func:`smcflow.compaction.sampled.unique_part`): largest differences, relative to the
+    largest force and to the platen gap."""
+    from smcflow.compaction.sampled import unique_part
+    s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
+    mesh = build_mesh(s)
+    za, zb = np.load(a), np.load(b)
+    out = []
+    for i in range(len(SAMPLED_RECORD) + 1):
+        la, va, ma = unique_part(mesh, za[f"force{i}"], za[f"v{i}"])
+        lb, vb, mb = unique_part(mesh, zb[f"force{i}"], zb[f"v{i}"])
+        out.append(dict(force_rel=float(np.abs(la - lb).max() / la.max()), same_loaded=bool(np.array_equal(ma, mb)),
+                        deflection_rel=float(np.abs(za[f"v{i}"][ma] - zb[f"v{i}"][ma]).max() / mesh.height)))
+    return dict(phi=list(SAMPLED_RECORD) + [0.3], states=out)
+
+
+def sampled_series(ns, events_up_to: int, samples: int) -> dict:
+    """Sampled mode vs N (and the event path up to ``events_up_to``), each run in its own process,
+    one at a time; states compared where both ran; exponents fitted from 2400 up."""
+    rows = []
+    tmp = Path(tempfile.mkdtemp())
+    for n in ns:
+        row = dict(n=n, sampled=_sampled_process("sampled", n, samples, tmp / f"s{n}.npz"))
+        if n <= events_up_to:
+            row["events"] = _sampled_process("events", n, samples, tmp / f"e{n}.npz")
+            row["difference"] = _state_difference(n, tmp / f"e{n}.npz", tmp / f"s{n}.npz")
+        rows.append(row)
+        _save_sampled(dict(samples=samples, rows=rows))
+    return _save_sampled(dict(samples=samples, rows=rows))
+
+
+def _fit(rows, key, lo=2400):
+    pts = [(r["n"], r[key]["wall_s"]) for r in rows if key in r and r["n"] >= lo]
+    if len(pts) < 2:
+        return None
+    return float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
+
+
+def _save_sampled(out: dict) -> dict:
+    out["exponent_sampled_from_2400"] = _fit(out["rows"], "sampled")
+    out["exponent_events_from_2400"] = _fit(out["rows"], "events")
+    out["cpus"] = os.cpu_count()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "compaction_sampled.json").write_text(json.dumps(out, indent=1, default=float))
+    lines = ["# Sampled-φ mode vs the event path (shear, 25 × 1 × 0.1 mm, G = 1 GPa, L = 50 mm √(N/600), seed 0, "
+             "→ φ = 30 %)", "",
+             f"`python benchmarks/compaction_benchmark.py --only-sampled` — {out['samples']} platen positions "
+             "(equally spaced in τ, plus the record points φ = 0.1, 0.2); each run in its own process, one at a "
+             "time, compiled kernels loaded before the clock starts; peak RSS = VmHWM; load = 1-min load average "
+             f"before/after (this machine: {out['cpus']} cores, shared). Δλ: largest difference of a row's force "
+             "over the three states / largest force; ΔV: largest difference of a loaded bundle's deflection / "
+             "platen gap.", "",
+             "| N | nodes | sampled s | factorisations (s) | RSS MB | load | events s | events | RSS MB | load | "
+             "Δλ | ΔV | loaded sets equal |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in out["rows"]:
+        s_, e = r["sampled"], r.get("events")
+        ld = lambda d: f"{d['load_before'][0]:.1f}/{d['load_after'][0]:.1f}"
+        cells = [str(r["n"]), str(s_["nodes"]), f"{s_['wall_s']:.1f}",
+                 f"{s_['factorizations']} ({s_['factor_s']:.1f})", f"{s_['maxrss_mb']:.0f}", ld(s_)]
+        if e:
+            df = r["difference"]["states"]
+            cells += [f"{e['wall_s']:.1f}", str(e["steps"]), f"{e['maxrss_mb']:.0f}", ld(e),
+                      f"{max(d['force_rel'] for d in df):.1e}", f"{max(d['deflection_rel'] for d in df):.1e}",
+                      str(all(d["same_loaded"] for d in df))]
+        else:
+            cells += ["—"] * 7
+        lines.append("| " + " | ".join(cells) + " |")
+    ex_s, ex_e = out["exponent_sampled_from_2400"], out["exponent_events_from_2400"]
+    lines += ["", f"Fitted exponent (time ∝ N^k, N ≥ 2400): sampled k = {ex_s if ex_s is None else round(ex_s, 2)}, "
+              f"event path k = {ex_e if ex_e is None else round(ex_e, 2)}.", ""]
+    (RESULTS / "compaction_sampled.md").write_text("\n".join(lines))
+    return out
+
+
 def _save(out: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
@@ -214,7 +328,15 @@ def main() -> None:
                          "side; recorded under 'default_repeat' in the JSON")
     ap.add_argument("--only-first-call", action="store_true",
                     help="only the cold compile and the first `smcflow compact` after set-up; merged into the JSON")
+    ap.add_argument("--only-sampled", action="store_true",
+                    help="only the sampled-φ mode vs N, the event path side by side (compaction_sampled.json/.md)")
+    ap.add_argument("--sampled-ns", type=int, nargs="*", default=[600, 1200, 2400, 5000, 10000, 20000])
+    ap.add_argument("--sampled-events-up-to", type=int, default=5000)
+    ap.add_argument("--samples", type=int, default=100, help="platen positions of the sampled mode")
     a = ap.parse_args()
+    if a.only_sampled:
+        sampled_series(a.sampled_ns, a.sampled_events_up_to, a.samples)
+        return
     if a.only_first_call:
         out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
         out.setdefault("first_call", []).append(first_call())

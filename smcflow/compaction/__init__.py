@@ -7,6 +7,7 @@ from smcflow.compaction.beam import (MODELS, BeamModel, bundle_stiffness, cantil
                                      cantilever_rotation, element_stiffness, psi, section_properties)
 from smcflow.compaction.mesh import BOTTOM, CONTACT, TOP, ContactMesh, build_mesh, dropped_gaps
 from smcflow.compaction.rigid_bound import rigid_motion_bound
+from smcflow.compaction.sampled import compact_sampled
 from smcflow.compaction.solver import CompactionResult, CompactionState, compact
 from smcflow.compaction.warm import warm_up
 
@@ -14,6 +15,6 @@ __all__ = [
     "MODELS", "BeamModel", "section_properties", "psi", "element_stiffness", "bundle_stiffness",
     "cantilever_flexibility", "cantilever_rotation",
     "ContactMesh", "build_mesh", "dropped_gaps", "BOTTOM", "CONTACT", "TOP",
-    "CompactionResult", "CompactionState", "compact", "rigid_motion_bound",
+    "CompactionResult", "CompactionState", "compact", "compact_sampled", "rigid_motion_bound",
     "warm_up",
 ]
