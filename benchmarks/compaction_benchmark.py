@@ -233,20 +233,21 @@ def _sampled_process(mode: str, n: int, samples: int, dump: Path) -> dict:
 
 
 def _state_difference(n: int, a: Path, b: Path) -> dict:
-    """The unique parts of two runs' states (forces of every row, deflections of the loaded
-    bundles, :func:`smcflow.compaction.sampled.unique_part`): largest differences, relative to the
-    largest force and to the platen gap."""
-    from smcflow.compaction.sampled import unique_part
+    """The unique parts of two runs' states (:func:`smcflow.compaction.sampled.state_difference`:
+    forces of every row, deflections of the loaded bundles, platen force) at each record point."""
+    from types import SimpleNamespace
+
+    from smcflow.compaction import TOP
+    from smcflow.compaction.sampled import state_difference
     s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
     mesh = build_mesh(s)
     za, zb = np.load(a), np.load(b)
-    out = []
-    for i in range(len(SAMPLED_RECORD) + 1):
-        la, va, ma = unique_part(mesh, za[f"force{i}"], za[f"v{i}"])
-        lb, vb, mb = unique_part(mesh, zb[f"force{i}"], zb[f"v{i}"])
-        out.append(dict(force_rel=float(np.abs(la - lb).max() / la.max()), same_loaded=bool(np.array_equal(ma, mb)),
-                        deflection_rel=float(np.abs(za[f"v{i}"][ma] - zb[f"v{i}"][ma]).max() / mesh.height)))
-    return dict(phi=list(SAMPLED_RECORD) + [0.3], states=out)
+
+    def state(z, i):
+        f = z[f"force{i}"]
+        return SimpleNamespace(mesh=mesh, force=f, deflection=z[f"v{i}"], platen_force=float(f[mesh.con_kind == TOP].sum()))
+    return dict(phi=list(SAMPLED_RECORD) + [0.3],
+                states=[state_difference(state(za, i), state(zb, i)) for i in range(len(SAMPLED_RECORD) + 1)])
 
 
 def sampled_series(ns, events_up_to: int, samples: int) -> dict:
@@ -282,11 +283,12 @@ def _save_sampled(out: dict) -> dict:
              f"`python benchmarks/compaction_benchmark.py --only-sampled` — {out['samples']} platen positions "
              "(equally spaced in τ, plus the record points φ = 0.1, 0.2); each run in its own process, one at a "
              "time, compiled kernels loaded before the clock starts; peak RSS = VmHWM; load = 1-min load average "
-             f"before/after (this machine: {out['cpus']} cores, shared). Δλ: largest difference of a row's force "
-             "over the three states / largest force; ΔV: largest difference of a loaded bundle's deflection / "
-             "platen gap.", "",
+             f"before/after (this machine: {out['cpus']} cores, shared). differences over the three states "
+             "(φ = 0.1, 0.2, 0.3) of what the QP determines: every row's force λ, the deflections V of the loaded "
+             "bundles (ΔV / platen gap), the platen force.", "",
              "| N | nodes | sampled s | factorisations (s) | RSS MB | load | events s | events | RSS MB | load | "
-             "Δλ | ΔV | loaded sets equal |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "‖Δλ‖₂/‖λ‖₂ | max Δλ / platen force | max Δλ / max λ | ΔV | loaded sets equal |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in out["rows"]:
         s_, e = r["sampled"], r.get("events")
         ld = lambda d: f"{d['load_before'][0]:.1f}/{d['load_after'][0]:.1f}"
@@ -295,10 +297,11 @@ def _save_sampled(out: dict) -> dict:
         if e:
             df = r["difference"]["states"]
             cells += [f"{e['wall_s']:.1f}", str(e["steps"]), f"{e['maxrss_mb']:.0f}", ld(e),
-                      f"{max(d['force_rel'] for d in df):.1e}", f"{max(d['deflection_rel'] for d in df):.1e}",
+                      f"{max(d['force_l2'] for d in df):.1e}", f"{max(d['force_max'] for d in df):.1e}",
+                      f"{max(d['force_max_of_max'] for d in df):.1e}", f"{max(d['deflection'] for d in df):.1e}",
                       str(all(d["same_loaded"] for d in df))]
         else:
-            cells += ["—"] * 7
+            cells += ["—"] * 9
         lines.append("| " + " | ".join(cells) + " |")
     ex_s, ex_e = out["exponent_sampled_from_2400"], out["exponent_events_from_2400"]
     lines += ["", f"Fitted exponent (time ∝ N^k, N ≥ 2400): sampled k = {ex_s if ex_s is None else round(ex_s, 2)}, "

@@ -22,9 +22,13 @@ def _theory(model, phi, phi0, length, width, thickness):
 
 
 def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
-        section="rectangle", vtk=None, progress=False, max_layer_gap=None) -> dict:
-    """Generate, compact and summarise; returns the JSON-able summary."""
-    from smcflow.compaction import BeamModel, build_mesh, compact, dropped_gaps
+        section="rectangle", vtk=None, progress=False, max_layer_gap=None, mode="events", samples=100) -> dict:
+    """Generate, compact and summarise; returns the JSON-able summary.
+
+    ``mode``: "events" (the exact event path, :func:`~smcflow.compaction.compact`) or "sampled"
+    (the equilibria at ``samples`` platen positions, :func:`~smcflow.compaction.compact_sampled`;
+    shear model only, same states)."""
+    from smcflow.compaction import BeamModel, build_mesh, compact, compact_sampled, dropped_gaps
     from smcflow.mesostructure import generate_stack
     from smcflow.statmech import fit_forces
     if model_kind in ("bending", "timoshenko") and young is None:
@@ -33,11 +37,17 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
         raise InputError(f"--young: expected a strictly positive Young's modulus in Pa, got {young!r}")
     if shear_modulus <= 0:
         raise InputError(f"--shear-modulus: expected a strictly positive shear modulus in Pa, got {shear_modulus!r}")
+    if mode == "sampled" and model_kind != "shear":
+        raise InputError(f"--mode: the sampled mode solves the shear model only, got --model {model_kind}; "
+                         f"use --mode events")
     model = BeamModel(model_kind, shear_modulus, young if model_kind != "shear" else None, section)
     t0 = time.perf_counter()
     stack = generate_stack(n, length, width, thickness, size, seed=seed)
     mesh = build_mesh(stack, max_layer_gap=max_layer_gap)
-    res = compact(stack, model, phi_target, progress=progress, mesh=mesh)
+    if mode == "sampled":
+        res = compact_sampled(stack, model, phi_target, mesh=mesh, samples=samples)
+    else:
+        res = compact(stack, model, phi_target, progress=progress, mesh=mesh)
     seconds = time.perf_counter() - t0
     st = res.final
     fc = st.contact_forces
@@ -45,7 +55,8 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
     phi0 = float(res.mesh.phi(0.0))
     d = model.dofs_per_node
     out = dict(model=model.kind, n=int(n), crossings=int(stack.pairs.shape[0]), layers=int(stack.layer.max() + 1),
-               events=res.events, releases=res.releases, phi_initial=phi0, phi_final=float(st.phi),
+               mode=mode, events=res.events if mode == "events" else None,
+               releases=res.releases if mode == "events" else None, phi_initial=phi0, phi_final=float(st.phi),
                active_contacts=int(fc.size), active_rows=int(res.active[-1]) if res.events else 0,
                platen_force_N=st.platen_force,
                mean_contact_force_N=float(fc.mean()) if fc.size else 0.0,
@@ -53,6 +64,8 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
                                                    float(np.mean(stack.width)), float(np.mean(stack.thickness))),
                ks_exponential=fit.ks if fit else None, dofs=int(d * res.mesh.n_nodes),
                seconds=round(seconds, 3), solver_seconds=round(res.seconds, 3))
+    if mode == "sampled":
+        out.update(samples=res.events, factorizations=res.refactorizations)
     if max_layer_gap is not None:
         g = dropped_gaps(mesh, stack, st.deflection)
         out.update(max_layer_gap=int(max_layer_gap), dropped_crossings=int(g.size),
@@ -85,11 +98,16 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
                    "the JSON then counts the dropped crossings that interpenetrate.")
 @click.option("--vtk", type=OutputFile(suffixes=(".vtu",), replace=(".vtu",)), default=None,
               help="Write the compacted stack (.vtu).")
+@click.option("--mode", type=click.Choice(["events", "sampled"]), default="events", show_default=True,
+              help="events: the exact event path; sampled: the equilibria at --samples platen positions solved "
+                   "directly (shear only, frictionless, same states; no event table).")
+@click.option("--samples", type=click.IntRange(1), default=100, show_default=True,
+              help="Platen positions of --mode sampled (equally spaced in platen travel).")
 @json_option("Write the summary as JSON to FILE (- for stdout).")
 @quiet_option("No progress bar and no table.")
 @allow_large_option()
 def command(model_kind, n, length, width, thickness, size, shear_modulus, young, section, phi_target, seed,
-            max_layer_gap, vtk, json_out, quiet, allow_large):
+            max_layer_gap, vtk, mode, samples, json_out, quiet, allow_large):
     """Compact a random stack between platens (exact event-driven path with contact release)."""
     from smcflow.geometry import expected_crossings
     crossings = expected_crossings(n, length, size)
@@ -97,7 +115,8 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
                seconds=1e-3 * crossings, model="~1 ms per crossing: contact events and sparse solves",
                hint="the crossings grow as n² (l/size)²")
     out = run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
-              section=section, vtk=vtk, progress=not quiet and json_out != "-", max_layer_gap=max_layer_gap)
+              section=section, vtk=vtk, progress=not quiet and json_out != "-", max_layer_gap=max_layer_gap,
+              mode=mode, samples=samples)
     if json_out is not None:
         write_json(out, json_out)
     if not quiet and json_out != "-":

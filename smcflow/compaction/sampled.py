@@ -31,6 +31,13 @@ This module solves them directly at the sampled platen positions only:
   forest of active rows (``_network._force_rates``). Each sample starts from the previous
   sample's active set (warm start), so an iteration changes only the rows whose status changed
   between the two platen positions.
+* **Safeguards.** A platen step pushes chains of bundles that nothing holds (touching in the
+  bulky state) one layer per iteration; a *rigid-push predictor* sweeps the layers from the top
+  and also activates the rows that would close if those bundles were shifted down rigidly
+  (:func:`_rigid_push`). The primal–dual iteration is only locally convergent: a repeated active
+  set restricts the rows that have toggled twice to one change per iteration, a second one
+  switches to Murty's least-index rule; an attempt that does not settle within ``max_iterations``
+  is abandoned and the platen step halved (the midpoint solved first).
 
 The release rule is the event path's ``rule="exact"`` (a contact opens when its force would turn
 tensile); the listing's rule (contacts never open) is path dependent and refused, and so is any
@@ -50,10 +57,10 @@ from smcflow.compaction import _network as nw
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 
-__all__ = ["SampledEquilibrium", "compact_sampled", "unique_part"]
+__all__ = ["SampledEquilibrium", "compact_sampled", "state_difference", "unique_part"]
 
-#: the regularisation of the first phase, relative to the median bundle stiffness GS/l
-EPS = 1e-6
+#: active-set iterations at one platen position before its step from the last one is halved
+BUDGET = 25
 #: zero test of a force, relative to the median bundle stiffness × the platen gap
 TOL_FORCE = 1e-9
 
@@ -189,7 +196,7 @@ def _chain_forces(bundle_start, node_s, gs, v, res):
 
 
 @njit(cache=True)
-def _rigid_push(order, low_start, low_row, con_node, con_g0, node_bundle, bundle_start, free, v, tol, binding):
+def _rigid_push(order, low_start, low_row, con_node, con_g0, bundle_start, free, v, tol, binding):
     """The predictor of the rows a platen step closes through bundles that carry no load: sweeping
     the bundles from the top layer down, a free bundle (``free``) is shifted down rigidly until no
     bundle above it penetrates it; the row that set its shift is marked ``binding``. Returns the
@@ -231,11 +238,13 @@ class SampledEquilibrium:
     mesh : ContactMesh
     gs : ndarray (nb,)
         Shear stiffness GS of each bundle, N.
+    layer : ndarray (nb,) of int
+        Layer of each bundle in the bulky stack (the order of the rigid-push sweep).
     max_iterations : int
-        Active-set iterations allowed per platen position.
+        Active-set iterations of one attempt at a platen position before its step is halved.
     """
 
-    def __init__(self, mesh, gs, layer, max_iterations=200):
+    def __init__(self, mesh, gs, layer, max_iterations=BUDGET):
         self.mesh = mesh
         # the contact rows of each bundle as the lower one (CSR), the bundles from the top layer down
         rows = np.flatnonzero(mesh.con_kind == CONTACT)
@@ -254,6 +263,8 @@ class SampledEquilibrium:
         self.pos = -np.ones(mesh.n_nodes, np.int64)
         self.node_map = np.arange(mesh.n_nodes, dtype=np.int64)
         self.iterations = 0
+        self.halvings = 0
+        self.tau = 0.0
         self.cycles = 0
         self.factorizations = 0
         self.factor_seconds = 0.0
@@ -267,58 +278,81 @@ class SampledEquilibrium:
         return m.node_s[m.bundle_start[1:] - 1] - m.node_s[m.bundle_start[:-1]]
 
     def solve_at(self, tau) -> _Solution:
-        """The equilibrium at platen travel ``tau`` (m), from the current active set: the active
-        set of the regularised problem first (springs ``EPS`` × κ to the previous state make
-        every equality problem uniquely solvable), then of the exact one from there."""
-        self.v_prev = self.v
-        sol = self._settle(tau, EPS * self.kappa)
-        sol = self._settle(tau, 0.0)
-        self.v, self.lam = sol.v, sol.lam
+        """The equilibrium at platen travel ``tau`` (m), warm-started from the last one solved.
+
+        If the active set does not settle within :data:`BUDGET` iterations (far from the last
+        solution the primal–dual iteration need not converge), the platen step is halved: the
+        midpoint is solved first, from the same start, then ``tau`` from the midpoint (local
+        convergence: near the last solution few rows change)."""
+        targets = [float(tau)]
+        while targets:
+            t = targets[-1]
+            start = (self.active.copy(), self.v)
+            self.v_prev = self.v
+            sol = self._settle(t)
+            if sol is not None:
+                self.v, self.lam, self.tau = sol.v, sol.lam, t
+                targets.pop()
+                continue
+            self.active, self.v = start
+            self.halvings += 1
+            if t - self.tau <= 1e-9 * self.mesh.height:
+                raise ConvergenceError(f"sampled compaction: the active set does not settle at tau = {t:.6g} m "
+                                       f"even from a platen step of {t - self.tau:.3g} m")
+            targets.append(0.5 * (self.tau + t))
         return sol
 
-    def _settle(self, tau, eps) -> _Solution:
-        """Primal–dual active-set iterations at ``tau``; a repeated active set (a cycle) switches
-        to Murty's least-index rule (one row changes per iteration), which is finite."""
+    def _settle(self, tau) -> _Solution | None:
+        """Primal–dual active-set iterations at ``tau``. A repeated active set (a cycle) restricts
+        the rows that have toggled twice to one change per iteration (the least index); a second
+        cycle switches to Murty's least-index rule for every row (one change per iteration),
+        which is finite. None if the budget ``max_iterations`` is spent."""
         seen = set()
-        single = False
+        stage = 0
+        flips = np.zeros(self.mesh.n_constraints, np.int64)
         for it in range(self.max_iterations):
-            sol = self._solve_active(tau, eps)
+            sol = self._solve_active(tau)
             self.iterations += 1
             release = self.active & (sol.lam < -self.tol_lam)
             close = ~self.active & (sol.gap < -self.tol_gap)
-            if not (release.any() or close.any()):
+            change = release | close
+            if not change.any():
                 return sol
-            if not single:
-                key = hash(np.flatnonzero(self.active).tobytes())
-                single = key in seen
-                seen.add(key)
-            if single:
-                r = int(np.flatnonzero(release | close)[0])
-                self.active[r] = not self.active[r]
+            key = hash(np.flatnonzero(self.active).tobytes())
+            if key in seen:
+                stage = min(stage + 1, 2)
                 self.cycles += 1
-                continue
-            if close.any():
-                close |= ~self.active & self._pushed(sol, tau)
-            self.active &= ~release
-            self.active |= close
-        raise ConvergenceError(f"sampled compaction: the active set did not settle in {self.max_iterations} "
-                               f"iterations at tau = {tau:.6g} m")
+                seen.clear()
+            seen.add(key)
+            if stage == 2:
+                change[:] = False
+                change[np.flatnonzero(release | close)[0]] = True
+            else:
+                if close.any():
+                    change |= ~self.active & self._pushed(sol, tau)
+                if stage == 1:
+                    osc = change & (flips >= 2)
+                    if osc.any():
+                        change &= ~osc
+                        change[np.flatnonzero(osc)[0]] = True
+            flips[change] += 1
+            self.active ^= change
+        return None
 
     def _pushed(self, sol, tau):
-        """Rows that close when the bundles without load are pushed rigidly (:func:`_rigid_push`)."""
+        """Rows that close when the bundles that no active row holds are pushed rigidly
+        (:func:`_rigid_push`)."""
         m = self.mesh
-        loaded_rows = self.active & ((sol.lam > self.tol_lam) | (m.con_kind != CONTACT))
-        n = m.con_node[loaded_rows]
-        free = np.ones(m.n_bundles, np.bool_)
+        n = m.con_node[self.active]
+        free = np.ones(m.n_bundles, np.bool_)        # a bundle with no active row: nothing holds it
         free[m.node_bundle[n[n >= 0]]] = False
         binding = np.zeros(m.n_constraints, np.bool_)
-        v2 = _rigid_push(self.order, self.low_start, self.low_row, m.con_node, m.con_g0, m.node_bundle,
-                         m.bundle_start, free, sol.v, self.tol_gap, binding)
+        v2 = _rigid_push(self.order, self.low_start, self.low_row, m.con_node, m.con_g0, m.bundle_start, free,
+                         sol.v, self.tol_gap, binding)
         return binding | (m.gaps(v2, float(tau)) < -self.tol_gap)
 
-    def _solve_active(self, tau, eps=0.0) -> _Solution:
-        """Deflections and forces of the equality problem of the current active set (``eps`` > 0:
-        plus springs ``eps`` from every loaded node to its previous deflection)."""
+    def _solve_active(self, tau) -> _Solution:
+        """Deflections and forces of the equality problem of the current active set."""
         m = self.mesh
         nn = m.n_nodes
         act = np.flatnonzero(self.active).astype(np.int64)
@@ -337,8 +371,7 @@ class SampledEquilibrium:
                                    "of ties)")
         gu, gw, k = nw._chain_springs(base, m.node_bundle, node_group, m.node_s, self.gs)
         held = presc.copy()
-        if eps == 0.0:
-            nw._anchor_floating(gu, gw, held, gval)
+        nw._anchor_floating(gu, gw, held, gval)
         # a floating component stays where its first group was (the QP leaves it free)
         first = np.flatnonzero(held & ~presc)
         if first.size:
@@ -351,13 +384,6 @@ class SampledEquilibrium:
         gx[free] = np.arange(n0)
         rhs, Kp, Ki, Kx = nw._laplacian(gu, gw, k, gx, gval, n0)
         _offset_rhs(base, m.node_bundle, node_group, m.node_s, self.gs, off, gx, rhs)
-        if eps > 0.0:
-            xb = gx[node_group[base]]
-            on = xb >= 0
-            np.add.at(rhs, xb[on], eps * (self.v_prev[base[on]] - off[base[on]]))
-            dg = np.bincount(xb[on], minlength=n0) * eps
-            Kx = Kx.copy()
-            Kx[Kp[1:] - 1] += dg        # the diagonal closes each column
         X = self._factor_solve(Kp, Ki, Kx, rhs, n0)
         xg = gval.copy()
         xg[free] = X
@@ -365,8 +391,6 @@ class SampledEquilibrium:
         v_base[base] = xg[node_group[base]] + off[base]
         v = _interpolate(m.bundle_start, m.node_s, is_base, v_base, self.v, np.empty(nn))
         res = _chain_forces(m.bundle_start, m.node_s, self.gs, v, np.empty(nn))
-        if eps > 0.0:
-            res[base] += eps * (v[base] - self.v_prev[base])
         lam_act = np.zeros(act.size)
         if not nw._force_rates(act, m.con_node, m.con_coef, self.node_map, res, lam_act, self.pos):
             raise ConvergenceError("sampled compaction: the active rows do not form a forest (redundant rows)")
@@ -407,7 +431,7 @@ SAMPLES = 100
 
 
 def compact_sampled(stack, model, phi_target, *, record_phi=(), mesh=None, samples=SAMPLES, rule="exact",
-                    max_iterations=2000):
+                    max_iterations=BUDGET):
     """Compact a shear-model stack to ``phi_target`` by solving the equilibrium at sampled platen
     positions directly (no event path): the same states as :func:`~smcflow.compaction.compact`
     (``rule="exact"``) at those positions, found by a warm-started primal–dual active set.
@@ -448,22 +472,46 @@ def compact_sampled(stack, model, phi_target, *, record_phi=(), mesh=None, sampl
     eq = SampledEquilibrium(run.mesh, run.gs, np.asarray(stack.layer), max_iterations)
     taus = np.union1d(np.linspace(0.0, run.rec_tau[-1], int(samples) + 1)[1:], run.rec_tau)
     rec = set(run.rec_tau)
-    rows, states = [], []
+    table = {key: [] for key in ("tau", "platen_force", "active", "contacts")}
+    states = []
     for tau in taus:
         sol = eq.solve_at(float(tau))
-        rows.append(_sample_row(run.mesh, float(tau), eq.active, sol.lam))
+        for key, value in _sample_row(run.mesh, float(tau), eq.active, sol.lam).items():
+            table[key].append(value)
         if float(tau) in rec:
             states.append(sv.CompactionState(phi=float(run.mesh.phi(tau)), tau=float(tau), deflection=sol.v,
                                              rotation=None, force=sol.lam, gap=sol.gap, mesh=run.mesh))
-    ev = np.array(rows, float).reshape(-1, 4)
-    return sv.CompactionResult(tau=ev[:, 0].copy(), phi=run.mesh.phi(ev[:, 0]), platen_force=ev[:, 1].copy(),
-                               active=ev[:, 2].astype(np.int64), contacts=ev[:, 3].astype(np.int64),
-                               kind=np.zeros(len(rows), np.int8), states=states, mesh=run.mesh, model=model,
-                               seconds=time.perf_counter() - t0, refactorizations=eq.factorizations,
-                               factor_seconds=eq.factor_seconds)
+    tau_ = np.array(table["tau"])
+    return sv.CompactionResult(tau=tau_, phi=run.mesh.phi(tau_), platen_force=np.array(table["platen_force"]),
+                               active=np.array(table["active"], np.int64),
+                               contacts=np.array(table["contacts"], np.int64), kind=np.zeros(tau_.size, np.int8),
+                               states=states, mesh=run.mesh, model=model, seconds=time.perf_counter() - t0,
+                               refactorizations=eq.factorizations, factor_seconds=eq.factor_seconds)
 
 
 def _sample_row(mesh, tau, active, lam):
-    """(τ, platen force, active rows, active contacts) of one sampled position."""
-    return (tau, float(lam[mesh.con_kind == TOP].sum()), int(active.sum()),
-            int(np.sum(active & (mesh.con_kind == CONTACT))))
+    """τ, platen force, active rows and active contacts of one sampled position."""
+    return dict(tau=tau, platen_force=float(lam[mesh.con_kind == TOP].sum()), active=int(active.sum()),
+                contacts=int(np.sum(active & (mesh.con_kind == CONTACT))))
+
+
+def state_difference(a, b) -> dict:
+    """How far apart two states of the same mesh are in what the QP determines (:func:`unique_part`).
+
+    Returns
+    -------
+    dict
+        ``force_l2``: ‖Δλ‖₂ / ‖λ‖₂ over every row; ``force_max``: max |Δλ| / the platen force (the
+        load the stack carries); ``force_max_of_max``: max |Δλ| / max λ (the strictest, at the
+        round-off of the forces of very short elements, ~1e-10); ``deflection``: max |ΔV| over the
+        nodes of the loaded bundles / the platen gap; ``platen_force``: relative difference;
+        ``same_loaded``: both states load the same bundles.
+    """
+    lam_a, _, loaded_a = unique_part(a.mesh, a.force, a.deflection)
+    lam_b, _, loaded_b = unique_part(b.mesh, b.force, b.deflection)
+    d = np.abs(lam_a - lam_b)
+    return dict(force_l2=float(np.linalg.norm(d) / np.linalg.norm(lam_a)),
+                force_max=float(d.max() / a.platen_force), force_max_of_max=float(d.max() / lam_a.max()),
+                deflection=float(np.abs(a.deflection - b.deflection)[loaded_a].max() / a.mesh.height),
+                platen_force=float(abs(a.platen_force - b.platen_force) / a.platen_force),
+                same_loaded=bool(np.array_equal(loaded_a, loaded_b)))
