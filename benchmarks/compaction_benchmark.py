@@ -335,7 +335,7 @@ def main() -> None:
                     help="only the sampled-φ mode vs N, the event path side by side (compaction_sampled.json/.md)")
     ap.add_argument("--sampled-ns", type=int, nargs="*", default=[600, 1200, 2400, 5000, 10000, 20000])
     ap.add_argument("--sampled-events-up-to", type=int, default=5000)
-    ap.add_argument("--samples", type=int, default=100, help="platen positions of the sampled mode")
+    ap.add_argument("--samples", type=int, default=300, help="platen positions of the sampled mode")
     a = ap.parse_args()
     if a.only_sampled:
         sampled_series(a.sampled_ns, a.sampled_events_up_to, a.samples)

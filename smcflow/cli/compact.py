@@ -22,7 +22,7 @@ def _theory(model, phi, phi0, length, width, thickness):
 
 
 def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
-        section="rectangle", vtk=None, progress=False, max_layer_gap=None, mode="events", samples=100) -> dict:
+        section="rectangle", vtk=None, progress=False, max_layer_gap=None, mode="events", samples=300) -> dict:
     """Generate, compact and summarise; returns the JSON-able summary.
 
     ``mode``: "events" (the exact event path, :func:`~smcflow.compaction.compact`) or "sampled"
@@ -101,7 +101,7 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
 @click.option("--mode", type=click.Choice(["events", "sampled"]), default="events", show_default=True,
               help="events: the exact event path; sampled: the equilibria at --samples platen positions solved "
                    "directly (shear only, frictionless, same states; no event table).")
-@click.option("--samples", type=click.IntRange(1), default=100, show_default=True,
+@click.option("--samples", type=click.IntRange(1), default=300, show_default=True,
               help="Platen positions of --mode sampled (equally spaced in platen travel).")
 @json_option("Write the summary as JSON to FILE (- for stdout).")
 @quiet_option("No progress bar and no table.")

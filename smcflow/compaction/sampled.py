@@ -221,6 +221,24 @@ def _rigid_push(order, low_start, low_row, con_node, con_g0, bundle_start, free,
     return out
 
 
+def _lower_floating(base, base_group, springs, presc, v_base, v_prev):
+    """Place each component held by no platen row (no load: it moves rigidly, the QP leaves it
+    free): shifted rigidly as high as it can go with no node above its previous deflection, so
+    that it moves only when pushed, downwards, like the event path's. ``v_base`` is changed."""
+    from scipy.sparse.csgraph import connected_components
+    gu, gw = springs
+    ng = presc.size
+    graph = sp.coo_matrix((np.ones(gu.size), (gu, gw)), shape=(ng, ng))
+    nc, comp = connected_components(graph, directed=False)
+    held = np.zeros(nc, np.bool_)
+    held[comp[presc]] = True
+    c = comp[base_group]
+    on = ~held[c]
+    shift = np.full(nc, np.inf)
+    np.minimum.at(shift, c[on], v_prev[base[on]] - v_base[base[on]])
+    v_base[base[on]] += shift[c[on]]
+
+
 @dataclass
 class _Solution:
     """The equality problem's solution for one active set."""
@@ -314,7 +332,7 @@ class SampledEquilibrium:
             sol = self._solve_active(tau)
             self.iterations += 1
             release = self.active & (sol.lam < -self.tol_lam)
-            close = ~self.active & (sol.gap < -self.tol_gap)
+            close = self._closing(sol.gap)
             change = release | close
             if not change.any():
                 return sol
@@ -338,6 +356,20 @@ class SampledEquilibrium:
             flips[change] += 1
             self.active ^= change
         return None
+
+    def _closing(self, gap):
+        """The open rows to activate: the violated ones, but of the platen rows of a bundle only the
+        most violated (a bundle pinned at all its nodes would peel off one node per iteration)."""
+        m = self.mesh
+        close = ~self.active & (gap < -self.tol_gap)
+        platen = np.flatnonzero(close & ~self.is_contact)
+        if platen.size:
+            key = m.node_bundle[m.con_node[platen, 0]] * 3 + m.con_kind[platen]
+            o = np.lexsort((gap[platen], key))
+            first = np.ones(o.size, np.bool_)
+            first[1:] = key[o][1:] != key[o][:-1]
+            close[platen[o[~first]]] = False
+        return close
 
     def _pushed(self, sol, tau):
         """Rows that close when the bundles that no active row holds are pushed rigidly
@@ -373,11 +405,6 @@ class SampledEquilibrium:
         held = presc.copy()
         nw._anchor_floating(gu, gw, held, gval)
         # a floating component stays where its first group was (the QP leaves it free)
-        first = np.flatnonzero(held & ~presc)
-        if first.size:
-            rep = np.empty(ng, np.int64)
-            rep[lab] = base
-            gval[first] = self.v_prev[rep[first]] - off[rep[first]]
         gx = -np.ones(ng, np.int64)
         free = ~held
         n0 = int(free.sum())
@@ -389,6 +416,8 @@ class SampledEquilibrium:
         xg[free] = X
         v_base = np.zeros(nn)
         v_base[base] = xg[node_group[base]] + off[base]
+        if np.any(held & ~presc):
+            _lower_floating(base, node_group[base], (gu, gw), presc, v_base, self.v_prev)
         v = _interpolate(m.bundle_start, m.node_s, is_base, v_base, self.v, np.empty(nn))
         res = _chain_forces(m.bundle_start, m.node_s, self.gs, v, np.empty(nn))
         lam_act = np.zeros(act.size)
@@ -427,7 +456,7 @@ def unique_part(mesh, force, deflection, tol=1e-9):
 
 # ---------------------------------------------------------------------------------- the mode
 #: platen positions solved by default, equally spaced in τ from the start to the target
-SAMPLES = 100
+SAMPLES = 300
 
 
 def compact_sampled(stack, model, phi_target, *, record_phi=(), mesh=None, samples=SAMPLES, rule="exact",
