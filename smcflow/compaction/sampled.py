@@ -7,7 +7,7 @@ the convex QP (thesis Eqs. (3.20)–(3.22) integrated, Eq. (3.15)–(3.17) for t
     min ½ VᵀKV   s.t.   g(V, τ) = g0 + C V + τ ∂g/∂τ ≥ 0,
 
 whose KKT conditions K V = Cᵀλ, λ ≥ 0, g ≥ 0, λᵀg = 0 are exactly what the event path
-(:func:`smcflow.compaction.compact`, ``mode="events"``, ``rule="exact"``) satisfies at every τ.
+(:func:`smcflow.compaction.compact` with ``rule="exact"``) satisfies at every τ.
 This module solves them directly at the sampled platen positions only:
 
 * **Equality problem of an active set A.** Active rows hold with equality: an active contact ties
@@ -20,8 +20,9 @@ This module solves them directly at the sampled platen positions only:
   values and the offsets. It is factorised by QDLDL (AMD ordering). Nodes between loaded nodes
   are interpolated linearly (exact for the shear chain), nodes beyond the last one are constant.
 * **Non-unique parts.** A component of the network held by no platen row carries no load
-  (every force zero, zero energy): it is held rigidly at the position of its first group in the
-  previous sample; a bundle with no active row keeps its previous deflection. These parts are
+  (every force zero, zero energy): it is lowered rigidly until a node reaches its deflection of
+  the previous sample (it moves only when pushed, downwards, as on the event path); a bundle with
+  no active row keeps its previous deflection. These parts are
   not determined by the QP (any feasible position is a minimiser); what is unique is every row's
   force λ, the platen force and the deflections of the loaded bundles (those carrying a row with
   λ > 0): :func:`unique_part` says which.
@@ -394,7 +395,7 @@ class SampledEquilibrium:
         np.add.at(node_rows, two[two >= 0], 1)
         is_base = node_rows > 0
         base = np.flatnonzero(is_base).astype(np.int64)
-        lab, ng, node_group = nw._groups(base, act, m.con_node, self.is_contact, nn)
+        _, ng, node_group = nw._groups(base, act, m.con_node, self.is_contact, nn)
         ok, off = _tie_offsets(base, act, m.con_node, m.con_g0, self.is_contact, node_group, nn)
         ok2, presc, gval = _prescribed_values(act, m.con_node, m.con_coef, m.con_g0, m.con_rate, self.is_contact,
                                               node_group, off, float(tau), ng)
@@ -403,8 +404,7 @@ class SampledEquilibrium:
                                    "of ties)")
         gu, gw, k = nw._chain_springs(base, m.node_bundle, node_group, m.node_s, self.gs)
         held = presc.copy()
-        nw._anchor_floating(gu, gw, held, gval)
-        # a floating component stays where its first group was (the QP leaves it free)
+        nw._anchor_floating(gu, gw, held, gval)      # floating components: placed below
         gx = -np.ones(ng, np.int64)
         free = ~held
         n0 = int(free.sum())
