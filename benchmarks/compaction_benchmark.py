@@ -10,11 +10,11 @@ Runs, in one process tree on this machine:
      it reached and to 30 %;
   5. (fibermat 1.0.12: see benchmarks/compaction_vs_fibermat.py)
   6. scale: shear to 30 % for N in --scale (L = 50 mm √(N/600)), time vs N and fitted exponent.
+  7. first call (--only-first-call): the cold compile on an empty numba cache (the set-up's
+     warm_up), then the first `smcflow compact` of the 600-bundle case in a fresh process.
   8. sampled φ (--only-sampled): compact_sampled (the equilibrium at sampled platen positions by a
      warm-started active set) vs N, the event path side by side where it finishes, states compared;
      writes benchmarks/results/compaction_sampled.json and .md.
-  7. first call (--only-first-call): the cold compile on an empty numba cache (the set-up's
-     warm_up), then the first `smcflow compact` of the 600-bundle case in a fresh process.
 Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
 
 Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
