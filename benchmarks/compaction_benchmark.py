@@ -19,7 +19,7 @@ Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians,
 
 Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
        [--only-default | --only-reduced | --only-scale | --only-first-call]   (one part, merged into the JSON)
-       [--only-sampled [--sampled-ns 600 ... 20000] [--sampled-events-up-to 5000] [--samples 100]]
+       [--only-sampled [--sampled-ns 600 ... 20000] [--sampled-events-up-to 5000] [--samples 300]]
 """
 from __future__ import annotations
 
