@@ -4,7 +4,7 @@ A press closes to ``final_gap`` (m) in one of three ways:
 
 * at a constant ``speed`` (m/s);
 * along a ``speed_profile`` of (gap m, speed m/s) pairs, linear in the gap between them (the
-  scene format's ``[press] speed_profile``);
+  scene format's ``[press] speed_profile``; from a measured closing, :meth:`Press.from_gap_history`);
 * along an explicit ``schedule`` of (time s, gap m) pairs, piecewise linear in time (a measured
   or computed closing, :meth:`Press.from_table`, :meth:`Press.time_profile`);
 
@@ -150,6 +150,45 @@ class Press:
         if t.size < 2:
             raise _fail("schedule", "expected at least two (time s, gap m) pairs")
         return cls(float(h[-1]) if h.size else 0.0, schedule=tuple(zip(t.tolist(), h.tolist())))
+
+    @classmethod
+    def from_gap_history(cls, gaps, speeds, pairs: int = 60) -> "Press":
+        """The speed profile of a measured closing: ``pairs`` (gap, speed) points, the means of the
+        samples in equal bins of the gap, and at the first and the last gap (``final_gap``) a line
+        fitted over the end bin.
+
+        ``gaps`` (m) and ``speeds`` (closing speed −ḣ, m/s) are the samples of a record's flow phase
+        (e.g. ``NAME_check.csv`` of ``smcflow calibrate --check``), in the order of the closing; the
+        averaging in bins removes the measurement noise and keeps the sag of a real press.
+        """
+        g, v = np.asarray(gaps, float), np.asarray(speeds, float)
+        if g.ndim != 1 or g.shape != v.shape or g.size < 4:
+            raise _fail("gap history", f"expected as many speeds as gaps, at least 4, got {g.shape} and {v.shape}")
+        if not (np.all(np.isfinite(g)) and np.all(np.isfinite(v))):
+            raise _fail("gap history", "expected finite gaps (m) and speeds (m/s)")
+        if not g[-1] < g[0]:
+            raise _fail("gap history", f"expected a closing (the last gap below the first), got "
+                        f"{g[0]:g} -> {g[-1]:g} m")
+        pairs = max(2, int(pairs))
+        edges = np.linspace(g[0], g[-1], pairs + 1)
+
+        def at_end(m, gap):                           # a line through the end bin, at its end gap
+            if m.sum() < 3:
+                return float(np.mean(v[m])) if m.any() else float(v[0] if gap == g[0] else v[-1])
+            b, a = np.polyfit(g[m], v[m], 1)
+            return float(a + b * gap)
+
+        points = [(float(g[0]), at_end(g >= edges[1], g[0]))]
+        for hi, lo in zip(edges[1:-1], edges[2:]):
+            m = (g <= hi) & (g > lo)
+            if m.any():
+                points.append((float(np.mean(g[m])), float(np.mean(v[m]))))
+        points.append((float(g[-1]), at_end(g <= edges[-2], g[-1])))
+        kept = [points[0]]
+        for q in points[1:]:
+            if q[0] < kept[-1][0] * (1 - 1e-9):
+                kept.append(q)
+        return cls(kept[-1][0], speed_profile=tuple(kept), start_gap=kept[0][0])
 
     @classmethod
     def time_profile(cls, start_gap: float, final_gap: float, times, speeds, samples: int = 200) -> "Press":

@@ -199,6 +199,37 @@ def test_check_never_overwrites_a_users_check_file_and_replaces_its_own(tmp_path
     assert (out / "30_check.csv").read_text().startswith("time_s,gap_m,closing_speed_m_s,")
 
 
+@pytest.mark.parametrize("own", ["30_scene.toml", "30_card.toml"])
+def test_check_writes_the_records_scene_and_card_and_never_overwrites_a_users(tmp_path, own):
+    """``--check`` also writes NAME_card.toml (the record's own fit) and NAME_scene.toml (its
+    re-simulation along its own gap history); a user's file of either name is refused before anything
+    is written, smcflow's own is replaced on a rerun. The scene reads back as a valid scene."""
+    from smcflow.scenes import load_scene
+
+    d = RECORDS / "LF-SMC-30_0.5mm_s"
+    args = [d / "30.csv", "--samples", RECORDS / "samples.csv", "--films", "0.1mm", "--open-position", "150mm",
+            "--compliance", d / "compliance.csv", *LF_GEOMETRY, "--check", "--quiet"]
+    out = tmp_path / "plots"
+    out.mkdir()
+    (out / own).write_text('[scene]\nname = "mine"\n')
+    res = CliRunner().invoke(calibrate, [str(a) for a in (*args, "--out", out, "--json", tmp_path / "f.json")])
+    assert res.exit_code != 0
+    assert f"{own}: exists and was not written by smcflow" in str(res.exception)
+    assert sorted(p.name for p in out.iterdir()) == [own] and not (tmp_path / "f.json").exists()
+
+    (out / own).unlink()
+    for _ in range(2):                                   # the second run replaces smcflow's own files
+        run([*args, "--out", out, "--json", tmp_path / "f.json"])
+    scene = load_scene(out / "30_scene.toml")
+    card = MaterialCard.read(out / "30_card.toml")
+    fit = json.loads((tmp_path / "f.json").read_text())["samples"][0]
+    assert card.mu == pytest.approx(fit["mu"], rel=1e-12)
+    assert scene.charges[0].thickness == pytest.approx(fit["h0"], rel=1e-8)
+    profile = scene.press.speed_profile
+    assert len(profile) > 20 and all(b[0] < a[0] for a, b in zip(profile, profile[1:]))
+    assert 0.4e-3 < profile[0][1] < 0.6e-3                     # the record's 0.5 mm/s
+
+
 def test_fiber_fraction_above_two_over_pi_is_refused_at_the_flag(tmp_path):
     res = CliRunner().invoke(calibrate, [str(a) for a in (
         RECORDS / "LF-SMC-30_0.5mm_s" / "30.csv", "--samples", RECORDS / "samples.csv", "--fiber-length", "50mm",

@@ -9,15 +9,16 @@ with it, as a user would measure it. The drawn cases (seeded) cover both signs o
 record of the issue's own example (LF-SMC-30 specimen 30, the README's calibrate command) too.
 
 1. ``smcflow calibrate REC --compliance C --films … --mass … --density … --diameter …
-   --open-position … <bundle geometry> --card card.toml --json fit.json --check`` fits the record,
-   writes its card and the round trip ``<name>_check.csv`` (flow phase: time, measured gap, closing
-   speed, force recorded, smoothed, fitted and re-simulated in closed form).
-2. A disc scene: the charge of the fitted h0 and R0 centred on disc platens larger than its final
-   radius, closing along the record's own (gap, speed) history from the check file
-   (``speed_profile``) to the last gap of its flow phase, ``level = "hele-shaw"``, the card from 1.,
-   no segregation (the calibration assumes none, (4.9)), default numerics.
-3. ``smcflow run`` → ``force.csv``; the solver's force, interpolated to the record's gaps, is
-   compared with the record (smoothed over 0.5 s: the white force noise is not a model error).
+   --open-position … <bundle geometry> --json fit.json --check`` fits the record and writes, in
+   ``fit_check/``, the round trip ``NAME_check.csv`` (flow phase: time, measured gap, closing speed,
+   force recorded, smoothed, fitted and re-simulated in closed form), the card of the record's own
+   fit ``NAME_card.toml`` and ``NAME_scene.toml``: the charge of the fitted h0 and R0 centred on
+   disc platens larger than its final radius, closing along the record's own (gap, speed) history
+   to the last gap of its flow phase, ``level = "hele-shaw"``, no segregation (the calibration
+   assumes none, (4.9)), default numerics (:mod:`smcflow.scenes.record_scene`).
+2. ``smcflow run fit_check/NAME_scene.toml`` → ``force.csv``; the solver's force, interpolated to
+   the record's gaps, is compared with the record (smoothed over 0.5 s: the white force noise is
+   not a model error).
 
 Floor (issue 13: "every record, calibrated and re-simulated, is reproduced within 5 % over its flow
 phase"), here at the field level: max |F_solver / F_record − 1| ≤ 5 % over the flow phase; and the
@@ -37,7 +38,6 @@ import pytest
 from smcflow.calibration import press_records as P
 from smcflow.calibration.synthetic import SERIES
 
-from conftest import disc_scene
 
 CLI = [sys.executable, "-m", "smcflow.cli.main"]
 #: (seed, table, k0/τ0#): a record with k0 > 0 (friction falls as the network relaxes) and one with
@@ -57,61 +57,30 @@ def _csv(path: Path) -> dict[str, np.ndarray]:
     return {k: np.array([float(x[k]) for x in rows]) for k in rows[0]}
 
 
-def _speed_profile(gap: np.ndarray, speed: np.ndarray, n: int = 60) -> list[tuple[float, float]]:
-    """(gap, speed) pairs along the record's flow phase, gaps strictly decreasing."""
-    order = np.argsort(-gap)
-    g, v = gap[order], speed[order]
-    edges = np.linspace(g[0], g[-1], n + 1)
-    pairs = [(float(g[0]), float(np.mean(v[: max(3, g.size // (4 * n))])))]
-    for a, b in zip(edges[1:-1], edges[2:]):
-        m = (g <= a) & (g > b)
-        if m.any():
-            pairs.append((float(np.mean(g[m])), float(np.mean(v[m]))))
-    pairs.append((float(g[-1]), float(np.mean(v[-max(3, g.size // (4 * n)):]))))
-    out = [pairs[0]]
-    for p in pairs[1:]:
-        if p[0] < out[-1][0] * (1 - 1e-6):
-            out.append(p)
-    return out
-
-
 def _chain(folder: Path, calibrate_args: list[str], label: str) -> tuple[float, float]:
-    """calibrate → card and check file → disc scene along the record's gap history → smcflow run;
+    """calibrate --check → the record's card, check file and scene → smcflow run that scene;
     returns max |F_solver/F_record − 1| and max |F_solver/F_closed form − 1| over the flow phase."""
-    _run(["calibrate", *calibrate_args, "--card", "card.toml", "--json", "fit.json", "--check", "--quiet"],
-         folder)
+    _run(["calibrate", *calibrate_args, "--json", "fit.json", "--check", "--quiet"], folder)
     fit = json.loads((folder / "fit.json").read_text())
     (t,) = fit["samples"]
     checks = sorted((folder / "fit_check").glob("*_check.csv"))
-    assert len(checks) == 1
+    scenes = sorted((folder / "fit_check").glob("*_scene.toml"))
+    assert len(checks) == 1 and len(scenes) == 1
     rt = _csv(checks[0])
-    gap, speed = rt["gap_m"], rt["closing_speed_m_s"]
-    h0, R0 = t["h0"], t["R0"]
-    assert gap[0] == pytest.approx(h0, rel=1e-2)      # the fitted h0 vs the first gap of P2-P3
+    gap = rt["gap_m"]
+    assert gap[0] == pytest.approx(t["h0"], rel=1e-2)      # the fitted h0 vs the first gap of P2-P3
 
-    # the scene: the fitted charge (h0, R0), closed along the record's own gap history
-    prof = _speed_profile(gap, speed)
-    prof[0] = (max(h0, prof[0][0]), prof[0][1])
-    final_gap = prof[-1][0]
-    mould = float(1.25 * R0 * np.sqrt(h0 / final_gap))
-    press = "speed_profile = [" + ", ".join(f"[{g!r}, {v!r}]" for g, v in prof) + "]"
-    # the gap-resolved solver runs constant speeds only (it refuses a profile): hele-shaw
-    (folder / "scene.toml").write_text(disc_scene(
-        head='[scene]\nname = "chain"\n', mould_radius=repr(mould), charge_radius=repr(R0), plies="1",
-        ply_thickness=repr(h0), press=press, final_gap=repr(final_gap), card="card.toml",
-        tail='\n[fidelity]\nlevel = "hele-shaw"\n\n[outputs]\nvtk = false\nplots = false\n'))
-
-    # the field-level simulation with the card, compared with the record
-    _run(["run", "scene.toml", "--out", "res", "--quiet"], folder)
+    # the field-level simulation of the scene --check wrote, compared with the record
+    _run(["run", str(scenes[0].relative_to(folder)), "--out", "res", "--quiet"], folder)
     sim = _csv(folder / "res" / "force.csv")
     hs, Fs = sim["gap_m"][::-1], sim["force_N"][::-1]
-    assert hs[0] == pytest.approx(final_gap, rel=1e-6)
+    assert hs[0] == pytest.approx(gap[-1], rel=1e-6)
     inside = (gap <= hs[-1]) & (gap >= hs[0])
     assert inside.mean() > 0.98
     F_solver = np.interp(gap[inside], hs, Fs)
     err_record = float(np.abs(F_solver / rt["force_record_smooth_N"][inside] - 1).max())
     err_closed = float(np.abs(F_solver / rt["force_simulation_N"][inside] - 1).max())
-    print(f"\n{label}, h {h0 * 1e3:.3f} -> {final_gap * 1e3:.3f} mm: hele-shaw solver vs record max "
+    print(f"\n{label}, h {t['h0'] * 1e3:.3f} -> {hs[0] * 1e3:.3f} mm: hele-shaw solver vs record max "
           f"{100 * err_record:.2f} %, vs the card's closed form {100 * err_closed:.2f} %; calibration "
           f"check (closed form vs record) {100 * fit['check'][0]['max_error']:.2f} %")
     return err_record, err_closed

@@ -160,3 +160,20 @@ def test_a_scene_without_speed_names_both_ways_of_closing(tmp_path):
     with pytest.raises(InputError, match=r"s\.toml, line \d+: \[press\]: missing key 'speed' \(m/s\), or "
                                          r"'speed_profile'"):
         load_scene(p)
+
+
+def test_press_from_a_measured_gap_history_keeps_its_sag_and_refuses_what_is_not_a_closing():
+    """Press.from_gap_history: the means over gap bins of a noisy record (0.5 mm/s sagging by 5 %
+    towards the end, 5 µm/s of noise) follow the noise-free speed to 1 %, end at its last gap."""
+    rng = np.random.default_rng(3)
+    g = np.linspace(6e-3, 1.8e-3, 3000)
+    true = 0.5e-3 * (1 - 0.05 * ((6e-3 - g) / 4.2e-3) ** 3)
+    p = Press.from_gap_history(g, true + rng.normal(0, 5e-6, g.size), pairs=40)
+    gaps, speeds = np.array(p.speed_profile).T
+    assert p.final_gap == pytest.approx(1.8e-3) and p.start_gap == pytest.approx(6e-3)
+    assert 30 <= len(gaps) <= 42 and np.all(np.diff(gaps) < 0)
+    assert np.max(np.abs(speeds / np.interp(gaps, g[::-1], true[::-1]) - 1)) < 1e-2
+    with pytest.raises(InputError, match="gap history: expected a closing"):
+        Press.from_gap_history(g[::-1], true)
+    with pytest.raises(InputError, match="gap history: expected as many speeds as gaps"):
+        Press.from_gap_history(g, true[:-1])

@@ -22,7 +22,7 @@ from smcflow.rheology.material_card import MaterialCard, card_from_fit
 from smcflow.rheology.squeeze import squeeze_force_history
 
 __all__ = ["RoundTrip", "round_trip", "plot_round_trip", "write_round_trip_csv", "round_trip_csv_path",
-           "check_round_trip_csv", "CHECK_COLUMNS"]
+           "check_round_trip_csv", "check_file_stem", "CHECK_COLUMNS"]
 
 #: The columns of ``<name>_check.csv`` (SI); its header line is also the mark that smcflow wrote it.
 CHECK_COLUMNS = ("time_s", "gap_m", "closing_speed_m_s", "force_record_N", "force_record_smooth_N",
@@ -50,6 +50,10 @@ class RoundTrip:
         RMS of F_sim / F_record − 1 (raw record: includes the noise).
     model_error : float
         max |F_sim / F_model − 1| (the card reproduces the fit; ~1e-12).
+    h0, R0 : float
+        Thickness and radius of the charge at the start of the flow (the fit's), m.
+    source : str
+        The record's file.
     """
 
     name: str
@@ -64,6 +68,9 @@ class RoundTrip:
     max_error: float
     rms_error: float
     model_error: float
+    h0: float = float("nan")
+    R0: float = float("nan")
+    source: str = ""
 
     def to_dict(self) -> dict:
         """Summary for the JSON report."""
@@ -107,16 +114,18 @@ def round_trip(test, geometry, density: float | None = None, smooth: float = 0.5
         merr = float(np.max(np.abs(sim / model - 1.0)))
     return RoundTrip(name=str(test.name), card=card, time=t, gap=test.h,
                      closing_speed=test.eps_dot * test.h, record=F, record_smooth=Fs,
-                     model=model, simulation=sim, max_error=max_err, rms_error=rms, model_error=merr)
+                     model=model, simulation=sim, max_error=max_err, rms_error=rms, model_error=merr,
+                     h0=float(test.h0), R0=float(test.R0), source=str(test.source))
 
 
-def _file_stem(name: str) -> str:
+def check_file_stem(name: str) -> str:
+    """The file-name stem of record ``name``'s check files (``STEM_check.csv``, ``.png``, ...)."""
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 
 def round_trip_csv_path(name: str, outdir: str | Path) -> Path:
     """Where :func:`write_round_trip_csv` writes the round trip of record ``name``."""
-    return Path(outdir) / f"{_file_stem(str(name))}_check.csv"
+    return Path(outdir) / f"{check_file_stem(str(name))}_check.csv"
 
 
 def check_round_trip_csv(path: str | Path) -> None:
@@ -184,7 +193,7 @@ def plot_round_trip(rt: RoundTrip, outdir: str | Path) -> Path:
     ax2.grid(True, alpha=0.3)
     ax2.invert_xaxis()
     fig.tight_layout()
-    path = out / f"{_file_stem(rt.name)}_check.png"
+    path = out / f"{check_file_stem(rt.name)}_check.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

@@ -135,13 +135,15 @@ JSON_MARK = ("written_by", "smcflow")
 
 def written_by_smcflow(path: Path) -> bool:
     """Whether the existing file ``path`` is one smcflow wrote and may replace: a ``.toml`` whose
-    first line is :data:`CARD_MARK`, a ``.json`` object with :data:`JSON_MARK`. Any other file
-    (a scene, a hand-written card, someone's JSON) is the user's."""
+    first line is :data:`CARD_MARK` (or :data:`smcflow.scenes.record_scene.SCENE_MARK`), a ``.json``
+    object with :data:`JSON_MARK`. Any other file (a hand-written scene or card, someone's JSON)
+    is the user's."""
     suffix = path.suffix.lower()
     try:
         if suffix == ".toml":
+            from smcflow.scenes.record_scene import SCENE_MARK     # scenes is slow to import
             with open(path, encoding="utf-8") as f:
-                return f.readline().startswith(CARD_MARK)
+                return f.readline().startswith((CARD_MARK, SCENE_MARK))
         if suffix == ".json":
             doc = json.loads(path.read_text(encoding="utf-8"))
             return isinstance(doc, dict) and str(doc.get(JSON_MARK[0], "")).startswith(JSON_MARK[1])

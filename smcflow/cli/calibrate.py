@@ -16,7 +16,7 @@ from pathlib import Path
 import click
 
 from smcflow.cli._options import (InputPath, OutputDir, OutputFile, input_files, json_option, quantity, quiet_option,
-                                  write_json)
+                                  write_json, written_by_smcflow)
 from smcflow.errors import InputError
 from smcflow.quantities import QuantityError
 
@@ -56,7 +56,9 @@ from smcflow.quantities import QuantityError
               help="Round trip: re-simulate each record with the card of its own fit (closed form, "
                    "along its measured gap history) and report the force error over its flow phase; "
                    "plots record vs model vs simulation into --out (or next to --json), with "
-                   "their data as <record>_check.csv.")
+                   "their data as <record>_check.csv, and writes <record>_scene.toml (with the "
+                   "record's own card <record>_card.toml) to re-simulate it with OpenFOAM: "
+                   "smcflow run <record>_scene.toml.")
 @quiet_option()
 def command(files, sheet, mass, density, films, compliance, open_position, columns, displacement,
             fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha, eta_fm, plots,
@@ -110,11 +112,16 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
                              "give --out DIR")
         for t in result.tests:          # before anything is written: no user's file is replaced
             check_round_trip_csv(round_trip_csv_path(t.name, cdir))
+            for path in _scene_files(cdir, t.name):
+                if path.exists() and not (path.is_file() and written_by_smcflow(path)):
+                    raise InputError(f"{path}: exists and was not written by smcflow: --check does not "
+                                     "overwrite it; move it, or give another --out folder")
         for t in result.tests:
             rt = round_trip(t, geometry, density)
             checks.append(rt)
             plot_round_trip(rt, cdir)
             write_round_trip_csv(rt, cdir)
+            _write_scene(rt, cdir)
         doc["check"] = [dict(rt.to_dict(), file=t.source) for rt, t in zip(checks, result.tests)]
     write_json(doc, json_out)
     if not quiet and json_out != "-":
@@ -140,3 +147,24 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
     click.echo(f"{len(result.tests)} record(s) fitted, {len(result.failed)} failed -> {json_out}",
                err=json_out == "-")
     return 0
+
+
+def _scene_files(cdir: Path, name: str) -> tuple[Path, Path]:
+    """The record's own card and its re-simulation scene in the check folder."""
+    from smcflow.calibration.round_trip import check_file_stem
+
+    stem = check_file_stem(str(name))
+    return cdir / f"{stem}_card.toml", cdir / f"{stem}_scene.toml"
+
+
+def _write_scene(rt, cdir: Path) -> None:
+    """``NAME_card.toml`` (the card of the record's own fit) and ``NAME_scene.toml``: the record's
+    charge closed along its own gap history at the gap-averaged level (``smcflow run`` it)."""
+    from smcflow.press import Press
+    from smcflow.scenes.record_scene import record_scene_text
+
+    card_path, scene_path = _scene_files(cdir, rt.name)
+    rt.card.write(card_path)
+    press = Press.from_gap_history(rt.gap, rt.closing_speed)
+    scene_path.write_text(record_scene_text(rt.name, card_path.name, rt.h0, rt.R0, press, rt.source),
+                          encoding="utf-8")
