@@ -230,6 +230,30 @@ def test_check_writes_the_records_scene_and_card_and_never_overwrites_a_users(tm
     assert 0.4e-3 < profile[0][1] < 0.6e-3                     # the record's 0.5 mm/s
 
 
+@pytest.mark.parametrize("own", ["30.png", "batch.png", "30_check.png"])
+def test_out_never_overwrites_a_users_figure_and_replaces_its_own(tmp_path, own):
+    """``--out`` figures carry smcflow's mark (the PNG's Software text): a user's figure of the same
+    name is refused before anything is written; smcflow's own figures are replaced on a rerun."""
+    from smcflow.ownership import written_by_smcflow
+
+    d = RECORDS / "LF-SMC-30_0.5mm_s"
+    args = [d / "30.csv", "--samples", RECORDS / "samples.csv", "--films", "0.1mm", "--open-position", "150mm",
+            "--compliance", d / "compliance.csv", *LF_GEOMETRY, "--check", "--quiet"]
+    out = tmp_path / "plots"
+    out.mkdir()
+    mine = b"\x89PNG\r\n\x1a\n my own figure"
+    (out / own).write_bytes(mine)
+    res = CliRunner().invoke(calibrate, [str(a) for a in (*args, "--out", out, "--json", tmp_path / "f.json")])
+    assert res.exit_code != 0 and f"{own}: exists and was not written by smcflow" in str(res.exception)
+    assert (out / own).read_bytes() == mine and sorted(p.name for p in out.iterdir()) == [own]
+    assert not (tmp_path / "f.json").exists()
+
+    (out / own).unlink()
+    for _ in range(2):
+        run([*args, "--out", out, "--json", tmp_path / "f.json"])
+    assert all(written_by_smcflow(out / n) for n in ("30.png", "batch.png", "30_check.png"))
+
+
 def test_fiber_fraction_above_two_over_pi_is_refused_at_the_flag(tmp_path):
     res = CliRunner().invoke(calibrate, [str(a) for a in (
         RECORDS / "LF-SMC-30_0.5mm_s" / "30.csv", "--samples", RECORDS / "samples.csv", "--fiber-length", "50mm",

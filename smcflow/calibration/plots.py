@@ -7,8 +7,16 @@ from pathlib import Path
 import numpy as np
 
 from smcflow.calibration.fit import model_stress
+from smcflow.calibration.round_trip import record_file_stem
+from smcflow.ownership import save_figure
 
-__all__ = ["plot_test", "plot_batch"]
+__all__ = ["plot_test", "plot_batch", "plot_files"]
+
+
+def plot_files(names, outdir: str | Path) -> list[Path]:
+    """The figures :func:`plot_test` writes for the records ``names``, then :func:`plot_batch`'s."""
+    out = Path(outdir)
+    return [out / f"{record_file_stem(str(n))}.png" for n in names] + [out / "batch.png"]
 
 
 def _plt():
@@ -59,9 +67,7 @@ def plot_test(test, outdir: str | Path) -> Path:
                  f"k0 = {f.k0 * 1e-3:.4g} ± {f.se[2] * 1e-3:.2g} kPa, h0 = {test.h0 * 1e3:.3f} mm, "
                  f"R0 = {test.R0 * 1e3:.2f} mm", fontsize=10)
     fig.tight_layout()
-    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in test.name)
-    path = out / f"{safe}.png"
-    fig.savefig(path, dpi=110)
+    path = save_figure(fig, plot_files([test.name], out)[0], dpi=110)
     plt.close(fig)
     return path
 
@@ -85,7 +91,6 @@ def plot_batch(tests, outdir: str | Path, title: str = "batch") -> Path:
     ax[1].set(xlabel="log strain ε", ylabel="stress Σ (MPa)", title="stress vs strain (dashed: fits)")
     ax[0].legend(fontsize=7)
     fig.tight_layout()
-    path = out / "batch.png"
-    fig.savefig(path, dpi=110)
+    path = save_figure(fig, plot_files([], out)[-1], dpi=110)
     plt.close(fig)
     return path

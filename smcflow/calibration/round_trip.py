@@ -17,12 +17,12 @@ import numpy as np
 
 from smcflow.calibration.fit import model_stress
 from smcflow.calibration.velocity import smoothed
-from smcflow.errors import InputError
+from smcflow.ownership import refuse_foreign, save_figure
 from smcflow.rheology.material_card import MaterialCard, card_from_fit
 from smcflow.rheology.squeeze import squeeze_force_history
 
-__all__ = ["RoundTrip", "round_trip", "plot_round_trip", "write_round_trip_csv", "round_trip_csv_path",
-           "check_round_trip_csv", "check_file_stem", "CHECK_COLUMNS"]
+__all__ = ["RoundTrip", "round_trip", "plot_round_trip", "write_round_trip_csv", "check_files",
+           "refuse_foreign_check_files", "record_file_stem", "CHECK_COLUMNS"]
 
 #: The columns of ``<name>_check.csv`` (SI); its header line is also the mark that smcflow wrote it.
 CHECK_COLUMNS = ("time_s", "gap_m", "closing_speed_m_s", "force_record_N", "force_record_smooth_N",
@@ -118,48 +118,33 @@ def round_trip(test, geometry, density: float | None = None, smooth: float = 0.5
                      h0=float(test.h0), R0=float(test.R0), source=str(test.source))
 
 
-def check_file_stem(name: str) -> str:
-    """The file-name stem of record ``name``'s check files (``STEM_check.csv``, ``.png``, ...)."""
+def record_file_stem(name: str) -> str:
+    """The file-name stem of record ``name``'s files (``STEM.png``, ``STEM_check.csv``, ...)."""
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 
-def round_trip_csv_path(name: str, outdir: str | Path) -> Path:
-    """Where :func:`write_round_trip_csv` writes the round trip of record ``name``."""
-    return Path(outdir) / f"{check_file_stem(str(name))}_check.csv"
+def check_files(name: str, outdir: str | Path) -> dict[str, Path]:
+    """The files ``--check`` writes for record ``name`` into ``outdir``: ``data`` (NAME_check.csv),
+    ``plot`` (NAME_check.png), ``card`` (NAME_card.toml, the record's own fit) and ``scene``
+    (NAME_scene.toml, its re-simulation with OpenFOAM)."""
+    stem, out = record_file_stem(str(name)), Path(outdir)
+    return {"data": out / f"{stem}_check.csv", "plot": out / f"{stem}_check.png",
+            "card": out / f"{stem}_card.toml", "scene": out / f"{stem}_scene.toml"}
 
 
-def check_round_trip_csv(path: str | Path) -> None:
-    """Refuse to replace ``path`` unless smcflow wrote it (its first line is the header of
-    :data:`CHECK_COLUMNS`): smcflow never overwrites a file it did not write.
-
-    Raises
-    ------
-    InputError
-        ``path`` is a folder, or a file that smcflow did not write.
-    """
-    p = Path(path)
-    if p.is_dir():
-        raise InputError(f"{p}: is a folder; the round trip's data needs this file name: move it, or give "
-                         "another --out folder")
-    if p.exists() or p.is_symlink():
-        try:
-            with open(p, encoding="utf-8") as f:
-                first = f.readline().strip()
-        except (OSError, UnicodeDecodeError):
-            first = ""
-        if first != ",".join(CHECK_COLUMNS):
-            raise InputError(f"{p}: exists and was not written by smcflow (its first line is not the header "
-                             f"{','.join(CHECK_COLUMNS[:2])},...); smcflow never overwrites it: give another "
-                             "--out folder")
+def refuse_foreign_check_files(name: str, outdir: str | Path) -> None:
+    """Refuse, before anything is written, when a file :func:`check_files` names exists and smcflow
+    did not write it (:func:`smcflow.ownership.refuse_foreign`; the data file's mark is its header)."""
+    for kind, path in check_files(name, outdir).items():
+        refuse_foreign(path, "the round trip (--check)", header=",".join(CHECK_COLUMNS) if kind == "data" else None)
 
 
 def write_round_trip_csv(rt: RoundTrip, outdir: str | Path) -> Path:
     """The round trip's series as ``<name>_check.csv`` (SI, columns :data:`CHECK_COLUMNS`): the data
     behind the plot, and the record's own gap history for a field-level simulation (a scene's
-    ``speed_profile``). An existing file is replaced only if smcflow wrote it
-    (:func:`check_round_trip_csv`)."""
-    path = round_trip_csv_path(rt.name, outdir)
-    check_round_trip_csv(path)
+    ``speed_profile``). An existing file is replaced only if smcflow wrote it (its header line)."""
+    path = check_files(rt.name, outdir)["data"]
+    refuse_foreign(path, "the round trip (--check)", header=",".join(CHECK_COLUMNS))
     path.parent.mkdir(parents=True, exist_ok=True)
     cols = (rt.time, rt.gap, rt.closing_speed, rt.record, rt.record_smooth, rt.model, rt.simulation)
     np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(CHECK_COLUMNS), comments="",
@@ -193,7 +178,6 @@ def plot_round_trip(rt: RoundTrip, outdir: str | Path) -> Path:
     ax2.grid(True, alpha=0.3)
     ax2.invert_xaxis()
     fig.tight_layout()
-    path = out / f"{check_file_stem(rt.name)}_check.png"
-    fig.savefig(path, dpi=110)
+    path = save_figure(fig, check_files(rt.name, out)["plot"], dpi=110)
     plt.close(fig)
     return path

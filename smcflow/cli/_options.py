@@ -37,6 +37,7 @@ import click
 from smcflow.errors import InputError
 # the size check of every job, at the bottom so that the Python API (run_scene) goes through it too
 from smcflow.job_size import MAX_SECONDS, available_memory, check_plane_cells, check_size
+from smcflow.ownership import CARD_MARK, JSON_MARK, written_by_smcflow
 from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
@@ -127,40 +128,15 @@ def _writable_parent(path: Path) -> str | None:
     return None
 
 
-#: The first line :meth:`smcflow.rheology.MaterialCard.write` puts in every card it writes.
-CARD_MARK = "# smcflow material card"
-#: The key :func:`write_json` puts in every JSON document, and its value's prefix.
-JSON_MARK = ("written_by", "smcflow")
-
-
-def written_by_smcflow(path: Path) -> bool:
-    """Whether the existing file ``path`` is one smcflow wrote and may replace: a ``.toml`` whose
-    first line is :data:`CARD_MARK` (or :data:`smcflow.scenes.record_scene.SCENE_MARK`), a ``.json``
-    object with :data:`JSON_MARK`. Any other file (a hand-written scene or card, someone's JSON)
-    is the user's."""
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".toml":
-            from smcflow.scenes.record_scene import SCENE_MARK     # scenes is slow to import
-            with open(path, encoding="utf-8") as f:
-                return f.readline().startswith((CARD_MARK, SCENE_MARK))
-        if suffix == ".json":
-            doc = json.loads(path.read_text(encoding="utf-8"))
-            return isinstance(doc, dict) and str(doc.get(JSON_MARK[0], "")).startswith(JSON_MARK[1])
-    except (OSError, ValueError):
-        return False
-    return False
-
-
 #: Suffixes of files whose ownership can be told from their content (see :func:`written_by_smcflow`).
-_MARKED = (".toml", ".json")
+_MARKED = (".toml", ".json", ".png")
 
 
 class OutputFile(click.ParamType):
     """An output file: ``-`` (stdout, when ``dash``), else a path that is not a folder, whose parent
     is (or can be made) a writable folder, with one of ``suffixes`` when given. An existing file is
-    replaced only if it has one of ``replace`` suffixes and, for ``.toml`` and ``.json``, if smcflow
-    wrote it (:func:`written_by_smcflow`)."""
+    replaced only if it has one of ``replace`` suffixes and, for ``.toml``, ``.json`` and ``.png``, if
+    smcflow wrote it (:func:`smcflow.ownership.written_by_smcflow`, the one place of the marks)."""
 
     name = "file"
 
@@ -186,8 +162,9 @@ class OutputFile(click.ParamType):
             self.fail(f"{value} exists and is not a {'/'.join(self.replace)} file: smcflow does not overwrite "
                       "it; give a new file name", param, ctx)
         if p.exists() and self.replace is not None and p.suffix.lower() in _MARKED and not written_by_smcflow(p):
-            mark = (f"its first line is not {CARD_MARK!r}" if p.suffix.lower() == ".toml"
-                    else f"it has no \"{JSON_MARK[0]}\": \"{JSON_MARK[1]} ...\" key")
+            mark = {".toml": f"its first line is not {CARD_MARK!r}",
+                    ".png": "its Software text is not smcflow's"}.get(
+                        p.suffix.lower(), f"it has no \"{JSON_MARK[0]}\": \"{JSON_MARK[1]} ...\" key")
             self.fail(f"{value} exists and was not written by smcflow ({mark}): smcflow does not overwrite "
                       f"it; give a new file name, or remove {value} yourself", param, ctx)
         why = _writable_parent(p)

@@ -16,8 +16,9 @@ from pathlib import Path
 import click
 
 from smcflow.cli._options import (InputPath, OutputDir, OutputFile, input_files, json_option, quantity, quiet_option,
-                                  write_json, written_by_smcflow)
+                                  write_json)
 from smcflow.errors import InputError
+from smcflow.ownership import refuse_foreign
 from smcflow.quantities import QuantityError
 
 
@@ -96,11 +97,15 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
         click.echo(f"failed: {reason}", err=True)
     if not result.tests:
         raise InputError(f"no record could be processed ({len(result.failed)} failed); see the messages above")
+    if plots is not None:               # before anything is written: no user's figure is replaced
+        from smcflow.calibration.plots import plot_files
+        for path in plot_files([t.name for t in result.tests], plots):
+            refuse_foreign(path, "calibrate --out")
     doc = batch_to_json(result, geometry, eta_fm)
     checks = []
     if check:
-        from smcflow.calibration.round_trip import (check_round_trip_csv, plot_round_trip, round_trip,
-                                                    round_trip_csv_path, write_round_trip_csv)
+        from smcflow.calibration.round_trip import (plot_round_trip, refuse_foreign_check_files, round_trip,
+                                                    write_round_trip_csv)
         if plots is not None:
             cdir = plots
         elif json_out != "-":
@@ -111,11 +116,7 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
             raise InputError(f"{cdir}: is a file; --check writes its plots and data into this folder: "
                              "give --out DIR")
         for t in result.tests:          # before anything is written: no user's file is replaced
-            check_round_trip_csv(round_trip_csv_path(t.name, cdir))
-            for path in _scene_files(cdir, t.name):
-                if path.exists() and not (path.is_file() and written_by_smcflow(path)):
-                    raise InputError(f"{path}: exists and was not written by smcflow: --check does not "
-                                     "overwrite it; move it, or give another --out folder")
+            refuse_foreign_check_files(t.name, cdir)
         for t in result.tests:
             rt = round_trip(t, geometry, density)
             checks.append(rt)
@@ -149,21 +150,15 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
     return 0
 
 
-def _scene_files(cdir: Path, name: str) -> tuple[Path, Path]:
-    """The record's own card and its re-simulation scene in the check folder."""
-    from smcflow.calibration.round_trip import check_file_stem
-
-    stem = check_file_stem(str(name))
-    return cdir / f"{stem}_card.toml", cdir / f"{stem}_scene.toml"
-
-
 def _write_scene(rt, cdir: Path) -> None:
     """``NAME_card.toml`` (the card of the record's own fit) and ``NAME_scene.toml``: the record's
     charge closed along its own gap history at the gap-averaged level (``smcflow run`` it)."""
+    from smcflow.calibration.round_trip import check_files
     from smcflow.press import Press
     from smcflow.scenes.record_scene import record_scene_text
 
-    card_path, scene_path = _scene_files(cdir, rt.name)
+    files = check_files(rt.name, cdir)
+    card_path, scene_path = files["card"], files["scene"]
     rt.card.write(card_path)
     press = Press.from_gap_history(rt.gap, rt.closing_speed)
     scene_path.write_text(record_scene_text(rt.name, card_path.name, rt.h0, rt.R0, press, rt.source),

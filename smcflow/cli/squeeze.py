@@ -30,6 +30,7 @@ import numpy as np
 from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, check_size,
                                   json_option, out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
+from smcflow.ownership import save_figure
 # the case object of a squeeze folder, with the mark that says smcflow wrote it: only such a
 # folder is cleared, and only of what smcflow writes (smcflow.foam.case.Case.clear)
 from smcflow.foam.squeeze import squeeze_case
@@ -150,7 +151,7 @@ def _save_figure(fig, path, dpi) -> Path:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    save_figure(fig, path, dpi=dpi)
     plt.close(fig)
     return path
 

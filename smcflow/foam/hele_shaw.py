@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from smcflow.errors import InputError, OpenFOAMError
+from smcflow.ownership import save_figure
 from smcflow.rheology import MaterialCard, default_card
 from smcflow.foam.case import Case
 from smcflow.foam.dictionary import foam_header as _foam_header
@@ -587,7 +588,7 @@ def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], his
     ax.set_ylabel("y (mm)")
     ax.set_title("Fill pattern: front (α = 1/2) over time")
     ax.legend(fontsize=7, loc="upper right")
-    fig.savefig(out / "fill_pattern.png", dpi=120, bbox_inches="tight")
+    save_figure(fig, out / "fill_pattern.png", dpi=120, bbox_inches="tight")
     plt.close(fig)
 
     last = times[-1]
@@ -603,7 +604,7 @@ def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], his
         ax.set_aspect("equal")
         ax.set_title(f"{label} at t = {float(last):.3g} s, h = {float(scene.press.gap(float(last))) * 1e3:.3g} mm")
         fig.colorbar(im, ax=ax, shrink=0.8)
-    fig.savefig(out / "maps.png", dpi=110, bbox_inches="tight")
+    save_figure(fig, out / "maps.png", dpi=110, bbox_inches="tight")
     plt.close(fig)
 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
@@ -617,5 +618,5 @@ def _plots(scene: MouldScene, case: Path, mesh: PlaneMesh, times: list[str], his
     a2.invert_xaxis()
     a2.set_xlabel("gap h (mm)")
     a2.set_ylabel("press force (kN)")
-    fig.savefig(out / "force.png", dpi=110, bbox_inches="tight")
+    save_figure(fig, out / "force.png", dpi=110, bbox_inches="tight")
     plt.close(fig)

@@ -15,6 +15,7 @@ from smcflow.errors import InputError
 from smcflow.geometry.volume_fraction import bulky_thickness, bundles_per_layer
 from smcflow.mesostructure.descriptors import layer_profile, projected_area
 from smcflow.mesostructure.stack import Stack
+from smcflow.ownership import save_figure
 
 __all__ = ["plot_layer_profile"]
 
@@ -71,5 +72,5 @@ def plot_layer_profile(stacks: Stack | Sequence[Stack], path: str | Path | None 
     ax.legend(loc="upper right", fontsize=8)
     if path is not None:
         ax.figure.tight_layout()
-        ax.figure.savefig(str(path), dpi=120)
+        save_figure(ax.figure, path, dpi=120)
     return ax

@@ -32,6 +32,7 @@ from pathlib import Path
 import tomli_w
 
 from smcflow.errors import InputError
+from smcflow.ownership import CARD_MARK
 from smcflow.quantities import QuantityError, check, finite, positive
 from smcflow.rheology.bundle_geometry import BUNDLE_FIELDS, BundleGeometry
 from smcflow.rheology.evolution import C0 as _C0
@@ -210,7 +211,7 @@ class MaterialCard:
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
         units = ", ".join(f"{k} [{u}]" for k, u in _UNITS.items())
-        text = ("# smcflow material card, SI units: " + units + "\n"
+        text = (CARD_MARK + ", SI units: " + units + "\n"
                 "# mu_hash = HK * eps_hash, eps_hash = (phi*alpha*r - 1)+, phi = pi/2 * fiber_fraction,"
                 " r = pi/4 * fiber_length / bundle_width (thesis Eqs. 4.1, 4.11, 4.32, 4.33)\n"
                 + tomli_w.dumps(self.to_dict()))

@@ -32,6 +32,7 @@ from typing import Any, Callable, Protocol, Sequence
 import numpy as np
 
 from smcflow.errors import InputError
+from smcflow.ownership import save_figure
 from smcflow.scenes.fidelity import choose_fidelity
 from smcflow.scenes.scene import Ensemble, Scene, load_scene
 from smcflow.scenes.scene_size import check_scene_size
@@ -405,5 +406,5 @@ def _plot_bands(out: Path, scene: Scene, bands: dict, results: list) -> None:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out / "plots" / "ensemble_force_gap.png", dpi=110)
+    save_figure(fig, out / "plots" / "ensemble_force_gap.png", dpi=110)
     plt.close(fig)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from smcflow.ownership import save_figure
 from smcflow.scenes._level import LevelResult
 
 __all__ = ["write_plots", "field_maps"]
@@ -59,7 +60,7 @@ def write_plots(out: Path, res: LevelResult, scene, level: str) -> list[Path]:
     ax.legend()
     fig.tight_layout()
     files.append(pdir / "force_gap.png")
-    fig.savefig(files[-1], dpi=110)
+    save_figure(fig, files[-1], dpi=110)
     plt.close(fig)
 
     maps = field_maps(res)
@@ -96,7 +97,7 @@ def write_plots(out: Path, res: LevelResult, scene, level: str) -> list[Path]:
     ax.set_ylabel(maps["axes"][1] if maps else "y (m)")
     fig.tight_layout()
     files.append(pdir / "fill_pattern.png")
-    fig.savefig(files[-1], dpi=110)
+    save_figure(fig, files[-1], dpi=110)
     plt.close(fig)
 
     # p_seg and φ at three instants of the stroke (a third, two thirds, the end): the regime
@@ -121,7 +122,7 @@ def write_plots(out: Path, res: LevelResult, scene, level: str) -> list[Path]:
         fig.suptitle(f"{scene.name}: {label} in the charge")
         fig.tight_layout()
         files.append(pdir / fname)
-        fig.savefig(files[-1], dpi=110)
+        save_figure(fig, files[-1], dpi=110)
         plt.close(fig)
     return files
 

@@ -12,12 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from smcflow.ownership import SCENE_MARK
 from smcflow.press import Press
 
-__all__ = ["SCENE_MARK", "record_scene_text", "MOULD_MARGIN"]
-
-#: The first line of every scene smcflow writes (it may replace such a file, never another).
-SCENE_MARK = "# smcflow scene"
+__all__ = ["record_scene_text", "MOULD_MARGIN"]
 #: Platen radius / the charge's final radius R0 √(h0/h_end).
 MOULD_MARGIN = 1.25
 

@@ -1,0 +1,106 @@
+"""Which files smcflow wrote: the one place of the marks that let it replace its own outputs.
+
+smcflow never overwrites a file it did not write. A file it writes carries a mark in its content,
+so that a later run can tell its own output from the user's file of the same name:
+
+* a TOML file (material card, scene) starts with :data:`CARD_MARK` or :data:`SCENE_MARK`;
+* a JSON document holds ``"written_by": "smcflow …"`` (:data:`JSON_MARK`);
+* a PNG figure holds the text chunk ``Software = smcflow …`` (:func:`save_figure`);
+* a CSV table starts with its own header line (the caller passes it as ``header``).
+
+Folders of results and OpenFOAM cases carry their own mark files (``smcflow.foam.case``).
+"""
+from __future__ import annotations
+
+import json
+import struct
+from pathlib import Path
+
+from smcflow.errors import InputError
+
+__all__ = ["CARD_MARK", "SCENE_MARK", "JSON_MARK", "SOFTWARE", "written_by_smcflow", "refuse_foreign",
+           "save_figure"]
+
+#: The first line of every material card smcflow writes.
+CARD_MARK = "# smcflow material card"
+#: The first line of every scene smcflow writes.
+SCENE_MARK = "# smcflow scene"
+#: The key of every JSON document smcflow writes, and its value's prefix.
+JSON_MARK = ("written_by", "smcflow")
+#: The ``Software`` text of every figure smcflow writes.
+SOFTWARE = "smcflow"
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def _png_software(path: Path) -> str:
+    """The ``Software`` tEXt chunk of a PNG file ('' if none, or not a PNG)."""
+    with open(path, "rb") as f:
+        if f.read(8) != _PNG_SIGNATURE:
+            return ""
+        while True:
+            head = f.read(8)
+            if len(head) < 8:
+                return ""
+            n, kind = struct.unpack(">I4s", head)
+            if kind == b"IDAT" or kind == b"IEND":       # text chunks of interest come first
+                return ""
+            data = f.read(n)
+            f.read(4)                                     # CRC
+            if kind == b"tEXt" and b"\0" in data:
+                key, _, value = data.partition(b"\0")
+                if key == b"Software":
+                    return value.decode("latin-1")
+
+
+def written_by_smcflow(path: str | Path, header: str | None = None) -> bool:
+    """Whether the existing file ``path`` is one smcflow wrote and may replace (see the module
+    docstring; ``header``: the first line of a table smcflow writes). Any other file is the user's."""
+    p = Path(path)
+    suffix = p.suffix.lower()
+    try:
+        if header is not None:
+            with open(p, encoding="utf-8") as f:
+                return f.readline().rstrip("\r\n") == header
+        if suffix == ".toml":
+            with open(p, encoding="utf-8") as f:
+                return f.readline().startswith((CARD_MARK, SCENE_MARK))
+        if suffix == ".json":
+            doc = json.loads(p.read_text(encoding="utf-8"))
+            return isinstance(doc, dict) and str(doc.get(JSON_MARK[0], "")).startswith(JSON_MARK[1])
+        if suffix == ".png":
+            return _png_software(p).startswith(SOFTWARE)
+    except (OSError, ValueError):
+        return False
+    return False
+
+
+def refuse_foreign(path: str | Path, what: str = "", header: str | None = None) -> None:
+    """Raise unless ``path`` is absent or a file smcflow wrote (:func:`written_by_smcflow`).
+
+    Raises
+    ------
+    InputError
+        ``path`` is a folder, or a file smcflow did not write; the message names it and the way out.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{p}: is a folder; {what or 'smcflow'} needs this file name: move it, or give "
+                         "another --out folder")
+    if p.exists() and not written_by_smcflow(p, header):
+        raise InputError(f"{p}: exists and was not written by smcflow: {what or 'smcflow'} does not "
+                         "overwrite it; move it, or give another --out folder")
+
+
+def save_figure(fig, path: str | Path, **kwargs) -> Path:
+    """``fig.savefig`` with smcflow's mark in a PNG (its ``Software`` text), refusing to replace a
+    PNG that smcflow did not write (:func:`refuse_foreign`). Other formats (PDF, SVG) carry no mark
+    that is read back: the command's own output check decides for them."""
+    from smcflow import __version__
+
+    p = Path(path)
+    if p.suffix.lower() == ".png":
+        refuse_foreign(p, "the figure")
+        kwargs.setdefault("metadata", {"Software": f"{SOFTWARE} {__version__}"})
+    fig.savefig(p, **kwargs)
+    return p
