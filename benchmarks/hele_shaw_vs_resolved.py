@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from smcflow.foam.hele_shaw import Charge, MouldScene, Press, read_field, run, time_dirs
+from smcflow.foam.hele_shaw import Charge, MouldScene, Press, read_field, run, time_names
 from smcflow.rheology import default_card, squeeze_force_analytic
 from smcflow.plane import rectangle, sector
 
@@ -94,7 +94,7 @@ def run_hele_shaw(card, friction: str, h0: float, h_end: float, dx: float, out: 
     h = res.history
     n = res.summary["n_cells"]
     gw, pmax = [], []
-    for tn in time_dirs(res.case_dir)[1:]:
+    for tn in time_names(res.case_dir)[1:]:
         a = read_field(res.case_dir, tn, "alpha.charge", n)
         ps = read_field(res.case_dir, tn, "pSeg", n)
         gw.append(h0 - SPEED * float(tn))

@@ -37,7 +37,7 @@ def test_time_folders_are_numeric_sorted_and_only_folders(tmp_path):
     assert c.time_dir(1e-4).name == "0.0001" and c.time_dir(5.0) is None
     assert [p.name for p in c.processor_dirs()] == ["processor0", "processor1"]
     assert c.log("smcSqueezeFoam") == c.path / "log.smcSqueezeFoam" and c.logs() == [c.log("smcSqueezeFoam")]
-    assert c.end_time() == (0.0, 10.0)
+    assert c.time_range() == (0.0, 10.0)
     assert time_folders(tmp_path / "absent") == [] and Case(tmp_path / "absent").processor_dirs() == []
 
 

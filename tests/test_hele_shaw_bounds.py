@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from smcflow.foam.hele_shaw import Charge, MouldScene, Press, plate_mould_scene, read_field, run, time_dirs
+from smcflow.foam.hele_shaw import Charge, MouldScene, Press, plate_mould_scene, read_field, run, time_names
 from smcflow.rheology import default_card
 from smcflow.plane import polygon, rectangle
 
@@ -28,7 +28,7 @@ def _check_bounds(scene, res):
     area = scene.cell_size ** 2
     v0 = res.summary["charge_volume_discrete_m3"]
     phi0 = scene.material.phi
-    times = time_dirs(case)
+    times = time_names(case)
     assert len(times) >= 3
     worst = {"alpha_over": 0.0, "alpha_under": 0.0, "volume": 0.0, "phi_over": 0.0, "phi_under": 0.0}
     for tn in times:
@@ -83,7 +83,7 @@ def test_constricted_mould_with_a_gate_is_bounded_and_conservative(tmp_path):
     _check_bounds(sc, res)
     # material did pass the gate: the second chamber holds V − V(first chamber and gate)
     n = res.summary["n_cells"]
-    last = time_dirs(res.case_dir)[-1]
+    last = time_names(res.case_dir)[-1]
     from smcflow.plane import plane_mesh
     xy = plane_mesh(sc.mould, sc.cell_size).centres
     a = read_field(res.case_dir, last, FILL, n)

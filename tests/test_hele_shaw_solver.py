@@ -203,7 +203,7 @@ def test_charges_of_different_ply_counts_are_touched_in_turn(tmp_path):
     disc's cells join the full region one step after the touch with ln(α) of strain taken since,
     and the share of the overshoot they expel in that step leaves with the pre-touch state:
     measured error 8e-5 relative, tolerance 1e-3 (thick disc, touched at the start: 1e-9)."""
-    from smcflow.foam.hele_shaw import read_field, time_dirs
+    from smcflow.foam.hele_shaw import read_field, time_names
 
     charges = (Charge(disc(0.06, 0.06, 0.02, "thick"), plies=3), Charge(disc(0.2, 0.06, 0.03, "thin"), plies=1))
     sc = MouldScene(rectangle(0, 0, 0.28, 0.12, "box"), charges, Press.constant_speed(6e-3, 1.5e-3, 3e-3),
@@ -211,7 +211,7 @@ def test_charges_of_different_ply_counts_are_touched_in_turn(tmp_path):
     res = run(sc, tmp_path, progress=False, vtk=False, plots=False)
     case = res.case_dir
     n = res.summary["n_cells"]
-    last = time_dirs(case)[-1]
+    last = time_names(case)[-1]
     alpha, eps, tag = (read_field(case, last, f, n) for f in ("alpha.charge", "eps", "tag"))
     from smcflow.plane import plane_mesh
     xy = plane_mesh(sc.mould, sc.cell_size).centres
@@ -240,7 +240,7 @@ def test_spreading_squeeze_matches_the_resolved_solver(tmp_path):
       disc closed form [2 − (2 + M0) e^(−M0)]/M0 within 0.005 (measured ≤ 0.001);
     * max p_seg → 1 at the front (p_m → 0) in both: ≥ 0.9 (measured 1.0 and 0.96).
     """
-    from smcflow.foam.hele_shaw import read_field, time_dirs
+    from smcflow.foam.hele_shaw import read_field, time_names
     from smcflow.foam.squeeze import FrictionSetup, SqueezeSetup, run_squeeze, squeeze_diagnostics
 
     h0, h_end, v = 6.4e-3, 5.4e-3, 0.5e-3
@@ -274,7 +274,7 @@ def test_spreading_squeeze_matches_the_resolved_solver(tmp_path):
         assert 0.3 < ps_closed < 0.9  # the regime the check is about: neither all-flowing nor all-stuck
         assert abs(ps_hs - ps_res) < 0.025, (g, ps_hs, ps_res)
         assert abs(ps_hs - ps_closed) < 0.005, (g, ps_hs, ps_closed)
-    last = time_dirs(hs.case_dir)[-1]
+    last = time_names(hs.case_dir)[-1]
     n = hs.summary["n_cells"]
     alpha, p_seg = (read_field(hs.case_dir, last, f, n) for f in ("alpha.charge", "pSeg"))
     assert p_seg[alpha > 0].max() >= 0.9 and d["max_p_seg"][-1] >= 0.9
@@ -286,14 +286,14 @@ def test_written_regime_fields_obey_5_2_in_every_cell(tmp_path):
     the untouched disc and the empty mould carry no friction (τ# = 0) and are written as the
     friction-free limit M = Mmax = 1e3, p_seg = (M + 1) e^(−M) = 0 — never M = 0 with p_seg = 0
     against (5.2). Everywhere p_seg = (M + 1) e^(−M) to 1e-9 and 0 ≤ p_seg ≤ 1."""
-    from smcflow.foam.hele_shaw import read_field, time_dirs
+    from smcflow.foam.hele_shaw import read_field, time_names
 
     charges = (Charge(disc(0.06, 0.06, 0.02, "thick"), plies=3), Charge(disc(0.2, 0.06, 0.03, "thin"), plies=1))
     sc = MouldScene(rectangle(0, 0, 0.28, 0.12, "box"), charges, Press.constant_speed(6e-3, 2.5e-3, 3e-3),
                     cell_size=5e-3, n_writes=2)
     res = run(sc, tmp_path, progress=False, vtk=False, plots=False)
     case, n = res.case_dir, res.summary["n_cells"]
-    last = time_dirs(case)[-1]
+    last = time_names(case)[-1]
     M, ps, tau, contact = (read_field(case, last, f, n) for f in ("M", "pSeg", "tauHash", "contact"))
     np.testing.assert_allclose(ps, (M + 1) * np.exp(-M), rtol=0, atol=1e-9)
     assert ps.min() >= 0 and ps.max() <= 1

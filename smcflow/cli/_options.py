@@ -35,13 +35,11 @@ from pathlib import Path
 import click
 
 from smcflow.errors import InputError
-# the size check of every job, at the bottom so that the Python API (run_scene) goes through it too
-from smcflow.job_size import MAX_SECONDS, available_memory, check_plane_cells, check_size
 from smcflow.ownership import CARD_MARK, JSON_MARK, written_by_smcflow
 from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
-           "seed_option", "allow_large_option", "write_json", "written_by_smcflow", "CARD_MARK", "check_size", "check_plane_cells", "available_memory", "Count", "MAX_SECONDS",
+           "seed_option", "allow_large_option", "write_json", "Count",
            "PLOT_SUFFIXES", "InputPath", "input_files"]
 
 #: The prefix of data shipped with smcflow (``smcflow:records/samples.csv``), as in scene files.

@@ -9,9 +9,10 @@ import time
 import click
 import numpy as np
 
-from smcflow.cli._options import (Count, OutputFile, allow_large_option, check_size, json_option, quantity, quiet_option,
+from smcflow.cli._options import (Count, OutputFile, allow_large_option, json_option, quantity, quiet_option,
                                   seed_option, write_json)
 from smcflow.errors import InputError
+from smcflow.job_size import check_size
 
 
 def _theory(model, phi, phi0, length, width, thickness):

@@ -20,9 +20,10 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import (OutputDir, allow_large_option, check_plane_cells, json_option, quantity, quiet_option,
+from smcflow.cli._options import (OutputDir, allow_large_option, json_option, quantity, quiet_option,
                                   write_json)
 from smcflow.errors import InputError
+from smcflow.job_size import check_plane_cells
 
 
 #: What ``mould`` writes at the top of its results folder (see :func:`smcflow.foam.hele_shaw.run`).

@@ -17,7 +17,6 @@ The exit status is non-zero only when every file failed.
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import click
 

@@ -27,9 +27,10 @@ from pathlib import Path
 import click
 import numpy as np
 
-from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, check_size,
-                                  json_option, out_option, quantity, quiet_option, write_json)
+from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, json_option,
+                                  out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
+from smcflow.job_size import check_size
 from smcflow.ownership import save_figure
 # the case object of a squeeze folder, with the mark that says smcflow wrote it: only such a
 # folder is cleared, and only of what smcflow writes (smcflow.foam.case.Case.clear)

@@ -8,9 +8,10 @@ import time
 
 import click
 
-from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputFile, allow_large_option, check_size, json_option,
-                                  quantity, quiet_option, seed_option, write_json)
+from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputFile, allow_large_option, json_option, quantity,
+                                  quiet_option, seed_option, write_json)
 from smcflow.errors import InputError
+from smcflow.job_size import check_size
 from smcflow.quantities import check
 
 

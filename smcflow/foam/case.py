@@ -141,7 +141,7 @@ class Case:
         return [self.path / n for n in SolutionDirectory(str(self.path), archive=None,
                                                           paraviewLink=False).processorDirs()]
 
-    def end_time(self) -> tuple[float, float]:
+    def time_range(self) -> tuple[float, float]:
         """``(startTime, endTime)`` of ``system/controlDict``, s.
 
         Raises

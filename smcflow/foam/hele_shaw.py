@@ -32,7 +32,7 @@ from smcflow.quantities import check, choice, integer, within
 from smcflow.plane import Charge, Outline, PlaneMesh, cell_fractions, contains, plane_mesh, rectangle, with_semicircular_notch
 
 __all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
-           "write_case", "run", "post_process", "read_history", "read_field", "time_dirs",
+           "write_case", "run", "post_process", "read_history", "read_field", "time_names",
            "plate_mould_scene"]
 
 #: Friction of the scene: ``evolving`` (the law of smcflow.rheology.evolution, which reproduces
@@ -332,7 +332,7 @@ def read_history(case_dir: str | Path) -> dict[str, np.ndarray]:
     return {k: data[:, i] for i, k in enumerate(_HISTORY_COLUMNS)}
 
 
-def time_dirs(case_dir: str | Path) -> list[str]:
+def time_names(case_dir: str | Path) -> list[str]:
     """Names of the written time folders of a case, sorted by time (``0`` included):
     :meth:`smcflow.foam.case.Case.time_names`."""
     return Case(case_dir).time_names()
@@ -494,7 +494,7 @@ def post_process(scene: MouldScene, case_dir: str | Path, mesh: PlaneMesh, volum
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     hist = read_history(case)
-    times = time_dirs(case)
+    times = time_names(case)
     last = times[-1]
     n = mesh.n_cells
     alpha = read_field(case, last, "alpha.charge", n)

@@ -234,8 +234,8 @@ def _check_case(case: str | Path) -> Path:
 
 
 def case_end_time(case: str | Path) -> tuple[float, float]:
-    """``(startTime, endTime)`` of a case, read from ``system/controlDict`` (:meth:`Case.end_time`)."""
-    return Case(case).end_time()
+    """``(startTime, endTime)`` of a case, read from ``system/controlDict`` (:meth:`Case.time_range`)."""
+    return Case(case).time_range()
 
 
 def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
