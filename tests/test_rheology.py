@@ -335,3 +335,16 @@ def test_bundle_geometry_takes_a_percentage_as_the_command_line_does():
         BundleGeometry(0.05, 1e-3, 1e-4, "lots")
     with pytest.raises(InputError, match=r"^fiber_fraction: expected a value in \(0, 0.63662\)"):
         BundleGeometry(0.05, 1e-3, 1e-4, "70%")
+
+
+def test_a_bad_value_in_a_card_file_names_the_file_once(tmp_path):
+    """A card file's bad value: "material card FILE: alpha: expected …", not the file and the
+    card's name one after the other."""
+    from smcflow.rheology import MaterialCard, default_card
+
+    path = default_card().write(tmp_path / "c.toml")
+    path.write_text(path.read_text().replace("alpha = 1.0", "alpha = 1.5"))
+    with pytest.raises(InputError) as e:
+        MaterialCard.read(path)
+    assert str(e.value).startswith(f"material card {path}: alpha: expected a value in (0, 1]")
+    assert str(e.value).count("material card") == 1

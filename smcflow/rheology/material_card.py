@@ -184,7 +184,10 @@ class MaterialCard:
         try:
             return cls(**kwargs)
         except InputError as e:
-            raise InputError(f"{source}: {e}") from None
+            msg, own = str(e), f"material card {kwargs.get('name')!r}: "
+            if msg.startswith(own):          # the file names the card: one place, not two
+                msg = msg[len(own):]
+            raise InputError(f"{source}: {msg}") from None
 
     @classmethod
     def read(cls, path: str | Path) -> "MaterialCard":
