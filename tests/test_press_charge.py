@@ -177,3 +177,16 @@ def test_press_from_a_measured_gap_history_keeps_its_sag_and_refuses_what_is_not
         Press.from_gap_history(g[::-1], true)
     with pytest.raises(InputError, match="gap history: expected as many speeds as gaps"):
         Press.from_gap_history(g, true[:-1])
+
+
+def test_a_charge_knows_the_shape_its_outline_was_given_as():
+    """A Charge built in Python from disc(...) is a disc (its exact radius and centre), as in a
+    scene; from rectangle(...) a rectangle; from a plain polygon a polygon; moved with the outline."""
+    from smcflow.plane import Shape, disc, polygon
+
+    d = Charge(disc(0.01, 0.0, 0.05))
+    assert d.shape == Shape("disc", 0.05, (0.01, 0.0))
+    assert Charge(rectangle(0, 0, 0.2, 0.1)).shape == Shape("rectangle", None, (0.1, 0.05))
+    assert Charge(polygon([(0, 0), (0.1, 0), (0, 0.1)])).shape.kind == "polygon"
+    assert Charge(disc(0, 0, 0.05).translated(0.02, 0.03)).shape.center == (0.02, 0.03)
+    assert Charge(disc(0, 0, 0.05), shape=Shape("polygon")).shape.kind == "polygon"   # an explicit shape wins

@@ -2,31 +2,18 @@
 
 The scene model (:mod:`smcflow.scenes`), the gap-averaged case writer
 (:mod:`smcflow.foam.hele_shaw`) and the closed forms all take this :class:`Charge`. The outline
-is a :class:`~smcflow.plane.outline.Outline` polygon; :class:`Shape` records how it was given
-(a disc's polygon has the circle's area, not its radius). SI units; every value passes the one
+is a :class:`~smcflow.plane.outline.Outline` polygon; its :class:`~smcflow.plane.outline.Shape`
+records how it was given (a disc's polygon has the circle's area, not its radius). SI units; every value passes the one
 range check of :mod:`smcflow.quantities`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from smcflow.plane.outline import Outline
+from smcflow.plane.outline import Outline, Shape
 from smcflow.quantities import QuantityError, check, integer
 
-__all__ = ["Charge", "Shape"]
-
-
-@dataclass(frozen=True)
-class Shape:
-    """How a scene specified an outline: its ``kind`` (``disc``, ``rectangle``, ``polygon``) and,
-    for a disc, the exact ``radius`` and ``center`` (m). The geometry itself is the
-    :class:`smcflow.plane.Outline` polygon; this records what the closed form needs
-    (a disc's polygon has the circle's area, not its radius)."""
-
-    kind: str
-    radius: float | None = None
-    center: tuple[float, float] = (0.0, 0.0)
-    notches: int = 0
+__all__ = ["Charge"]
 
 
 @dataclass(frozen=True)
@@ -45,8 +32,9 @@ class Charge:
         Its mass, kg, when weighed.
     name : str
         Label used in messages (default: the outline's name).
-    shape : Shape
-        How the outline was given.
+    shape : Shape or None
+        How the outline was given; default the outline's own (:func:`~smcflow.plane.disc` and
+        :func:`~smcflow.plane.rectangle` record it), else a polygon.
     """
 
     outline: Outline
@@ -54,12 +42,14 @@ class Charge:
     ply_thickness: float = 2e-3
     mass: float | None = None
     name: str = ""
-    shape: Shape = Shape("polygon")
+    shape: Shape | None = None
 
     def __post_init__(self):
         if not isinstance(self.outline, Outline):
             why = (f"expected an Outline (smcflow.plane: rectangle, disc, polygon, ...), got {self.outline!r}")
             raise QuantityError(f"charge {self.name}: outline: {why}" if self.name else f"charge: outline: {why}", why)
+        if self.shape is None:
+            object.__setattr__(self, "shape", self.outline.shape or Shape("polygon"))
         where = f"charge {self.name or self.outline.name}"
         object.__setattr__(self, "plies", integer("plies", self.plies, 1, where=where))
         object.__setattr__(self, "ply_thickness", check("ply_thickness", self.ply_thickness, "gap", where=where))

@@ -15,10 +15,23 @@ import numpy as np
 from smcflow.errors import InputError
 from smcflow.quantities import check
 
-__all__ = ["Outline", "rectangle", "polygon", "disc", "sector", "with_semicircular_notch",
+__all__ = ["Outline", "Shape", "rectangle", "polygon", "disc", "sector", "with_semicircular_notch",
            "contains", "cell_fractions"]
 
 _ARC_SEGMENTS = 256
+
+
+@dataclass(frozen=True)
+class Shape:
+    """How an outline was specified: its ``kind`` (``disc``, ``rectangle``, ``polygon``) and, for a
+    disc, the exact ``radius`` and ``center`` (m). The geometry itself is the :class:`Outline`
+    polygon; this records what the closed forms need (a disc's polygon has the circle's area, not
+    its radius)."""
+
+    kind: str
+    radius: float | None = None
+    center: tuple[float, float] = (0.0, 0.0)
+    notches: int = 0
 
 
 @dataclass(frozen=True)
@@ -31,10 +44,13 @@ class Outline:
         Vertex coordinates, m.
     name : str
         Label used in messages.
+    shape : Shape or None
+        How it was given (:func:`disc`, :func:`rectangle`); None for a plain polygon.
     """
 
     vertices: np.ndarray
     name: str = "outline"
+    shape: Shape | None = None
 
     @property
     def area(self) -> float:
@@ -51,7 +67,10 @@ class Outline:
 
     def translated(self, dx: float, dy: float) -> "Outline":
         """The same outline moved by (dx, dy), m."""
-        return Outline(self.vertices + np.array([dx, dy], float), self.name)
+        shape = self.shape
+        if shape is not None:
+            shape = Shape(shape.kind, shape.radius, (shape.center[0] + dx, shape.center[1] + dy), shape.notches)
+        return Outline(self.vertices + np.array([dx, dy], float), self.name, shape)
 
 
 def polygon(points, name: str = "polygon") -> Outline:
@@ -111,7 +130,8 @@ def rectangle(x0: float, y0: float, width: float, height: float, name: str = "re
         Label used in messages.
     """
     width, height = (check(k, v, "length", where=name) for k, v in (("width", width), ("height", height)))
-    return polygon([(x0, y0), (x0 + width, y0), (x0 + width, y0 + height), (x0, y0 + height)], name)
+    out = polygon([(x0, y0), (x0 + width, y0), (x0 + width, y0 + height), (x0, y0 + height)], name)
+    return Outline(out.vertices, name, Shape("rectangle", None, (x0 + width / 2, y0 + height / 2)))
 
 
 def disc(cx: float, cy: float, radius: float, name: str = "disc", segments: int = _ARC_SEGMENTS) -> Outline:
@@ -132,7 +152,8 @@ def disc(cx: float, cy: float, radius: float, name: str = "disc", segments: int 
     t = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
     # polygon of the same area as the circle: R_poly^2 * n/2 sin(2 pi/n) = pi R^2
     rp = radius * np.sqrt(2 * np.pi / (segments * np.sin(2 * np.pi / segments)))
-    return polygon(np.column_stack([cx + rp * np.cos(t), cy + rp * np.sin(t)]), name)
+    out = polygon(np.column_stack([cx + rp * np.cos(t), cy + rp * np.sin(t)]), name)
+    return Outline(out.vertices, name, Shape("disc", radius, (float(cx), float(cy))))
 
 
 def sector(cx: float, cy: float, radius: float, theta0: float, theta1: float, name: str = "sector",

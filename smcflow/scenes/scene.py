@@ -31,8 +31,8 @@ from pathlib import Path
 from smcflow.errors import InputError
 from smcflow.quantities import QuantityError, check, parse_quantity
 from smcflow.plane import outline as _ol
-from smcflow.plane.charge import Charge, Shape   # the one charge, shared with foam/
-from smcflow.plane.outline import Outline
+from smcflow.plane.charge import Charge   # the one charge, shared with foam/
+from smcflow.plane.outline import Outline, Shape
 from smcflow.press import Press                  # the one press, shared with foam/
 from smcflow.plane.outline import contains as _contains
 from smcflow.rheology.material_card import shipped_card_file
