@@ -164,7 +164,7 @@ def test_write_case_clears_an_earlier_case_and_keeps_the_users_files(tmp_path):
         (case / t / "alpha.charge").write_text("old")
     (case / "log.smcHeleShawFoam").write_text("old log")
     write_case(_small_scene(3e-3), case)
-    assert sorted(p.name for p in case.iterdir()) == ["0", "constant", "system"]
+    assert sorted(p.name for p in case.iterdir()) == [".smcflow-hele-shaw-case", "0", "constant", "system"]
     assert "3 mm" in (case / "constant" / "pressProperties").read_text()
 
     (case / "2").mkdir()
@@ -173,3 +173,17 @@ def test_write_case_clears_an_earlier_case_and_keeps_the_users_files(tmp_path):
         write_case(_small_scene(), case)
     assert (case / "notes.txt").read_text() == "mine" and (case / "2").is_dir()
     assert "3 mm" in (case / "constant" / "pressProperties").read_text()
+
+
+def test_write_case_never_clears_a_users_own_openfoam_case(tmp_path):
+    """A folder holding an OpenFOAM case that smcflow did not write (no mark: system, constant, time
+    folders of the user's own) is refused, nothing deleted; a case smcflow wrote carries the mark."""
+    case = tmp_path / "mine"
+    for sub in ("system", "constant", "0", "0.5"):
+        (case / sub).mkdir(parents=True)
+        (case / sub / "data").write_text("the user's")
+    with pytest.raises(InputError, match=r"holds an OpenFOAM case or files that smcflow did not write \(no "
+                                         r"\.smcflow-hele-shaw-case mark\)"):
+        write_case(_small_scene(), case)
+    assert sorted(p.name for p in case.iterdir()) == ["0", "0.5", "constant", "system"]
+    assert all((case / sub / "data").read_text() == "the user's" for sub in ("system", "constant", "0", "0.5"))

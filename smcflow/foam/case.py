@@ -218,7 +218,8 @@ class Case:
 
     def clear(self) -> None:
         """Delete what an earlier case wrote here (time folders, ``constant``, ``system``, logs,
-        ``postProcessing``, ``VTK``, ``processorN``, ``case.foam``, the mark), and nothing else.
+        ``postProcessing``, ``VTK``, ``processorN``, ``case.foam``, the mark), and nothing else; a
+        case with a mark name is cleared only when it holds the mark (smcflow wrote it).
 
         Raises
         ------
@@ -233,6 +234,10 @@ class Case:
             raise InputError(f"{case}: holds files smcflow did not write ({', '.join(unknown[:3])}"
                              f"{', ...' if len(unknown) > 3 else ''}); smcflow never deletes them: move them "
                              "out, or give a new or empty folder")
+        if self.mark is not None and not self.is_marked() and any(case.iterdir()):
+            raise InputError(f"{case}: holds an OpenFOAM case or files that smcflow did not write (no "
+                             f"{self.mark} mark); smcflow never deletes them: move them out, or give a new "
+                             "or empty folder")
         for p in case.iterdir():
             if p.is_dir() and not p.is_symlink():
                 shutil.rmtree(p)

@@ -33,7 +33,7 @@ from smcflow.plane import Charge, Outline, PlaneMesh, cell_fractions, contains, 
 
 __all__ = ["Charge", "Press", "MouldScene", "HeleShawResult", "FRICTION_MODELS",
            "write_case", "run", "post_process", "read_history", "read_field", "time_names",
-           "plate_mould_scene"]
+           "plate_mould_scene", "CASE_MARK", "gap_averaged_case"]
 
 #: Friction of the scene: ``evolving`` (the law of smcflow.rheology.evolution, which reproduces
 #: the calibrated (4.13) exactly at constant speed), ``frozen`` (ε# = ε0#), ``none`` (Newtonian);
@@ -224,6 +224,15 @@ def _write_scalar_field(case: Path, name: str, dims: str, values: np.ndarray) ->
     (case / "0" / name).write_text(text)
 
 
+#: The file that says smcflow wrote a gap-averaged case (its folder may then be cleared, see :class:`Case`).
+CASE_MARK = ".smcflow-hele-shaw-case"
+
+
+def gap_averaged_case(case_dir: str | Path) -> Case:
+    """The :class:`Case` of a gap-averaged case folder, with the mark that says smcflow wrote it."""
+    return Case(case_dir, mark=CASE_MARK)
+
+
 def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, float]:
     """Write the OpenFOAM case of a scene.
 
@@ -234,7 +243,8 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     case_dir : str or Path
         Folder to create. An earlier case there is cleared first (:meth:`Case.clear`: its time
         folders, ``constant``, ``system``, logs, ``postProcessing``, ...), so that no time folder of
-        an earlier run is read as this run's; a folder holding anything else is refused.
+        an earlier run is read as this run's — only a case smcflow wrote (its :data:`CASE_MARK`);
+        a folder holding anything else (a user's own OpenFOAM case included) is refused.
 
     Returns
     -------
@@ -268,9 +278,10 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     phi_fibre = card.phi * alpha
 
     if case.exists():
-        Case(case).clear()     # an earlier run's time folders would be read as this run's
+        gap_averaged_case(case).clear()     # an earlier run's time folders would be read as this run's
     for sub in ("0", "constant", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
+    gap_averaged_case(case).write_mark(f"written by smcflow ({SOLVER} case)\n")
     write_polymesh(mesh, case)
     _write_scalar_field(case, "alpha.charge", "[0 0 0 0 0 0 0]", alpha)
     _write_scalar_field(case, "p", "[1 -1 -2 0 0 0 0]", np.zeros(mesh.n_cells))
