@@ -175,7 +175,7 @@ def test_bad_inputs(tmp_path):
     with pytest.raises(InputError, match="compliance file not found"):
         calibrate_files([RECORDS / "formats" / "35_bluehill3.csv"], mass=0.1, density=1860,
                         compliance=tmp_path / "nope.csv")
-    with pytest.raises(InputError, match="--mass must be positive"):
+    with pytest.raises(InputError, match="calibration: mass: expected a positive value"):
         calibrate_files([RECORDS / "formats" / "35_bluehill3.csv"], mass=-1.0, density=1860)
     # in a batch one bad file is listed, the others go through
     bad = tmp_path / "empty.csv"

@@ -20,9 +20,8 @@ from smcflow.quantities import QuantityError, choice, finite, integer, within
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: files other engineers own in this session (issue 16 leaves their wording to them)
-NOT_YET = {"smcflow/calibration/batch.py", "smcflow/calibration/fit.py", "smcflow/calibration/plausibility.py",
-           "smcflow/compaction/mesh.py"}
+#: files whose wording is not yet in the one style (none left)
+NOT_YET: set[str] = set()
 
 
 def _raised_messages(path: Path):

@@ -21,6 +21,7 @@ from smcflow.calibration.records import read_records
 from smcflow.calibration.samples_sheet import SampleInfo, match_sample, read_samples_sheet
 from smcflow.calibration.squeeze_test import SqueezeTest, process_record
 from smcflow.errors import InputError
+from smcflow.quantities import check
 from smcflow.rheology.bundle_geometry import BundleGeometry   # the one definition, shared with the card
 from smcflow.rheology.descriptors import shear_modulus_from_K
 from smcflow.terminal import stderr_is_terminal
@@ -94,10 +95,10 @@ def calibrate_files(paths, samples: str | Path | dict | None = None, mass: float
         For inputs shared by the whole batch: missing compliance file or sheet, non-positive
         mass or density, neither sheet nor mass.
     """
-    if mass is not None and not (math.isfinite(mass) and mass > 0):
-        raise InputError(f"--mass must be positive, got {mass!r}")
-    if density is not None and not (math.isfinite(density) and density > 0):
-        raise InputError(f"--density must be positive, got {density!r}")
+    if mass is not None:
+        mass = check("mass", mass, "sample_mass", where="calibration")
+    if density is not None:
+        density = check("density", density, "density", where="calibration")
     if samples is None and mass is None:
         raise InputError("give the sample masses: a sample sheet (--samples SHEET.csv) or --mass GRAMS")
     sheet = read_samples_sheet(samples) if isinstance(samples, (str, Path)) else samples

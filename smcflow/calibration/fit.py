@@ -297,7 +297,8 @@ def fit_flow_phase(h: np.ndarray, eps_dot: np.ndarray, stress: np.ndarray, h0: f
         raise InputError(f"flow phase has {n} samples; at least 4 are needed to fit 3 parameters")
     check_closing(h, h0)
     if not (np.isfinite(eps_dot0) and eps_dot0 > 0):
-        raise InputError(f"flow phase: the strain rate at its start must be positive, got {eps_dot0!r} 1/s")
+        raise InputError(f"flow phase: eps_dot0: expected the strain rate at its start, a positive number "
+                         f"(1/s), got {eps_dot0!r}")
     _, active = _lstsq(h, e, s, h0, R0, eps_dot0)
     J = jacobian(h, e, h0, R0, eps_dot0, active)
     scale = np.linalg.norm(J, axis=0)

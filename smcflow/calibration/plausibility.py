@@ -62,7 +62,7 @@ class Limits:
         for f in ("h0_tolerance", "min_flow_fraction", "min_r2", "max_opening", "max_rel_se"):
             v = getattr(self, f)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and 0 <= v <= 1):
-                raise InputError(f"plausibility limit {f} must be a number in [0, 1], got {v!r}")
+                raise InputError(f"plausibility limits: {f}: expected a number in [0, 1], got {v!r}")
 
 
 DEFAULT_LIMITS = Limits()

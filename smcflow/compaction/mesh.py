@@ -198,7 +198,8 @@ def _checked_crossings(stack, top_clearance, max_layer_gap):
         raise InputError(f"top_clearance: expected a clearance >= 0 in m, got {top_clearance!r}")
     layer = np.asarray(stack.layer, np.int64)
     if np.any(layer[pairs[:, 1]] <= layer[pairs[:, 0]]):
-        raise InputError("stack.layer: the upper bundle of a crossing must be on a higher layer")
+        raise InputError("stack.layer: expected the upper bundle of every crossing on a higher layer than "
+                         "the lower one")
     dropped = None
     if max_layer_gap is not None:
         if int(max_layer_gap) < 1:
