@@ -122,13 +122,17 @@ class FlowPhase:
 
 def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: float,
              velocity_window: float = 0.5, initial_span: float = 1.0,
-             rng: np.random.Generator | None = None, replicates: int = 32) -> FlowPhase:
+             rng: np.random.Generator | None = None, replicates: int = 32,
+             lead: tuple[np.ndarray, np.ndarray] | None = None) -> FlowPhase:
     """Recompute the strain rate of a flow phase and fit the evolution-law model with honest uncertainties.
 
     The stress is Σ = F/(πR²) with R = R0 √(h0/h) (4.7)–(4.8), ε̇ = −ḣ/h and ε̇0 with ḣ from one
     Chebyshev fit of h(t) over the phase (:func:`smcflow.calibration.velocity.flow_velocity`);
     ``velocity_window`` sets the local smoothing that estimates the gap noise, ``initial_span`` is
-    kept for compatibility (unused). The gap noise σ_h perturbs ε̇ in a
+    kept for compatibility (unused). ``lead`` (time and gap before P2, e.g. from P1: the press
+    closes at its command speed through the compaction) extends that polynomial fit backwards,
+    so that P2 is not the end of the fitted range, where a polynomial's derivative is least
+    certain; ε̇ is still used from P2 on only. The gap noise σ_h perturbs ε̇ in a
     correlated way that the Jacobian covariance cannot see; it is propagated by refitting
     ``replicates`` copies of the gap with N(0, σ_h²) noise added (explicit ``rng``), and the
     sample covariance of those fits is added to the fit's.
@@ -145,6 +149,8 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
         Source of the propagation noise (default: ``default_rng(0)``, reproducible).
     replicates : int, default 32
         Number of noise replicates (0: no propagation).
+    lead : (ndarray, ndarray), optional
+        Time (s) and thickness (m) of samples before P2 added to the gap's polynomial fit only.
 
     Returns
     -------
@@ -156,7 +162,12 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
     rng = np.random.default_rng(0) if rng is None else rng
 
     # the friction term of the law carries ε̇ itself: one smooth fit of h(t) over the phase
-    v, v0, v0_se, degree = flow_velocity(t, h)
+    nl = 0 if lead is None else len(lead[0])
+    te = np.concatenate([np.asarray(lead[0], float), t]) if nl else t
+    he = np.concatenate([np.asarray(lead[1], float), h]) if nl else h
+    ve, _, v0_se, degree = flow_velocity(te, he)
+    v = ve[nl:nl + h.size]
+    v0 = float(v[0])
     R = R0 * np.sqrt(h0 / h)
     fit = fit_flow_phase(h, v / h, F / (np.pi * R ** 2), h0, R0, v0 / h0)
     w = _window(t, velocity_window)
@@ -164,8 +175,10 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
     sigma = float(np.std(h - smoothed(t, h, velocity_window))) / np.sqrt(max(1.0 - centre, 1e-6))
     if replicates and sigma > 0:
         # the polynomial fit is linear in the gap: all replicates at once, same degree
-        H = h[:, None] + sigma * rng.standard_normal((h.size, int(replicates)))
-        V, V0, _, _ = flow_velocity(t, H, degree=degree)
+        HE = he[:, None] + sigma * rng.standard_normal((he.size, int(replicates)))
+        VE, _, _, _ = flow_velocity(te, HE, degree=degree)
+        H, V = HE[nl:nl + h.size], VE[nl:nl + h.size]
+        V0 = V[0]
         active = fit.mu0 * (v0 / h0) - fit.k0 * np.log(h0 / h) > 0
         est = solve_flow_phases(H, V / H, F[:, None] / (np.pi * R0 ** 2 * h0 / H), h0, R0, V0 / h0,
                                 active=None if active.all() else active)
@@ -280,7 +293,12 @@ def process_record(record: Record, mass: float, density: float, films: float = 0
     eps = np.log(h0 / h)
     # the flow phase's velocity from the flow phase alone: a window straddling P3, where the
     # platen stops, would drag the fastest-straining (most viscous) end of the curve down
-    fp = fit_flow(t[sl], h, F[sl], h0, R0, velocity_window, initial_span, rng=rng)
+    # ... but from P1 on: the press closes at its command speed through the compaction, so the
+    # gap's polynomial need not end at P2, where its derivative (ε̇0, the early ε̇) would be least
+    # certain and its low-order shape (the speed's sag, which μ feels) least constrained; not
+    # from P0: below half the compaction force the compliance's seating curve is least certain
+    lead = (t[seg.i1:seg.i2], gap[seg.i1:seg.i2]) if seg.i1 < seg.i2 else None
+    fp = fit_flow(t[sl], h, F[sl], h0, R0, velocity_window, initial_span, rng=rng, lead=lead)
     if fp.eps_dot0 <= 0:
         raise InputError(f"{where}: no flow phase: the platens are not closing at P2")
     v = v.copy()
