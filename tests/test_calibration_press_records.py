@@ -134,13 +134,13 @@ def test_uncertainty_of_mu_is_honest(outcomes):
     assert 0.7 <= f["z_mu_std"] <= 1.6 and f["z_mu_over_3"] <= 0.03, f
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 floor not met: 94.0 % of the 200 records come back within "
-                   "10 %/5 %/15 %, 2.5 % are refused (μ not identified: its total standard error > 10 %), "
-                   "3.5 % are outside without a refusal (μ off by 10–16 % and/or k0 by 1–1.6 tolerances, "
-                   "1.4–3.8 of its total standard errors; all CF-SMC-50 or HP-SMC-26 at 11 Hz, low forces). The gap's "
-                   "compliance, P2 and films are no longer what limits it (given the true compliance, P2 "
-                   "and film thickness: 191): μ of a 1–5 kN record with 10–60 N of force noise is known "
-                   "to 4–9 % (1σ). Seeds 1 and 2: 92.5 % and 96.0 %: docs/calibration.md §4")
+@pytest.mark.xfail(strict=True, reason="issue 13 floor not met: 96.5 % of the 200 records come back within "
+                   "10 %/5 %/15 %, 2.0 % are refused (μ not identified: its total standard error > 10 %), "
+                   "1.5 % are outside without a refusal (μ off by 12 % or k0 by 1.05 tolerances; CF-SMC-50 "
+                   "at 46 and 354 Hz, HP-SMC-26 at 11 Hz: low forces). The displacement channel's noise reached μ through "
+                   "the shape of the polynomial ε̇ (now fitted from P1: 188 → 193); what remains is the force "
+                   "noise on 1–5 kN records (μ known to 4–10 % at 1σ) and P2. Seeds 1 and 2: 93.0 % and 96.5 %: "
+                   "docs/calibration.md §4")
 def test_issue_floor_97_percent_within_tolerance_rest_refused(outcomes):
     f = _figures(outcomes)
     assert f["within"] >= 0.97 and f["silent"] == 0, f
