@@ -38,12 +38,13 @@ import numpy as np
 from scipy.special import expit, ndtr
 
 from smcflow.calibration import _writers
+from smcflow.calibration.fit import jacobian
 from smcflow.calibration.synthetic import SERIES
 from smcflow.errors import InputError
 from smcflow.rheology.squeeze import squeeze_stress_evolved
 
 __all__ = ["RANGES", "TABLES", "PressSpec", "random_spec", "press_record", "compliance_record",
-           "write_press_record", "flow_force"]
+           "write_press_record", "flow_force", "ideal_covariance", "ideal_within_probability"]
 
 #: Series whose means seed the materials (Tables 4.2–4.5). Table 4.6 (HP-SMC-26 at 1 mm/s,
 #: μ ≈ 27 Pa·s) is left out: its viscous stress is ~5 % of the total at the end of the flow, so a
@@ -423,3 +424,50 @@ def write_press_record(spec: PressSpec, rng: np.random.Generator, out: str | Pat
     c = _writers.write(spec.layout, out / f"{name}_compliance.csv", [("compliance", _quantize(comp), cinfo)],
                        spec.open_position)
     return p, c, rec["truth"]
+
+
+def _design(spec: PressSpec, h: np.ndarray, e: np.ndarray, ed0: float, offset: float = 0.0) -> np.ndarray:
+    """Force design matrix πR² ∂Σ/∂(μ, μ0#, k0) along h(t), with the gap read ``offset`` too thick
+    (h0 and the charge radius R0 = √(m/(ρπh0)) (4.6) follow from the shifted gap, as in a fit)."""
+    hs, h0 = h + offset, spec.h0 + offset
+    R0 = np.sqrt(spec.mass / (spec.density * np.pi * h0))
+    es, eds = e * h / hs, ed0 * spec.h0 / h0
+    active = spec.mu0 * ed0 - spec.k0 * np.log(spec.h0 / h) > 0
+    return jacobian(hs, es, h0, R0, eds, active) * (np.pi * R0 ** 2 * h0 / hs)[:, None]
+
+
+def ideal_covariance(spec: PressSpec, record: dict, films_se: float | None = None) -> np.ndarray:
+    """Covariance of (μ, μ0#, k0) that a record itself allows, (3, 3): its force noise and the
+    stated uncertainty of its films (the calibrator is told their nominal thickness).
+
+    The ideal calibrator knows the true gap history, flow window P2–P3 and compliance; the model is
+    linear in (μ, μ0#, k0) along h(t) (docs/model.md), so least squares on the white force noise σ_F
+    is efficient: its covariance σ_F² (AᵀA)⁻¹, A = πR² ∂Σ/∂(μ, μ0#, k0)
+    (:func:`smcflow.calibration.fit.jacobian`), is the Cramér–Rao bound. A film error δ shifts the
+    fit by g δ (g from a fit of the noise-free force with the gap read 1 µm off); with δ of standard
+    deviation ``films_se`` (default the record's ``films_se``, 0 for none) the covariance gains
+    films_se² g gᵀ. Any real calibrator does no better.
+    """
+    truth, t = record["truth"], record["t"]
+    m = (t >= truth["t2"]) & (t <= truth["t3"])
+    h = truth["h"][m]
+    e = -np.gradient(h, t[m]) / h
+    ed0 = truth["eps_dot0"]
+    A = _design(spec, h, e, ed0)
+    cov = spec.force_noise ** 2 * np.linalg.inv(A.T @ A)
+    se = spec.films_se if films_se is None else films_se
+    if se > 0:
+        p = np.array([spec.mu, spec.mu0, spec.k0])
+        d = 1e-6
+        g = (np.linalg.lstsq(_design(spec, h, e, ed0, d), A @ p, rcond=None)[0] - p) / d
+        cov = cov + se ** 2 * np.outer(g, g)
+    return cov
+
+
+def ideal_within_probability(spec: PressSpec, record: dict, rng: np.random.Generator,
+                             draws: int = 20000, films_se: float | None = None) -> float:
+    """Probability that the ideal calibrator (:func:`ideal_covariance`) falls within issue 13's
+    tolerances: 10 % of μ, 5 % of μ0#, max(15 % of |k0|, 5 % of μ0# ε̇0) of k0 (Monte Carlo)."""
+    tol = np.array([0.10 * spec.mu, 0.05 * spec.mu0, max(0.15 * abs(spec.k0), 0.05 * spec.tau0)])
+    d = rng.multivariate_normal(np.zeros(3), ideal_covariance(spec, record, films_se), draws)
+    return float(np.all(np.abs(d) <= tol, axis=1).mean())
