@@ -157,22 +157,23 @@ def _ideal_at(p: np.ndarray, refused: float) -> tuple[float, float]:
 def test_the_97_percent_floor_is_beyond_what_the_records_hold():
     """Issue 13 asks ≥ 97 % within and every other record refused. Even the ideal calibrator with an
     oracle that refuses the records least likely to be within cannot promise it on these records:
-    keeping 97 % within leaves 1.25 records outside per 200 expected, so a run of 200 meets the floor
-    with probability e^(−1.25) = 0.29 (seeds 1 and 2: 0.10, 0.24; with the films known exactly
-    0.65, 0.37, 0.62). benchmarks/calibration_information_limit.py, docs/calibration.md §4."""
+    keeping 97 % within leaves 0.85 records outside per 200 expected, so a run of 200 meets the floor
+    with probability e^(−0.85) = 0.43 (seeds 1 and 2: 0.16, 0.30; with the films known exactly
+    0.65, 0.37, 0.62). Asserted: fewer than half of such runs. benchmarks/calibration_information_limit.py,
+    docs/calibration.md §4."""
     p = _ideal_within()
     k = max(k for k in range(p.size // 10) if p[k:].sum() / p.size >= 0.97)
     outside = float((1 - p[k:]).sum())
     print(f"\nideal calibrator, 97 % within: {k / p.size:.1%} refused, {outside:.2f} outside per 200 expected, "
           f"P(none) = {np.exp(-outside):.2f}")
-    assert outside > 0.8
+    assert outside > np.log(2)
 
 
 def test_calibrator_is_near_the_information_limit(outcomes):
     """The floor this project holds itself to, given the derivation above: within 1.5 points of the
     ideal calibrator's within share at the same share of refusals, at most 2 % outside without a
-    refusal [measured: 96.5 % within, 2.0 % refused, 1.5 % outside; the ideal at 2 % refused: 97.4 %
-    within, 0.6 % outside]."""
+    refusal [measured: 96.5 % within, 2.0 % refused, 1.5 % outside; the ideal at 2 % refused: 97.5 %
+    within, 0.5 % outside]."""
     f = _figures(outcomes)
     ideal, ideal_out = _ideal_at(_ideal_within(), f["refused"])
     print(f"ideal calibrator at {f['refused']:.1%} refused: {ideal:.1%} within, {ideal_out:.1%} outside")
@@ -180,7 +181,7 @@ def test_calibrator_is_near_the_information_limit(outcomes):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 13's literal floor (≥ 97 % within and none outside unrefused) is "
-                   "beyond what the records hold (test above: an ideal calibrator meets it on 29 % of such runs); "
+                   "beyond what the records hold (test above: an ideal calibrator meets it on 43 % of such runs); "
                    "this calibrator: 96.5 % within, 2.0 % refused (μ not identified: total standard error > 10 %), "
                    "1.5 % outside (μ off by 7.5-12 %: CF-SMC-50 at 46 and 354 Hz, HP-SMC-26 at 11 Hz); seeds 1 "
                    "and 2: 93.0 % and 96.5 % within. docs/calibration.md §4")

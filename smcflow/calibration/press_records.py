@@ -440,13 +440,14 @@ def ideal_covariance(spec: PressSpec, record: dict, films_se: float | None = Non
     """Covariance of (μ, μ0#, k0) that a record itself allows, (3, 3): its force noise and the
     stated uncertainty of its films (the calibrator is told their nominal thickness).
 
-    The ideal calibrator knows the true gap history, flow window P2–P3 and compliance; the model is
-    linear in (μ, μ0#, k0) along h(t) (docs/model.md), so least squares on the white force noise σ_F
-    is efficient: its covariance σ_F² (AᵀA)⁻¹, A = πR² ∂Σ/∂(μ, μ0#, k0)
-    (:func:`smcflow.calibration.fit.jacobian`), is the Cramér–Rao bound. A film error δ shifts the
-    fit by g δ (g from a fit of the noise-free force with the gap read 1 µm off); with δ of standard
-    deviation ``films_se`` (default the record's ``films_se``, 0 for none) the covariance gains
-    films_se² g gᵀ. Any real calibrator does no better.
+    The ideal calibrator knows the true gap history, flow window P2–P3 and compliance. The model is
+    linear in (μ, μ0#, k0) along h(t) (docs/model.md), A = πR² ∂Σ/∂(μ, μ0#, k0)
+    (:func:`smcflow.calibration.fit.jacobian`); a film error δ enters as a fourth parameter, the gap
+    read δ too thick, with column a_δ = ∂F/∂δ and the prior δ ~ N(0, films_se²) (default the
+    record's ``films_se``; 0: the films known). The Bayesian Cramér–Rao bound of the white force
+    noise σ_F is then the (μ, μ0#, k0) block of (Jᵀ J / σ_F² + diag(0, 0, 0, 1/films_se²))⁻¹,
+    J = [A, a_δ]: what the data and the stated film uncertainty together allow. Any real calibrator
+    does no better.
     """
     truth, t = record["truth"], record["t"]
     m = (t >= truth["t2"]) & (t <= truth["t3"])
@@ -454,14 +455,17 @@ def ideal_covariance(spec: PressSpec, record: dict, films_se: float | None = Non
     e = -np.gradient(h, t[m]) / h
     ed0 = truth["eps_dot0"]
     A = _design(spec, h, e, ed0)
-    cov = spec.force_noise ** 2 * np.linalg.inv(A.T @ A)
+    info = A.T @ A / spec.force_noise ** 2
     se = spec.films_se if films_se is None else films_se
-    if se > 0:
-        p = np.array([spec.mu, spec.mu0, spec.k0])
-        d = 1e-6
-        g = (np.linalg.lstsq(_design(spec, h, e, ed0, d), A @ p, rcond=None)[0] - p) / d
-        cov = cov + se ** 2 * np.outer(g, g)
-    return cov
+    if se <= 0:
+        return np.linalg.inv(info)
+    p = np.array([spec.mu, spec.mu0, spec.k0])
+    d = 1e-6
+    a_d = (_design(spec, h, e, ed0, d) @ p - A @ p) / d
+    J = np.column_stack([A, a_d])
+    info4 = J.T @ J / spec.force_noise ** 2
+    info4[3, 3] += 1.0 / se ** 2
+    return np.linalg.inv(info4)[:3, :3]
 
 
 def ideal_within_probability(spec: PressSpec, record: dict, rng: np.random.Generator,
