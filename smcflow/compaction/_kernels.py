@@ -2,14 +2,15 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from smcflow.compaction._jit import inner, kernel
 
 #: the columns of the rigid modes of a bundle (``modes``, ``mode_rate``: nb × 2): translation a0,
 #: rotation a1 (the deflection a0 + a1 s/l)
 TRANSLATION, ROTATION = 0, 1
 
 
-@njit(cache=True)
+@inner
 def flex(s1, s2, gs, ei):
     """Clamped-at-start flexibility (see beam.cantilever_flexibility)."""
     a = min(s1, s2)
@@ -17,7 +18,7 @@ def flex(s1, s2, gs, ei):
     return a / gs + a * a * (3.0 * b - a) / (6.0 * ei)
 
 
-@njit(cache=True)
+@kernel
 def node_rates(node_force, bundle_start, node_s, gs, ei, mode_rate, blen, out):
     """Deflection of every node, w = G F + a0 + a1 s/l per bundle, in O(n) by prefix sums.
 
@@ -61,7 +62,7 @@ def node_rates(node_force, bundle_start, node_s, gs, ei, mode_rate, blen, out):
     return out
 
 
-@njit(cache=True)
+@kernel
 def node_rotations(node_force, bundle_start, node_s, ei, mode_rate, blen, out):
     """Section rotation of every node (bending part of the clamped response + rigid rotation)."""
     nb = bundle_start.size - 1
@@ -86,7 +87,7 @@ def node_rotations(node_force, bundle_start, node_s, ei, mode_rate, blen, out):
     return out
 
 
-@njit(cache=True)
+@kernel
 def scatter_forces(active, lam, con_node, con_coef, nn):
     """Nodal forces Cᵀ λ over the active rows."""
     f = np.zeros(nn)
@@ -100,7 +101,7 @@ def scatter_forces(active, lam, con_node, con_coef, nn):
     return f
 
 
-@njit(cache=True)
+@kernel
 def scatter_forces_sub(active, lam, con_node, con_coef, node_map, nsub):
     """Nodal forces Cᵀ λ over the active rows, on the node subset ``node_map`` (node → slot)."""
     f = np.zeros(nsub)
@@ -114,7 +115,7 @@ def scatter_forces_sub(active, lam, con_node, con_coef, node_map, nsub):
     return f
 
 
-@njit(cache=True)
+@kernel
 def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, bundle_scales):
     """COO triplets of the contact-space matrix from per-bundle groups of entries.
 
@@ -157,7 +158,7 @@ def assemble_entries(ent_u, ent_b, ent_s, ent_coef, ent_mode, group_start, bundl
     return rows[:t], cols[:t], vals[:t]
 
 
-@njit(cache=True)
+@inner
 def closing_rate_bound(du):
     """Largest closing rate −dg/dτ any row can have for node rates ``du`` (rigorous).
 

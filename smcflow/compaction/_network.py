@@ -46,8 +46,8 @@ from typing import NamedTuple
 import numpy as np
 import qdldl
 import scipy.sparse as sp
-from numba import njit
 
+from smcflow.compaction._jit import inner, kernel
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 
@@ -144,7 +144,7 @@ class NetBorder(NamedTuple):
 
 
 # ---------------------------------------------------------------------------------- kernels
-@njit(cache=True)
+@kernel
 def _base_values(bundle_start, node_s, is_base, node_xi, node_v):
     """Base value of every node: b(n) = w0 X[i0] + w1 X[i1] + c (i = −1: no term).
 
@@ -205,7 +205,7 @@ def _base_values(bundle_start, node_s, is_base, node_xi, node_v):
     return i0, w0, i1, w1, c, left, right
 
 
-@njit(cache=True)
+@inner
 def _node_rates_sub(i0, w0, i1, w1, c, X, out):
     """Base part of the node rates, from arrays already restricted to the nodes wanted."""
     for t in range(out.size):
@@ -218,7 +218,7 @@ def _node_rates_sub(i0, w0, i1, w1, c, X, out):
     return out
 
 
-@njit(cache=True)
+@inner
 def _chain_residual(sub_bundle, sub_s, in_set_sub, gs, du, res):
     """(K V̇) over the node subset: springs between consecutive chain nodes, one sequential sweep."""
     prev = -1
@@ -234,7 +234,7 @@ def _chain_residual(sub_bundle, sub_s, in_set_sub, gs, du, res):
     return res
 
 
-@njit(cache=True)
+@inner
 def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
     """Force rates of the active rows from nodal equilibrium K V̇ = Cᵀ λ̇ (peeling the forest).
 
@@ -257,7 +257,7 @@ def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
     return ok and nres == act.size
 
 
-@njit(cache=True)
+@inner
 def _local_incidence(act, con_node, node_map, res_sub, pos):
     """The nodes of the active rows (``pos``: node → local index), their residuals and the
     incidence local node → active rows (CSR: ``ptr``, ``inc``)."""
@@ -295,7 +295,7 @@ def _local_incidence(act, con_node, node_map, res_sub, pos):
     return nodes[:nloc], res, ptr, inc
 
 
-@njit(cache=True)
+@inner
 def _peel(act, con_node, con_coef, nodes, res, incidence, unres, done, lam_out, pos):
     """Resolve the rows of the forest from its leaves (a node with one unresolved row: that row's
     force balances the node); returns the number of rows resolved. ``incidence``: (ptr, inc)."""
@@ -336,7 +336,7 @@ def _peel(act, con_node, con_coef, nodes, res, incidence, unres, done, lam_out, 
     return nres
 
 
-@njit(cache=True)
+@inner
 def _duplicate_platen_rows(act, con_node, con_coef, res, ptr, inc, unres, done, lam_out, nres):
     """Duplicate platen rows on one node (coincident crossings): the first carries the force.
     Returns (ok, rows resolved); ok is False if a contact row is left (redundant rows)."""
@@ -360,7 +360,7 @@ def _duplicate_platen_rows(act, con_node, con_coef, res, ptr, inc, unres, done, 
 
 # ------------------------------------------------------------------- LDLᵀ solves (QDLDL factors, NetBase)
 
-@njit(cache=True)
+@kernel
 def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
     """w = (I + L)⁻¹ Pᵀ e for a sparse e (``w`` zero on entry): only the columns of the reach of
     e in the elimination tree are visited. Writes their indices (sorted) to ``nz``, returns their count."""
@@ -386,7 +386,7 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
     return m
 
 
-@njit(cache=True)
+@kernel
 def _back_solve(BT, w, z0, out):
     """out = z0 − P (I + L)⁻ᵀ D⁻¹ w (``w`` is overwritten)."""
     Lp, Li, Lx, D, perm = BT.Lp, BT.Li, BT.Lx, BT.D0, BT.perm
@@ -407,7 +407,7 @@ def _back_solve(BT, w, z0, out):
 # MT: static mesh arrays (NetMesh); BT: the base (NetBase); DT: the border and the active set (NetBorder).
 
 
-@njit(cache=True)
+@inner
 def _set_slot(DT, ktype, kid, k):
     """Record k (−1: none) as the slot of key (ktype, kid)."""
     if ktype == 0:
@@ -417,7 +417,7 @@ def _set_slot(DT, ktype, kid, k):
     else:
         DT.pslot[kid] = k
 
-@njit(cache=True)
+@inner
 def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
     """New border slot: base column E (``e_col`` = indices, values, count: ne entries over X), D
     entries (``d_col`` = slots, values, count) over slots ≤ it.
@@ -469,7 +469,7 @@ def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
     cnt[BORDER] = k + 1
 
 
-@njit(cache=True)
+@inner
 def _delete(DT, k):
     """Remove border slot k (the last slot moves into it)."""
     cnt, key_type, key_id = DT.cnt, DT.key_type, DT.key_id
@@ -504,7 +504,7 @@ def _delete(DT, k):
     cnt[BORDER] = last
 
 
-@njit(cache=True)
+@inner
 def _chain_neighbours(in_set, n, lo, hi):
     """The nodes of the network's chain next to node n on its bundle (nodes lo..hi−1), −1: none."""
     left = n - 1
@@ -520,7 +520,7 @@ def _chain_neighbours(in_set, n, lo, hi):
     return left, right
 
 
-@njit(cache=True)
+@inner
 def _base_cross_term(MT, BT, n, gsb):
     """Cross term of a deviation at node n: its row of the base Laplacian (over X; prescribed
     groups go to the right-hand side), empty if n is not a base node. (e_idx, e_val, ne, rhs)."""
@@ -549,7 +549,7 @@ def _base_cross_term(MT, BT, n, gsb):
     return e_idx, e_val, ne, rhs
 
 
-@njit(cache=True)
+@inner
 def _add_deviation(MT, BT, DT, kappa, n):
     """Give node n a deviation unknown δ_n (V̇_n = b(n) + δ_n)."""
     bundle_start, node_s, node_bundle = MT.bundle_start, MT.node_s, MT.node_bundle
@@ -612,7 +612,7 @@ def _add_deviation(MT, BT, DT, kappa, n):
     delta_count[b] += 1
 
 
-@njit(cache=True)
+@inner
 def _constraint(BT, DT, kappa, ktype, kid, n_a, c_a, n_b, c_b, rate):
     """Multiplier of the constraint c_a V̇_a (+ c_b V̇_b) + rate = 0 (n_b < 0: one node), scaled by κ."""
     i0, w0, i1, w1, c = BT.i0, BT.w0, BT.i1, BT.w1, BT.c
@@ -645,7 +645,7 @@ def _constraint(BT, DT, kappa, ktype, kid, n_a, c_a, n_b, c_b, rate):
     _append(BT, DT, ktype, kid, (e_idx, e_val, ne), (dj, dv, nd), kappa * rhs)
 
 
-@njit(cache=True)
+@inner
 def _row_constraint(MT, BT, DT, kappa, r):
     con_node, con_coef, con_rate = MT.con_node, MT.con_coef, MT.con_rate
     in_set = DT.in_set
@@ -657,7 +657,7 @@ def _row_constraint(MT, BT, DT, kappa, r):
                 con_rate[r])
 
 
-@njit(cache=True)
+@inner
 def _pin_check(MT, BT, DT, kappa, b):
     """A bundle with no active row but with nodes in the network is held in place (rate 0)."""
     bundle_start = MT.bundle_start
@@ -673,7 +673,7 @@ def _pin_check(MT, BT, DT, kappa, b):
         _delete(DT, pslot[b])
 
 
-@njit(cache=True)
+@inner(inline=True)
 def _break_group(MT, BT, DT, kappa, g, released):
     """A row of group g is released: its nodes get deviations and its other rows multipliers.
 
@@ -695,7 +695,7 @@ def _break_group(MT, BT, DT, kappa, g, released):
             _row_constraint(MT, BT, DT, kappa, r)
 
 
-@njit(cache=True)
+@inner
 def _count(MT, DT, c, sign):
     con_node, row_bundles = MT.con_node, MT.row_bundles
     node_rows, bundle_rows = DT.node_rows, DT.bundle_rows
@@ -712,7 +712,7 @@ def _count(MT, DT, c, sign):
     return b0, b1
 
 
-@njit(cache=True)
+@kernel
 def slots_needed(BT, DT, c, activate):
     """Upper bound of the border slots an activation/release of row c adds."""
     if activate:
@@ -724,7 +724,7 @@ def slots_needed(BT, DT, c, activate):
     return 2 + gn_start[g + 1] - gn_start[g] + gr_start[g + 1] - gr_start[g]
 
 
-@njit(cache=True)
+@kernel
 def activate_row(MT, BT, DT, kappa, c, border):
     """Make row c active; ``border`` False: update the active set only (a refactorisation follows)."""
     cnt, is_active, act, act_pos = DT.cnt, DT.is_active, DT.act, DT.act_pos
@@ -740,7 +740,7 @@ def activate_row(MT, BT, DT, kappa, c, border):
             _pin_check(MT, BT, DT, kappa, b1)
 
 
-@njit(cache=True)
+@inner(inline=True)
 def release_row(MT, BT, DT, kappa, c, border):
     """Make row c inactive; ``border`` False: update the active set only (a refactorisation follows)."""
     cnt, rslot, is_active, act, act_pos, row_group = DT.cnt, DT.rslot, DT.is_active, DT.act, DT.act_pos, DT.row_group
@@ -764,7 +764,7 @@ def release_row(MT, BT, DT, kappa, c, border):
         _pin_check(MT, BT, DT, kappa, b1)
 
 
-@njit(cache=True)
+@inner
 def solve_border(BT, DT):
     """Rates of the current problem: border values y (dense Schur solve; the deviations go to dval)
     and the base unknowns X = z0 − A0⁻¹ E y (one back solve: (I + L)⁻¹ Pᵀ E y = Σ y_j W_j). False:
@@ -794,7 +794,7 @@ def solve_border(BT, DT):
     return True
 
 
-@njit(cache=True)
+@inner
 def node_rates_subset(DT, sub_base, sub_nodes, sub_start, sub_s, in_sub, out):
     """V̇ over a node subset that holds every node of the chains (``in_sub``): base values
     (``sub_base``: i0, w0, i1, w1, c gathered on the subset) plus the deviations of the bundles
@@ -999,7 +999,7 @@ def _grow(a, k, cap, axes):
     return out
 
 
-@njit(cache=True)
+@inner
 def _find(parent, i):
     while parent[i] != i:
         parent[i] = parent[parent[i]]
@@ -1007,7 +1007,7 @@ def _find(parent, i):
     return i
 
 
-@njit(cache=True)
+@kernel
 def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s, gs):
     """The base network of an active set: groups of base nodes tied by active contacts (union–find),
     prescribed groups (0 under a bottom row, −1 under a top row; a floating component is held at its
@@ -1030,7 +1030,7 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
     return ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki, Kx
 
 
-@njit(cache=True)
+@inner
 def _groups(base, act, con_node, is_contact, nn):
     """Groups of base nodes tied by the active contacts (union–find): the label of each base node,
     the number of groups and the group of every node (−1 off the base)."""
@@ -1060,7 +1060,7 @@ def _groups(base, act, con_node, is_contact, nn):
     return lab, ng, node_group
 
 
-@njit(cache=True)
+@inner
 def _prescribed(act, con_node, con_coef, is_contact, node_group, ng):
     """The groups under an active platen row and their rates (bottom: V̇ = 0; top: V̇ = −1, the
     platen's, dg/dτ = 0); ok is False if a group is under both platens."""
@@ -1079,7 +1079,7 @@ def _prescribed(act, con_node, con_coef, is_contact, node_group, ng):
     return ok, presc, gval
 
 
-@njit(cache=True)
+@inner
 def _chain_springs(base, node_bundle, node_group, node_s, gs):
     """The springs GS/l between consecutive base nodes of a bundle in different groups: their two
     groups and stiffness."""
@@ -1103,7 +1103,7 @@ def _chain_springs(base, node_bundle, node_group, node_s, gs):
     return gu, gw, k
 
 
-@njit(cache=True)
+@inner
 def _anchor_floating(gu, gw, presc, gval):
     """A floating component (no prescribed group) is held in place at its first group (rate 0)."""
     ng = presc.size
@@ -1124,7 +1124,7 @@ def _anchor_floating(gu, gw, presc, gval):
             gval[g] = 0.0
 
 
-@njit(cache=True)
+@inner
 def _laplacian(gu, gw, k, gx, gval, n0):
     """K0 over the free groups (``gx``: unknown index, −1 prescribed at ``gval``), upper triangle,
     CSC, per column j the rows i < j of the springs (duplicates summed) then the diagonal; and
@@ -1180,7 +1180,7 @@ def _laplacian(gu, gw, k, gx, gval, n0):
     return rhs, Kp, Ki[:q].copy(), Kx[:q].copy()
 
 
-@njit(cache=True)
+@kernel
 def _clear_columns(W, W_nz, W_cnt, k):
     """Zero the entries of the first k slots (columns) of W listed in W_nz."""
     for j in range(k):
@@ -1188,7 +1188,7 @@ def _clear_columns(W, W_nz, W_cnt, k):
             W[W_nz[j, q], j] = 0.0
 
 
-@njit(cache=True)
+@kernel
 def _etree(Lp, Li):
     """Elimination tree of a factor L (CSC, strictly lower): parent[j] = min{i : L[i, j] ≠ 0}, −1 at roots."""
     n = Lp.size - 1

@@ -15,11 +15,11 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from smcflow.compaction import _kernels as kr
 from smcflow.compaction import _network as nw
 from smcflow.compaction import _policy as pol
+from smcflow.compaction._jit import inner, kernel
 from smcflow.compaction._network import BORDER, N_ACTIVE
 from smcflow.compaction._policy import (ACTIVE, ACTIVE_ROWS, BOUND, CONTACTS, EVENTS, FORCE_REFACTOR, RELEASES,
                                         STALE, TAU)
@@ -82,7 +82,7 @@ def scratch(n_nodes, n_rows, pos):
                    -np.ones(n_nodes, np.int64), np.empty(n_nodes, np.bool_))
 
 
-@njit(cache=True)
+@kernel
 def run(MT, BT, DT, cr, sub, scr, path, o, tau_stop):
     """Run events until the platen reaches ``tau_stop`` or the driver is needed; returns a code.
 
@@ -109,7 +109,7 @@ def run(MT, BT, DT, cr, sub, scr, path, o, tau_stop):
     return code
 
 
-@njit(cache=True)
+@inner
 def _count_at(na, ca, k0, k1, c, sign):
     """Active rows (na) and the active contact (ca: row, −1 none, −2 several) at subset nodes."""
     na[k0] += sign
@@ -122,7 +122,7 @@ def _count_at(na, ca, k0, k1, c, sign):
                 ca[k] = -1
 
 
-@njit(cache=True)
+@inner
 def _force_rates_aligned(cr, scr, lam_rate):
     """Force rates of the active candidate rows from the nodal residuals ``scr.res`` when each
     crossing's rows form a path platen–node–contact–node–platen: a contact is resolved at its end
@@ -155,7 +155,7 @@ def _force_rates_aligned(cr, scr, lam_rate):
     return True
 
 
-@njit(cache=True)
+@inner(inline=True)
 def _loop(MT, BT, DT, cr, rs, sub, scr, path, o, tau_stop):
     st, fs, cnt = path.st, path.fs, DT.cnt
     hang = (-1, 0.0, -1)       # a bundle just hung on its first row, its rate, the row (_hanging)
@@ -195,7 +195,7 @@ def _loop(MT, BT, DT, cr, rs, sub, scr, path, o, tau_stop):
             return code
 
 
-@njit(cache=True)
+@inner(inline=True)
 def _event(MT, BT, DT, cr, rs, scr, path, o, event):
     """Activate or release the event's row (``event``: row, kind, platen force); returns the platen
     force after it and the bundle it hangs (:func:`_hanging`)."""
@@ -216,7 +216,7 @@ def _event(MT, BT, DT, cr, rs, scr, path, o, event):
     return ftop, hang
 
 
-@njit(cache=True)
+@inner(inline=True)
 def _solve_rates(MT, BT, DT, cr, rs, sub, scr, path):
     """Node rates on the subset, force rates of the active rows and bundle translation rates."""
     if not nw.solve_border(BT, DT):
@@ -235,7 +235,7 @@ def _solve_rates(MT, BT, DT, cr, rs, sub, scr, path):
     return OK
 
 
-@njit(cache=True)
+@inner
 def _hanging(MT, DT, cr, du, row, t_row):
     """Does closing ``row`` hang a bundle that has no active row (a fresh or pinned one)? Then
     (bundle, its translation rate, row); (−1, 0, row) for two free bundles tied together (both
@@ -254,7 +254,7 @@ def _hanging(MT, DT, cr, du, row, t_row):
     return -1, 0.0, -1
 
 
-@njit(cache=True)
+@inner
 def _hang_rates(MT, cr, rs, sub, scr, path, hang):
     """The last event hung a bundle with no other active row on one row (``hang``: bundle, rate,
     row): it carries no load (its only force is zero by equilibrium) and translates with its
@@ -270,7 +270,7 @@ def _hang_rates(MT, cr, rs, sub, scr, path, hang):
     rs.lam_rate[cr.pos[row]] = 0.0
 
 
-@njit(cache=True)
+@inner
 def _record(path, ftop, kind, o):
     """Record the event; the code the driver is needed for (OK: none)."""
     st, ev = path.st, path.ev
@@ -292,7 +292,7 @@ def _record(path, ftop, kind, o):
     return OK
 
 
-@njit(cache=True)
+@inner
 def _room(BT, DT, c, activating, st):
     """Whether the border has room for the activation/release of row c; if not (or if it is
     already stale), only the active set is updated and the border is stale until refactorised."""
@@ -301,7 +301,7 @@ def _room(BT, DT, c, activating, st):
     return st[STALE] == 0
 
 
-@njit(cache=True)
+@inner
 def _activate_at(MT, BT, DT, o, t, cr, rs, scr, st):
     """Activate the candidate row at position t (its nodes join the network)."""
     c = cr.row[t]
@@ -313,7 +313,7 @@ def _activate_at(MT, BT, DT, o, t, cr, rs, scr, st):
     nw.activate_row(MT, BT, DT, o.kappa, c, _room(BT, DT, c, True, st))
 
 
-@njit(cache=True)
+@inner(inline=True)
 def _release_at(MT, BT, DT, o, t, cr, rs, scr, path):
     """Release the active candidate row at position t (its force vanished)."""
     c, st = cr.row[t], path.st

@@ -26,9 +26,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from smcflow.compaction import _kernels as kr
+from smcflow.compaction._jit import inner, kernel
 
 #: the counters ``st`` of an event loop (int64 array): toggled rows, consecutive zero steps,
 #: events, active contacts, active rows, refactorisation forced, border stale
@@ -94,7 +94,7 @@ class Rules(NamedTuple):
     unit_bound: bool        # maximum principle (shear): no row closes faster than the platen
 
 
-@njit(cache=True)
+@kernel
 def row_state(n):
     """Zero :class:`RowState` for ``n`` candidate rows."""
     return RowState(np.zeros(n), np.zeros(n), np.zeros(n))
@@ -109,14 +109,14 @@ def next_band(band: float, events_since_pass: int, n_candidates: int) -> float:
     return band
 
 
-@njit(cache=True)
+@inner
 def earlier(step, rate, best_step, best_rate):
     """The ratio test's order of events: the smaller platen step first; at equal positive steps
     the faster row (at zero steps the first row scanned, i.e. the least index: Murty's rule)."""
     return step < best_step or (step == best_step and step > 0 and rate > best_rate)
 
 
-@njit(cache=True)
+@kernel
 def closing_bound(du, rules):
     """Largest closing rate of any row for node rates ``du`` (:func:`kr.closing_rate_bound`); by
     the maximum principle of the shear network −1 ≤ V̇ ≤ 0, so then at least the platen's, 1."""
@@ -124,7 +124,7 @@ def closing_bound(du, rules):
     return max(bound, 1.0) if rules.unit_bound else bound
 
 
-@njit(cache=True)
+@kernel
 def ratio_test(cr, rs, du, rules):
     """Next event, one pass in row order: an open row closes (CLOSES) or an active row's force
     vanishes (RELEASES); (step, row, kind), row −1 and step inf if none. Writes the gap rates of
@@ -155,13 +155,13 @@ def ratio_test(cr, rs, du, rules):
     return step, row, kind
 
 
-@njit(cache=True)
+@kernel
 def needs_refresh(step, tau_stop, fs):
     """Whether the platen step (to the event or to ``tau_stop``) may pass a row outside the band."""
     return min(step, tau_stop - fs[TAU]) * fs[BOUND] > fs[BUDGET]
 
 
-@njit(cache=True)
+@inner
 def advance_rows(cr, rs, d):
     """Move the forces of the active rows and the gaps of the others along their rates by d."""
     for t in range(cr.row.size):
@@ -171,7 +171,7 @@ def advance_rows(cr, rs, d):
             cr.gc[t] += rs.gap_rate[t] * d
 
 
-@njit(cache=True)
+@kernel
 def advance_to(cr, rs, fs, step, tau_stop):
     """Move the platen to the event (``step`` further) or to ``tau_stop`` if that comes first;
     returns (d, stop): the platen step taken and whether ``tau_stop`` was reached."""
@@ -185,7 +185,7 @@ def advance_to(cr, rs, fs, step, tau_stop):
     return max(d, 0.0), stop
 
 
-@njit(cache=True)
+@kernel
 def degenerate_step(step, row, kind, st, guard, cr, tiny):
     """Murty's rule at degenerate points and the anti-cycling guard, after the ratio test chose
     ``row`` at platen step ``step``. Returns False on a cycle.
@@ -217,7 +217,7 @@ def degenerate_step(step, row, kind, st, guard, cr, tiny):
     return st[ZERO_STEPS] <= CYCLE_FACTOR * toggle_cnt.size
 
 
-@njit(cache=True)
+@kernel
 def mark_active(cr, rs, t, st):
     """The candidate row at position t becomes active (its gap closed: 0, its force starts at 0)."""
     cr.gc[t] = 0.0
@@ -228,7 +228,7 @@ def mark_active(cr, rs, t, st):
     st[ACTIVE_ROWS] += 1
 
 
-@njit(cache=True)
+@kernel
 def mark_released(cr, rs, t, st, guard):
     """The active candidate row at position t is released (its force vanished, its gap is 0)."""
     rs.lam[t] = 0.0
@@ -239,7 +239,7 @@ def mark_released(cr, rs, t, st, guard):
     st[ACTIVE_ROWS] -= 1
 
 
-@njit(cache=True)
+@kernel
 def touching_rows(cr):
     """The candidate positions the listing's rule bonds: touching (gap ≤ TOUCH_GAP), not active."""
     out = np.empty(cr.row.size, np.int64)
@@ -251,7 +251,7 @@ def touching_rows(cr):
     return out[:m]
 
 
-@njit(cache=True)
+@kernel
 def top_sum(cr, x):
     """Sum of ``x`` (aligned with the candidate rows) over the active top-platen rows."""
     f = 0.0
@@ -261,7 +261,7 @@ def top_sum(cr, x):
     return f
 
 
-@njit(cache=True)
+@inner
 def _row_gaps(MT, con_g0, v, tau, is_active):
     """Gap of every row from the deflections ``v`` at platen travel τ (an active row's is ≥ 0)."""
     con_node, con_coef, con_rate = MT.con_node, MT.con_coef, MT.con_rate
@@ -278,7 +278,7 @@ def _row_gaps(MT, con_g0, v, tau, is_active):
     return gap
 
 
-@njit(cache=True)
+@inner
 def _subset_nodes(MT, cand, in_set):
     """The nodes of the candidate rows, the bundle starts and the nodes ``in_set`` (sorted), and
     the map node → position (−1: not in the subset)."""
@@ -309,7 +309,7 @@ def _subset_nodes(MT, cand, in_set):
     return nodes, node_map
 
 
-@njit(cache=True)
+@kernel
 def candidates(MT, con_g0, v, tau, is_active, frozen, band, in_set):
     """Gaps of every row from the deflections ``v``; the candidate rows (gap ≤ band, and the
     active ones) as :class:`Candidates`, their nodes (with the bundle starts and the nodes
