@@ -13,8 +13,8 @@ degrades gracefully only when the two bundles are parallel to ~1e-14 rad.
 from __future__ import annotations
 
 import math
+import types
 
-import numba
 import numpy as np
 from numba import njit, prange
 
@@ -23,6 +23,9 @@ from numba import njit, prange
 _PARALLEL = 1e-14
 # below this many segments the kernel runs on one thread
 _PARALLEL_MIN = 20000
+# the arguments of _visit as typed values, not literal constants: numba compiles a function called
+# with a literal (True, 0) once per value, and a prange index is unsigned: one _visit, not four
+_WRITE, _COUNT, _ZERO = np.bool_(True), np.bool_(False), np.int64(0)
 
 
 @njit(cache=True, inline="always")
@@ -161,7 +164,7 @@ def _crossings_kernel(x, y, theta, length, size, m, reach, tol, chunk_cap, chunk
             if over[kc]:
                 break
             c = _visit(i, xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i], length[i],
-                       size, m, reach, start, True, o, end - o, pairs, points, absc, tol)
+                       size, m, reach, start, _WRITE, o, end - o, pairs, points, absc, tol)
             if o + c > end:
                 over[kc] = True
                 break
@@ -170,16 +173,17 @@ def _crossings_kernel(x, y, theta, length, size, m, reach, tol, chunk_cap, chunk
             o += c
     if over.any():  # exact two passes
         for i in prange(n):
-            per[i] = _visit(i, xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i], length[i],
-                            size, m, reach, start, False, 0, 0, pairs[:0], points[:0], absc[:0], tol)
+            per[i] = _visit(np.int64(i), xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i],
+                            length[i], size, m, reach, start, _COUNT, _ZERO, _ZERO, pairs[:0], points[:0],
+                            absc[:0], tol)
         off = np.zeros(n + 1, np.int64)
         off[1:] = np.cumsum(per)
         pairs = np.empty((off[n], 2), np.int64)
         points = np.empty((off[n], 2), np.float64)
         absc = np.empty((off[n], 2), np.float64)
         for i in prange(n):
-            _visit(i, xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i], length[i],
-                   size, m, reach, start, True, off[i], per[i], pairs, points, absc, tol)
+            _visit(np.int64(i), xs, ys, uxs, uys, ls, ids, cx[i], cy[i], x[i], y[i], ux[i], uy[i], length[i],
+                   size, m, reach, start, _WRITE, off[i], per[i], pairs, points, absc, tol)
             _sort_rows(pairs, points, absc, off[i], per[i], size)
         return pairs, points, absc
     # compact the slots in place, left to right (data only ever moves towards the front)
@@ -251,14 +255,20 @@ def periodic_crossings(x, y, theta, length, size):
     args = (x, y, theta, length, size, m, reach, tol, chunk_cap, chunk)
     if x.size >= _PARALLEL_MIN:
         return _crossings_kernel(*args)
-    # small stacks: the threads' start-up and barriers cost more than they save (and stall on a
-    # loaded machine), so run the same kernel on the calling thread only
-    saved = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
-        return _crossings_kernel(*args)
-    finally:
-        numba.set_num_threads(saved)
+    return _crossings_kernel_serial(*args)   # small stacks: the same kernel without threads
+
+
+def _renamed(fn, name):
+    """``fn`` under another name (numba caches a function by its name: two compiles, two files)."""
+    out = types.FunctionType(fn.__code__, fn.__globals__, name, fn.__defaults__, fn.__closure__)
+    out.__qualname__ = name
+    return out
+
+
+#: small stacks: the threads' start-up and barriers cost more than they save (and stall on a loaded
+#: machine), so the same kernel runs compiled without threads (prange is range), the same results;
+#: numba's parallel compile (parfors) costs ~10 s of CPU on an empty cache, this one a few
+_crossings_kernel_serial = njit(cache=True)(_renamed(_crossings_kernel.py_func, "_crossings_kernel_serial"))
 
 
 @njit(cache=True)
