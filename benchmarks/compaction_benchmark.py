@@ -12,10 +12,15 @@ Runs, in one process tree on this machine:
   6. scale: shear to 30 % for N in --scale (L = 50 mm √(N/600)), time vs N and fitted exponent.
   7. first call (--only-first-call): the cold compile on an empty numba cache (the set-up's
      warm_up), then the first `smcflow compact` of the 600-bundle case in a fresh process.
+  8. compile (--only-compile): the cold compile on an empty numba cache (the 600-bundle shear
+     `smcflow compact`, and the set-up's full warm_up), the first call after set-up (a fresh
+     process, imports included) and the warm call, for this tree and any --compile-tree given
+     (side by side, alternating); written to benchmarks/results/compaction_compile.json and .md.
 Writes benchmarks/results/compaction_benchmark.json and .md. Ratios and medians, never a unit test.
 
 Usage: python benchmarks/compaction_benchmark.py [--quick] [--skip-listing] [--scale 600 1200 2400 5000]
        [--only-default | --only-reduced | --only-scale | --only-first-call]   (one part, merged into the JSON)
+       [--only-compile [--compile-tree LABEL=PATH ...] [--compile-repeat K]]
 """
 from __future__ import annotations
 
@@ -193,6 +198,84 @@ def first_call(repeat: int = 3) -> dict:
     return out
 
 
+def _child_run(cmd: list[str], env: dict) -> tuple[float, float, str]:
+    """Wall clock and CPU time (user + system) of a fresh process, and its standard output."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
+    wall = time.perf_counter() - t
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime), p.stdout
+
+
+_WARM_CALL = ("import json, time; from smcflow.compaction import BeamModel, compact; "
+              "from smcflow.mesostructure import generate_stack; "
+              "s = generate_stack(600, 25e-3, 1e-3, 0.1e-3, 50e-3, seed=0); m = BeamModel('shear', 1e9); "
+              "compact(s, m, 0.3); w = []\n"
+              "for _ in range(%d):\n t = time.perf_counter(); compact(s, m, 0.3); w.append(time.perf_counter() - t)\n"
+              "print(json.dumps(w))")
+
+
+def compile_rows(tree: str, repeat: int = 3) -> dict:
+    """The compile figures of the source tree ``tree`` (PYTHONPATH), each on fresh numba caches:
+    cold compile of the 600-bundle shear `smcflow compact` (empty cache), cold full warm_up (empty
+    cache), first call after that set-up (``repeat`` fresh processes), warm call (in-process,
+    ``repeat`` runs after one)."""
+    out: dict = dict(tree=tree, load_before=os.getloadavg())
+    py = sys.executable
+    warm = [py, "-c", "from smcflow.compaction import warm_up; print(warm_up())"]
+    with tempfile.TemporaryDirectory() as c1, tempfile.TemporaryDirectory() as c2:
+        js = str(Path(c1) / "c.json")
+        cli = [py, "-m", "smcflow.cli.main", *CLI_600, "--json", js]
+        env = dict(os.environ, NUMBA_CACHE_DIR=c1, PYTHONPATH=tree)
+        w, cpu, _ = _child_run(cli, env)
+        rep = json.loads(Path(js).read_text())
+        out["cold_cli_600"] = dict(wall_s=w, cpu_s=cpu, seconds=rep["seconds"], solver_seconds=rep["solver_seconds"],
+                                   load=os.getloadavg())
+        env2 = dict(env, NUMBA_CACHE_DIR=c2)
+        w, cpu, _ = _child_run(warm, env2)
+        out["cold_warm_up"] = dict(wall_s=w, cpu_s=cpu, load=os.getloadavg())
+        first = [_child_run(cli, env2)[:2] + (json.loads(Path(js).read_text())["seconds"],) for _ in range(repeat)]
+        out["first_call_after_setup"] = dict(wall_s=float(np.median([f[0] for f in first])),
+                                             cpu_s=float(np.median([f[1] for f in first])),
+                                             reported_seconds=[f[2] for f in first], walls_s=[f[0] for f in first],
+                                             load=os.getloadavg())
+        _, _, text = _child_run([py, "-c", _WARM_CALL % repeat], env2)
+        walls = json.loads(text.strip().splitlines()[-1])
+        out["warm_call"] = dict(wall_s=float(np.median(walls)), walls_s=walls, load=os.getloadavg())
+    print(json.dumps(out), flush=True)
+    return out
+
+
+def compile_section(trees: dict, repeat: int) -> dict:
+    """:func:`compile_rows` for each labelled tree, in turn (side by side on the same machine state)."""
+    rows = {label: compile_rows(path, repeat) for label, path in trees.items()}
+    return dict(machine=dict(cpus=os.cpu_count()), trees=trees, rows=rows,
+                command="smcflow " + " ".join(CLI_600), floors=dict(cold_compile_s=30.0, first_call_s=10.0))
+
+
+def _write_compile(out: dict) -> None:
+    """benchmarks/results/compaction_compile.json and .md."""
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    (RESULTS / "compaction_compile.json").write_text(json.dumps(out, indent=1, default=float))
+    lines = ["# Compaction kernels: compile time", "",
+             f"`{out['command']}`; numba caches emptied (a fresh `NUMBA_CACHE_DIR`) for each cold row. Wall "
+             "clock and CPU (user + system) of a fresh process, imports included; the machine is shared "
+             "(2 cores): the load average is that after each row. Written by "
+             "`python benchmarks/compaction_benchmark.py --only-compile`.", "",
+             "| tree | row | wall s | CPU s | load (1 min) |", "|---|---|---|---|---|"]
+    names = [("cold_cli_600", "cold compile on an empty cache: shear 600 `smcflow compact`"),
+             ("cold_warm_up", "cold compile on an empty cache: the full warm_up (every path)"),
+             ("first_call_after_setup", "first call after set-up (fresh process, median)"),
+             ("warm_call", "warm call (`compact`, in-process, median)")]
+    for label, r in out["rows"].items():
+        for key, text in names:
+            d = r[key]
+            lines.append(f"| {label} | {text} | {d['wall_s']:.1f} | {d.get('cpu_s', float('nan')):.1f} | "
+                         f"{d['load'][0]:.2f} |")
+    (RESULTS / "compaction_compile.md").write_text("\n".join(lines) + "\n")
+
+
 def _save(out: dict) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "compaction_benchmark.json").write_text(json.dumps(out, indent=1, default=float))
@@ -214,7 +297,19 @@ def main() -> None:
                          "side; recorded under 'default_repeat' in the JSON")
     ap.add_argument("--only-first-call", action="store_true",
                     help="only the cold compile and the first `smcflow compact` after set-up; merged into the JSON")
+    ap.add_argument("--only-compile", action="store_true",
+                    help="only the compile rows (cold, first call after set-up, warm); "
+                         "benchmarks/results/compaction_compile.json and .md")
+    ap.add_argument("--compile-tree", action="append", default=[], metavar="LABEL=PATH",
+                    help="another source tree measured side by side with this one (--only-compile)")
+    ap.add_argument("--compile-repeat", type=int, default=3)
     a = ap.parse_args()
+    if a.only_compile:
+        trees = dict(t.split("=", 1) for t in a.compile_tree)
+        trees = {"this tree": str(ROOT), **trees}
+        out = compile_section(trees, a.compile_repeat)
+        _write_compile(out)
+        return
     if a.only_first_call:
         out = json.loads((RESULTS / "compaction_benchmark.json").read_text())
         out.setdefault("first_call", []).append(first_call())
