@@ -199,10 +199,12 @@ def first_call(repeat: int = 3) -> dict:
 
 
 def _child_run(cmd: list[str], env: dict) -> tuple[float, float, str]:
-    """Wall clock and CPU time (user + system) of a fresh process, and its standard output."""
+    """Wall clock and CPU time (user + system, its children's included) of a fresh process run in the
+    tree ``env["PYTHONPATH"]`` (its working folder: ``python -c``/``-m`` put it first on sys.path),
+    and its standard output."""
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
+    p = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env, cwd=env["PYTHONPATH"])
     wall = time.perf_counter() - t
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime), p.stdout

@@ -41,7 +41,7 @@ def command(cache: Path | None, solvers_dir: Path | None, no_build: bool, force:
     # do it here, once, rather than in a user's first `smcflow compact`
     from smcflow.compaction import warm_up
     if not quiet:
-        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, a few minutes; "
+        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, about a minute; "
                    "seconds when cached)", err=to_err)
     seconds = warm_up()
     if not quiet:
