@@ -241,9 +241,9 @@ def compile_rows(tree: str, repeat: int = 3) -> dict:
                            "print('processes' in inspect.signature(warm_up).parameters)"]
         if _child_run(probe, env)[2].strip() == "True":
             with tempfile.TemporaryDirectory() as c3:
-                serial = [py, "-c", "from smcflow.compaction import warm_up; print(warm_up(processes=1))"]
-                w, cpu, _ = _child_run(serial, dict(env, NUMBA_CACHE_DIR=c3))
-                out["cold_warm_up_one_process"] = dict(wall_s=w, cpu_s=cpu, load=os.getloadavg())
+                two = [py, "-c", "from smcflow.compaction import warm_up; print(warm_up(processes=2))"]
+                w, cpu, _ = _child_run(two, dict(env, NUMBA_CACHE_DIR=c3))
+                out["cold_warm_up_two_processes"] = dict(wall_s=w, cpu_s=cpu, load=os.getloadavg())
         first = [_child_run(cli, env2)[:2] + (json.loads(Path(js).read_text())["seconds"],) for _ in range(repeat)]
         out["first_call_after_setup"] = dict(wall_s=float(np.median([f[0] for f in first])),
                                              cpu_s=float(np.median([f[1] for f in first])),
@@ -275,7 +275,7 @@ def _write_compile(out: dict) -> None:
              "| tree | row | wall s | CPU s | load (1 min) |", "|---|---|---|---|---|"]
     names = [("cold_cli_600", "cold compile on an empty cache: shear 600 `smcflow compact`"),
              ("cold_warm_up", "cold compile on an empty cache: the full warm_up (every path)"),
-             ("cold_warm_up_one_process", "the same, warm_up(processes=1): one process"),
+             ("cold_warm_up_two_processes", "the same, warm_up(processes=2): two processes side by side"),
              ("first_call_after_setup", "first call after set-up (fresh process, median)"),
              ("warm_call", "warm call (`compact`, in-process, median)")]
     for label, r in out["rows"].items():

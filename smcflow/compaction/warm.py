@@ -52,7 +52,7 @@ def _compiled_on_disk() -> bool:
         return False
 
 
-def warm_up(processes: int = 2) -> float:
+def warm_up(processes: int = 1) -> float:
     """Compile (or load from numba's cache) every kernel that :func:`compact` uses.
 
     Runs each path of :func:`smcflow.compaction.compact` on a tiny stack (40 bundles): the shear
@@ -64,9 +64,12 @@ def warm_up(processes: int = 2) -> float:
     Parameters
     ----------
     processes : int
-        With 2 (the default) and an empty cache, the two groups of paths (:data:`GROUPS`) first
-        compile side by side in two fresh processes, which fill the cache (numba writes each file
-        atomically); the paths then run here, loading it. 1: everything compiles in this process.
+        1 (the default): everything compiles in this process. 2, on an empty cache: the two groups
+        of paths (:data:`GROUPS`) first compile side by side in two fresh processes, which fill the
+        cache (numba writes each file atomically), and the paths then run here, loading it. On this
+        2-core machine, shared, two processes took 95 s against 48 s for one (the kernels both
+        groups call compile twice, and the processes compete with the machine's other work):
+        benchmarks/results/compaction_compile.md.
 
     Returns
     -------
