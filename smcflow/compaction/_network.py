@@ -234,7 +234,7 @@ def _chain_residual(sub_bundle, sub_s, in_set_sub, gs, du, res):
     return res
 
 
-@inner
+@kernel          # also called from Python (compaction.sampled)
 def _force_rates(act, con_node, con_coef, node_map, res_sub, lam_out, pos):
     """Force rates of the active rows from nodal equilibrium K V̇ = Cᵀ λ̇ (peeling the forest).
 
@@ -1030,7 +1030,7 @@ def _base_network(base, act, con_node, con_coef, is_contact, node_bundle, node_s
     return ok, node_group, lab, ng, gx, gval, n0, rhs, Kp, Ki, Kx
 
 
-@inner
+@kernel          # also called from Python (compaction.sampled)
 def _groups(base, act, con_node, is_contact, nn):
     """Groups of base nodes tied by the active contacts (union–find): the label of each base node,
     the number of groups and the group of every node (−1 off the base)."""
@@ -1079,7 +1079,7 @@ def _prescribed(act, con_node, con_coef, is_contact, node_group, ng):
     return ok, presc, gval
 
 
-@inner
+@kernel          # also called from Python (compaction.sampled)
 def _chain_springs(base, node_bundle, node_group, node_s, gs):
     """The springs GS/l between consecutive base nodes of a bundle in different groups: their two
     groups and stiffness."""
@@ -1103,7 +1103,7 @@ def _chain_springs(base, node_bundle, node_group, node_s, gs):
     return gu, gw, k
 
 
-@inner
+@kernel          # also called from Python (compaction.sampled)
 def _anchor_floating(gu, gw, presc, gval):
     """A floating component (no prescribed group) is held in place at its first group (rate 0)."""
     ng = presc.size
@@ -1124,7 +1124,7 @@ def _anchor_floating(gu, gw, presc, gval):
             gval[g] = 0.0
 
 
-@inner
+@kernel          # also called from Python (compaction.sampled)
 def _laplacian(gu, gw, k, gx, gval, n0):
     """K0 over the free groups (``gx``: unknown index, −1 prescribed at ``gval``), upper triangle,
     CSC, per column j the rows i < j of the springs (duplicates summed) then the diagonal; and

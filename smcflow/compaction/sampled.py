@@ -52,9 +52,9 @@ from dataclasses import dataclass
 import numpy as np
 import qdldl
 import scipy.sparse as sp
-from numba import njit
 
 from smcflow.compaction import _network as nw
+from smcflow.compaction._jit import kernel
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 
@@ -66,7 +66,7 @@ BUDGET = 25
 TOL_FORCE = 1e-9
 
 
-@njit(cache=True)
+@kernel
 def _tie_offsets(base, act, con_node, con_g0, is_contact, node_group, nn):
     """Offsets o_n of the base nodes within their group (V_n = X_g + o_n; an active contact
     q–p gives V_q − V_p = −g0), by a breadth-first walk of the tie forest; ok is False if a
@@ -119,7 +119,7 @@ def _tie_offsets(base, act, con_node, con_g0, is_contact, node_group, nn):
     return ok, off
 
 
-@njit(cache=True)
+@kernel
 def _prescribed_values(act, con_node, con_coef, con_g0, con_rate, is_contact, node_group, off, tau, ng):
     """Groups under an active platen row and their values X_g = −(g0 + τ ∂g/∂τ)/c − o_n; ok is
     False if a group is prescribed twice to different values (a crushed crossing)."""
@@ -139,7 +139,7 @@ def _prescribed_values(act, con_node, con_coef, con_g0, con_rate, is_contact, no
     return ok, presc, gval
 
 
-@njit(cache=True)
+@kernel
 def _offset_rhs(base, node_bundle, node_group, node_s, gs, off, gx, rhs):
     """The springs' offset terms of the right-hand side: ½k(X_w + o_w − X_u − o_u)² over
     consecutive base nodes u, w of a bundle in different groups."""
@@ -155,7 +155,7 @@ def _offset_rhs(base, node_bundle, node_group, node_s, gs, off, gx, rhs):
                 rhs[xw] -= k * d
 
 
-@njit(cache=True)
+@kernel
 def _interpolate(bundle_start, node_s, is_base, v_base, v_prev, out):
     """Deflections of all nodes: base nodes given, others linear between the base nodes that
     bracket them, constant beyond the last; a bundle with no base node keeps ``v_prev``."""
@@ -184,7 +184,7 @@ def _interpolate(bundle_start, node_s, is_base, v_base, v_prev, out):
     return out
 
 
-@njit(cache=True)
+@kernel
 def _chain_forces(bundle_start, node_s, gs, v, res):
     """(K V) of every node: springs GS/l between consecutive nodes of each bundle."""
     res[:] = 0.0
@@ -196,7 +196,7 @@ def _chain_forces(bundle_start, node_s, gs, v, res):
     return res
 
 
-@njit(cache=True)
+@kernel
 def _rigid_push(order, low_start, low_row, con_node, con_g0, bundle_start, free, v, tol, binding):
     """The predictor of the rows a platen step closes through bundles that carry no load: sweeping
     the bundles from the top layer down, a free bundle (``free``) is shifted down rigidly until no
