@@ -76,7 +76,8 @@ def written_by_smcflow(path: str | Path, header: str | None = None) -> bool:
 
 
 def refuse_foreign(path: str | Path, what: str = "", header: str | None = None) -> None:
-    """Raise unless ``path`` is absent or a file smcflow wrote (:func:`written_by_smcflow`).
+    """Raise unless ``path`` is absent or a file smcflow wrote (:func:`written_by_smcflow`);
+    ``what`` names the command that writes it, for the message (e.g. ``"calibrate --check"``).
 
     Raises
     ------
@@ -84,12 +85,12 @@ def refuse_foreign(path: str | Path, what: str = "", header: str | None = None) 
         ``path`` is a folder, or a file smcflow did not write; the message names it and the way out.
     """
     p = Path(path)
+    by = f" ({what} writes this file)" if what else ""
     if p.is_dir():
-        raise InputError(f"{p}: is a folder; {what or 'smcflow'} needs this file name: move it, or give "
-                         "another --out folder")
+        raise InputError(f"{p}: is a folder{by}; move it, or give another --out folder")
     if p.exists() and not written_by_smcflow(p, header):
-        raise InputError(f"{p}: exists and was not written by smcflow: {what or 'smcflow'} does not "
-                         "overwrite it; move it, or give another --out folder")
+        raise InputError(f"{p}: exists and was not written by smcflow{by}; smcflow never overwrites it: "
+                         "move it, or give another --out folder")
 
 
 def save_figure(fig, path: str | Path, **kwargs) -> Path:
@@ -100,7 +101,7 @@ def save_figure(fig, path: str | Path, **kwargs) -> Path:
 
     p = Path(path)
     if p.suffix.lower() == ".png":
-        refuse_foreign(p, "the figure")
+        refuse_foreign(p)
         kwargs.setdefault("metadata", {"Software": f"{SOFTWARE} {__version__}"})
     fig.savefig(p, **kwargs)
     return p
