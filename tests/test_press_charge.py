@@ -105,15 +105,22 @@ def test_the_gap_table_of_a_frozen_press_is_read_only():
     assert p.end_time == pytest.approx(4.0)
 
 
-def test_a_scene_reports_the_press_refusal_at_its_line(tmp_path):
+@pytest.mark.parametrize("press,message", [
+    # the press's own refusal, reported at the scene's file and line
+    ("speed_profile = [[2e-3, 1e-3], [4e-3, 0.5e-3]]",
+     r"s\.toml, line \d+: \[press\] speed_profile: expected gaps that decrease strictly"),
+    # neither way of closing: both are named
+    ("", r"s\.toml, line \d+: \[press\]: missing key 'speed' \(m/s\), or 'speed_profile'"),
+])
+def test_a_scene_reports_the_press_refusal_at_its_line(tmp_path, press, message):
     from conftest import disc_scene
     from smcflow.scenes import load_scene
 
     p = tmp_path / "s.toml"
-    p.write_text(disc_scene(press="speed_profile = [[2e-3, 1e-3], [4e-3, 0.5e-3]]"))
-    with pytest.raises(InputError, match=r"s\.toml, line \d+: \[press\] speed_profile: expected gaps that "
-                                         r"decrease strictly"):
+    p.write_text(disc_scene(press=press))
+    with pytest.raises(InputError, match=message):
         load_scene(p)
+
 
 def test_charge_checks_and_derived_values():
     c = Charge(rectangle(0, 0, 0.1, 0.2, "strip"), plies=3, ply_thickness="2mm", mass="95g")
@@ -149,17 +156,6 @@ def test_a_mould_scene_names_a_wrong_charge_press_or_cell_size():
         MouldScene(box, (strip,), 1e-3)                # was AttributeError: 'float' object has no attribute
     with pytest.raises(InputError, match=r"scene: cell_size: 50 m is outside .* 50 looks like millimetres"):
         MouldScene(box, (strip,), Press(3e-3, speed=1e-3), cell_size=50)
-
-
-def test_a_scene_without_speed_names_both_ways_of_closing(tmp_path):
-    from conftest import disc_scene
-    from smcflow.scenes import load_scene
-
-    p = tmp_path / "s.toml"
-    p.write_text(disc_scene(press=""))
-    with pytest.raises(InputError, match=r"s\.toml, line \d+: \[press\]: missing key 'speed' \(m/s\), or "
-                                         r"'speed_profile'"):
-        load_scene(p)
 
 
 def test_press_from_a_measured_gap_history_keeps_its_sag_and_refuses_what_is_not_a_closing():
