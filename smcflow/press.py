@@ -31,9 +31,7 @@ PROFILE_SAMPLES = 400
 def _fail(name: str, why: str) -> QuantityError:
     """The refusal of a press value; ``key`` is the parameter, for a reader that adds its own place
     (the scene reader adds the file and line)."""
-    err = QuantityError(f"press: {name}: {why}", why)
-    err.key = name
-    return err
+    return QuantityError(f"press: {name}: {why}", why, name)
 
 
 @dataclass(frozen=True)

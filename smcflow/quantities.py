@@ -123,11 +123,13 @@ class QuantityError(InputError):
     """A quantity that is not a number, has a wrong unit or lies outside its plausible range.
 
     ``reason`` is the message without the name and place, for callers that add their own
-    (the scene reader adds the file, line and key)."""
+    (the scene reader adds the file, line and key); ``key`` is the parameter's name when the check
+    knows it (a caller that reports it under its own name, a flag or a scene key, needs no parsing)."""
 
-    def __init__(self, message: str, reason: str):
+    def __init__(self, message: str, reason: str, key: str | None = None):
         super().__init__(message)
         self.reason = reason
+        self.key = key
 
 
 def _norm_unit(u: str) -> str:
@@ -284,13 +286,13 @@ def check(name: str, value, kind: str, where: str | None = None, *, low: float |
     try:
         v = parse_quantity(value, kind)
     except QuantityError as e:
-        raise QuantityError(prefix + e.reason, e.reason) from None
+        raise QuantityError(prefix + e.reason, e.reason, name or None) from None
     lo = k.low if low is None else low
     hi = k.high if high is None else high
     unit = f" {k.unit}" if k.unit else ""
     if not math.isfinite(v):
         why = f"expected a finite number ({k.what}{',' + unit if unit else ''}), got {value!r}"
-        raise QuantityError(prefix + why, why)
+        raise QuantityError(prefix + why, why, name or None)
     if allow_zero and v == 0:
         return v
     if not lo <= v <= hi:
@@ -300,7 +302,7 @@ def check(name: str, value, kind: str, where: str | None = None, *, low: float |
             bare = "" if fix else f"; a bare number is in SI units{' (' + k.unit + ')' if k.unit else ''}"
             why = (f"{v:g}{unit} is outside the plausible range [{lo:g}, {hi:g}]{unit} of {k.what}"
                    f"{bare}{_hint(v, kind, lo, hi, fix)}")
-        raise QuantityError(prefix + why, why)
+        raise QuantityError(prefix + why, why, name or None)
     return v
 
 
@@ -338,7 +340,7 @@ def finite(name: str, value, *, where: str | None = None) -> float:
         v = None
     if v is None or not math.isfinite(v):
         why = f"expected a finite number (SI units), got {value!r}"
-        raise QuantityError(_prefix(name, where) + why, why)
+        raise QuantityError(_prefix(name, where) + why, why, name or None)
     return v
 
 
@@ -396,12 +398,12 @@ def within(name: str, value, low: float, high: float, *, open_low: bool = False,
     if isinstance(value, bool) or not (isinstance(value, (int, float)) or
                                        (hasattr(value, "dtype") and getattr(value, "ndim", 1) == 0)):
         why_ = f"{reason}, got {value!r}"
-        raise QuantityError(_prefix(name, where) + why_, why_)
+        raise QuantityError(_prefix(name, where) + why_, why_, name or None)
     v = float(value)
     ok = (math.isfinite(v) and (v > low if open_low else v >= low) and (v < high if open_high else v <= high))
     if not ok:
         why_ = f"{reason}, got {v:g}"
-        raise QuantityError(_prefix(name, where) + why_, why_)
+        raise QuantityError(_prefix(name, where) + why_, why_, name or None)
     return v
 
 
@@ -416,7 +418,7 @@ def integer(name: str, value, minimum: int = 1, *, where: str | None = None, max
         v = None
     if v is None or v < minimum or (maximum is not None and v > maximum):
         why = f"expected an integer {bound}, got {value!r}"
-        raise QuantityError(_prefix(name, where) + why, why)
+        raise QuantityError(_prefix(name, where) + why, why, name or None)
     return v
 
 
@@ -425,5 +427,5 @@ def choice(name: str, value, options, *, where: str | None = None) -> str:
     :func:`check` ("NAME: expected one of a, b, got 'c'")."""
     if value not in tuple(options):
         why = f"expected one of {', '.join(map(str, options))}, got {value!r}"
-        raise QuantityError(_prefix(name, where) + why, why)
+        raise QuantityError(_prefix(name, where) + why, why, name or None)
     return value

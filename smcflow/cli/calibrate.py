@@ -81,7 +81,9 @@ def command(files, sheet, mass, density, films, compliance, open_position, colum
         try:
             geometry = BundleGeometry(fiber_length, bundle_width, bundle_thickness, fiber_fraction, alpha)
         except QuantityError as e:        # a model bound (φ_f < 2/π): the flag's name, as for a unit
-            flag = "--" + str(e).split(":", 1)[0].replace("_", "-")
+            if e.key is None:
+                raise
+            flag = "--" + e.key.replace("_", "-")
             raise click.BadParameter(e.reason, ctx=click.get_current_context(), param_hint=f"'{flag}'") from None
     if check and geometry is None:
         raise InputError("--check needs the bundle geometry (--fiber-length, --bundle-width, "

@@ -30,7 +30,7 @@ def _fraction(name: str, value: str) -> float:
     try:
         return parse_quantity(value, "fraction")
     except QuantityError as e:
-        raise QuantityError(f"{name}: {e.reason}", e.reason) from None
+        raise QuantityError(f"{name}: {e.reason}", e.reason, name) from None
 
 
 @dataclass(frozen=True)

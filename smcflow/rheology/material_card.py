@@ -111,7 +111,7 @@ class MaterialCard:
         try:
             geometry = BundleGeometry(*(getattr(self, f) for f in BUNDLE_FIELDS))
         except QuantityError as e:
-            raise QuantityError(f"{where}: {e}", e.reason) from None
+            raise QuantityError(f"{where}: {e}", e.reason, e.key) from None
         for f in BUNDLE_FIELDS:
             object.__setattr__(self, f, getattr(geometry, f))
         if not isinstance(self.description, str):
