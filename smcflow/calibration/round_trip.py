@@ -27,6 +27,7 @@ __all__ = ["RoundTrip", "round_trip", "plot_round_trip", "write_round_trip_csv",
 #: The columns of ``<name>_check.csv`` (SI); its header line is also the mark that smcflow wrote it.
 CHECK_COLUMNS = ("time_s", "gap_m", "closing_speed_m_s", "force_record_N", "force_record_smooth_N",
                  "force_model_N", "force_simulation_N")
+_CHECK_HEADER = ",".join(CHECK_COLUMNS)
 
 
 @dataclass(frozen=True)
@@ -136,7 +137,7 @@ def refuse_foreign_check_files(name: str, outdir: str | Path) -> None:
     """Refuse, before anything is written, when a file :func:`check_files` names exists and smcflow
     did not write it (:func:`smcflow.ownership.refuse_foreign`; the data file's mark is its header)."""
     for kind, path in check_files(name, outdir).items():
-        refuse_foreign(path, "calibrate --check", header=",".join(CHECK_COLUMNS) if kind == "data" else None)
+        refuse_foreign(path, "calibrate --check", header=_CHECK_HEADER if kind == "data" else None)
 
 
 def write_round_trip_csv(rt: RoundTrip, outdir: str | Path) -> Path:
@@ -144,10 +145,10 @@ def write_round_trip_csv(rt: RoundTrip, outdir: str | Path) -> Path:
     behind the plot, and the record's own gap history for a field-level simulation (a scene's
     ``speed_profile``). An existing file is replaced only if smcflow wrote it (its header line)."""
     path = check_files(rt.name, outdir)["data"]
-    refuse_foreign(path, "calibrate --check", header=",".join(CHECK_COLUMNS))
+    refuse_foreign(path, "calibrate --check", header=_CHECK_HEADER)
     path.parent.mkdir(parents=True, exist_ok=True)
     cols = (rt.time, rt.gap, rt.closing_speed, rt.record, rt.record_smooth, rt.model, rt.simulation)
-    np.savetxt(path, np.column_stack(cols), delimiter=",", header=",".join(CHECK_COLUMNS), comments="",
+    np.savetxt(path, np.column_stack(cols), delimiter=",", header=_CHECK_HEADER, comments="",
                fmt="%.10g")
     return path
 
