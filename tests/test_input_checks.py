@@ -91,3 +91,12 @@ def test_accepted_values_come_back_as_numbers():
 def test_checks_of_every_layer_have_the_one_style(build, message):
     with pytest.raises(InputError, match=message):
         build()
+
+
+def test_an_unknown_displacement_kind_is_named_not_a_traceback():
+    """platen_gap with a kind that is not one of auto, gap, position, stroke, extension: the one
+    check's message (it was a NameError: the check was called but never imported)."""
+    from smcflow.calibration.squeeze_test import platen_gap
+
+    with pytest.raises(InputError, match=r"displacement kind: expected one of auto, .*, got 'bogus'"):
+        platen_gap(None, None, kind="bogus")

@@ -21,7 +21,7 @@ from smcflow.calibration.records import Record
 from smcflow.calibration.segmentation import Segments, segment
 from smcflow.calibration.velocity import _window, closing_velocity, flow_velocity, smoothed
 from smcflow.errors import InputError
-from smcflow.quantities import check
+from smcflow.quantities import check, choice
 from smcflow.rheology.squeeze import R0 as _R0
 
 __all__ = ["SqueezeTest", "FlowPhase", "process_record", "platen_gap", "fit_flow"]
@@ -87,8 +87,7 @@ def platen_gap(record: Record, force: np.ndarray, open_position: float | None = 
     :mod:`smcflow.calibration.displacement_kinds`, the one definition ``smcflow records``
     reports too. ``force`` is the compressive force (N).
     """
-    if kind != "auto" and kind not in KINDS:
-        choice("displacement kind", kind, ("auto", *KINDS))
+    choice("displacement kind", kind, ("auto", *KINDS))
     kind = decide_kind(record.displacement, force, getattr(record, "name_kind", None), kind)
     return to_platen_gap(record.displacement, kind, open_position, record.source, record.columns[1])
 
