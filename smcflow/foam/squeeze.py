@@ -47,7 +47,7 @@ from smcflow.foam.case import Case, time_folders
 from smcflow.press import Press
 from smcflow.quantities import choice, integer, positive, within
 from smcflow.foam.friction import write_friction_properties
-from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, uniform, update_foam_dict,
+from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, update_foam_dict,
                                      write_foam_dict)
 
 if TYPE_CHECKING:  # pragma: no cover
