@@ -315,7 +315,7 @@ def parse_scene(data: dict, path: str = "<scene>", text: str = "", base: Path | 
     try:
         press = Press(final_gap, speed, profile, force_limit)
     except QuantityError as e:        # the press's own checks (e.g. the profile's order), at its line
-        raise w.error("press", getattr(e, "key", None), e.reason) from None
+        raise w.error("press", e.key, e.reason) from None
 
     material = _material(w, data["material"], base)
     fid = data.get("fidelity", {})
