@@ -215,9 +215,9 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     refactor_every : int, optional
         Largest border of the updated factorisation before refactorising (shear model on 600
         bundles: 128 on the spring network, 96 in contact space, growing as the square root of the
-        stack; 32 for bending/Timoshenko, whose operator is less well conditioned: on the Timoshenko
-        600-bundle stack 64 lets the forces drift by 1e-9 relative and the gaps by 1e-10 m, 32 keeps
-        them at main's 1e-11).
+        stack; 32 for Timoshenko: on its 600-bundle stack 64 lets the forces drift by 1e-9 relative
+        and the gaps by 1e-10 m, 32 keeps them at 16's 1e-11; 16 for bending, whose operator is the
+        least well conditioned: with 32 its path took 16 % more events and gained nothing).
 
     Returns
     -------
@@ -274,7 +274,7 @@ def _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_even
     if refactor_every is None:
         # the refactorisation grows faster with the stack than the border's running cost
         refactor_every = (int((128 if network else 96) * max(1.0, np.sqrt(mesh.n_nodes / 6e4)))
-                          if model.kind == "shear" else 32)
+                          if model.kind == "shear" else (32 if model.kind == "timoshenko" else 16))
     if max_events is None:
         max_events = 50 * mesh.n_constraints + 1000
     return _Run(mesh, model, gs, ei, phi0, phi_target, tuple(rec_tau), rule, bool(network), int(max_events),
