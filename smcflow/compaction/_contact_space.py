@@ -40,17 +40,6 @@ from smcflow.errors import ConvergenceError
 #: changes determined states by ~1e-10 relative.
 ETA_ROTATION = 1e-10
 
-#: SuperLU's diagonal pivot threshold: 1 is partial pivoting. The operator's regularised rotation
-#: rows make a relaxed threshold (0.1) lose accuracy that the border and the refinement then have
-#: to win back; partial pivoting costs no more fill on the Timoshenko 600-bundle stack (2.37 M
-#: against 2.47 M factor non-zeros at φ ≈ 27 %).
-PIVOT_THRESHOLD = 1.0
-
-#: Iterative refinement is skipped when the residual of the rate problem is already at this level.
-#: Both kinds of rows are dimensionless rates of order one: a gap rate, and a rigid mode's row,
-#: σ × (resultant force rate), a deflection rate.
-REFINE_TOL = 1e-12
-
 
 class ContactSpace:
     """Active set, controlled modes and the updated factorisation of the contact-space matrix."""
@@ -222,7 +211,7 @@ class ContactSpace:
                                       (self.gs, self.ei, self.sigma, self.blen, self.eta))
         M = sp.csc_matrix((v, (r, c)), shape=(n0, n0))
         try:
-            self.lu = splu(M, permc_spec="COLAMD", diag_pivot_thresh=PIVOT_THRESHOLD,
+            self.lu = splu(M, permc_spec="COLAMD", diag_pivot_thresh=0.1,
                            options=dict(SymmetricMode=False))
         except RuntimeError as err:
             raise ConvergenceError(f"contact-space matrix is singular ({err}); the active set "
@@ -366,11 +355,8 @@ class ContactSpace:
         return np.concatenate([self.base_keys[keep], ak[sel]]), np.concatenate([y0[keep], yb[sel]])
 
     def refine(self, keys, y, residual):
-        """One step of iterative refinement: ``residual(keys, y)`` gives b − M y per key (none if it is
-        already below :data:`REFINE_TOL`)."""
+        """One step of iterative refinement: ``residual(keys, y)`` gives b − M y per key."""
         r = residual(keys, y)
-        if np.abs(r).max(initial=0.0) <= REFINE_TOL:
-            return keys, y
         pos = self.base_pos[keys]
         rb0 = np.zeros(self.base_keys.size)
         inb = pos >= 0
