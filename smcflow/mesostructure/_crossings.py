@@ -117,11 +117,18 @@ def _visit(i, xs, ys, uxs, uys, ls, ids, cxi, cyi, xi, yi, uxi, uyi, li, size, m
 def _sort_rows(pairs, points, absc, o, c, size):
     """Order the c crossings of one bundle (rows o … o+c) by partner j, then abscissa on i."""
     if c > 1:
-        key = pairs[o:o + c, 1].astype(np.float64) * 4.0 * size + absc[o:o + c, 0]
+        key = np.empty(c)
+        for r in range(c):
+            key[r] = np.float64(pairs[o + r, 1]) * 4.0 * size + absc[o + r, 0]
         idx = np.argsort(key, kind="mergesort")
-        pairs[o:o + c] = pairs[o:o + c][idx]
-        points[o:o + c] = points[o:o + c][idx]
-        absc[o:o + c] = absc[o:o + c][idx]
+        # the rows permuted by loops: an array assigned to a slice costs numba a shape check whose
+        # error message alone is ~2 s of compile on an empty cache
+        p, q, a = pairs[o:o + c].copy(), points[o:o + c].copy(), absc[o:o + c].copy()
+        for r in range(c):
+            for k in range(2):
+                pairs[o + r, k] = p[idx[r], k]
+                points[o + r, k] = q[idx[r], k]
+                absc[o + r, k] = a[idx[r], k]
 
 
 @njit(cache=True, parallel=True)
@@ -151,7 +158,8 @@ def _crossings_kernel(x, y, theta, length, size, m, reach, tol, chunk_cap, chunk
     xs, ys, uxs, uys, ls = x[ids], y[ids], ux[ids], uy[ids], length[ids]
     nchunk = (n + chunk - 1) // chunk
     slot = np.zeros(nchunk + 1, np.int64)
-    slot[1:] = np.cumsum(chunk_cap)
+    for kc in range(nchunk):
+        slot[kc + 1] = slot[kc] + chunk_cap[kc]
     pairs = np.empty((slot[nchunk], 2), np.int64)
     points = np.empty((slot[nchunk], 2), np.float64)
     absc = np.empty((slot[nchunk], 2), np.float64)
@@ -177,7 +185,8 @@ def _crossings_kernel(x, y, theta, length, size, m, reach, tol, chunk_cap, chunk
                             length[i], size, m, reach, start, _COUNT, _ZERO, _ZERO, pairs[:0], points[:0],
                             absc[:0], tol)
         off = np.zeros(n + 1, np.int64)
-        off[1:] = np.cumsum(per)
+        for i in range(n):
+            off[i + 1] = off[i] + per[i]
         pairs = np.empty((off[n], 2), np.int64)
         points = np.empty((off[n], 2), np.float64)
         absc = np.empty((off[n], 2), np.float64)
