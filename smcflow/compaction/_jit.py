@@ -16,6 +16,26 @@ initial 0 during type inference) once for that literal value and again for its t
 operations were compiled five times over. Here the arguments' literal types are widened to their
 types before numba looks up or compiles the callee (the literal value is never used to type these
 kernels), which changes no result.
+
+How the machine code is made. numba keeps each compiled function's code in a library, which it
+finalises at once: it links in the libraries of the functions called, optimises the whole module
+(LLVM, ``-O3``) and translates it to machine code. A chain of calls eight levels deep was thus
+optimised and translated at every level, and each function with its own Python entry point. Here:
+
+* an :func:`inner` function's library is only linked when finalised (:class:`_LinkOnlyLibrary`):
+  each of its functions has had numba's function passes, and its callers optimise and translate
+  the linked module; it has no machine code of its own, so it is not cached on disk (its callers
+  are, with its code in theirs);
+* a :func:`kernel` called from compiled code is compiled there as an :func:`inner` function (its
+  twin, :attr:`_Dispatcher._twin`), not with its Python entry point;
+* in a :func:`kernel`'s module, the functions linked in are made internal before the module is
+  optimised (:class:`_KernelLibrary`), so that LLVM drops what they do not use of their arguments
+  (the state tuples pass every array as separate fields) and the functions it inlines everywhere.
+
+None of this changes a floating-point operation (LLVM does not reassociate without fast-math): the
+paths are bitwise the same. On this 2-core machine (shared, load ~2.8) the 600-bundle shear
+``smcflow compact`` on an empty cache took 30 s of CPU instead of 40 s:
+benchmarks/results/compaction_compile.md.
 """
 from __future__ import annotations
 
@@ -37,6 +57,14 @@ def _unliteral(t):
 class _Dispatcher(CPUDispatcher):
     """numba's CPU dispatcher, compiling for the widened types of a call from compiled code."""
 
+    #: the same function as an :func:`inner` one, which calls from compiled code compile (None: this one)
+    _twin = None
+
+    @property
+    def _numba_type_(self):
+        # the type numba gives this function where compiled code refers to it
+        return super()._numba_type_ if self._twin is None else self._twin._numba_type_
+
     def add_overload(self, cres):
         super().add_overload(cres)
         _bind_environments(cres.library)
@@ -46,15 +74,21 @@ class _Dispatcher(CPUDispatcher):
                                          {k: _unliteral(v) for k, v in kws.items()})
 
 
-class _LinkOnlyLibrary(JITCodeLibrary):
-    """The code of an :func:`inner` function, kept as optimised LLVM IR for linking into its callers.
+class _InnerDispatcher(_Dispatcher):
+    """A dispatcher without Python entry point (its calls from compiled code only)."""
 
-    numba finalises every compiled function's library: it links in the libraries of the
-    functions it calls, optimises the whole module again and translates it to machine code. The
-    machine code of a function without Python entry point is never run (its callers link its IR
-    and translate it with theirs), and its callers optimise the linked module themselves; so here
-    finalising only links (each function's own passes have run when its IR was added).
-    """
+    def __call__(self, *args, **kws):
+        raise TypeError(f"{self.py_func.__module__}.{self.py_func.__name__} is compiled for calls from "
+                        f"compiled code only (smcflow.compaction._jit.inner); decorate it with "
+                        f"smcflow.compaction._jit.kernel to call it from Python")
+
+    def add_overload(self, cres):
+        CPUDispatcher.add_overload(self, cres)    # no machine code: its callers bind its environment
+
+
+class _LinkOnlyLibrary(JITCodeLibrary):
+    """The code of an :func:`inner` function: LLVM IR after numba's function passes, for its callers
+    to link, optimise and translate (no module optimisation, no machine code here)."""
 
     @property
     def codegen(self):
@@ -69,8 +103,24 @@ class _LinkOnlyLibrary(JITCodeLibrary):
         self._finalized = True
 
 
+class _KernelLibrary(JITCodeLibrary):
+    """The code of a :func:`kernel`: the functions linked in are internal to its module."""
+
+    _own = frozenset()
+
+    def finalize(self):
+        self._own = frozenset(f.name for f in self._final_module.functions if not f.is_declaration)
+        super().finalize()
+
+    def _optimize_final_module(self):
+        for f in self._final_module.functions:
+            if not f.is_declaration and f.name not in self._own:
+                f.linkage = "internal"
+        super()._optimize_final_module()
+
+
 class _UnboundCodegen:
-    """numba's code generator, except that an environment is not bound (see :func:`_bind_environments`)."""
+    """numba's code generator, except that it binds no environment (:func:`_bind_environments` does)."""
 
     def __init__(self, codegen):
         self._codegen = codegen
@@ -83,11 +133,11 @@ class _UnboundCodegen:
 
 
 def _bind_environments(library):
-    """Point each numba environment the machine code of ``library`` refers to at its object.
+    """Point each numba environment that the machine code of ``library`` refers to at its object.
 
-    numba binds a compiled function's environment (the Python objects its error paths use) when
-    its machine code is made; an :func:`inner` function has none of its own, and its environment
-    is bound in each caller's machine code, as numba does for the functions of a cached library.
+    numba binds a compiled function's environment (the Python objects of its error paths) when it
+    makes its machine code; an :func:`inner` function has none, and its environment is bound in its
+    callers' machine code, as numba does for the functions of a library loaded from the cache.
     """
     engine = library.codegen._engine
     for gv in library._final_module.global_variables:
@@ -97,28 +147,26 @@ def _bind_environments(library):
                 library.codegen.set_env(gv.name, env)
 
 
-class _InnerCompiler(compiler.Compiler):
-    """numba's compiler, writing the function's code to a :class:`_LinkOnlyLibrary`."""
+def _compiler(name, library_class, cache):
+    """numba's compiler (class ``name``), writing the function's code to a ``library_class`` library."""
 
-    def compile_extra(self, func):
-        if self.state.library is None:
-            self.state.library = _LinkOnlyLibrary(self.state.targetctx.codegen(), func.__qualname__)
-        return super().compile_extra(func)
+    class Compiler(compiler.Compiler):
+        def compile_extra(self, func):
+            if self.state.library is None:
+                self.state.library = library_class(self.state.targetctx.codegen(), func.__qualname__)
+                if cache:
+                    self.state.library.enable_object_caching()
+            return super().compile_extra(func)
 
-
-class _InnerDispatcher(_Dispatcher):
-    """A dispatcher without Python entry point (its calls from compiled code only)."""
-
-    def add_overload(self, cres):
-        CPUDispatcher.add_overload(self, cres)     # no machine code: its environment is bound by its callers
-
-    def __call__(self, *args, **kws):
-        raise TypeError(f"{self.py_func.__module__}.{self.py_func.__name__} is compiled for calls from "
-                        f"compiled code only (smcflow.compaction._jit.inner); decorate it with "
-                        f"smcflow.compaction._jit.kernel to call it from Python")
+    Compiler.__name__ = Compiler.__qualname__ = name
+    return Compiler
 
 
-def _jit(fn, cls, options, pipeline=compiler.Compiler, cache=True):
+_InnerCompiler = _compiler("_InnerCompiler", _LinkOnlyLibrary, cache=False)
+_KernelCompiler = _compiler("_KernelCompiler", _KernelLibrary, cache=True)
+
+
+def _jit(fn, cls, options, pipeline, cache):
     if config.DISABLE_JIT:
         return fn
     disp = cls(py_func=fn, locals={}, targetoptions=dict(nopython=True, **options), pipeline_class=pipeline)
@@ -129,19 +177,21 @@ def _jit(fn, cls, options, pipeline=compiler.Compiler, cache=True):
 
 def kernel(fn):
     """``numba.njit(cache=True)``, one compile per argument types (see the module's doc)."""
-    return _jit(fn, _Dispatcher, {})
+    disp = _jit(fn, _Dispatcher, {}, _KernelCompiler, cache=True)
+    if disp is not fn:
+        disp._twin = inner(fn)
+    return disp
 
 
 def inner(fn=None, *, inline=False):
     """:func:`kernel` without a Python entry point: for functions called from compiled code only.
 
     ``inline=True`` (``@inner(inline=True)``): numba inlines the function's code into its caller
-    (its single call site) instead of compiling it on its own. Each compiled function is linked
-    with, optimised with and translated to machine code with every function it calls, so a chain
-    of calls eight levels deep translated the innermost code eight times; inlining a link of the
-    chain saves one translation of everything below it.
+    (its single call site) instead of compiling it on its own, which saves the passing of the
+    state tuples' arrays, field by field, at the call.
     """
     options = dict(no_cpython_wrapper=True, no_cfunc_wrapper=True, inline="always" if inline else "never")
+
     def jit(f):
-        return _jit(f, _InnerDispatcher, options, pipeline=_InnerCompiler, cache=False)
+        return _jit(f, _InnerDispatcher, options, _InnerCompiler, cache=False)
     return jit if fn is None else jit(fn)
