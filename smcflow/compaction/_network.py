@@ -376,7 +376,11 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
             nz[m] = i
             m += 1
             i = parent[i]
-    nz[:m].sort()
+    # sorted through np.argsort, which _laplacian compiles too (ndarray.sort would be numba's
+    # quicksort compiled a second time, ~1.3 s of a cold compile); the indices are distinct
+    o, nzm = np.argsort(nz[:m]), nz[:m].copy()
+    for q in range(m):
+        nz[q] = nzm[o[q]]
     for q in range(m):
         j = nz[q]
         x = w[j]
