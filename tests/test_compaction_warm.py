@@ -40,3 +40,29 @@ def test_after_warm_up_compact_compiles_nothing():
     assert p.returncode == 0, p.stderr[-3000:]
     compiled = json.loads(p.stdout.strip().splitlines()[-1])
     assert compiled == [], f"kernels that warm_up() leaves to the first compact (add their path to it): {compiled}"
+
+
+def test_every_cached_kernel_is_stamped_with_all_the_package_sources(tmp_path):
+    """A kernel's cached machine code holds the inner functions it calls from other files, so its
+    cache entry must go stale when any of the package's sources changes, not only its own file."""
+    import shutil
+
+    import numba
+
+    import smcflow.compaction as pkg
+    from smcflow.compaction import _jit, _network_path, _policy, sampled, solver  # noqa: F401
+
+    folder = Path(pkg.__file__).parent
+    assert _jit.SOURCES_STAMP[1] == _jit.sources_stamp(folder)
+    cached = [f for mod in (_network_path, _policy, sampled, solver, _jit)
+              for f in vars(mod).values()
+              if isinstance(f, numba.core.registry.CPUDispatcher) and f._cache.__class__.__name__ != "NullCache"]
+    assert len(cached) >= 3
+    assert all(f._cache._cache_file._source_stamp == _jit.SOURCES_STAMP for f in cached)
+    # an edit of one file (not the kernel's own) changes the stamp
+    copy = tmp_path / "compaction"
+    shutil.copytree(folder, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert _jit.sources_stamp(copy) == _jit.SOURCES_STAMP[1]
+    policy = copy / "_policy.py"
+    policy.write_text(policy.read_text() + "\n# an edit\n")
+    assert _jit.sources_stamp(copy) != _jit.SOURCES_STAMP[1]

@@ -32,12 +32,21 @@ optimised and translated at every level, and each function with its own Python e
   optimised (:class:`_KernelLibrary`), so that LLVM drops what they do not use of their arguments
   (the state tuples pass every array as separate fields) and the functions it inlines everywhere.
 
+The cache on disk. numba stamps a cached function with its own source file (time, size), and a
+kernel's machine code holds the code of the :func:`inner` functions it calls from the package's
+other files: an edit of ``_policy.py`` alone left ``_network_path.run`` loaded from the cache with
+the old policy in it. Here every kernel is stamped with a digest of all this package's sources
+(:data:`SOURCES_STAMP`), so that an edit of any of them recompiles every kernel.
+
 None of this changes a floating-point operation (LLVM does not reassociate without fast-math): the
 paths are bitwise the same. On this 2-core machine (shared, load ~2.8) the 600-bundle shear
 ``smcflow compact`` on an empty cache took 30 s of CPU instead of 40 s:
 benchmarks/results/compaction_compile.md.
 """
 from __future__ import annotations
+
+import hashlib
+from pathlib import Path
 
 from numba.core import compiler, config, types
 from numba.core.codegen import JITCodeLibrary
@@ -166,12 +175,25 @@ _InnerCompiler = _compiler("_InnerCompiler", _LinkOnlyLibrary, cache=False)
 _KernelCompiler = _compiler("_KernelCompiler", _KernelLibrary, cache=True)
 
 
+def sources_stamp(folder):
+    """A digest of the Python sources in ``folder`` (names and contents)."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(folder).glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+#: the stamp of every kernel's cache entries: this package's sources (see the module's doc)
+SOURCES_STAMP = ("smcflow.compaction", sources_stamp(Path(__file__).parent))
+
+
 def _jit(fn, cls, options, pipeline, cache):
     if config.DISABLE_JIT:
         return fn
     disp = cls(py_func=fn, locals={}, targetoptions=dict(nopython=True, **options), pipeline_class=pipeline)
     if cache:
         disp.enable_caching()
+        disp._cache._cache_file._source_stamp = SOURCES_STAMP   # numba's: the function's own file
     return disp
 
 
