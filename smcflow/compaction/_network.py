@@ -93,9 +93,9 @@ class NetBase(NamedTuple):
     gr_start: np.ndarray
     has_base: np.ndarray       # bundle with a base node
     z0: np.ndarray             # base solution without border
-    Lp: np.ndarray             # L (CSC)
-    Li: np.ndarray
-    Lx: np.ndarray
+    Lp: np.ndarray             # L (CSC), its columns stored last first (column j at position n0 − 1 − j,
+    Li: np.ndarray             #   the order of the back solve) with int32 row indices: the back solve of
+    Lx: np.ndarray             #   every event streams L through memory forwards, a third less of it
     D0: np.ndarray             # the diagonal D0
     perm: np.ndarray
     pinv: np.ndarray
@@ -365,6 +365,7 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
     """w = (I + L)⁻¹ Pᵀ e for a sparse e (``w`` zero on entry): only the columns of the reach of
     e in the elimination tree are visited. Writes their indices (sorted) to ``nz``, returns their count."""
     Lp, Li, Lx, pinv, parent, mark, stamp = BT.Lp, BT.Li, BT.Lx, BT.pinv, BT.parent, BT.mark, BT.stamp
+    last = pinv.size - 1
     stamp[0] += 1
     tag = stamp[0]
     m = 0
@@ -381,7 +382,7 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
         j = nz[q]
         x = w[j]
         if x != 0.0:
-            for p in range(Lp[j], Lp[j + 1]):
+            for p in range(Lp[last - j], Lp[last - j + 1]):
                 w[Li[p]] -= Lx[p] * x
     return m
 
@@ -393,9 +394,10 @@ def _back_solve(BT, w, z0, out):
     n = D.size
     for j in range(n):
         w[j] /= D[j]
-    for j in range(n - 1, -1, -1):
+    for q in range(n):          # columns last first, as stored
+        j = n - 1 - q
         acc = w[j]
-        for p in range(Lp[j], Lp[j + 1]):
+        for p in range(Lp[q], Lp[q + 1]):
             acc -= Lx[p] * w[Li[p]]
         w[j] = acc
     for i in range(n):
@@ -894,16 +896,17 @@ class ShearNetwork:
             K0 = sp.csc_matrix((Kx, Ki, Kp), shape=(n0, n0))
             L, D, perm = qdldl.Solver(K0, upper=True).factors()
             L = L.tocsc()
-            Lp, Li, Lx = L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data.astype(float)
+            Lp, Li, Lx = L.indptr.astype(np.int64), L.indices.astype(np.int32), L.data.astype(float)
             perm = np.asarray(perm, np.int64)
             self.nnz_factor = int(Lx.size)
         else:
-            Lp, Li, Lx, D, perm = (np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros(0),
+            Lp, Li, Lx, D, perm = (np.zeros(1, np.int64), np.zeros(0, np.int32), np.zeros(0), np.zeros(0),
                                    np.zeros(0, np.int64))
             self.nnz_factor = 0
         pinv = np.empty(n0, np.int64)
         pinv[perm] = np.arange(n0)
         parent = _etree(Lp, Li)
+        Lp, Li, Lx = _last_first(Lp, Li, Lx)
         factors = (Lp, Li, Lx, np.asarray(D, float), perm, pinv, parent, np.zeros(n0), np.zeros(n0, np.int64),
                    np.zeros(1, np.int64), np.zeros(n0))
         node_xi = -np.ones(nn, np.int64)
@@ -1186,6 +1189,22 @@ def _clear_columns(W, W_nz, W_cnt, k):
     for j in range(k):
         for q in range(W_cnt[j]):
             W[W_nz[j, q], j] = 0.0
+
+
+@kernel
+def _last_first(Lp, Li, Lx):
+    """The columns of a CSC matrix stored in reverse order (column j at position n − 1 − j)."""
+    n = Lp.size - 1
+    Rp = np.zeros(n + 1, np.int64)
+    Ri = np.empty_like(Li)
+    Rx = np.empty_like(Lx)
+    for q in range(n):
+        j = n - 1 - q
+        lo, m = Lp[j], Lp[j + 1] - Lp[j]
+        Rp[q + 1] = Rp[q] + m
+        Ri[Rp[q]:Rp[q] + m] = Li[lo:lo + m]
+        Rx[Rp[q]:Rp[q] + m] = Lx[lo:lo + m]
+    return Rp, Ri, Rx
 
 
 @kernel
