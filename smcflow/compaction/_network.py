@@ -93,9 +93,12 @@ class NetBase(NamedTuple):
     gr_start: np.ndarray
     has_base: np.ndarray       # bundle with a base node
     z0: np.ndarray             # base solution without border
-    Lp: np.ndarray             # L (CSC), its columns stored last first (column j at position n0 − 1 − j,
-    Li: np.ndarray             #   the order of the back solve) with int32 row indices: the back solve of
-    Lx: np.ndarray             #   every event streams L through memory forwards, a third less of it
+    Lp: np.ndarray             # L (CSC, int32 row indices), for the sparse forward solves
+    Li: np.ndarray
+    Lx: np.ndarray
+    Rp: np.ndarray             # the same columns stored last first (column j at position n0 − 1 − j): the
+    Ri: np.ndarray             #   back solve of every event streams them forwards through memory (the
+    Rx: np.ndarray             #   forward solves visit the reach ascending, faster in L's own order)
     D0: np.ndarray             # the diagonal D0
     perm: np.ndarray
     pinv: np.ndarray
@@ -139,8 +142,9 @@ class NetBorder(NamedTuple):
     act_pos: np.ndarray
     row_group: np.ndarray      # base group of an active row (−1: a multiplier row)
     X: np.ndarray              # base unknowns of the last solve
-    W_nz: np.ndarray           # W's entries per slot: indices, count
-    W_cnt: np.ndarray
+    W_nz: np.ndarray           # W's entries per slot: indices, count, and their values in the same order
+    W_cnt: np.ndarray          #   (slots × n0: the solve reads each slot's entries contiguously)
+    W_val: np.ndarray
 
 
 # ---------------------------------------------------------------------------------- kernels
@@ -365,7 +369,6 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
     """w = (I + L)⁻¹ Pᵀ e for a sparse e (``w`` zero on entry): only the columns of the reach of
     e in the elimination tree are visited. Writes their indices (sorted) to ``nz``, returns their count."""
     Lp, Li, Lx, pinv, parent, mark, stamp = BT.Lp, BT.Li, BT.Lx, BT.pinv, BT.parent, BT.mark, BT.stamp
-    last = pinv.size - 1
     stamp[0] += 1
     tag = stamp[0]
     m = 0
@@ -382,7 +385,7 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
         j = nz[q]
         x = w[j]
         if x != 0.0:
-            for p in range(Lp[last - j], Lp[last - j + 1]):
+            for p in range(Lp[j], Lp[j + 1]):
                 w[Li[p]] -= Lx[p] * x
     return m
 
@@ -390,15 +393,15 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
 @kernel
 def _back_solve(BT, w, z0, out):
     """out = z0 − P (I + L)⁻ᵀ D⁻¹ w (``w`` is overwritten)."""
-    Lp, Li, Lx, D, perm = BT.Lp, BT.Li, BT.Lx, BT.D0, BT.perm
+    Rp, Ri, Rx, D, perm = BT.Rp, BT.Ri, BT.Rx, BT.D0, BT.perm
     n = D.size
     for j in range(n):
         w[j] /= D[j]
     for q in range(n):          # columns last first, as stored
         j = n - 1 - q
         acc = w[j]
-        for p in range(Lp[q], Lp[q + 1]):
-            acc -= Lx[p] * w[Li[p]]
+        for p in range(Rp[q], Rp[q + 1]):
+            acc -= Rx[p] * w[Ri[p]]
         w[j] = acc
     for i in range(n):
         out[perm[i]] = z0[perm[i]] - w[i]
@@ -428,7 +431,7 @@ def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
     stored transposed, n0 × slots, so that the entries of all slots at one index are contiguous)."""
     cnt, key_type, key_id = DT.cnt, DT.key_type, DT.key_id
     S, W, Ez0, bb, E_idx, E_val, E_n = DT.S, DT.W, DT.Ez0, DT.bb, DT.E_idx, DT.E_val, DT.E_n
-    W_nz, W_cnt = DT.W_nz, DT.W_cnt
+    W_nz, W_cnt, W_val = DT.W_nz, DT.W_cnt, DT.W_val
     z0, D0 = BT.z0, BT.D0
     e_idx, e_val, ne = e_col
     dj, dv, nd = d_col
@@ -449,6 +452,7 @@ def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
         for q in range(m):
             i = nzk[q]
             W[i, k] = w[i]
+            W_val[k, q] = w[i]
             w[i] = 0.0
     W_cnt[k] = m
     col = np.zeros(k + 1)
@@ -476,7 +480,7 @@ def _delete(DT, k):
     """Remove border slot k (the last slot moves into it)."""
     cnt, key_type, key_id = DT.cnt, DT.key_type, DT.key_id
     S, W, Ez0, bb, E_idx, E_val, E_n = DT.S, DT.W, DT.Ez0, DT.bb, DT.E_idx, DT.E_val, DT.E_n
-    W_nz, W_cnt = DT.W_nz, DT.W_cnt
+    W_nz, W_cnt, W_val = DT.W_nz, DT.W_cnt, DT.W_val
     last = cnt[BORDER] - 1
     _set_slot(DT, key_type[k], key_id[k], -1)
     if k != last:
@@ -491,6 +495,7 @@ def _delete(DT, k):
             i = W_nz[last, q]
             W[i, k] = W[i, last]
             W_nz[k, q] = i
+            W_val[k, q] = W_val[last, q]
         W_cnt[k] = W_cnt[last]
         Ez0[k] = Ez0[last]
         bb[k] = bb[last]
@@ -773,7 +778,7 @@ def solve_border(BT, DT):
     singular Schur complement."""
     z0, work = BT.z0, BT.work
     cnt, dslot, S, W, Ez0, bb = DT.cnt, DT.dslot, DT.S, DT.W, DT.Ez0, DT.bb
-    dval, dnodes, X, W_nz, W_cnt = DT.dval, DT.dnodes, DT.X, DT.W_nz, DT.W_cnt
+    dval, dnodes, X, W_nz, W_cnt, W_val = DT.dval, DT.dnodes, DT.X, DT.W_nz, DT.W_cnt, DT.W_val
     k = cnt[BORDER]
     if k == 0:
         X[:] = z0
@@ -785,9 +790,9 @@ def solve_border(BT, DT):
     work[:] = 0.0
     for j in range(k):
         yj = y[j]
+        nzj, vj = W_nz[j], W_val[j]
         for q in range(W_cnt[j]):
-            i = W_nz[j, q]
-            work[i] += yj * W[i, j]
+            work[nzj[q]] += yj * vj[q]
     if z0.size:
         _back_solve(BT, work, z0, X)
     for t in range(cnt[DEV_NODES]):
@@ -906,9 +911,8 @@ class ShearNetwork:
         pinv = np.empty(n0, np.int64)
         pinv[perm] = np.arange(n0)
         parent = _etree(Lp, Li)
-        Lp, Li, Lx = _last_first(Lp, Li, Lx)
-        factors = (Lp, Li, Lx, np.asarray(D, float), perm, pinv, parent, np.zeros(n0), np.zeros(n0, np.int64),
-                   np.zeros(1, np.int64), np.zeros(n0))
+        factors = (Lp, Li, Lx, *_last_first(Lp, Li, Lx), np.asarray(D, float), perm, pinv, parent, np.zeros(n0),
+                   np.zeros(n0, np.int64), np.zeros(1, np.int64), np.zeros(n0))
         node_xi = -np.ones(nn, np.int64)
         node_v = np.zeros(nn)
         node_xi[base] = gx[lab]
@@ -938,11 +942,11 @@ class ShearNetwork:
         cap = self.capacity
         old = getattr(self, "DT", None)
         if old is not None and old.W.shape[1] == cap and old.W.shape[0] >= n0:
-            W, W_nz = old.W, old.W_nz
+            W, W_nz, W_val = old.W, old.W_nz, old.W_val
             _clear_columns(W, W_nz, old.W_cnt, int(self.cnt[BORDER]))
         else:
             width = max(n0, int(1.25 * n0) + 16)
-            W, W_nz = np.zeros((width, cap)), np.zeros((cap, width), np.int64)
+            W, W_nz, W_val = np.zeros((width, cap)), np.zeros((cap, width), np.int64), np.zeros((cap, width))
         self.cnt[BORDER] = self.cnt[DEV_NODES] = self.cnt[DEV_BUNDLES] = 0
         self.DT = NetBorder(
             cnt=self.cnt, key_type=np.zeros(cap, np.int64), key_id=np.zeros(cap, np.int64),
@@ -952,7 +956,7 @@ class ShearNetwork:
             delta_count=np.zeros(nb, np.int64), dnodes=np.zeros(nn, np.int64), dbund=np.zeros(nb, np.int64),
             node_rows=self.node_rows, bundle_rows=self.bundle_rows, is_active=self.is_active, act=self.act,
             act_pos=self.act_pos, row_group=self.row_group, X=np.zeros(n0), W_nz=W_nz,
-            W_cnt=np.zeros(cap, np.int64))
+            W_cnt=np.zeros(cap, np.int64), W_val=W_val)
         self.refactor_count += 1
         self.factor_seconds += time.perf_counter() - t0
 
@@ -990,7 +994,7 @@ class ShearNetwork:
 
 #: the border arrays indexed by slot (NetBorder fields) and their slot axes
 _SLOT_AXES = dict(key_type=(0,), key_id=(0,), S=(0, 1), W=(1,), Ez0=(0,), bb=(0,), E_idx=(0,), E_val=(0,),
-                  E_n=(0,), W_nz=(0,), W_cnt=(0,))
+                  E_n=(0,), W_nz=(0,), W_cnt=(0,), W_val=(0,))
 
 
 def _grow(a, k, cap, axes):
