@@ -395,11 +395,9 @@ def _back_solve(BT, w, z0, out):
     """out = z0 − P (I + L)⁻ᵀ D⁻¹ w (``w`` is overwritten)."""
     Rp, Ri, Rx, D, perm = BT.Rp, BT.Ri, BT.Rx, BT.D0, BT.perm
     n = D.size
-    for j in range(n):
-        w[j] /= D[j]
     for q in range(n):          # columns last first, as stored
         j = n - 1 - q
-        acc = w[j]
+        acc = w[j] / D[j]
         for p in range(Rp[q], Rp[q + 1]):
             acc -= Rx[p] * w[Ri[p]]
         w[j] = acc
