@@ -142,7 +142,7 @@ class NetBorder(NamedTuple):
     act_pos: np.ndarray
     row_group: np.ndarray      # base group of an active row (−1: a multiplier row)
     X: np.ndarray              # base unknowns of the last solve
-    W_nz: np.ndarray           # W's entries per slot: indices, count, and their values in the same order
+    W_nz: np.ndarray           # W's entries per slot: indices (int32), count, and their values in the same order
     W_cnt: np.ndarray          #   (slots × n0: the solve reads each slot's entries contiguously)
     W_val: np.ndarray
 
@@ -931,7 +931,7 @@ class ShearNetwork:
                      gn_start, gr, gr_start, has_base, np.zeros(n0), *factors)
         if n0:
             w = np.zeros(n0)
-            _forward_sparse(BT, np.arange(n0, dtype=np.int64), rhs, n0, w, np.empty(n0, np.int64))
+            _forward_sparse(BT, np.arange(n0, dtype=np.int64), rhs, n0, w, np.empty(n0, np.int32))
             _back_solve(BT, w, np.zeros(n0), BT.z0)
             BT.z0[:] *= -1.0
         self.BT = BT
@@ -944,7 +944,7 @@ class ShearNetwork:
             _clear_columns(W, W_nz, old.W_cnt, int(self.cnt[BORDER]))
         else:
             width = max(n0, int(1.25 * n0) + 16)
-            W, W_nz, W_val = np.zeros((width, cap)), np.zeros((cap, width), np.int64), np.zeros((cap, width))
+            W, W_nz, W_val = np.zeros((width, cap)), np.zeros((cap, width), np.int32), np.zeros((cap, width))
         self.cnt[BORDER] = self.cnt[DEV_NODES] = self.cnt[DEV_BUNDLES] = 0
         self.DT = NetBorder(
             cnt=self.cnt, key_type=np.zeros(cap, np.int64), key_id=np.zeros(cap, np.int64),
