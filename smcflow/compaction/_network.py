@@ -779,7 +779,7 @@ def solve_border(BT, DT):
     and the base unknowns X = z0 − A0⁻¹ E y (one back solve: (I + L)⁻¹ Pᵀ E y = Σ y_j W_j). False:
     singular Schur complement."""
     z0, work = BT.z0, BT.work
-    cnt, dslot, S, W, Ez0, bb = DT.cnt, DT.dslot, DT.S, DT.W, DT.Ez0, DT.bb
+    cnt, dslot, S, Ez0, bb = DT.cnt, DT.dslot, DT.S, DT.Ez0, DT.bb
     dval, dnodes, X, W_nz, W_cnt, W_val = DT.dval, DT.dnodes, DT.X, DT.W_nz, DT.W_cnt, DT.W_val
     k = cnt[BORDER]
     if k == 0:

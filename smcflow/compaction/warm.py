@@ -67,9 +67,9 @@ def warm_up(processes: int = 1) -> float:
         1 (the default): everything compiles in this process. 2, on an empty cache: the two groups
         of paths (:data:`GROUPS`) first compile side by side in two fresh processes, which fill the
         cache (numba writes each file atomically), and the paths then run here, loading it. On this
-        2-core machine, shared, two processes took 95 s against 48 s for one (the kernels both
-        groups call compile twice, and the processes compete with the machine's other work):
-        benchmarks/results/compaction_compile.md.
+        2-core machine, idle, two processes took 35.6 s wall (68.4 s CPU: the kernels both groups
+        call compile twice) against 46.8 s for one; loaded by other work, two can be slower than
+        one: benchmarks/results/compaction_compile.md.
 
     Returns
     -------
