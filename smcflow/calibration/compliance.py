@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from smcflow.calibration.records import Record
+from smcflow.calibration.velocity import chebyshev_degree
 from smcflow.errors import InputError
 from smcflow.quantities import check, looks_like
 
@@ -153,16 +154,9 @@ def _smooth_in_time(t: np.ndarray, x: np.ndarray, max_degree: int = 8) -> np.nda
     """
     from numpy.polynomial import chebyshev as C
 
-    n = t.size
     u = 2.0 * (t - t[0]) / max(float(t[-1] - t[0]), 1e-300) - 1.0
-    best = None
-    for deg in range(1, int(max(1, min(max_degree, n - 3))) + 1):
-        c = C.chebfit(u, x, deg)
-        rss = float(np.sum((C.chebval(u, c) - x) ** 2))
-        bic = n * np.log(max(rss / n, 1e-300)) + (deg + 1) * np.log(n)
-        if best is None or bic < best[0]:
-            best = (bic, c)
-    return C.chebval(u, best[1])
+    degree = chebyshev_degree(u, x, 1, int(max(1, min(max_degree, t.size - 3))))
+    return C.chebval(u, C.chebfit(u, x, degree))
 
 
 def _stiffness_fit(t: np.ndarray, F: np.ndarray, d: np.ndarray, ic: int, i3: int,

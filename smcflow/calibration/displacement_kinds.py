@@ -55,10 +55,8 @@ def decide_kind(displacement, force, name_kind: str | None = None, declared: str
     InputError
         ``declared`` is not ``auto`` or one of :data:`KINDS`.
     """
-    if declared != "auto":
-        if declared not in KINDS:
-            return choice("displacement kind", declared, ("auto", *KINDS))
-        return declared
+    if declared != "auto":       # the one check: returns ``declared`` if it is one of KINDS
+        return choice("displacement kind", declared, ("auto", *KINDS))
     d = np.asarray(displacement, float)
     i3 = int(np.argmax(np.asarray(force, float)))
     if d[i3] > d[0]:

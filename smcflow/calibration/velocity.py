@@ -86,6 +86,20 @@ def initial_velocity(t: np.ndarray, gap: np.ndarray, span: float = 1.0) -> tuple
     return float(-c[-2] / tau[-1]), float(np.sqrt(max(cov[-2, -2], 0.0)) / tau[-1])
 
 
+def chebyshev_degree(x: np.ndarray, y: np.ndarray, lowest: int, highest: int) -> int:
+    """The degree, ``lowest`` … ``highest``, of the Chebyshev least-squares fit of ``y`` on ``x``
+    (in [−1, 1]) that minimises the Bayesian information criterion n ln(RSS/n) + (d + 1) ln n."""
+    from numpy.polynomial import chebyshev as C
+
+    n, best = y.size, None
+    for d in range(lowest, highest + 1):
+        rss = float(np.sum((C.chebval(x, C.chebfit(x, y, d)) - y) ** 2))
+        bic = n * np.log(max(rss / n, 1e-300)) + (d + 1) * np.log(n)
+        if best is None or bic < best[0]:
+            best = (bic, d)
+    return best[1]
+
+
 def flow_velocity(t: np.ndarray, gap: np.ndarray, degree: int | None = None,
                   max_degree: int = 8) -> tuple[np.ndarray, float, float, int]:
     """Closing velocity over a flow phase from one Chebyshev least-squares fit of the gap h(t).
@@ -127,13 +141,7 @@ def flow_velocity(t: np.ndarray, gap: np.ndarray, degree: int | None = None,
     h1 = h if h.ndim == 1 else h[:, 0]
     top = int(max(1, min(max_degree, n - 3)))
     if degree is None:
-        best = None
-        for d in range(min(2, top), top + 1):
-            rss = float(np.sum((C.chebval(x, C.chebfit(x, h1, d)) - h1) ** 2))
-            bic = n * np.log(max(rss / n, 1e-300)) + (d + 1) * np.log(n)
-            if best is None or bic < best[0]:
-                best = (bic, d)
-        degree = best[1]
+        degree = chebyshev_degree(x, h1, min(2, top), top)
     degree = int(min(degree, top))
     coef = C.chebfit(x, h, degree)
     dcoef = C.chebder(coef) * (2.0 / span)
