@@ -103,8 +103,9 @@ def main() -> None:
              "the records least likely to be within, in that order (a real calibrator only estimates it).", ""]
     for key, fse, title in (("films_known", 0.0, "Films known exactly"),
                             ("films_stated", None, "Films known to their stated uncertainty (0.1 mm ± 10 µm)")):
-        per_seed = {s: _summary(within_probabilities(s, films_se=fse)) for s in a.seeds}
-        both = _summary(np.concatenate([within_probabilities(s, films_se=fse) for s in a.seeds]))
+        probabilities = {s: within_probabilities(s, films_se=fse) for s in a.seeds}   # once per seed
+        per_seed = {s: _summary(p) for s, p in probabilities.items()}
+        both = _summary(np.concatenate(list(probabilities.values())))
         doc[key] = {"all": both, "per_seed": {str(s): {k: v for k, v in d.items() if k != "trade_off"}
                                               for s, d in per_seed.items()}}
         lines += _lines(f"{title}: {len(a.seeds)} × {N_RECORDS} records", both)
