@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from smcflow.errors import InputError
 
-__all__ = ["Kind", "KINDS", "SI_FACTORS", "QuantityError", "check", "parse_quantity", "describe", "looks_like", "positive",
+__all__ = ["Kind", "KINDS", "SI_FACTORS", "QuantityError", "check", "parse_quantity", "describe", "looks_like", "positive", "positive_number",
            "unit_interval", "within", "integer", "choice", "finite"]
 
 
@@ -330,6 +330,11 @@ def positive(name: str, value, *, allow_zero: bool = False, array: bool = False,
         return float(arr)
     return arr
 
+
+
+def positive_number(name: str, value, *, allow_zero: bool = False) -> float:
+    """:func:`positive` of one number (``scalar=True``: an array or a bool is refused)."""
+    return positive(name, value, allow_zero=allow_zero, scalar=True)
 
 def finite(name: str, value, *, where: str | None = None) -> float:
     """``value`` as float, a finite number of any sign, else :class:`QuantityError` in the style

@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 import shutil
 from dataclasses import dataclass, field, replace
-from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -45,7 +44,7 @@ import numpy as np
 from smcflow.errors import InputError
 from smcflow.foam.case import Case, time_folders
 from smcflow.press import Press
-from smcflow.quantities import choice, integer, positive, within
+from smcflow.quantities import choice, integer, positive_number, within
 from smcflow.foam.friction import write_friction_properties
 from smcflow.foam.dictionary import (block_mesh_dict, nonuniform, update_foam_dict,
                                      write_foam_dict)
@@ -73,8 +72,6 @@ def template_dir() -> Path:
                      "run smcflow from its source checkout (pip install -e .)")
 
 
-#: one finite positive number (SI), checked by smcflow.quantities, the one range-check module
-_positive = partial(positive, scalar=True)
 
 
 @dataclass(frozen=True)
@@ -119,8 +116,8 @@ class FrictionSetup:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.HK) and self.HK >= 0):
             raise InputError(f"friction HK: expected H·K >= 0 in Pa·s, got {self.HK!r}")
-        _positive("friction phi0 (bundle volume fraction)", self.phi0)
-        _positive("friction alpha_r (α r)", self.alpha_r)
+        positive_number("friction phi0 (bundle volume fraction)", self.phi0)
+        positive_number("friction alpha_r (α r)", self.alpha_r)
         if not math.isfinite(self.C):
             raise InputError(f"friction C: expected a finite evolution coefficient (any sign), "
                              f"got {self.C!r}")
@@ -215,15 +212,15 @@ class SqueezeSetup:
     air_density: float = 1.2
 
     def __post_init__(self) -> None:
-        _positive("mu (charge viscosity, Pa·s)", self.mu)
-        _positive("h0 (initial gap, m)", self.h0)
-        _positive("h_end (final gap, m)", self.h_end)
-        _positive("R0 (charge radius, m)", self.R0)
-        _positive("speed (closing speed, m/s)", self.speed)
-        _positive("density (kg/m3)", self.density)
+        positive_number("mu (charge viscosity, Pa·s)", self.mu)
+        positive_number("h0 (initial gap, m)", self.h0)
+        positive_number("h_end (final gap, m)", self.h_end)
+        positive_number("R0 (charge radius, m)", self.R0)
+        positive_number("speed (closing speed, m/s)", self.speed)
+        positive_number("density (kg/m3)", self.density)
         if self.air_mu is not None:
-            _positive("air_mu (Pa·s)", self.air_mu)
-        _positive("air_density (kg/m3)", self.air_density)
+            positive_number("air_mu (Pa·s)", self.air_mu)
+        positive_number("air_density (kg/m3)", self.air_density)
         if self.h_end >= self.h0:
             raise InputError(f"h_end: expected a final gap smaller than h0 = {self.h0} m, got {self.h_end} m")
         if self.platen_radius is not None and self.spread:
@@ -246,7 +243,7 @@ class SqueezeSetup:
         within("wedge_deg", self.wedge_deg, 0.0, 10.0, open_low=True, unit="degrees")
         integer("steps", self.steps, 2)
         integer("writes", self.writes, 1)
-        _positive("courant", self.courant)
+        positive_number("courant", self.courant)
 
     @property
     def press(self) -> Press:

@@ -5,14 +5,11 @@ Bundle volume fraction φ (4.32), bundle aspect ratio r (4.33), mesostructure co
 """
 from __future__ import annotations
 
-from functools import partial
 
 import numpy as np
 
-from smcflow.quantities import positive as _positive
+from smcflow.quantities import positive_number
 
-#: one finite positive number (SI), checked by smcflow.quantities, the one range-check module
-positive = partial(_positive, scalar=True)
 
 __all__ = ["bundle_fraction", "aspect_ratio", "eps_hash", "stiffness_K", "shear_modulus_from_K"]
 
@@ -50,7 +47,7 @@ def aspect_ratio(fiber_length: float, bundle_width: float) -> float:
     float
         r, dimensionless.
     """
-    return 0.25 * np.pi * positive("fiber_length", fiber_length) / positive("bundle_width", bundle_width)
+    return 0.25 * np.pi * positive_number("fiber_length", fiber_length) / positive_number("bundle_width", bundle_width)
 
 
 def eps_hash(phi: float | np.ndarray, r: float | np.ndarray,
@@ -89,8 +86,8 @@ def stiffness_K(shear_modulus: float, bundle_thickness: float, bundle_width: flo
     float
         K, Pa.
     """
-    ratio = positive("bundle_thickness", bundle_thickness) / positive("bundle_width", bundle_width)
-    return positive("shear_modulus", shear_modulus) * ratio ** 3
+    ratio = positive_number("bundle_thickness", bundle_thickness) / positive_number("bundle_width", bundle_width)
+    return positive_number("shear_modulus", shear_modulus) * ratio ** 3
 
 
 def shear_modulus_from_K(K: float, bundle_thickness: float, bundle_width: float) -> float:
@@ -108,5 +105,5 @@ def shear_modulus_from_K(K: float, bundle_thickness: float, bundle_width: float)
     float
         G_f, Pa.
     """
-    ratio = positive("bundle_thickness", bundle_thickness) / positive("bundle_width", bundle_width)
-    return positive("K", K) / ratio ** 3
+    ratio = positive_number("bundle_thickness", bundle_thickness) / positive_number("bundle_width", bundle_width)
+    return positive_number("K", K) / ratio ** 3

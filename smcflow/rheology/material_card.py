@@ -33,7 +33,7 @@ import tomli_w
 
 from smcflow.errors import InputError
 from smcflow.ownership import CARD_MARK
-from smcflow.quantities import QuantityError, check, finite, positive
+from smcflow.quantities import QuantityError, check, finite, positive_number
 from smcflow.rheology.bundle_geometry import BUNDLE_FIELDS, BundleGeometry
 from smcflow.rheology.evolution import C0 as _C0
 from smcflow.rheology.evolution import kappa_from_C as _kappa
@@ -267,10 +267,10 @@ def card_from_fit(name: str, mu: float, mu0_hash: float, k0: float, h0: float, s
     -------
     MaterialCard
     """
-    mu0_hash = positive("mu0", mu0_hash, scalar=True)
+    mu0_hash = positive_number("mu0", mu0_hash)
     k0 = finite("k0", k0)
-    h0 = positive("h0", h0, scalar=True)
-    speed = positive("speed", speed, scalar=True)
+    h0 = positive_number("h0", h0)
+    speed = positive_number("speed", speed)
     probe = MaterialCard(name=name, mu=mu, HK=0.0, C=0.0, fiber_length=fiber_length,
                          bundle_width=bundle_width, bundle_thickness=bundle_thickness,
                          fiber_fraction=fiber_fraction, density=density, alpha=alpha)

@@ -8,19 +8,16 @@ force).
 """
 from __future__ import annotations
 
-from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from smcflow.errors import InputError
 from smcflow.quantities import integer, within
-from smcflow.quantities import positive as _positive
+from smcflow.quantities import positive, positive_number
 from smcflow.rheology.evolution import friction_stress, kappa_from_C
 from smcflow.rheology.friction import mu_hash as _mu_hash
 
-#: one finite positive number (SI), checked by smcflow.quantities, the one range-check module
-positive = partial(_positive, scalar=True)
 
 if TYPE_CHECKING:  # pragma: no cover
     from smcflow.rheology.material_card import MaterialCard
@@ -46,7 +43,8 @@ def R0(mass: float, density: float, h0: float) -> float:
     float
         R0, m.
     """
-    return float(np.sqrt(positive("mass", mass) / (np.pi * positive("density", density) * positive("h0", h0))))
+    mass, density, h0 = positive_number("mass", mass), positive_number("density", density), positive_number("h0", h0)
+    return float(np.sqrt(mass / (np.pi * density * h0)))
 
 
 def radius(h: float | np.ndarray, h0: float, R0: float) -> float | np.ndarray:
@@ -64,7 +62,7 @@ def radius(h: float | np.ndarray, h0: float, R0: float) -> float | np.ndarray:
     float or ndarray
         R, m.
     """
-    h = _positive("radius: h (the gap)", h, array=True)
+    h = positive("radius: h (the gap)", h, array=True)
     return (R0 * np.sqrt(h0 / h))[()]
 
 
@@ -169,7 +167,7 @@ def squeeze_stress_evolved(mu: float, mu0_hash: float, k0: float, R: float | np.
     h = np.asarray(h, float)
     e = np.asarray(eps_dot, float)
     # friction_stress with H K = 1: ε0# → μ0#, κ → k0/ε̇0 (the law is homogeneous in H K)
-    tau = friction_stress(eps, e, 1.0, mu0_hash, k0 / positive("eps_dot0", eps_dot0))
+    tau = friction_stress(eps, e, 1.0, mu0_hash, k0 / positive_number("eps_dot0", eps_dot0))
     return (1.5 * (R / h) ** 2 * mu * e + tau)[()]
 
 
@@ -214,10 +212,10 @@ def squeeze_force_analytic(card: "MaterialCard", h0: float, R0: float, h_end: fl
     force : ndarray (n,)
         Compression force on the platen, N (positive).
     """
-    h0 = positive("h0", h0)
-    R0 = positive("R0", R0)
-    h_end = positive("h_end", h_end)
-    speed = positive("speed", speed)
+    h0 = positive_number("h0", h0)
+    R0 = positive_number("R0", R0)
+    h_end = positive_number("h_end", h_end)
+    speed = positive_number("speed", speed)
     within("h_end", h_end, 0.0, h0, open_low=True, open_high=True, unit="m", why="below h0: the press closes")
     n = integer("n", n, 2)
     t = np.linspace(0.0, (h0 - h_end) / speed, int(n))
@@ -253,7 +251,7 @@ def squeeze_force_history(card: "MaterialCard", h: np.ndarray, eps_dot: np.ndarr
     ndarray
         Force, N.
     """
-    h = _positive("squeeze_force_history: h (the gap)", h, array=True)
+    h = positive("squeeze_force_history: h (the gap)", h, array=True)
     e = np.asarray(eps_dot, float)
     R = R0 * np.sqrt(h0 / h)
     eps = np.log(h0 / h)
@@ -302,10 +300,10 @@ def squeeze_force_at_gaps(gap: np.ndarray, *, mu: float, h0: float, R0: float, s
     ndarray
         Force on the platen, N (positive).
     """
-    h0 = positive("h0", h0)
-    R0 = positive("R0", R0)
-    speed = positive("speed", speed)
-    gap = _positive("squeeze_force_at_gaps: gap", gap, array=True)
+    h0 = positive_number("h0", h0)
+    R0 = positive_number("R0", R0)
+    speed = positive_number("speed", speed)
+    gap = positive("squeeze_force_at_gaps: gap", gap, array=True)
     if card is None:
         R = np.full_like(gap, R0) if fill else radius(gap, h0, R0)
         return np.pi * R ** 2 * squeeze_stress(mu, 0.0, R, gap, speed / gap)
