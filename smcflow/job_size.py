@@ -68,10 +68,12 @@ def check_size(what: str, estimate_bytes: float, allow: bool, *, seconds: float 
     InputError
         With both estimates, the memory available, the cost model and the override (``--allow-large``).
     """
+    if allow:
+        return
     avail = available_memory()
     too_big = estimate_bytes > 0.8 * avail
     too_long = seconds is not None and seconds > MAX_SECONDS
-    if allow or not (too_big or too_long):
+    if not (too_big or too_long):
         return
     when = "" if seconds is None else (f" and about {_duration(seconds)} on one core"
                                        + (f" ({model})" if model else "")

@@ -69,8 +69,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         f"{len(ms.charges)} charge(s), end time {ms.end_time:.4g} s, case {case}")
     last = 0.0
     if resume and (case / "system" / "controlDict").is_file():
-        from smcflow.scenes._restart import last_complete_time
-        last = last_complete_time(case, log=log)
+        last = Case(case).last_complete_time(log=log)
     done = Case(case).time_names() if last > 0 else []
     if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict

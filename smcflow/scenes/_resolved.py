@@ -86,8 +86,7 @@ def solve(scene, card, out: Path, *, resume: bool = False, progress: bool = True
         f"{scene.numerics.parallel} rank(s), case {case}")
     last = 0.0
     if resume and (case / "system" / "controlDict").is_file():
-        from smcflow.scenes._restart import last_complete_time
-        last = last_complete_time(case, log=log)
+        last = Case(case).last_complete_time(log=log)
     done = [t for t, _ in Case(case).times()] if last > 0 else []
     if resume and last > 0:
         from smcflow.foam.dictionary import update_foam_dict
