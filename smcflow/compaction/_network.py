@@ -48,6 +48,7 @@ import qdldl
 import scipy.sparse as sp
 
 from smcflow.compaction._jit import inner, kernel
+from smcflow.compaction._lapack import dense_solve
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 
@@ -785,9 +786,8 @@ def solve_border(BT, DT):
     if k == 0:
         X[:] = z0
         return True
-    try:
-        y = np.linalg.solve(S[:k, :k], bb[:k] - Ez0[:k])
-    except Exception:
+    y = bb[:k] - Ez0[:k]
+    if not dense_solve(S, k, y):
         return False
     work[:] = 0.0
     for j in range(k):
