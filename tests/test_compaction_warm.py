@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # in a fresh process (kernels already in memory would hide a missing one): warm up, then run every
@@ -66,3 +68,94 @@ def test_every_cached_kernel_is_stamped_with_all_the_package_sources(tmp_path):
     policy = copy / "_policy.py"
     policy.write_text(policy.read_text() + "\n# an edit\n")
     assert _jit.sources_stamp(copy) != _jit.SOURCES_STAMP[1]
+
+
+# a shear `smcflow compact` (the command's own function) on an empty cache, in a fresh process:
+# the event loop must come from the process started aside (a cache hit here, no compile)
+_ASIDE = """
+import json
+from smcflow.cli.compact import run
+from smcflow.compaction import _network_path
+out = run(80, 25e-3, 1e-3, 0.1e-3, 30e-3, "shear", 1e9, None, 0.25, 3)
+stats = _network_path.run.stats
+print(json.dumps(dict(hits=sum(stats.cache_hits.values()), misses=sum(stats.cache_misses.values()),
+                      events=out["events"], force=out["platen_force_N"])))
+"""
+
+
+def _fresh(script, cache, *args):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache),
+               PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    return subprocess.Popen([sys.executable, "-c", script, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=env, cwd=ROOT)
+
+
+def test_on_an_empty_cache_the_event_loop_compiles_aside_and_gives_the_same_path(tmp_path):
+    p = _fresh(_ASIDE, tmp_path / "cold")
+    out, err = p.communicate(timeout=600)
+    assert p.returncode == 0, err[-3000:]
+    cold = json.loads(out.strip().splitlines()[-1])
+    assert (cold["hits"], cold["misses"]) == (1, 0), cold       # loaded what the second process compiled
+    p = _fresh(_ASIDE, tmp_path / "cold")                          # the same cache, now full: nothing aside
+    warm = json.loads(p.communicate(timeout=600)[0].strip().splitlines()[-1])
+    assert (warm["events"], warm["force"]) == (cold["events"], cold["force"])
+
+
+def _children(pid):
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            kids.append(int(stat.parent.name))
+    return kids
+
+
+def _alive(pid):
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+# enters the block on an empty cache, prints its pid, then raises (argv "raise") or waits to be killed
+_BLOCK = """
+import os, sys, time
+from smcflow.compaction import compiled_aside
+try:
+    with compiled_aside() as started:
+        print(os.getpid(), started, flush=True)
+        time.sleep(1.0)
+        if sys.argv[1] == "raise":
+            raise KeyboardInterrupt
+        time.sleep(600)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    time.sleep(600)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("how", ["raise", "kill"])
+def test_the_process_compiling_aside_does_not_outlive_the_block_or_its_parent(tmp_path, how):
+    import signal
+    import time
+    p = _fresh(_BLOCK, tmp_path / "cold", how)
+    try:
+        pid, started = p.stdout.readline().split()
+        assert started == "True" and int(pid) == p.pid
+        kids = _children(p.pid)
+        assert kids, "no process was started aside"
+        if how == "raise":
+            assert p.stdout.readline().strip() == "interrupted"
+        else:
+            os.kill(p.pid, signal.SIGKILL)
+        deadline = time.monotonic() + 20
+        while any(map(_alive, kids)) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(map(_alive, kids)), f"still running after the block ended ({how}): {kids}"
+    finally:
+        p.kill()
+        p.communicate()

@@ -5,6 +5,7 @@ Lengths in m, moduli in Pa, forces in N (SI at the command line too).
 from __future__ import annotations
 
 import time
+from contextlib import nullcontext
 
 import click
 import numpy as np
@@ -29,7 +30,7 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
     ``mode``: "events" (the exact event path, :func:`~smcflow.compaction.compact`) or "sampled"
     (the equilibria at ``samples`` platen positions, :func:`~smcflow.compaction.compact_sampled`;
     shear model only, same states)."""
-    from smcflow.compaction import BeamModel, build_mesh, compact, compact_sampled, dropped_gaps
+    from smcflow.compaction import BeamModel, build_mesh, compact, compact_sampled, compiled_aside, dropped_gaps
     from smcflow.mesostructure import generate_stack
     from smcflow.statmech import fit_forces
     if model_kind in ("bending", "timoshenko") and young is None:
@@ -43,12 +44,17 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
                          f"use --mode events")
     model = BeamModel(model_kind, shear_modulus, young if model_kind != "shear" else None, section)
     t0 = time.perf_counter()
-    stack = generate_stack(n, length, width, thickness, size, seed=seed)
-    mesh = build_mesh(stack, max_layer_gap=max_layer_gap)
-    if mode == "sampled":
-        res = compact_sampled(stack, model, phi_target, mesh=mesh, samples=samples)
-    else:
-        res = compact(stack, model, phi_target, progress=progress, mesh=mesh)
+    # the shear network's event loop is half the compile on an empty cache: in a second process meanwhile
+    with compiled_aside() if (model_kind, mode) == ("shear", "events") else nullcontext(False) as aside:
+        if aside and progress:
+            click.echo("[smcflow compact] compiling the compaction kernels (numba's cache is empty; once, "
+                       "or at set-up with `smcflow bootstrap`)", err=True)
+        stack = generate_stack(n, length, width, thickness, size, seed=seed)
+        mesh = build_mesh(stack, max_layer_gap=max_layer_gap)
+        if mode == "sampled":
+            res = compact_sampled(stack, model, phi_target, mesh=mesh, samples=samples)
+        else:
+            res = compact(stack, model, phi_target, progress=progress, mesh=mesh)
     seconds = time.perf_counter() - t0
     st = res.final
     fc = st.contact_forces

@@ -9,12 +9,12 @@ from smcflow.compaction.mesh import BOTTOM, CONTACT, TOP, ContactMesh, build_mes
 from smcflow.compaction.rigid_bound import rigid_motion_bound
 from smcflow.compaction.sampled import compact_sampled
 from smcflow.compaction.solver import CompactionResult, CompactionState, compact
-from smcflow.compaction.warm import warm_up
+from smcflow.compaction.warm import compiled_aside, warm_up
 
 __all__ = [
     "MODELS", "BeamModel", "section_properties", "psi", "element_stiffness", "bundle_stiffness",
     "cantilever_flexibility", "cantilever_rotation",
     "ContactMesh", "build_mesh", "dropped_gaps", "BOTTOM", "CONTACT", "TOP",
     "CompactionResult", "CompactionState", "compact", "compact_sampled", "rigid_motion_bound",
-    "warm_up",
+    "warm_up", "compiled_aside",
 ]

@@ -68,11 +68,20 @@ class _Dispatcher(CPUDispatcher):
 
     #: the same function as an :func:`inner` one, which calls from compiled code compile (None: this one)
     _twin = None
+    #: a compile of this kernel under way in another process (:func:`smcflow.compaction.warm.compiled_aside`):
+    #: a function that waits for it (its machine code is then in numba's cache, which the compile loads)
+    aside = None
 
     @property
     def _numba_type_(self):
         # the type numba gives this function where compiled code refers to it
         return super()._numba_type_ if self._twin is None else self._twin._numba_type_
+
+    def compile(self, sig):
+        if self.aside is not None:
+            wait, self.aside = self.aside, None
+            wait()
+        return super().compile(sig)
 
     def add_overload(self, cres):
         super().add_overload(cres)

@@ -4,16 +4,21 @@ numba compiles a kernel on its first call and, with ``cache=True``, stores the m
 ``__pycache__`` next to the source, keyed by the source file's path and modification time. A
 fresh clone therefore compiles once; ``smcflow bootstrap`` calls :func:`warm_up` so that this
 happens at set-up, with a progress line, instead of during a user's first ``smcflow compact``.
+Without the set-up, ``smcflow compact`` on the shear model compiles its event loop, half of
+its compile, in a second process meanwhile (:func:`compiled_aside`).
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import pickle
+import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-__all__ = ["warm_up"]
+__all__ = ["warm_up", "compiled_aside"]
 
 #: the paths of :func:`compact` that warm_up runs, in two groups of about equal compile time: the
 #: shear spring network (its compiled event loop), and the contact space, the listing's rule and
@@ -43,13 +48,109 @@ def _run_paths(names) -> None:
                 compact(stack, BeamModel(kind, 1e9, 5.625e12), 0.2, refactor_every=2)
 
 
-def _compiled_on_disk() -> bool:
-    """Whether the event loop's kernel has a cache index already (then the paths only load the cache)."""
+def _child(args, **popen):
+    """A child Python process running ``args`` with this very package first on its path, which
+    dies with this process (Linux's parent-death signal; elsewhere :func:`compiled_aside` and
+    :func:`warm_up` kill it on their way out)."""
+    root = str(Path(__file__).resolve().parents[2])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
+    env.update(popen.pop("env", {}))
+    return subprocess.Popen([sys.executable, *args], env=env, preexec_fn=_die_with_parent, **popen)
+
+
+try:                                                     # Linux: prctl(PR_SET_PDEATHSIG, SIGKILL)
+    import ctypes
+    _PRCTL = ctypes.CDLL(None).prctl
+except (OSError, AttributeError):                        # elsewhere: none
+    _PRCTL = None
+
+
+def _die_with_parent():
+    # runs in the child between fork and exec: no import, no lock (a thread of the parent may hold one)
+    if _PRCTL is not None:
+        _PRCTL(1, signal.SIGKILL)
+
+
+@contextlib.contextmanager
+def _reaped(procs):
+    """Kill the processes still running when the block ends (an error, an interrupt)."""
+    try:
+        yield procs
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+            p.wait()
+
+
+def _event_loop_types() -> None:
+    """(A process with ``NUMBA_DISABLE_JIT=1``.) The numba types of the arguments of the shear
+    network's event loop (:func:`._network_path.run`), pickled to standard output: the network
+    path runs in plain Python on a tiny stack up to the loop's first call (under a second)."""
+    import numba
+
+    from smcflow.compaction import _network_path
+
+    class Reached(Exception):
+        pass
+
+    def first_call(*args):
+        sys.stdout.buffer.write(pickle.dumps(tuple(numba.typeof(a) for a in args)))
+        raise Reached
+    _network_path.run = first_call
+    with contextlib.suppress(Reached):
+        _run_paths(("network",))
+
+
+def _compile_event_loop() -> None:
+    """(The second process of :func:`compiled_aside`.) Compile the shear network's event loop for
+    the argument types of :func:`_event_loop_types` (a third process, in plain Python) and save
+    it to numba's cache."""
+    code = "from smcflow.compaction.warm import _event_loop_types; _event_loop_types()"
+    with _reaped([_child(["-c", code], env=dict(NUMBA_DISABLE_JIT="1"), stdout=subprocess.PIPE)]) as (types,):
+        from smcflow.compaction import _network_path     # numba's import, meanwhile
+        signature = pickle.loads(types.communicate()[0])
+    _network_path.run.compile(signature)
+
+
+def _event_loop_cached() -> bool:
+    """Whether numba's cache holds the event loop's machine code for these sources."""
     from smcflow.compaction import _network_path
     try:
-        return os.path.exists(_network_path.run._cache._cache_file._index_path)
-    except AttributeError:          # another numba's cache layout, or NUMBA_DISABLE_JIT: compile anyway
-        return False
+        return bool(_network_path.run._cache._cache_file._load_index())
+    except AttributeError:          # another numba's cache layout, or NUMBA_DISABLE_JIT: nothing to compile
+        return True
+
+
+@contextlib.contextmanager
+def compiled_aside():
+    """On an empty cache, compile the shear network's event loop in a second process meanwhile.
+
+    The event loop (:func:`._network_path.run`) is about half of the compile of a shear
+    ``compact`` on an empty numba cache, and it is compiled last, at the path's first event; the
+    kernels that generate the stack, build the network and find the candidate rows come first.
+    Inside this block, when the cache lacks the loop, a second process compiles it into the cache
+    while this one compiles the others (two cores: the two halves side by side); the loop's first
+    call here waits for that process and loads its machine code (if the process failed, the call
+    compiles it here, as without the block). The second process dies with this one; it is killed
+    when the block ends.
+
+    Yields
+    ------
+    bool
+        Whether a compile was started aside (the cache lacked the event loop).
+    """
+    from smcflow.compaction import _network_path
+    if _event_loop_cached():
+        yield False
+        return
+    code = "from smcflow.compaction.warm import _compile_event_loop; _compile_event_loop()"
+    with _reaped([_child(["-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]) as (proc,):
+        _network_path.run.aside = proc.wait
+        try:
+            yield True
+        finally:
+            _network_path.run.aside = None
 
 
 def warm_up(processes: int = 1) -> float:
@@ -77,14 +178,11 @@ def warm_up(processes: int = 1) -> float:
         Wall time in seconds (a few seconds on a warm cache, the compile on a cold one).
     """
     t0 = time.perf_counter()
-    if processes > 1 and not _compiled_on_disk():
+    if processes > 1 and not _event_loop_cached():
         code = "import sys; from smcflow.compaction.warm import _run_paths; _run_paths(sys.argv[1:])"
-        # the children import this very package (a benchmark or a test may have put it first on sys.path)
-        root = str(Path(__file__).resolve().parents[2])
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
-        procs = [subprocess.Popen([sys.executable, "-c", code, *g], env=env, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.PIPE) for g in GROUPS]
-        for p in procs:
-            p.communicate()      # a child that failed leaves its kernels to the runs below
+        with _reaped([_child(["-c", code, *g], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                      for g in GROUPS]) as procs:
+            for p in procs:
+                p.wait()         # a child that failed leaves its kernels to the runs below
     _run_paths(sum(GROUPS, ()))
     return time.perf_counter() - t0

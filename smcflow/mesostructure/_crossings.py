@@ -277,7 +277,8 @@ def _renamed(fn, name):
 #: small stacks: the threads' start-up and barriers cost more than they save (and stall on a loaded
 #: machine), so the same kernel runs compiled without threads (prange is range), the same results;
 #: numba's parallel compile (parfors) costs ~10 s of CPU on an empty cache, this one a few
-_crossings_kernel_serial = njit(cache=True)(_renamed(_crossings_kernel.py_func, "_crossings_kernel_serial"))
+_crossings_kernel_serial = njit(cache=True)(_renamed(getattr(_crossings_kernel, "py_func", _crossings_kernel),
+                                                     "_crossings_kernel_serial"))   # (NUMBA_DISABLE_JIT: plain)
 
 
 @njit(cache=True)
