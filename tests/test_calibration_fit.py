@@ -86,6 +86,71 @@ def test_standard_errors_are_calibrated():
     assert np.all((ratio > 0.7) & (ratio < 1.4)), ratio
 
 
+def _sagging_gap(rng, n, lead):
+    """A gap closing at 0.5–2 mm/s from 3–6 mm whose speed sags 2–8 % by the end (an
+    exponential approach), sampled at 50 Hz: ``lead`` samples before the phase, ``n`` in all."""
+    dt, v0, h0 = 0.02, rng.uniform(0.5e-3, 2e-3), rng.uniform(3e-3, 6e-3)
+    sag, tau = rng.uniform(0.02, 0.08), rng.uniform(0.3, 1.5)
+    t = (np.arange(n) - lead) * dt
+    s, T = t - t[0], tau * (t[-1] - t[0])       # speed v0 (1 − a (1 − e^(−s/T))), v0 (1 − sag) at the end
+    a = sag / (1.0 - np.exp(-1.0 / tau))
+    h = h0 + v0 * t[0] - v0 * (s - a * (s - T * (1.0 - np.exp(-s / T))))
+    return t, h
+
+
+def test_flow_velocity_standard_error_at_an_interior_sample_matches_its_scatter():
+    # the standard error returned for ``at`` is that of v[at] (the speed at P2 of a fit from P1):
+    # over 400 draws of 0.5–2 µm encoder noise on random sagging gaps, the mean v0_se at ``at``
+    # (10–30 % into the range) is within 15 % of the scatter of v[at] (its own sampling error
+    # is ~4 %), and the end point's standard error, 2–5× larger here, is not
+    from smcflow.calibration.velocity import flow_velocity
+    for seed in range(4):
+        rng = np.random.default_rng(100 + seed)
+        n = int(rng.integers(120, 500))
+        at = int(rng.integers(n // 10, 3 * n // 10))
+        t, h = _sagging_gap(rng, n, at)
+        sigma = rng.uniform(0.5e-6, 2e-6)
+        H = h[:, None] + sigma * rng.standard_normal((n, 400))
+        _, _, _, deg = flow_velocity(t, H[:, 0])
+        V, V0, _, _ = flow_velocity(t, H, degree=deg, at=at)
+        np.testing.assert_array_equal(V0, V[at])
+        se = np.array([flow_velocity(t, H[:, j], degree=deg, at=at)[2] for j in range(H.shape[1])])
+        se_end = np.mean([flow_velocity(t, H[:, j], degree=deg)[2] for j in range(40)])
+        sd, sd_end = np.std(V[at], ddof=1), np.std(V[0], ddof=1)
+        assert np.mean(se) / sd == pytest.approx(1.0, abs=0.15), (seed, n, at, deg, np.mean(se), sd)
+        assert se_end / sd_end == pytest.approx(1.0, abs=0.15), (seed, n, deg, se_end, sd_end)
+        assert abs(se_end / sd - 1.0) > 0.3, (seed, n, at, deg, se_end, sd)    # the test can tell
+
+
+def test_flow_velocity_at_zero_is_the_start_point_as_before():
+    # at = 0 (the default) evaluates the derivative's gradient at x = −1 as the code always did:
+    # the same floats, bit for bit, as that formula written out here; and a bad ``at`` is refused
+    from numpy.polynomial import chebyshev as C
+
+    from smcflow.calibration.velocity import flow_velocity
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        n = int(rng.integers(30, 400))
+        t, h = _sagging_gap(rng, n, 0)
+        h = h + rng.uniform(0.2e-6, 3e-6) * rng.standard_normal(n)
+        v, v0, se, deg = flow_velocity(t, h)
+        assert flow_velocity(t, h, at=0)[1:] == flow_velocity(t, h, at=np.int64(0))[1:] == (v0, se, deg)
+        span = t[-1] - t[0]
+        x = 2.0 * (t - t[0]) / span - 1.0
+        A = C.chebvander(x, deg)
+        c = C.chebfit(x, h, deg)
+        r = h - A @ c
+        gd = np.array([C.chebval(-1.0, C.chebder(np.eye(deg + 1)[k])) for k in range(deg + 1)]) * (2.0 / span)
+        ref = float(np.sqrt(max(gd @ (float(r @ r) / max(n - deg - 1, 1) * np.linalg.pinv(A.T @ A)) @ gd, 0.0)))
+        assert se == ref and v0 == float(v[0])
+        H = np.column_stack([h, h + 1e-6 * rng.standard_normal(n)])
+        V, V0, se2, _ = flow_velocity(t, H, degree=deg)      # 2-D: one lstsq, rounding apart
+        assert se2 == pytest.approx(se, rel=1e-9) and np.array_equal(V0, V[0])
+    for bad in (-1, n, 2.0, True, "3"):
+        with pytest.raises(InputError, match="at = "):
+            flow_velocity(t, h, at=bad)
+
+
 @pytest.fixture(scope="module")
 def batches():
     out = {}

@@ -164,9 +164,9 @@ def fit_flow(t: np.ndarray, h: np.ndarray, force: np.ndarray, h0: float, R0: flo
     nl = 0 if lead is None else len(lead[0])
     te = np.concatenate([np.asarray(lead[0], float), t]) if nl else t
     he = np.concatenate([np.asarray(lead[1], float), h]) if nl else h
-    ve, _, v0_se, degree = flow_velocity(te, he)
+    # v0 and its standard error at P2 (sample nl of the extended range), not at its start P1
+    ve, v0, v0_se, degree = flow_velocity(te, he, at=nl)
     v = ve[nl:nl + h.size]
-    v0 = float(v[0])
     R = R0 * np.sqrt(h0 / h)
     fit = fit_flow_phase(h, v / h, F / (np.pi * R ** 2), h0, R0, v0 / h0)
     w = _window(t, velocity_window)

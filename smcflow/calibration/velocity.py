@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from smcflow.calibration._signal import savgol_filter
+from smcflow.errors import InputError
 
 __all__ = ["closing_velocity", "initial_velocity", "smoothed", "flow_velocity"]
 
@@ -101,13 +102,17 @@ def chebyshev_degree(x: np.ndarray, y: np.ndarray, lowest: int, highest: int) ->
 
 
 def flow_velocity(t: np.ndarray, gap: np.ndarray, degree: int | None = None,
-                  max_degree: int = 8) -> tuple[np.ndarray, float, float, int]:
+                  max_degree: int = 8, at: int = 0) -> tuple[np.ndarray, float, float, int]:
     """Closing velocity over a flow phase from one Chebyshev least-squares fit of the gap h(t).
 
     The press's speed varies slowly over a flow phase (a sag of a few % towards its end), so one
     polynomial in t over the whole phase follows it while averaging the encoder noise over every
     sample. The degree (2 … ``max_degree``) is chosen by the Bayesian information criterion
-    unless given.
+    unless given. ``v0`` and its standard error are taken at the sample ``at``: where the fitted
+    range starts before the phase (the lead from P1 of
+    :func:`smcflow.calibration.squeeze_test.fit_flow`), the phase's first sample is not ``t[0]``,
+    and a polynomial's derivative is least certain at the ends of its range (its standard error at
+    ``t[0]`` is several times that at an interior sample).
 
     Parameters
     ----------
@@ -119,23 +124,34 @@ def flow_velocity(t: np.ndarray, gap: np.ndarray, degree: int | None = None,
         Polynomial degree (default: BIC on the first column).
     max_degree : int, default 8
         Largest degree tried.
+    at : int, default 0
+        Index (0 … n − 1) of the sample where ``v0`` and ``v0_se`` are evaluated.
 
     Returns
     -------
     v : ndarray
         −ḣ, m/s, same shape as ``gap``.
     v0 : float or ndarray
-        −ḣ(t[0]).
+        −ḣ(t[at]) (``v[at]``).
     v0_se : float
-        Standard error of v0 from the fit residuals (first column), m/s.
+        Standard error of v0 at ``t[at]`` from the fit residuals (first column), m/s.
     degree : int
         Degree used.
+
+    Raises
+    ------
+    InputError
+        If ``at`` is not an integer index of ``t``.
     """
     from numpy.polynomial import chebyshev as C
 
     t = np.asarray(t, float)
     h = np.asarray(gap, float)
     n = t.size
+    if isinstance(at, bool) or not isinstance(at, (int, np.integer)) or not 0 <= at < n:
+        raise InputError(f"flow_velocity: at = {at!r}: expected the integer index of a sample, "
+                         f"0 … {n - 1} (the fit has {n} samples)")
+    at = int(at)
     span = float(t[-1] - t[0])
     x = 2.0 * (t - t[0]) / span - 1.0
     h1 = h if h.ndim == 1 else h[:, 0]
@@ -147,13 +163,14 @@ def flow_velocity(t: np.ndarray, gap: np.ndarray, degree: int | None = None,
     dcoef = C.chebder(coef) * (2.0 / span)
     v = -C.chebval(x, dcoef)
     v = v.T if h.ndim > 1 else v
-    # standard error of v(t0) from the residual variance and the design matrix
+    # standard error of v(t[at]) from the residual variance and the design matrix (x[0] = −1 exactly)
     A = C.chebvander(x, degree)
     c1 = coef if h.ndim == 1 else coef[:, 0]
     res = h1 - A @ c1
     s2 = float(res @ res) / max(n - degree - 1, 1)
-    gd = np.array([C.chebval(-1.0, C.chebder(np.eye(degree + 1)[k])) for k in range(degree + 1)]) * (2.0 / span)
+    gd = np.array([C.chebval(x[at], C.chebder(np.eye(degree + 1)[k]))
+                   for k in range(degree + 1)]) * (2.0 / span)
     cov = s2 * np.linalg.pinv(A.T @ A)
     v0_se = float(np.sqrt(max(gd @ cov @ gd, 0.0)))
-    v0 = v[0] if h.ndim == 1 else v[0, :]
+    v0 = v[at] if h.ndim == 1 else v[at, :]
     return v, (float(v0) if h.ndim == 1 else v0), v0_se, degree
