@@ -18,8 +18,8 @@ from pathlib import Path
 
 from smcflow.errors import InputError
 
-__all__ = ["CARD_MARK", "SCENE_MARK", "JSON_MARK", "SOFTWARE", "written_by_smcflow", "refuse_foreign",
-           "save_figure"]
+__all__ = ["CARD_MARK", "SCENE_MARK", "JSON_MARK", "SOFTWARE", "written_by_smcflow", "missing_mark",
+           "refuse_foreign", "save_figure"]
 
 #: The first line of every material card smcflow writes.
 CARD_MARK = "# smcflow material card"
@@ -53,26 +53,54 @@ def _png_software(path: Path) -> str:
                     return value.decode("latin-1")
 
 
+def _toml_marked(p: Path) -> bool:
+    """Whether the TOML file ``p`` starts with the card or the scene mark."""
+    with open(p, encoding="utf-8") as f:
+        return f.readline().startswith((CARD_MARK, SCENE_MARK))
+
+
+def _json_marked(p: Path) -> bool:
+    """Whether the JSON file ``p`` is an object holding :data:`JSON_MARK`."""
+    doc = json.loads(p.read_text(encoding="utf-8"))
+    return isinstance(doc, dict) and str(doc.get(JSON_MARK[0], "")).startswith(JSON_MARK[1])
+
+
+def _png_marked(p: Path) -> bool:
+    """Whether the PNG file ``p`` has smcflow's ``Software`` text."""
+    return _png_software(p).startswith(SOFTWARE)
+
+
+#: The files whose content tells whether smcflow wrote them, by suffix: the test of the mark, and
+#: what a file without it lacks (the words of a refusal, :func:`missing_mark`).
+_MARKS = {
+    ".toml": (_toml_marked, f"its first line is neither {CARD_MARK!r} nor {SCENE_MARK!r}"),
+    ".json": (_json_marked, f"it has no \"{JSON_MARK[0]}\": \"{JSON_MARK[1]} ...\" key"),
+    ".png": (_png_marked, "its Software text is not smcflow's"),
+}
+
+
 def written_by_smcflow(path: str | Path, header: str | None = None) -> bool:
     """Whether the existing file ``path`` is one smcflow wrote and may replace (see the module
     docstring; ``header``: the first line of a table smcflow writes). Any other file is the user's."""
     p = Path(path)
-    suffix = p.suffix.lower()
     try:
         if header is not None:
             with open(p, encoding="utf-8") as f:
                 return f.readline().rstrip("\r\n") == header
-        if suffix == ".toml":
-            with open(p, encoding="utf-8") as f:
-                return f.readline().startswith((CARD_MARK, SCENE_MARK))
-        if suffix == ".json":
-            doc = json.loads(p.read_text(encoding="utf-8"))
-            return isinstance(doc, dict) and str(doc.get(JSON_MARK[0], "")).startswith(JSON_MARK[1])
-        if suffix == ".png":
-            return _png_software(p).startswith(SOFTWARE)
+        marked = _MARKS.get(p.suffix.lower())
+        return marked is not None and marked[0](p)
     except (OSError, ValueError):
         return False
-    return False
+
+
+def missing_mark(path: str | Path) -> str | None:
+    """The mark the existing file ``path`` lacks, in words ("its first line is neither ..."), when
+    its suffix is one smcflow marks (see the module docstring) and smcflow did not write it;
+    None when it carries the mark, or when its suffix carries none (the caller decides for those)."""
+    marked = _MARKS.get(Path(path).suffix.lower())
+    if marked is None or written_by_smcflow(path):
+        return None
+    return marked[1]
 
 
 def refuse_foreign(path: str | Path, what: str = "", header: str | None = None) -> None:

@@ -35,7 +35,7 @@ from pathlib import Path
 import click
 
 from smcflow.errors import InputError
-from smcflow.ownership import CARD_MARK, JSON_MARK, written_by_smcflow
+from smcflow.ownership import JSON_MARK, missing_mark
 from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
@@ -126,15 +126,11 @@ def _writable_parent(path: Path) -> str | None:
     return None
 
 
-#: Suffixes of files whose ownership can be told from their content (see :func:`written_by_smcflow`).
-_MARKED = (".toml", ".json", ".png")
-
-
 class OutputFile(click.ParamType):
     """An output file: ``-`` (stdout, when ``dash``), else a path that is not a folder, whose parent
     is (or can be made) a writable folder, with one of ``suffixes`` when given. An existing file is
-    replaced only if it has one of ``replace`` suffixes and, for ``.toml``, ``.json`` and ``.png``, if
-    smcflow wrote it (:func:`smcflow.ownership.written_by_smcflow`, the one place of the marks)."""
+    replaced only if it has one of ``replace`` suffixes and, for the suffixes smcflow marks, if
+    smcflow wrote it (:func:`smcflow.ownership.missing_mark`, the one place of the marks)."""
 
     name = "file"
 
@@ -159,11 +155,9 @@ class OutputFile(click.ParamType):
         if p.exists() and self.replace is not None and p.suffix.lower() not in self.replace:
             self.fail(f"{value} exists and is not a {'/'.join(self.replace)} file: smcflow does not overwrite "
                       "it; give a new file name", param, ctx)
-        if p.exists() and self.replace is not None and p.suffix.lower() in _MARKED and not written_by_smcflow(p):
-            mark = {".toml": f"its first line is not {CARD_MARK!r}",
-                    ".png": "its Software text is not smcflow's"}.get(
-                        p.suffix.lower(), f"it has no \"{JSON_MARK[0]}\": \"{JSON_MARK[1]} ...\" key")
-            self.fail(f"{value} exists and was not written by smcflow ({mark}): smcflow does not overwrite "
+        lacks = missing_mark(p) if p.exists() and self.replace is not None else None
+        if lacks:
+            self.fail(f"{value} exists and was not written by smcflow ({lacks}): smcflow does not overwrite "
                       f"it; give a new file name, or remove {value} yourself", param, ctx)
         why = _writable_parent(p)
         if why:
