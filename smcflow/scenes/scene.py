@@ -436,7 +436,8 @@ def _outline(w, table, d, index) -> tuple[Outline, Shape]:
             key = "center" if "center" in d else "origin"
             r = _length(w, table, "radius", d, index)
             c = _point(w, table, key, d, index)
-            out, spec = _ol.disc(c[0], c[1], r, name=label), Shape("disc", r, c)
+            out = _ol.disc(c[0], c[1], r, name=label)
+            spec = out.shape
         elif shape == "rectangle":
             width, height = _length(w, table, "width", d, index), _length(w, table, "height", d, index)
             if "center" in d:
@@ -445,7 +446,7 @@ def _outline(w, table, d, index) -> tuple[Outline, Shape]:
             else:
                 origin = _point(w, table, "origin", d, index)
             out = _ol.rectangle(origin[0], origin[1], width, height, name=label)
-            spec = Shape("rectangle", None, (origin[0] + width / 2, origin[1] + height / 2))
+            spec = out.shape
         else:
             verts = d.get("vertices")
             if not (isinstance(verts, list) and len(verts) >= 3):
