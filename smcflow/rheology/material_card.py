@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import tomllib
 from dataclasses import asdict, dataclass, fields
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 
@@ -114,14 +115,16 @@ class MaterialCard:
             raise QuantityError(f"{where}: {e}", e.reason, e.key) from None
         for f in BUNDLE_FIELDS:
             object.__setattr__(self, f, getattr(geometry, f))
+        self.__dict__["bundles"] = geometry      # the value of the cached property: built and checked once
         if not isinstance(self.description, str):
             raise QuantityError(f"{where}: description: expected a string, got {self.description!r}",
                                 f"description: expected a string, got {self.description!r}")
 
     # derived descriptors -------------------------------------------------------------
-    @property
+    @cached_property
     def bundles(self) -> BundleGeometry:
-        """The card's bundle geometry (l_f, w_b, e_b, φ_f, α), the one definition of φ, r, ε0#."""
+        """The card's bundle geometry (l_f, w_b, e_b, φ_f, α), the one definition of φ, r, ε0#; the
+        one checked at construction (the card is frozen, so it stays that card's)."""
         return BundleGeometry(*(getattr(self, f) for f in BUNDLE_FIELDS))
 
     @property
