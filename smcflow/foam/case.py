@@ -234,7 +234,7 @@ class Case:
             raise InputError(f"{case}: holds files smcflow did not write ({', '.join(unknown[:3])}"
                              f"{', ...' if len(unknown) > 3 else ''}); smcflow never deletes them: move them "
                              "out, or give a new or empty folder")
-        if self.mark is not None and not self.is_marked() and any(case.iterdir()):
+        if self.foreign_entries():           # no unknown entry left: a mark name but not the mark
             raise InputError(f"{case}: holds an OpenFOAM case or files that smcflow did not write (no "
                              f"{self.mark} mark); smcflow never deletes them: move them out, or give a new "
                              "or empty folder")
