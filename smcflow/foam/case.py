@@ -97,12 +97,12 @@ class Case:
         InputError
             The folder or its ``system/controlDict`` is missing.
         """
-        path = self.path.resolve()
-        if not path.is_dir():
-            raise InputError(f"case folder {path} does not exist")
-        if not (path / "system" / "controlDict").is_file():
-            raise InputError(f"case folder {path}: expected the file system/controlDict")
-        return Case(path, self.mark)
+        case = Case(self.path.resolve(), self.mark)
+        if not case.path.is_dir():
+            raise InputError(f"case folder {case.path} does not exist")
+        if not case.control_dict.is_file():
+            raise InputError(f"case folder {case.path}: expected the file system/controlDict")
+        return case
 
     def log(self, application: str) -> Path:
         """The log file of an application run in this case: ``log.<application>``."""
