@@ -7,12 +7,13 @@ the runner (:mod:`smcflow.foam.runner`), the gap-resolved squeeze (:mod:`smcflow
 the gap-averaged solver (:mod:`smcflow.foam.hele_shaw`) and the result readers
 (:mod:`smcflow.foam.results`).
 
-Time folders and processor folders are those of PyFoam's
-:class:`PyFoam.RunDictionary.SolutionDirectory` (tested on the Debian OpenFOAM v1912 cases of
-smcflow: serial, decomposed ``processorN``, times such as ``1e-05``), with three guards of its
-own: only folders count (PyFoam also lists a *file* with a numeric name), only finite numbers
-(``nan`` and ``inf`` parse as floats), and a fresh scan every call (PyFoam caches its scan by the
-folder's ctime, in whole seconds, so a time written in the same second would be missed).
+Time folders are those of PyFoam's :class:`PyFoam.RunDictionary.SolutionDirectory` (tested on
+the Debian OpenFOAM v1912 cases of smcflow: serial, decomposed ``processorN``, times such as
+``1e-05``), with three guards of its own: only folders count (PyFoam also lists a *file* with a
+numeric name), only finite numbers (``nan`` and ``inf`` parse as floats), and a fresh scan every
+call (PyFoam caches its scan by the folder's ctime, in whole seconds, so a time written in the
+same second would be missed). Processor folders are the real folders that ``_PROCESSOR`` names
+(``processorN``, collated ``processorsN``), one rule for listing and for clearing.
 
 Ownership (docs/design.md §7): smcflow never deletes what it did not write. :meth:`Case.clear`
 deletes only the entries a case of smcflow and OpenFOAM hold (``system``, ``constant``, time
@@ -36,7 +37,18 @@ CASE_ENTRIES = ("constant", "system", "postProcessing", "VTK", "case.foam", "dyn
 
 
 #: ``processorN`` (decomposed) and ``processorsN`` / ``processorsN_A-B`` (collated) folders.
-_PROCESSOR = re.compile(r"processors?\d+(_\d+-\d+)?")
+_PROCESSOR = re.compile(r"(processors?)(\d+)(_\d+-\d+)?")
+
+
+def _is_processor_dir(p: Path) -> bool:
+    """Whether ``p`` is a processor folder (:data:`_PROCESSOR`, a real folder, not a link)."""
+    return _PROCESSOR.fullmatch(p.name) is not None and p.is_dir() and not p.is_symlink()
+
+
+def _processor_order(p: Path) -> tuple[str, int, str]:
+    """Sort key of a processor folder: ``processorN`` by N, then the collated ``processorsN``."""
+    kind, n, span = _PROCESSOR.fullmatch(p.name).groups()
+    return kind, int(n), span or ""
 
 
 def _number(name: str) -> float | None:
@@ -133,13 +145,11 @@ class Case:
         return [t for t, p in self.times() if t > 0 and (p / field).is_file()]
 
     def processor_dirs(self) -> list[Path]:
-        """The ``processorN`` folders (or the collated ``processorsN``) of a decomposed case."""
+        """The ``processorN`` folders (and the collated ``processorsN``, ``processorsN_A-B``) of a
+        decomposed case, by number: the folders that :meth:`clear` counts as processor folders."""
         if not self.path.is_dir():
             return []
-        from PyFoam.RunDictionary.SolutionDirectory import SolutionDirectory
-
-        return [self.path / n for n in SolutionDirectory(str(self.path), archive=None,
-                                                          paraviewLink=False).processorDirs()]
+        return sorted((p for p in self.path.iterdir() if _is_processor_dir(p)), key=_processor_order)
 
     def time_range(self) -> tuple[float, float]:
         """``(startTime, endTime)`` of ``system/controlDict``, s.
@@ -187,7 +197,7 @@ class Case:
         real_dir = p.is_dir() and not p.is_symlink()
         return (name in CASE_ENTRIES or name == self.mark
                 or (name.startswith("log.") and p.is_file())                       # log.<application>
-                or (_PROCESSOR.fullmatch(name) is not None and real_dir)            # decomposed case
+                or _is_processor_dir(p)                                             # decomposed case
                 or (_number(name) is not None and real_dir))                        # a time folder
 
     def is_marked(self) -> bool:
