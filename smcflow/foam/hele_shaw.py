@@ -277,11 +277,12 @@ def write_case(scene: MouldScene, case_dir: str | Path) -> tuple[PlaneMesh, floa
     # bundle volume per cell volume, α φ (docs/fields.md: the same field as smcSqueezeFoam's)
     phi_fibre = card.phi * alpha
 
+    foam_case = gap_averaged_case(case)
     if case.exists():
-        gap_averaged_case(case).clear()     # an earlier run's time folders would be read as this run's
+        foam_case.clear()                   # an earlier run's time folders would be read as this run's
     for sub in ("0", "constant", "system"):
         (case / sub).mkdir(parents=True, exist_ok=True)
-    gap_averaged_case(case).write_mark(f"written by smcflow ({SOLVER} case)\n")
+    foam_case.write_mark(f"written by smcflow ({SOLVER} case)\n")
     write_polymesh(mesh, case)
     _write_scalar_field(case, "alpha.charge", "[0 0 0 0 0 0 0]", alpha)
     _write_scalar_field(case, "p", "[1 -1 -2 0 0 0 0]", np.zeros(mesh.n_cells))
