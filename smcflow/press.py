@@ -147,7 +147,7 @@ class Press:
             raise _fail("schedule", f"expected as many times as gaps, got {t.shape} and {h.shape}")
         if t.size < 2:
             raise _fail("schedule", "expected at least two (time s, gap m) pairs")
-        return cls(float(h[-1]) if h.size else 0.0, schedule=tuple(zip(t.tolist(), h.tolist())))
+        return cls(float(h[-1]), schedule=tuple(zip(t.tolist(), h.tolist())))     # h.size == t.size >= 2
 
     @classmethod
     def from_gap_history(cls, gaps, speeds, pairs: int = 60) -> "Press":
