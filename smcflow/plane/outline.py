@@ -8,7 +8,7 @@ each cell of a Cartesian grid that an outline covers, by sub-sampling.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -69,8 +69,8 @@ class Outline:
         """The same outline moved by (dx, dy), m."""
         shape = self.shape
         if shape is not None:
-            shape = Shape(shape.kind, shape.radius, (shape.center[0] + dx, shape.center[1] + dy), shape.notches)
-        return Outline(self.vertices + np.array([dx, dy], float), self.name, shape)
+            shape = replace(shape, center=(shape.center[0] + dx, shape.center[1] + dy))
+        return replace(self, vertices=self.vertices + np.array([dx, dy], float), shape=shape)
 
 
 def polygon(points, name: str = "polygon") -> Outline:
