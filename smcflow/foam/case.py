@@ -7,12 +7,13 @@ the runner (:mod:`smcflow.foam.runner`), the gap-resolved squeeze (:mod:`smcflow
 the gap-averaged solver (:mod:`smcflow.foam.hele_shaw`) and the result readers
 (:mod:`smcflow.foam.results`).
 
-Time folders and processor folders are those of PyFoam's
-:class:`PyFoam.RunDictionary.SolutionDirectory` (tested on the Debian OpenFOAM v1912 cases of
-smcflow: serial, decomposed ``processorN``, times such as ``1e-05``), with three guards of its
-own: only folders count (PyFoam also lists a *file* with a numeric name), only finite numbers
-(``nan`` and ``inf`` parse as floats), and a fresh scan every call (PyFoam caches its scan by the
-folder's ctime, in whole seconds, so a time written in the same second would be missed).
+Time folders are those of PyFoam's :class:`PyFoam.RunDictionary.SolutionDirectory` (tested on
+the Debian OpenFOAM v1912 cases of smcflow: serial, decomposed ``processorN``, times such as
+``1e-05``), with three guards of its own: only folders count (PyFoam also lists a *file* with a
+numeric name), only finite numbers (``nan`` and ``inf`` parse as floats), and a fresh scan every
+call (PyFoam caches its scan by the folder's ctime, in whole seconds, so a time written in the
+same second would be missed). Processor folders are the real folders that ``_PROCESSOR`` names
+(``processorN``, collated ``processorsN``), one rule for listing and for clearing.
 
 Ownership (docs/design.md §7): smcflow never deletes what it did not write. :meth:`Case.clear`
 deletes only the entries a case of smcflow and OpenFOAM hold (``system``, ``constant``, time
@@ -36,7 +37,18 @@ CASE_ENTRIES = ("constant", "system", "postProcessing", "VTK", "case.foam", "dyn
 
 
 #: ``processorN`` (decomposed) and ``processorsN`` / ``processorsN_A-B`` (collated) folders.
-_PROCESSOR = re.compile(r"processors?\d+(_\d+-\d+)?")
+_PROCESSOR = re.compile(r"(processors?)(\d+)(_\d+-\d+)?")
+
+
+def _is_processor_dir(p: Path) -> bool:
+    """Whether ``p`` is a processor folder (:data:`_PROCESSOR`, a real folder, not a link)."""
+    return _PROCESSOR.fullmatch(p.name) is not None and p.is_dir() and not p.is_symlink()
+
+
+def _processor_order(p: Path) -> tuple[str, int, str]:
+    """Sort key of a processor folder: ``processorN`` by N, then the collated ``processorsN``."""
+    kind, n, span = _PROCESSOR.fullmatch(p.name).groups()
+    return kind, int(n), span or ""
 
 
 def _number(name: str) -> float | None:
@@ -97,12 +109,12 @@ class Case:
         InputError
             The folder or its ``system/controlDict`` is missing.
         """
-        path = self.path.resolve()
-        if not path.is_dir():
-            raise InputError(f"case folder {path} does not exist")
-        if not (path / "system" / "controlDict").is_file():
-            raise InputError(f"case folder {path}: expected the file system/controlDict")
-        return Case(path, self.mark)
+        case = Case(self.path.resolve(), self.mark)
+        if not case.path.is_dir():
+            raise InputError(f"case folder {case.path} does not exist")
+        if not case.control_dict.is_file():
+            raise InputError(f"case folder {case.path}: expected the file system/controlDict")
+        return case
 
     def log(self, application: str) -> Path:
         """The log file of an application run in this case: ``log.<application>``."""
@@ -133,13 +145,11 @@ class Case:
         return [t for t, p in self.times() if t > 0 and (p / field).is_file()]
 
     def processor_dirs(self) -> list[Path]:
-        """The ``processorN`` folders (or the collated ``processorsN``) of a decomposed case."""
+        """The ``processorN`` folders (and the collated ``processorsN``, ``processorsN_A-B``) of a
+        decomposed case, by number: the folders that :meth:`clear` counts as processor folders."""
         if not self.path.is_dir():
             return []
-        from PyFoam.RunDictionary.SolutionDirectory import SolutionDirectory
-
-        return [self.path / n for n in SolutionDirectory(str(self.path), archive=None,
-                                                          paraviewLink=False).processorDirs()]
+        return sorted((p for p in self.path.iterdir() if _is_processor_dir(p)), key=_processor_order)
 
     def time_range(self) -> tuple[float, float]:
         """``(startTime, endTime)`` of ``system/controlDict``, s.
@@ -187,7 +197,7 @@ class Case:
         real_dir = p.is_dir() and not p.is_symlink()
         return (name in CASE_ENTRIES or name == self.mark
                 or (name.startswith("log.") and p.is_file())                       # log.<application>
-                or (_PROCESSOR.fullmatch(name) is not None and real_dir)            # decomposed case
+                or _is_processor_dir(p)                                             # decomposed case
                 or (_number(name) is not None and real_dir))                        # a time folder
 
     def is_marked(self) -> bool:
@@ -234,7 +244,7 @@ class Case:
             raise InputError(f"{case}: holds files smcflow did not write ({', '.join(unknown[:3])}"
                              f"{', ...' if len(unknown) > 3 else ''}); smcflow never deletes them: move them "
                              "out, or give a new or empty folder")
-        if self.mark is not None and not self.is_marked() and any(case.iterdir()):
+        if self.foreign_entries():           # no unknown entry left: a mark name but not the mark
             raise InputError(f"{case}: holds an OpenFOAM case or files that smcflow did not write (no "
                              f"{self.mark} mark); smcflow never deletes them: move them out, or give a new "
                              "or empty folder")
