@@ -381,11 +381,7 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
             nz[m] = i
             m += 1
             i = parent[i]
-    # sorted through np.argsort, which _laplacian compiles too (ndarray.sort would be numba's
-    # quicksort compiled a second time, ~1.3 s of a cold compile); the indices are distinct
-    o, nzm = np.argsort(nz[:m]), nz[:m].copy()
-    for q in range(m):
-        nz[q] = nzm[o[q]]
+    _heap_sort(nz, m)
     for q in range(m):
         j = nz[q]
         x = w[j]
@@ -393,6 +389,34 @@ def _forward_sparse(BT, e_idx, e_val, ne, w, nz):
             for p in range(Lp[j], Lp[j + 1]):
                 w[Li[p]] -= Lx[p] * x
     return m
+
+
+@inner
+def _heap_sort(a, m):
+    """Sort a[:m] in place, ascending (heapsort). For distinct values any sort gives the same
+    order; numba's np.sort/argsort compile its quicksort, ~1.8 s of the event loop's compile."""
+    for start in range(m // 2 - 1, -1, -1):
+        _sift_down(a, start, m)
+    for end in range(m - 1, 0, -1):
+        a[0], a[end] = a[end], a[0]
+        _sift_down(a, 0, end)
+
+
+@inner(inline=True)
+def _sift_down(a, i, m):
+    """Restore the max-heap a[:m] below node i."""
+    x = a[i]
+    while True:
+        c = 2 * i + 1
+        if c >= m:
+            break
+        if c + 1 < m and a[c + 1] > a[c]:
+            c += 1
+        if a[c] <= x:
+            break
+        a[i] = a[c]
+        i = c
+    a[i] = x
 
 
 @kernel
@@ -503,8 +527,9 @@ def _delete(DT, k):
         Ez0[k] = Ez0[last]
         bb[k] = bb[last]
         E_n[k] = E_n[last]
-        E_idx[k, :] = E_idx[last, :]
-        E_val[k, :] = E_val[last, :]
+        for q in range(E_idx.shape[1]):     # loops, not slices: see _last_first
+            E_idx[k, q] = E_idx[last, q]
+            E_val[k, q] = E_val[last, q]
         key_type[k] = key_type[last]
         key_id[k] = key_id[last]
         _set_slot(DT, key_type[k], key_id[k], k)
@@ -784,7 +809,8 @@ def solve_border(BT, DT):
     dval, dnodes, X, W_nz, W_cnt, W_val = DT.dval, DT.dnodes, DT.X, DT.W_nz, DT.W_cnt, DT.W_val
     k = cnt[BORDER]
     if k == 0:
-        X[:] = z0
+        for i in range(z0.size):
+            X[i] = z0[i]
         return True
     y = bb[:k] - Ez0[:k]
     if not dense_solve(S, k, y):
@@ -1208,8 +1234,11 @@ def _last_first(Lp, Li, Lx):
         j = n - 1 - q
         lo, m = Lp[j], Lp[j + 1] - Lp[j]
         Rp[q + 1] = Rp[q] + m
-        Ri[Rp[q]:Rp[q] + m] = Li[lo:lo + m]
-        Rx[Rp[q]:Rp[q] + m] = Lx[lo:lo + m]
+        # element by element: an array assigned to a slice makes numba compile its shape check and
+        # the check's formatted message (~2 s of the compile on an empty cache, once per process)
+        for p in range(m):
+            Ri[Rp[q] + p] = Li[lo + p]
+            Rx[Rp[q] + p] = Lx[lo + p]
     return Rp, Ri, Rx
 
 

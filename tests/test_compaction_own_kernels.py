@@ -1,10 +1,13 @@
-"""The border's dense solve calls LAPACK's dgesv directly (compaction._lapack): the same routine
-and the same column-major copy as numba's np.linalg.solve, so the same bits, and the same refusals."""
+"""Kernels written here instead of numba's library ones, which cost compile time on an empty cache:
+the border's dense solve calls LAPACK's dgesv directly (compaction._lapack), the same routine on
+the same column-major copy as numba's np.linalg.solve, so the same bits and the same refusals;
+the forward solve sorts its reach with a heapsort (compaction._network._heap_sort)."""
 import numba
 import numpy as np
 import pytest
 
 from smcflow.compaction._lapack import dense_solve
+from smcflow.compaction._network import _heap_sort
 
 
 @numba.njit
@@ -51,3 +54,19 @@ def test_a_singular_or_non_finite_system_is_refused_where_numba_raises():
     A2 = A.copy()
     A2[5, 5] = np.inf
     assert _direct(A2, 5, b)[0]
+
+
+@numba.njit
+def _sorted(a, m):
+    b = a.copy()
+    _heap_sort(b, m)
+    return b
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_heap_sort_of_the_forward_solve_sorts(seed):
+    rng = np.random.default_rng(seed)
+    for m in (0, 1, 2, 3, 17, int(rng.integers(100, 5000))):
+        a = rng.permutation(10 * m + 5)[: m + 7].astype(np.int64)     # distinct, with a tail left alone
+        b = _sorted(a, m)
+        assert np.array_equal(b[:m], np.sort(a[:m])) and np.array_equal(b[m:], a[m:])
