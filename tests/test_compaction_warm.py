@@ -23,7 +23,7 @@ def overloads():
     return {f"{m}.{k}": len(f.overloads) for m, mod in list(sys.modules.items()) if m.startswith("smcflow")
             for k, f in vars(mod).items() if isinstance(f, numba.core.registry.CPUDispatcher)}
 
-warm_up()
+warm_up(int(sys.argv[1]))
 before = overloads()
 s = generate_stack(60, 25e-3, 1e-3, 0.1e-3, 30e-3, seed=3)
 shear = BeamModel("shear", 1e9)
@@ -36,9 +36,13 @@ print(json.dumps(sorted(k for k, v in overloads().items() if v > before.get(k, 0
 """
 
 
-def test_after_warm_up_compact_compiles_nothing():
+@pytest.mark.parametrize("processes", [1, 2])
+def test_after_warm_up_compact_compiles_nothing(processes, tmp_path):
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    p = subprocess.run([sys.executable, "-c", _SCRIPT], capture_output=True, text=True, env=env, cwd=ROOT)
+    if processes == 2:      # on an empty cache: the event loop compiled aside, loaded here
+        env["NUMBA_CACHE_DIR"] = str(tmp_path / "cold")
+    p = subprocess.run([sys.executable, "-c", _SCRIPT, str(processes)], capture_output=True, text=True, env=env,
+                       cwd=ROOT)
     assert p.returncode == 0, p.stderr[-3000:]
     compiled = json.loads(p.stdout.strip().splitlines()[-1])
     assert compiled == [], f"kernels that warm_up() leaves to the first compact (add their path to it): {compiled}"

@@ -20,10 +20,9 @@ from pathlib import Path
 
 __all__ = ["warm_up", "compiled_aside"]
 
-#: the paths of :func:`compact` that warm_up runs, in two groups of about equal compile time: the
-#: shear spring network (its compiled event loop), and the contact space, the listing's rule and
-#: the beams
-GROUPS = (("network",), ("contact_space", "listing", "beams"))
+#: the paths of :func:`compact` that warm_up runs; the shear network's last, so that its event loop,
+#: compiled aside (:func:`compiled_aside`), is ready when this process reaches it
+PATHS = ("contact_space", "listing", "beams", "network")
 
 
 def _run_paths(names) -> None:
@@ -165,12 +164,9 @@ def warm_up(processes: int = 1) -> float:
     Parameters
     ----------
     processes : int
-        1 (the default): everything compiles in this process. 2, on an empty cache: the two groups
-        of paths (:data:`GROUPS`) first compile side by side in two fresh processes, which fill the
-        cache (numba writes each file atomically), and the paths then run here, loading it. On this
-        2-core machine, idle, two processes took 35.6 s wall (68.4 s CPU: the kernels both groups
-        call compile twice) against 46.8 s for one; loaded by other work, two can be slower than
-        one: benchmarks/results/compaction_compile.md.
+        1 (the default): everything compiles in this process. 2, on an empty cache: the shear
+        network's event loop compiles in a second process (:func:`compiled_aside`) while this one
+        compiles the other paths' kernels, then the network's: benchmarks/results/compaction_compile.md.
 
     Returns
     -------
@@ -178,11 +174,6 @@ def warm_up(processes: int = 1) -> float:
         Wall time in seconds (a few seconds on a warm cache, the compile on a cold one).
     """
     t0 = time.perf_counter()
-    if processes > 1 and not _event_loop_cached():
-        code = "import sys; from smcflow.compaction.warm import _run_paths; _run_paths(sys.argv[1:])"
-        with _reaped([_child(["-c", code, *g], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-                      for g in GROUPS]) as procs:
-            for p in procs:
-                p.wait()         # a child that failed leaves its kernels to the runs below
-    _run_paths(sum(GROUPS, ()))
+    with compiled_aside() if processes > 1 else contextlib.nullcontext():
+        _run_paths(PATHS)
     return time.perf_counter() - t0
