@@ -49,8 +49,8 @@ def _run_paths(names) -> None:
 
 def _child(args, **popen):
     """A child Python process running ``args`` with this very package first on its path, which
-    dies with this process (Linux's parent-death signal; elsewhere :func:`compiled_aside` and
-    :func:`warm_up` kill it on their way out)."""
+    dies with this process (Linux's parent-death signal; and :func:`_reaped` kills it when its
+    block ends)."""
     root = str(Path(__file__).resolve().parents[2])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
     env.update(popen.pop("env", {}))
