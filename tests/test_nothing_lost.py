@@ -121,7 +121,7 @@ def test_squeeze_clears_only_what_it_wrote(tmp_path):
 
 CHILD = """
 import subprocess, sys, time
-from smcflow.foam.runner import die_with_parent
+from smcflow.children import die_with_parent
 p = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"], preexec_fn=die_with_parent(),
                      start_new_session=True)
 print(p.pid, flush=True)

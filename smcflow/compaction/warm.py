@@ -12,11 +12,12 @@ from __future__ import annotations
 import contextlib
 import os
 import pickle
-import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from smcflow.children import start_child
 
 __all__ = ["warm_up", "compiled_aside"]
 
@@ -49,25 +50,12 @@ def _run_paths(names) -> None:
 
 def _child(args, **popen):
     """A child Python process running ``args`` with this very package first on its path, which
-    dies with this process (Linux's parent-death signal; and :func:`_reaped` kills it when its
-    block ends)."""
+    dies with this process (:func:`smcflow.children.start_child`); :func:`_reaped` kills it when
+    its block ends."""
     root = str(Path(__file__).resolve().parents[2])
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
     env.update(popen.pop("env", {}))
-    return subprocess.Popen([sys.executable, *args], env=env, preexec_fn=_die_with_parent, **popen)
-
-
-try:                                                     # Linux: prctl(PR_SET_PDEATHSIG, SIGKILL)
-    import ctypes
-    _PRCTL = ctypes.CDLL(None).prctl
-except (OSError, AttributeError):                        # elsewhere: none
-    _PRCTL = None
-
-
-def _die_with_parent():
-    # runs in the child between fork and exec: no import, no lock (a thread of the parent may hold one)
-    if _PRCTL is not None:
-        _PRCTL(1, signal.SIGKILL)
+    return start_child([sys.executable, *args], env=env, **popen)
 
 
 @contextlib.contextmanager

@@ -6,7 +6,7 @@ Every command writes its output to ``<case>/log.<name>`` (kept). A failed comman
 and the stack trace / last lines of the log). Nothing is deleted on failure.
 
 Children die with their parent, whatever the signal: on Linux every command starts with
-``prctl(PR_SET_PDEATHSIG)`` (serial commands get SIGKILL, ``mpirun`` SIGTERM so that it stops its
+``prctl(PR_SET_PDEATHSIG)`` (:mod:`smcflow.children`; serial commands get SIGKILL, ``mpirun`` SIGTERM so that it stops its
 ranks first), so a SIGTERM, SIGKILL or crash of smcflow leaves no solver running and writing. On
 other systems (macOS, BSD) there is no such call: Ctrl-C and SIGTERM still stop the command (its
 process group is signalled), a SIGKILL of smcflow does not. :func:`folder_lock` keeps two runs
@@ -28,83 +28,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
+from smcflow.children import start_child
 from smcflow.errors import InputError, OpenFOAMError
 from smcflow.foam.case import Case
 from smcflow.foam.dictionary import decompose_par_dict, read_foam_dict, write_foam_dict
 from smcflow.foam.toolchain import Toolchain, find_toolchain
 from smcflow.terminal import stderr_is_terminal
 
-__all__ = ["RunResult", "run_utility", "run_solver", "fatal_message", "case_end_time", "folder_lock",
-           "die_with_parent"]
-
-_PR_SET_PDEATHSIG = 1
-_LIBC = None
-
-
-def _libc():
-    global _LIBC
-    if _LIBC is None:
-        import ctypes
-        import ctypes.util
-        try:
-            _LIBC = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
-        except OSError:
-            _LIBC = False
-    return _LIBC
-
-
-def die_with_parent(sig: int = signal.SIGKILL, mask=None):
-    """A ``preexec_fn`` for :class:`subprocess.Popen`: the child gets ``sig`` when its parent dies
-    (Linux ``prctl(PR_SET_PDEATHSIG)``), or None where the system has no such call.
-
-    The parent's pid is taken now, so a parent that died between ``fork`` and ``prctl`` is noticed
-    (the child then exits at once instead of running unattended). ``mask``: the signal mask the
-    child restores before ``exec`` (see :func:`_start`).
-    """
-    import sys
-    if not sys.platform.startswith("linux"):
-        return None
-    libc = _libc()
-    if not libc:
-        return None
-    parent = os.getpid()
-
-    def preexec():
-        if mask is not None:
-            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-        libc.prctl(_PR_SET_PDEATHSIG, int(sig), 0, 0, 0)
-        if os.getppid() != parent:
-            os._exit(1)
-    return preexec
-
-
-def _start(cmd: Sequence[str], sig: int, **kw) -> subprocess.Popen:
-    """Start a child that dies with smcflow (:func:`die_with_parent`), without losing a Ctrl-C.
-
-    Python runs its at-fork hooks when a ``preexec_fn`` is given, and a KeyboardInterrupt raised in
-    one of them is printed and dropped. SIGINT is therefore blocked while the child is forked (the
-    child restores the mask before ``exec``) and delivered when ``Popen`` has returned: then the
-    child exists and is stopped with its process group.
-    """
-    if die_with_parent(sig) is None or not hasattr(signal, "pthread_sigmask"):
-        return subprocess.Popen(list(cmd), **kw)
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        proc = subprocess.Popen(list(cmd), preexec_fn=die_with_parent(sig, old), **kw)
-    except BaseException:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-        raise
-    try:
-        pending = signal.SIGINT in signal.sigpending()
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)   # a pending Ctrl-C is raised here
-        if pending:
-            raise KeyboardInterrupt
-    except KeyboardInterrupt:
-        os.killpg(proc.pid, signal.SIGTERM)
-        proc.wait()
-        raise
-    return proc
-
+__all__ = ["RunResult", "run_utility", "run_solver", "fatal_message", "case_end_time", "folder_lock"]
 
 class folder_lock:
     """Exclusive use of a results folder by one smcflow process (context manager).
@@ -260,7 +191,7 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
         try:
             # mpirun gets SIGTERM when smcflow dies, so that it stops its ranks; others SIGKILL
             sig = signal.SIGTERM if parallel > 1 else signal.SIGKILL
-            proc = _start(cmd, sig, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT,
+            proc = start_child(cmd, sig, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT,
                           start_new_session=True)
         except OSError as e:
             if bar is not None:
