@@ -319,7 +319,10 @@ def test_interrupted_run_resumes_from_its_last_write_time(tmp_path):
     p = tmp_path / "hs.toml"
     p.write_text(hele_shaw_scene(cell_size=4e-3, write_interval=0.25))
     out = tmp_path / "run"
-    code = f"from smcflow.scenes import run_scene; run_scene({str(p)!r}, {str(out)!r}, progress=False)"
+    # Python's Ctrl-C handler installed explicitly: a test suite run as a background job of a
+    # non-interactive shell inherits SIGINT ignored, and so would the run, which then never stops
+    code = (f"import signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+            f"from smcflow.scenes import run_scene; run_scene({str(p)!r}, {str(out)!r}, progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)
     case = out / "hele-shaw" / "case"
     t0 = time.time()
