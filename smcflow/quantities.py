@@ -331,10 +331,10 @@ def positive(name: str, value, *, allow_zero: bool = False, array: bool = False,
     return arr
 
 
-
 def positive_number(name: str, value, *, allow_zero: bool = False) -> float:
     """:func:`positive` of one number (``scalar=True``: an array or a bool is refused)."""
     return positive(name, value, allow_zero=allow_zero, scalar=True)
+
 
 def finite(name: str, value, *, where: str | None = None) -> float:
     """``value`` as float, a finite number of any sign, else :class:`QuantityError` in the style

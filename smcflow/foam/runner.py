@@ -37,6 +37,7 @@ from smcflow.terminal import stderr_is_terminal
 
 __all__ = ["RunResult", "run_utility", "run_solver", "fatal_message", "case_end_time", "folder_lock"]
 
+
 class folder_lock:
     """Exclusive use of a results folder by one smcflow process (context manager).
 

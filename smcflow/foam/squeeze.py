@@ -72,8 +72,6 @@ def template_dir() -> Path:
                      "run smcflow from its source checkout (pip install -e .)")
 
 
-
-
 @dataclass(frozen=True)
 class FrictionSetup:
     """Fibre-network friction of the visco-friction model (thesis Eqs. (4.1), (4.10)–(4.11)).

@@ -5,11 +5,9 @@ Bundle volume fraction φ (4.32), bundle aspect ratio r (4.33), mesostructure co
 """
 from __future__ import annotations
 
-
 import numpy as np
 
 from smcflow.quantities import positive_number
-
 
 __all__ = ["bundle_fraction", "aspect_ratio", "eps_hash", "stiffness_K", "shear_modulus_from_K"]
 

@@ -13,11 +13,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from smcflow.errors import InputError
-from smcflow.quantities import integer, within
-from smcflow.quantities import positive, positive_number
+from smcflow.quantities import integer, positive, positive_number, within
 from smcflow.rheology.evolution import friction_stress, kappa_from_C
 from smcflow.rheology.friction import mu_hash as _mu_hash
-
 
 if TYPE_CHECKING:  # pragma: no cover
     from smcflow.rheology.material_card import MaterialCard
