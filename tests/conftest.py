@@ -217,3 +217,25 @@ def hele_shaw_scene(cell_size="5e-3", write_interval="0.1") -> str:
                       final_gap="1.8e-3",
                       tail=f'\n[fidelity]\nlevel = "hele-shaw"\n\n[numerics]\ncell_size = {cell_size}\n'
                            f'write_interval = {write_interval}\n')
+
+
+def process_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie (Linux /proc; the state field follows the
+    command name, which may hold spaces and parentheses)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def child_processes(pid: int) -> list[int]:
+    """The live children of process ``pid`` (Linux /proc)."""
+    kids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            kids.append(int(stat.parent.name))
+    return kids

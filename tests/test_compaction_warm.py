@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import child_processes, process_alive
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # in a fresh process (kernels already in memory would hide a missing one): warm up, then run every
@@ -105,25 +107,6 @@ def test_on_an_empty_cache_the_event_loop_compiles_aside_and_gives_the_same_path
     assert (warm["events"], warm["force"]) == (cold["events"], cold["force"])
 
 
-def _children(pid):
-    kids = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid and fields[0] != "Z":
-            kids.append(int(stat.parent.name))
-    return kids
-
-
-def _alive(pid):
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 # enters the block on an empty cache, prints its pid, then raises (argv "raise") or waits to be killed
 _BLOCK = """
 import os, sys, time
@@ -150,16 +133,16 @@ def test_the_process_compiling_aside_does_not_outlive_the_block_or_its_parent(tm
     try:
         pid, started = p.stdout.readline().split()
         assert started == "True" and int(pid) == p.pid
-        kids = _children(p.pid)
+        kids = child_processes(p.pid)
         assert kids, "no process was started aside"
         if how == "raise":
             assert p.stdout.readline().strip() == "interrupted"
         else:
             os.kill(p.pid, signal.SIGKILL)
         deadline = time.monotonic() + 20
-        while any(map(_alive, kids)) and time.monotonic() < deadline:
+        while any(map(process_alive, kids)) and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert not any(map(_alive, kids)), f"still running after the block ended ({how}): {kids}"
+        assert not any(map(process_alive, kids)), f"still running after the block ended ({how}): {kids}"
     finally:
         p.kill()
         p.communicate()

@@ -15,7 +15,7 @@ import pytest
 from smcflow.errors import InputError
 from smcflow.scenes import run_scene
 
-from conftest import disc_scene, hele_shaw_scene
+from conftest import disc_scene, hele_shaw_scene, process_alive
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -129,26 +129,18 @@ time.sleep(120)
 """
 
 
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().split()[2] != "Z"
-    except FileNotFoundError:
-        return False
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux only")
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_children_die_with_their_parent(sig):
     parent = subprocess.Popen([sys.executable, "-c", CHILD], env=ENV, stdout=subprocess.PIPE, text=True)
     child = int(parent.stdout.readline())
-    assert _alive(child)
+    assert process_alive(child)
     parent.send_signal(sig)
     parent.wait(10)
     t0 = time.time()
-    while _alive(child) and time.time() - t0 < 10:
+    while process_alive(child) and time.time() - t0 < 10:
         time.sleep(0.05)
-    assert not _alive(child), "the child outlived its parent"
+    assert not process_alive(child), "the child outlived its parent"
 
 
 HS_SCENE = hele_shaw_scene(cell_size="5e-3", write_interval="0.1")
