@@ -5,8 +5,9 @@ Runs the shear model to φ = 30 % on N bundles (L = 50 mm √(N/600), the benchm
 and records every base Laplacian K0 that :class:`smcflow.compaction._network.ShearNetwork`
 factorises. Then, on each recorded matrix and in turn (same load for both):
 
-* ``qdldl``: what the solver does now, ``qdldl.Solver(K0, upper=True).factors()`` (AMD ordering,
-  LDLᵀ) and the conversion of L to CSC;
+* ``qdldl``: ``qdldl.Solver(K0, upper=True).factors()`` (AMD ordering, LDLᵀ) and the conversion
+  of L to CSC, the solver's call below ``_network.NESTED_MIN_UNKNOWNS`` unknowns (above, it
+  factorises under a nested-dissection ordering: ``compaction_event_bound.py``);
 * ``cholmod``: ``sksparse.cholmod`` simplicial LDLᵀ with AMD, and the extraction of the same
   factors (unit L in CSC, D, the permutation), i.e. what the solver's own sparse solves need;
 * ``cholmod_supernodal``: the supernodal factorisation alone (the lower bound of what CHOLMOD
@@ -25,10 +26,8 @@ import json
 import os
 import sys
 import time
-import types
 from pathlib import Path
 
-import numpy as np
 import scipy.sparse as sp
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,37 +36,15 @@ sys.path.insert(0, str(ROOT))
 
 import qdldl  # noqa: E402
 
-from smcflow.compaction import BeamModel, compact  # noqa: E402
-from smcflow.compaction import _network as nw  # noqa: E402
-from smcflow.mesostructure import generate_stack  # noqa: E402
-
-
-class _Recording:
-    """qdldl.Solver, recording each matrix it factorises (the solver's own call, unchanged)."""
-    captured: list = []
-
-    def __init__(self, K, upper=True):
-        self._solver = qdldl.Solver(K, upper=upper)
-        self.K = K
-
-    def factors(self):
-        _Recording.captured.append(self.K.copy())
-        return self._solver.factors()
+from _shear_bases import recording_bases, shear_run  # noqa: E402
 
 
 def record(n: int) -> tuple[list, float, object]:
     """The base Laplacians of a shear run on n bundles to φ = 30 %; (matrices, wall s, result)."""
-    _Recording.captured = []
-    real = nw.qdldl
-    nw.qdldl = types.SimpleNamespace(Solver=_Recording)
-    try:
-        s = generate_stack(n, 25e-3, 1e-3, 1e-4, 50e-3 * np.sqrt(n / 600), seed=0)
-        t = time.perf_counter()
-        r = compact(s, BeamModel("shear", 1e9), 0.30)
-        wall = time.perf_counter() - t
-    finally:
-        nw.qdldl = real
-    return list(_Recording.captured), wall, r
+    captured = []
+    with recording_bases(lambda K: captured.append(K.copy())):
+        r, wall = shear_run(n)
+    return captured, wall, r
 
 
 def t_qdldl(K):
