@@ -6,8 +6,9 @@ bundles touch. On the larger stacks METIS's nested-dissection ordering (``pymeti
 less than AMD, QDLDL's ordering. On the benchmark's last bases
 (``benchmarks/results/compaction_event_bound.md``):
 
-* 2400 bundles (10 371 unknowns): 0.68× AMD's non-zeros, 0.39× its flops;
-* 5000 bundles (22 108 unknowns): 0.59× the non-zeros.
+* 2400 bundles (10 371 unknowns): 0.68× AMD's non-zeros (and 0.39× its flops, Σ of the
+  squared column counts);
+* 5000 bundles (22 035 unknowns): 0.57× the non-zeros.
 
 Every event sweeps the factor once and every refactorisation computes it, so both costs shrink.
 METIS's ordering has a cost of its own, though. Ordering and factorisation together took 2.4×
