@@ -4,7 +4,8 @@ machine's memory bandwidth: the floor of the path's present algorithm, measured.
 The shear path (:mod:`smcflow.compaction._network_path`) solves, at every event, the rate problem
 over the whole connected network: the rates of every loaded node change at an event (the network's
 Green's function is non-zero over its connected part), and it obtains them with one back solve
-(I + L)⁻ᵀ D⁻¹ w with the base factor L = QDLDL's (AMD ordering), whose right-hand side is dense.
+(I + L)⁻ᵀ D⁻¹ w with the base factor L (QDLDL's, or the nested-dissection one of the larger
+bases: ``_network.NESTED_MIN_UNKNOWNS``), whose right-hand side is dense.
 That solve reads every non-zero of L once: 8 bytes of value and 4 of row index. An updated
 factor (updates/downdates instead of a refactorisation) has at least as many non-zeros, and its
 solves read them the same way. So the path costs at least
@@ -58,11 +59,12 @@ from smcflow.mesostructure import generate_stack  # noqa: E402
 BYTES_PER_NONZERO = 12          # float64 value + int32 row index
 
 
-def record(n: int) -> dict:
+def record(n: int) -> tuple[dict, object, sp.csc_matrix]:
     """One shear run on n bundles to φ = 30 %, with nnz(L), n0 and the event count at each
-    refactorisation; also the last base Laplacian and factor."""
+    refactorisation: (figures, the network at its last base, that base's Laplacian)."""
     rows: list[dict] = []
     pending = {"events": 0}
+    last = {}
     real_refactor, real_handle = nw.ShearNetwork.refactor, sv._NetworkPath.handle
 
     def refactor(self):
@@ -70,7 +72,7 @@ def record(n: int) -> dict:
         real_refactor(self)
         rows.append({"events": pending["events"], "n0": int(self.n0), "nnz": int(self.nnz_factor),
                      "seconds": time.perf_counter() - t})
-        record.last = self
+        last["net"] = self
 
     def handle(self, code):
         if code == npath.REFACTOR:
@@ -79,7 +81,7 @@ def record(n: int) -> dict:
 
     nw.ShearNetwork.refactor, sv._NetworkPath.handle = refactor, handle
     try:
-        with recording_bases(lambda K: setattr(record, "matrix", K)):
+        with recording_bases(lambda K: last.update(matrix=K)):
             res, wall = shear_run(n)
     finally:
         nw.ShearNetwork.refactor, sv._NetworkPath.handle = real_refactor, real_handle
@@ -88,7 +90,7 @@ def record(n: int) -> dict:
     swept = sum(r["nnz"] * (b - r["events"]) for r, b in zip(rows, bounds))
     return {"n": n, "events": int(events), "wall_s": wall, "refactorisations": len(rows),
             "refactor_s": sum(r["seconds"] for r in rows), "nnz_events": int(swept),
-            "nnz_last": rows[-1]["nnz"], "n0_last": rows[-1]["n0"], "rows": rows}
+            "nnz_last": rows[-1]["nnz"], "n0_last": rows[-1]["n0"]}, last["net"], last["matrix"]
 
 
 def fill(K: sp.csc_matrix, perm: np.ndarray) -> int:
@@ -154,20 +156,19 @@ def main() -> None:
     runs = []
     for n in args.n:
         load0 = os.getloadavg()[0]
-        r = record(n)
-        r.update(orderings(record.matrix, record.last), sweep=sweep_rate(record.last), load=[load0, os.getloadavg()[0]])
-        best = min(r["amd_fill"], r["metis_fill"], r["factor_nnz"]) / r["factor_nnz"]
-        r["bound_s"] = r["nnz_events"] * best * BYTES_PER_NONZERO / (bandwidth * 1e9)
+        r, net, K = record(n)
+        r.update(orderings(K, net), sweep=sweep_rate(net), load=[load0, os.getloadavg()[0]])
+        r["best_fill_ratio"] = min(r["amd_fill"], r["metis_fill"], r["factor_nnz"]) / r["factor_nnz"]
+        r["bound_s"] = r["nnz_events"] * r["best_fill_ratio"] * BYTES_PER_NONZERO / (bandwidth * 1e9)
         r["sweeps_s"] = r["nnz_events"] * BYTES_PER_NONZERO / (r["sweep"]["gb_per_s"] * 1e9)
-        del r["rows"]
         runs.append(r)
-        print(json.dumps({k: v for k, v in r.items()}), flush=True)
+        print(json.dumps(r), flush=True)
     big = [r for r in runs if r["n"] >= 1200] or runs
     ns = [r["n"] for r in big]
     a_e, k_e = fit(ns, [r["events"] for r in big])
     a_s, k_s = fit(ns, [r["nnz_events"] for r in big])
     a_w, k_w = fit(ns, [r["wall_s"] for r in big])
-    ratio = min(min(r["amd_fill"], r["metis_fill"], r["factor_nnz"]) / r["factor_nnz"] for r in big)
+    ratio = min(r["best_fill_ratio"] for r in big)
     N = args.extrapolate
     extra = {"n": N, "events": a_e * N ** k_e, "nnz_events": a_s * N ** k_s, "wall_s_fit": a_w * N ** k_w,
              "exponents": {"events": k_e, "nnz_events": k_s, "wall": k_w}, "best_fill_ratio": ratio}
