@@ -193,7 +193,7 @@ def _execute(cmd: Sequence[str], case: Path, log: Path, env: dict[str, str], *,
             # mpirun gets SIGTERM when smcflow dies, so that it stops its ranks; others SIGKILL
             sig = signal.SIGTERM if parallel > 1 else signal.SIGKILL
             proc = start_child(cmd, sig, cwd=case, env=env, stdout=out, stderr=subprocess.STDOUT,
-                          start_new_session=True)
+                               start_new_session=True)
         except OSError as e:
             if bar is not None:
                 bar.close()
