@@ -2,21 +2,18 @@
 recorded: bundles 25 × 1 × 0.1 mm, G = 1 GPa, L = 50 mm √(N/600), seed 0, from the bulky state
 to φ = 30 %.
 
-The network factorises a base with QDLDL or, from ``_network.NESTED_MIN_UNKNOWNS`` unknowns on,
-with :func:`smcflow.compaction._ldl.factor_nested`; both calls are wrapped (the solver's own
-calls, unchanged), so that a recorder sees every base whichever factorisation it gets.
+The network factorises every base by :func:`smcflow.compaction._ldl.factor` (QDLDL or, from
+``_ldl.NESTED_MIN_UNKNOWNS`` unknowns on, nested dissection); that call is wrapped (the solver's
+own call, unchanged), so that a recorder sees every base whichever factorisation it gets.
 """
 from __future__ import annotations
 
 import contextlib
 import time
-import types
 
 import numpy as np
-import qdldl
 
-from smcflow.compaction import BeamModel, compact
-from smcflow.compaction import _network as nw
+from smcflow.compaction import BeamModel, _ldl, compact
 from smcflow.mesostructure import generate_stack
 
 
@@ -24,25 +21,17 @@ from smcflow.mesostructure import generate_stack
 def recording_bases(on_matrix):
     """Within the block, ``on_matrix(K0)`` is called with the upper triangle of every base
     Laplacian the shear network factorises, before it is factorised."""
-    real_nested = nw.factor_nested
+    real = _ldl.factor
 
-    class Solver:
-        def __init__(self, K, upper=True):
-            on_matrix(K)
-            self._solver = qdldl.Solver(K, upper=upper)
-
-        def factors(self):
-            return self._solver.factors()
-
-    def nested(K):
+    def factor(K):
         on_matrix(K)
-        return real_nested(K)
+        return real(K)
 
-    nw.qdldl, nw.factor_nested = types.SimpleNamespace(Solver=Solver), nested
+    _ldl.factor = factor
     try:
         yield
     finally:
-        nw.qdldl, nw.factor_nested = qdldl, real_nested
+        _ldl.factor = real
 
 
 def shear_run(n: int):

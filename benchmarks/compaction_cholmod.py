@@ -6,7 +6,7 @@ and records every base Laplacian K0 that :class:`smcflow.compaction._network.She
 factorises. Then, on each recorded matrix and in turn (same load for both):
 
 * ``qdldl``: ``qdldl.Solver(K0, upper=True).factors()`` (AMD ordering, LDLᵀ) and the conversion
-  of L to CSC, the solver's call below ``_network.NESTED_MIN_UNKNOWNS`` unknowns (above, it
+  of L to CSC, the solver's call below ``_ldl.NESTED_MIN_UNKNOWNS`` unknowns (above, it
   factorises under a nested-dissection ordering: ``compaction_event_bound.py``);
 * ``cholmod``: ``sksparse.cholmod`` simplicial LDLᵀ with AMD, and the extraction of the same
   factors (unit L in CSC, D, the permutation), i.e. what the solver's own sparse solves need;

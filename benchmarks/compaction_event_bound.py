@@ -5,7 +5,7 @@ The shear path (:mod:`smcflow.compaction._network_path`) solves, at every event,
 over the whole connected network: the rates of every loaded node change at an event (the network's
 Green's function is non-zero over its connected part), and it obtains them with one back solve
 (I + L)⁻ᵀ D⁻¹ w with the base factor L (QDLDL's, or the nested-dissection one of the larger
-bases: ``_network.NESTED_MIN_UNKNOWNS``), whose right-hand side is dense.
+bases: ``_ldl.NESTED_MIN_UNKNOWNS``), whose right-hand side is dense.
 That solve reads every non-zero of L once: 8 bytes of value and 4 of row index. An updated
 factor (updates/downdates instead of a refactorisation) has at least as many non-zeros, and its
 solves read them the same way. So the path costs at least
@@ -18,7 +18,7 @@ whatever else it does. This script measures each term on the benchmark's series 
 * **the path**: one run per N, recording nnz(L), the base's size n0 and the event count at every
   refactorisation (the solver's own calls, wrapped, unchanged), so Σ_events nnz(L) is exact;
 * **the ordering**: the fill of METIS's nested-dissection ordering on the last base Laplacian
-  against AMD's (QDLDL's), and the solver's own factor's (``_network.NESTED_MIN_UNKNOWNS``:
+  against AMD's (QDLDL's), and the solver's own factor's (``_ldl.NESTED_MIN_UNKNOWNS``:
   nested dissection on the larger bases), so that the bound does not rest on one ordering's fill;
 * **the sweep**: the solver's back solve (``_network._back_solve``) timed on the last factor, and
   numpy's sum over a 1 GiB array (a read stream from memory, one core), in GB/s;

@@ -1,14 +1,15 @@
 """The LDLᵀ factorisation of the shear network's larger bases under METIS's nested-dissection
 ordering (compaction._ldl): the factor reproduces the permuted matrix, solves as a direct solver
-does, refuses a zero pivot, and the path it gives is the path QDLDL's factor gives."""
+does, refuses a zero pivot, and the paths it gives (the event path's bases, the sampled mode's
+equality problems) are the paths QDLDL's factor gives."""
 import numpy as np
 import pytest
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
-from smcflow.compaction import BeamModel, compact
-from smcflow.compaction import _network as nw
+from smcflow.compaction import BeamModel, _ldl, compact, compact_sampled
 from smcflow.compaction._ldl import factor_nested
+from smcflow.compaction.sampled import state_difference
 from smcflow.errors import ConvergenceError
 from smcflow.mesostructure import generate_stack
 
@@ -62,6 +63,10 @@ def test_the_factor_reproduces_the_permuted_matrix_and_solves(seed):
     ref = spsolve(K, b)
     assert np.abs(K @ ref - b).max() <= 1e-12 * abs(K).max() * np.abs(ref).max()
     assert np.all(D > 0)                          # the Laplacian of a held network is positive definite
+    # the compiled solve with these factors (the sampled mode's, from NESTED_MIN_UNKNOWNS on)
+    xs = _ldl._solve_factored(L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data, D,
+                              np.asarray(perm, np.int64), b)
+    assert np.abs(xs - x).max() <= 1e-12 * np.abs(x).max()
 
 
 def test_a_zero_pivot_is_refused():
@@ -78,9 +83,9 @@ def test_the_path_with_nested_dissection_is_the_path_with_qdldl(monkeypatch):
     record = (0.1, 0.15, 0.2)
     a = compact(stack, model, 0.25, record_phi=record)
     calls = []
-    real = nw.factor_nested
-    monkeypatch.setattr(nw, "NESTED_MIN_UNKNOWNS", 0)
-    monkeypatch.setattr(nw, "factor_nested", lambda K: calls.append(K.shape[0]) or real(K))
+    real = _ldl.factor_nested
+    monkeypatch.setattr(_ldl, "NESTED_MIN_UNKNOWNS", 0)
+    monkeypatch.setattr(_ldl, "factor_nested", lambda K: calls.append(K.shape[0]) or real(K))
     b = compact(stack, model, 0.25, record_phi=record)
     assert len(calls) >= max(5, b.refactorizations - 1)     # (the first base, before any contact, is empty)
     h = a.mesh.height
@@ -91,3 +96,21 @@ def test_the_path_with_nested_dissection_is_the_path_with_qdldl(monkeypatch):
         assert np.abs(sa.force - sb.force).max() <= 1e-9 * sa.force.max()
         assert np.abs(sa.deflection - sb.deflection).max() <= 1e-9 * 1e-4
         assert sb.platen_force == pytest.approx(sa.platen_force, rel=1e-10)
+
+
+def test_the_sampled_mode_with_nested_dissection_is_the_sampled_mode_with_qdldl(monkeypatch):
+    stack = generate_stack(80, 25e-3, 1e-3, 0.1e-3, 35e-3, seed=5)
+    model = BeamModel("shear", 1e9)
+    a = compact_sampled(stack, model, 0.28, record_phi=(0.12, 0.2), samples=30)
+    calls = []
+    real = _ldl.factor_nested
+    monkeypatch.setattr(_ldl, "NESTED_MIN_UNKNOWNS", 0)
+    monkeypatch.setattr(_ldl, "factor_nested", lambda K: calls.append(K.shape[0]) or real(K))
+    b = compact_sampled(stack, model, 0.28, record_phi=(0.12, 0.2), samples=30)
+    assert len(calls) >= b.refactorizations - 1 >= 30
+    assert len(a.states) == len(b.states) == 3
+    for sa, sb in zip(a.states, b.states):
+        d = state_difference(sa, sb)
+        assert d["same_loaded"]
+        for key in ("force_l2", "force_max", "deflection", "platen_force"):
+            assert d[key] <= 1e-10, (key, d)

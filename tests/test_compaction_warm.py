@@ -30,8 +30,8 @@ before = overloads()
 s = generate_stack(60, 25e-3, 1e-3, 0.1e-3, 30e-3, seed=3)
 shear = BeamModel("shear", 1e9)
 compact(s, shear, 0.25, record_phi=(0.15,), refactor_every=3)
-from smcflow.compaction import _network
-_network.NESTED_MIN_UNKNOWNS = 0       # a larger stack's bases: the nested-dissection LDLᵀ
+from smcflow.compaction import _ldl
+_ldl.NESTED_MIN_UNKNOWNS = 0       # a larger stack's bases: the nested-dissection LDLᵀ
 compact(s, shear, 0.25, record_phi=(0.15,), refactor_every=3)
 compact(s, shear, 0.25, record_phi=(0.15,), network=False)
 compact(s, shear, 0.2, mesh=build_mesh(s, 2e-4), rule="listing")

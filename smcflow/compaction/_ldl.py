@@ -13,7 +13,10 @@ less than AMD, QDLDL's ordering. On the benchmark's last bases
 Every event sweeps the factor once and every refactorisation computes it, so both costs shrink.
 METIS's ordering has a cost of its own, though. Ordering and factorisation together took 2.4×
 QDLDL's time at 2646 unknowns, 1.07× at 10 371 and 0.35× at 22 108. Hence the threshold
-``_network.NESTED_MIN_UNKNOWNS`` (12 000): below it, QDLDL.
+:data:`NESTED_MIN_UNKNOWNS` (12 000): below it, QDLDL. :func:`factor` and :func:`solve` make that
+choice for both users, the shear network's base (:mod:`smcflow.compaction._network`) and the
+sampled mode's equality problems (:mod:`smcflow.compaction.sampled`), which factorise the same kind
+of Laplacian from scratch.
 
 The numeric factorisation is QDLDL's up-looking algorithm (Goulart, Stellato et al., the OSQP
 project's QDLDL), compiled here because QDLDL's Python binding applies its own AMD ordering:
@@ -23,12 +26,39 @@ triangular solve over the reach of column k in the tree.
 from __future__ import annotations
 
 import numpy as np
+import qdldl
 import scipy.sparse as sp
 
 from smcflow.compaction._jit import kernel
 from smcflow.errors import ConvergenceError
 
-__all__ = ["factor_nested", "nested_dissection"]
+__all__ = ["NESTED_MIN_UNKNOWNS", "factor", "factor_nested", "nested_dissection", "solve"]
+
+#: unknowns from which a Laplacian is factorised under nested dissection (below: QDLDL, AMD)
+NESTED_MIN_UNKNOWNS = 12000
+
+
+def factor(K_upper: sp.csc_matrix, nested: bool | None = None):
+    """K = P (I + L) D (I + L)ᵀ Pᵀ: (L as CSC, D, perm), by QDLDL (AMD ordering) below
+    :data:`NESTED_MIN_UNKNOWNS` unknowns and by :func:`factor_nested` from it on (``nested``
+    forces the one or the other)."""
+    if _nested(K_upper, nested):
+        return factor_nested(K_upper)
+    L, D, perm = qdldl.Solver(K_upper, upper=True).factors()
+    return L.tocsc(), D, perm
+
+
+def solve(K_upper: sp.csc_matrix, rhs: np.ndarray, nested: bool | None = None) -> np.ndarray:
+    """x = K⁻¹ rhs (one right-hand side), by the factorisation :func:`factor` chooses."""
+    if not _nested(K_upper, nested):
+        return qdldl.Solver(K_upper, upper=True).solve(rhs)
+    L, D, perm = factor_nested(K_upper)
+    return _solve_factored(L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data, D,
+                           np.asarray(perm, np.int64), np.asarray(rhs, float))
+
+
+def _nested(K_upper, nested):
+    return K_upper.shape[0] >= NESTED_MIN_UNKNOWNS if nested is None else bool(nested)
 
 
 def nested_dissection(K_upper: sp.csc_matrix) -> np.ndarray:
@@ -146,3 +176,28 @@ def _numeric(Ap, Ai, Ax, parent, counts):
             return Lp, Li, Lx, D, False
         Dinv[k] = 1.0 / D[k]
     return Lp, Li, Lx, D, True
+
+
+@kernel
+def _solve_factored(Lp, Li, Lx, D, perm, b):
+    """x = K⁻¹ b from the factors K = P (I + L) D (I + L)ᵀ Pᵀ of :func:`factor_nested` (b permuted,
+    the two triangular sweeps and D, then permuted back, as QDLDL's solve)."""
+    n = D.size
+    x = np.empty(n)
+    for i in range(n):
+        x[i] = b[perm[i]]
+    for j in range(n):                      # (I + L) y = x, column by column
+        xj = x[j]
+        for p in range(Lp[j], Lp[j + 1]):
+            x[Li[p]] -= Lx[p] * xj
+    for j in range(n):
+        x[j] /= D[j]
+    for j in range(n - 1, -1, -1):          # (I + L)ᵀ x = y
+        s = x[j]
+        for p in range(Lp[j], Lp[j + 1]):
+            s -= Lx[p] * x[Li[p]]
+        x[j] = s
+    out = np.empty(n)
+    for i in range(n):
+        out[perm[i]] = x[i]
+    return out

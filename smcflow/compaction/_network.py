@@ -13,7 +13,7 @@ matrix, and it keeps its sparsity on larger stacks.
 Base and border. At a refactorisation the current active set defines the base: groups (union of
 active contacts), prescribed groups (active platen rows), the chain of *base nodes* (the active
 ones) of each bundle, and the Laplacian K0 over the free groups, factorised by QDLDL (AMD
-ordering) or, from ``NESTED_MIN_UNKNOWNS`` groups on, under METIS's nested-dissection ordering
+ordering) or, from ``_ldl.NESTED_MIN_UNKNOWNS`` groups on, under METIS's nested-dissection ordering
 (:mod:`smcflow.compaction._ldl`: less fill there). Between refactorisations an event is a
 bordered update, exactly:
 
@@ -46,12 +46,11 @@ import time
 from typing import NamedTuple
 
 import numpy as np
-import qdldl
 import scipy.sparse as sp
 
 from smcflow.compaction._jit import inner, kernel
 from smcflow.compaction._lapack import dense_solve
-from smcflow.compaction._ldl import factor_nested
+from smcflow.compaction import _ldl
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 
@@ -117,10 +116,6 @@ class NetBase(NamedTuple):
 #: active rows
 BORDER, DEV_NODES, DEV_BUNDLES, N_ACTIVE = range(4)
 N_BORDER_COUNTERS = 4
-#: bases of at least this many unknowns are factorised under a nested-dissection ordering
-#: (METIS, :mod:`._ldl`), smaller ones by QDLDL (AMD), whichever is faster there
-#: (benchmarks/results/compaction_event_bound.md)
-NESTED_MIN_UNKNOWNS = 12000
 
 
 class NetBorder(NamedTuple):
@@ -920,7 +915,7 @@ class ShearNetwork:
     # ------------------------------------------------------------------ base
     def refactor(self):
         """Rebuild the base network from the current active set and factorise it (QDLDL with AMD,
-        or nested dissection from NESTED_MIN_UNKNOWNS unknowns on)."""
+        or nested dissection from _ldl.NESTED_MIN_UNKNOWNS unknowns on: :func:`._ldl.factor`)."""
         t0 = time.perf_counter()
         m = self.mesh
         nn, nc, nb = self.nn, self.nc, self.nb
@@ -935,11 +930,7 @@ class ShearNetwork:
         self.n0 = n0
         if n0:
             K0 = sp.csc_matrix((Kx, Ki, Kp), shape=(n0, n0))
-            if n0 >= NESTED_MIN_UNKNOWNS:
-                L, D, perm = factor_nested(K0)
-            else:
-                L, D, perm = qdldl.Solver(K0, upper=True).factors()
-                L = L.tocsc()
+            L, D, perm = _ldl.factor(K0)
             Lp, Li, Lx = L.indptr.astype(np.int64), L.indices.astype(np.int32), L.data.astype(float)
             perm = np.asarray(perm, np.int64)
             self.nnz_factor = int(Lx.size)

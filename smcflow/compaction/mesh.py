@@ -19,6 +19,7 @@ Forces λ ≥ 0 are compressive and conjugate to the gaps: K V = Cᵀ λ.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -112,11 +113,17 @@ class ContactMesh:
 
     def gaps(self, v: np.ndarray, tau: float) -> np.ndarray:
         """All gaps g = g0 + C V + τ ∂g/∂τ for nodal deflections ``v``, m."""
-        n0, n1 = self.con_node[:, 0], self.con_node[:, 1]
-        g = self.con_g0 + self.con_coef[:, 0] * v[n0] + self.con_rate * tau
-        m = n1 >= 0
-        g[m] += self.con_coef[m, 1] * v[n1[m]]
-        return g
+        n0, c0, n1, c1 = self._entries
+        return self.con_g0 + c0 * v[n0] + c1 * v[n1] + self.con_rate * tau
+
+    @cached_property
+    def _entries(self):
+        """Each row's two (node, ∂g/∂V) entries as contiguous arrays, the second (0, 0.0) for a
+        platen row (a term that adds exactly zero: :meth:`gaps` needs no mask)."""
+        n1 = self.con_node[:, 1]
+        platen = n1 < 0
+        return (np.ascontiguousarray(self.con_node[:, 0]), np.ascontiguousarray(self.con_coef[:, 0]),
+                np.where(platen, 0, n1), np.where(platen, 0.0, self.con_coef[:, 1]))
 
     def constraint_matrix(self, dofs_per_node: int = 1):
         """Sparse C (nc × nn·d) acting on the V DoFs, Eq. (3.17)."""

@@ -17,7 +17,8 @@ This module solves them directly at the sampled platen positions only:
   nodes, V_n = X_g + o_n, with offsets o_n along the tree of ties; the shear chains between
   consecutive such nodes are springs GS/l, and the energy over the free groups is a graph
   Laplacian (same assembly, ``_network._laplacian``) with a right-hand side from the prescribed
-  values and the offsets. It is factorised by QDLDL (AMD ordering). Nodes between loaded nodes
+  values and the offsets. It is factorised by QDLDL (AMD ordering), or from
+  ``_ldl.NESTED_MIN_UNKNOWNS`` unknowns on under nested dissection (:func:`._ldl.solve`). Nodes between loaded nodes
   are interpolated linearly (exact for the shear chain), nodes beyond the last one are constant.
 * **Non-unique parts.** A component of the network held by no platen row carries no load
   (every force zero, zero energy): it is lowered rigidly until a node reaches its deflection of
@@ -50,9 +51,9 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import qdldl
 import scipy.sparse as sp
 
+from smcflow.compaction import _ldl
 from smcflow.compaction import _network as nw
 from smcflow.compaction._jit import kernel
 from smcflow.compaction.mesh import CONTACT, TOP
@@ -287,6 +288,7 @@ class SampledEquilibrium:
         self.cycles = 0
         self.factorizations = 0
         self.factor_seconds = 0.0
+        self.history = []          # (τ, gaps, forces) of the last two positions solved
         self.tol_gap = 1e-13 * mesh.height
         self.kappa = float(np.median(self.gs / np.maximum(self._lengths(), 1e-300)))
         # zero test of the forces: round-off of the nodal balance of a hanging bundle
@@ -308,9 +310,11 @@ class SampledEquilibrium:
             t = targets[-1]
             start = (self.active.copy(), self.v)
             self.v_prev = self.v
+            self._predict(t)
             sol = self._settle(t)
             if sol is not None:
                 self.v, self.lam, self.tau = sol.v, sol.lam, t
+                self.history = [*self.history[-1:], (t, sol.gap, sol.lam)]
                 targets.pop()
                 continue
             self.active, self.v = start
@@ -320,6 +324,19 @@ class SampledEquilibrium:
                                        f"even from a platen step of {t - self.tau:.3g} m")
             targets.append(0.5 * (self.tau + t))
         return sol
+
+    def _predict(self, tau):
+        """The start of the iterations at ``tau``: the last active set, with the rows changed that
+        the last two positions' gaps and forces, extrapolated linearly to ``tau``, open (a force
+        turning tensile) or close (a gap turning negative; of a bundle's platen rows only the most
+        violated, as in the iterations). A guess only: the iterations reach the same solution
+        from it (the QP's, unique) in fewer steps where the states change smoothly with τ."""
+        if len(self.history) < 2:
+            return
+        (t0, g0, l0), (t1, g1, l1) = self.history
+        s = (tau - t1) / (t1 - t0)
+        release = self.active & (l1 + s * (l1 - l0) < -self.tol_lam)
+        self.active ^= release | self._closing(g1 + s * (g1 - g0))
 
     def _settle(self, tau) -> _Solution | None:
         """Primal–dual active-set iterations at ``tau``. A repeated active set (a cycle) restricts
@@ -389,10 +406,8 @@ class SampledEquilibrium:
         m = self.mesh
         nn = m.n_nodes
         act = np.flatnonzero(self.active).astype(np.int64)
-        node_rows = np.zeros(nn, np.int64)
-        np.add.at(node_rows, m.con_node[act, 0], 1)
         two = m.con_node[act, 1]
-        np.add.at(node_rows, two[two >= 0], 1)
+        node_rows = np.bincount(m.con_node[act, 0], minlength=nn) + np.bincount(two[two >= 0], minlength=nn)
         is_base = node_rows > 0
         base = np.flatnonzero(is_base).astype(np.int64)
         _, ng, node_group = nw._groups(base, act, m.con_node, self.is_contact, nn)
@@ -432,7 +447,7 @@ class SampledEquilibrium:
             return np.zeros(0)
         t0 = time.perf_counter()
         K0 = sp.csc_matrix((Kx, Ki, Kp), shape=(n0, n0))
-        x = qdldl.Solver(K0, upper=True).solve(rhs)
+        x = _ldl.solve(K0, rhs)
         self.factorizations += 1
         self.factor_seconds += time.perf_counter() - t0
         return x

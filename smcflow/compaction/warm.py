@@ -28,9 +28,10 @@ PATHS = ("contact_space", "listing", "beams", "network")
 
 def _run_paths(names) -> None:
     """Run the named paths of :func:`compact` on a tiny stack (40 bundles)."""
+    import numpy as np
     import scipy.sparse as sp
 
-    from smcflow.compaction._ldl import factor_nested
+    from smcflow.compaction import _ldl
     from smcflow.compaction.beam import BeamModel
     from smcflow.compaction.mesh import build_mesh
     from smcflow.compaction.solver import compact
@@ -42,8 +43,10 @@ def _run_paths(names) -> None:
         # refactor_every=2: the refactorisation branches run too (their kernels are called from Python)
         if name == "network":
             compact(stack, shear, 0.2, record_phi=(0.12,), refactor_every=2)
-            # the LDLᵀ of the larger bases (nested dissection), which this stack's bases are too small for
-            factor_nested(sp.triu(sp.diags([-1.0, 2.5, -1.0], [-1, 0, 1], shape=(8, 8)), format="csc"))
+            # the LDLᵀ of the larger bases (nested dissection), which this stack's bases are too small
+            # for, and its solve (the sampled mode's)
+            _ldl.solve(sp.triu(sp.diags([-1.0, 2.5, -1.0], [-1, 0, 1], shape=(8, 8)), format="csc"), np.ones(8),
+                       nested=True)
         elif name == "contact_space":
             compact(stack, shear, 0.2, record_phi=(0.12,), refactor_every=2, network=False)
         elif name == "listing":
