@@ -1,5 +1,5 @@
 """The set-up's kernel warm-up (``smcflow bootstrap`` calls it): after it, ``compact`` compiles
-nothing on any of its paths, it only loads numba's cache."""
+nothing on any of its paths (nor does ``compact_sampled``), it only loads numba's cache."""
 import json
 import os
 import subprocess
@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 _SCRIPT = """
 import json, sys
 import numba
-from smcflow.compaction import BeamModel, build_mesh, compact, warm_up
+from smcflow.compaction import BeamModel, build_mesh, compact, compact_sampled, warm_up
 from smcflow.mesostructure import generate_stack
 
 def overloads():
@@ -37,6 +37,9 @@ compact(s, shear, 0.25, record_phi=(0.15,), network=False)
 compact(s, shear, 0.2, mesh=build_mesh(s, 2e-4), rule="listing")
 compact(s, BeamModel("timoshenko", 1e9, 5.625e12), 0.15)
 compact(s, BeamModel("bending", 1e9, 5.625e12), 0.15)
+compact_sampled(s, shear, 0.25, record_phi=(0.15,), samples=12)
+_ldl.NESTED_MIN_UNKNOWNS = 10 ** 9     # and its equality problems by QDLDL
+compact_sampled(s, shear, 0.25, samples=12)
 print(json.dumps(sorted(k for k, v in overloads().items() if v > before.get(k, 0))))
 """
 

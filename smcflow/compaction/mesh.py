@@ -23,6 +23,7 @@ from functools import cached_property
 
 import numpy as np
 
+from smcflow.compaction._jit import kernel
 from smcflow.errors import InputError
 from smcflow.mesostructure.stack import Stack
 
@@ -114,12 +115,12 @@ class ContactMesh:
     def gaps(self, v: np.ndarray, tau: float) -> np.ndarray:
         """All gaps g = g0 + C V + τ ∂g/∂τ for nodal deflections ``v``, m."""
         n0, c0, n1, c1 = self._entries
-        return self.con_g0 + c0 * v[n0] + c1 * v[n1] + self.con_rate * tau
+        return _gaps(self.con_g0, n0, c0, n1, c1, self.con_rate, np.ascontiguousarray(v, float), float(tau))
 
     @cached_property
     def _entries(self):
         """Each row's two (node, ∂g/∂V) entries as contiguous arrays, the second (0, 0.0) for a
-        platen row (a term that adds exactly zero: :meth:`gaps` needs no mask)."""
+        platen row (a term that adds exactly zero: :func:`_gaps` needs no branch)."""
         n1 = self.con_node[:, 1]
         platen = n1 < 0
         return (np.ascontiguousarray(self.con_node[:, 0]), np.ascontiguousarray(self.con_coef[:, 0]),
@@ -135,6 +136,15 @@ class ContactMesh:
         m = cols >= 0
         return csr_matrix((vals[m], (rows[m], dofs_per_node * cols[m])),
                           shape=(nc, dofs_per_node * self.n_nodes))
+
+
+@kernel
+def _gaps(g0, n0, c0, n1, c1, rate, v, tau):
+    """g = g0 + C V + τ ∂g/∂τ row by row, Eq. (3.17) (the sums in numpy's order: the same bits)."""
+    g = np.empty(g0.size)
+    for i in range(g0.size):
+        g[i] = g0[i] + c0[i] * v[n0[i]] + c1[i] * v[n1[i]] + rate[i] * tau
+    return g
 
 
 def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | None = None) -> ContactMesh:

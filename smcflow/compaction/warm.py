@@ -21,9 +21,10 @@ from smcflow.children import start_child
 
 __all__ = ["warm_up", "compiled_aside"]
 
-#: the paths of :func:`compact` that warm_up runs; the shear network's last, so that its event loop,
-#: compiled aside (:func:`compiled_aside`), is ready when this process reaches it
-PATHS = ("contact_space", "listing", "beams", "network")
+#: the paths of :func:`compact` (and the sampled mode, :func:`compact_sampled`) that warm_up runs;
+#: the shear network's last, so that its event loop, compiled aside (:func:`compiled_aside`), is
+#: ready when this process reaches it
+PATHS = ("contact_space", "listing", "beams", "sampled", "network")
 
 
 def _run_paths(names) -> None:
@@ -34,6 +35,7 @@ def _run_paths(names) -> None:
     from smcflow.compaction import _ldl
     from smcflow.compaction.beam import BeamModel
     from smcflow.compaction.mesh import build_mesh
+    from smcflow.compaction.sampled import compact_sampled
     from smcflow.compaction.solver import compact
     from smcflow.mesostructure import generate_stack
 
@@ -49,6 +51,8 @@ def _run_paths(names) -> None:
                        nested=True)
         elif name == "contact_space":
             compact(stack, shear, 0.2, record_phi=(0.12,), refactor_every=2, network=False)
+        elif name == "sampled":
+            compact_sampled(stack, shear, 0.2, record_phi=(0.12,), samples=4)
         elif name == "listing":
             compact(stack, shear, 0.2, mesh=build_mesh(stack, 2e-4), rule="listing")
         else:
@@ -153,7 +157,8 @@ def warm_up(processes: int = 1) -> float:
 
     Runs each path of :func:`smcflow.compaction.compact` on a tiny stack (40 bundles): the shear
     spring network and the shear contact space, each with refactorisations and a record point,
-    the listing's rule (bonded start, no release), and the bending and Timoshenko beams. numba
+    the listing's rule (bonded start, no release), the bending and Timoshenko beams, and the
+    sampled mode (:func:`smcflow.compaction.compact_sampled`, ``smcflow compact --mode sampled``). numba
     compiles a kernel for its argument types, which do not depend on the size of the stack, so
     these runs compile every kernel the full-size runs call.
 
