@@ -379,7 +379,8 @@ def sampled_series(ns, events_up_to: int, samples: int) -> dict:
 def _sampled_reading(rows) -> list[str]:
     """What the table says, from its own figures: iterations and cost per factorisation vs N."""
     lines = ["Per N, sampled mode: active-set iterations (= factorisations) and mean seconds per "
-             "factorisation (QDLDL, AMD ordering, from scratch each iteration):", ""]
+             "factorisation (from scratch each iteration: QDLDL with AMD below 12 000 unknowns, nested "
+             "dissection from there on, `compaction._ldl`):", ""]
     for r in rows:
         s_ = r["sampled"]
         lines.append(f"- N = {r['n']}: {s_['factorizations']} iterations over {s_['steps']} positions "

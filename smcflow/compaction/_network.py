@@ -48,9 +48,9 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
+from smcflow.compaction import _ldl
 from smcflow.compaction._jit import inner, kernel
 from smcflow.compaction._lapack import dense_solve
-from smcflow.compaction import _ldl
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 

@@ -18,8 +18,9 @@ This module solves them directly at the sampled platen positions only:
   consecutive such nodes are springs GS/l, and the energy over the free groups is a graph
   Laplacian (same assembly, ``_network._laplacian``) with a right-hand side from the prescribed
   values and the offsets. It is factorised by QDLDL (AMD ordering), or from
-  ``_ldl.NESTED_MIN_UNKNOWNS`` unknowns on under nested dissection (:func:`._ldl.solve`). Nodes between loaded nodes
-  are interpolated linearly (exact for the shear chain), nodes beyond the last one are constant.
+  ``_ldl.NESTED_MIN_UNKNOWNS`` unknowns on under nested dissection (:func:`._ldl.solve`). Nodes
+  between loaded nodes are interpolated linearly (exact for the shear chain), nodes beyond the
+  last one are constant.
 * **Non-unique parts.** A component of the network held by no platen row carries no load
   (every force zero, zero energy): it is lowered rigidly until a node reaches its deflection of
   the previous sample (it moves only when pushed, downwards, as on the event path); a bundle with
@@ -32,7 +33,9 @@ This module solves them directly at the sampled platen positions only:
   (g < −tol); stop when nothing changes. Forces follow from nodal equilibrium by peeling the
   forest of active rows (``_network._force_rates``). Each sample starts from the previous
   sample's active set (warm start), so an iteration changes only the rows whose status changed
-  between the two platen positions.
+  between the two platen positions; the rows that a linear extrapolation of the last two
+  samples' forces and gaps opens or closes are changed before the first iteration (at 5000
+  bundles, 300 samples: 2374 iterations instead of 2877, 0.83×).
 * **Safeguards.** A platen step pushes chains of bundles that nothing holds (touching in the
   bulky state) one layer per iteration; a *rigid-push predictor* sweeps the layers from the top
   and also activates the rows that would close if those bundles were shifted down rigidly
@@ -326,23 +329,24 @@ class SampledEquilibrium:
         return sol
 
     def _predict(self, tau):
-        """The start of the iterations at ``tau``: the last active set, with the rows changed that
-        the last two positions' gaps and forces, extrapolated linearly to ``tau``, open (a force
-        turning tensile) or close (a gap turning negative; of a bundle's platen rows only the most
-        violated, as in the iterations). A guess only: the iterations reach the same solution
+        """The start of the iterations at ``tau``: the last active set, changed by the rows that
+        open (a force turning tensile) or close (a gap turning negative; of a bundle's platen rows
+        only the most violated, as in the iterations) when the last two positions' forces and gaps
+        are extrapolated linearly to ``tau``. A guess only: the iterations reach the same solution
         from it (the QP's, unique) in fewer steps where the states change smoothly with τ."""
         if len(self.history) < 2:
             return
-        (t0, g0, l0), (t1, g1, l1) = self.history
-        s = (tau - t1) / (t1 - t0)
-        release = self.active & (l1 + s * (l1 - l0) < -self.tol_lam)
-        self.active ^= release | self._closing(g1 + s * (g1 - g0))
+        (ta, gap_a, lam_a), (tb, gap_b, lam_b) = self.history
+        s = (tau - tb) / (tb - ta)
+        release = self.active & (lam_b + s * (lam_b - lam_a) < -self.tol_lam)
+        self.active ^= release | self._closing(gap_b + s * (gap_b - gap_a))
 
     def _settle(self, tau) -> _Solution | None:
-        """Primal–dual active-set iterations at ``tau``. A repeated active set (a cycle) restricts
-        the rows that have toggled twice to one change per iteration (the least index); a second
-        cycle switches to Murty's least-index rule for every row (one change per iteration),
-        which is finite. None if the budget ``max_iterations`` is spent."""
+        """Primal–dual active-set iterations at ``tau``, from :meth:`_predict`'s start. A repeated
+        active set (a cycle) restricts the rows that have toggled twice to one change per
+        iteration (the least index); a second cycle switches to Murty's least-index rule for every
+        row (one change per iteration), which is finite. None if the budget ``max_iterations`` is
+        spent."""
         seen = set()
         stage = 0
         flips = np.zeros(self.mesh.n_constraints, np.int64)
