@@ -64,8 +64,7 @@ def test_the_factor_reproduces_the_permuted_matrix_and_solves(seed):
     assert np.abs(K @ ref - b).max() <= 1e-12 * abs(K).max() * np.abs(ref).max()
     assert np.all(D > 0)                          # the Laplacian of a held network is positive definite
     # the compiled solve with these factors (the sampled mode's, from NESTED_MIN_UNKNOWNS on)
-    xs = _ldl._solve_factored(L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data, D,
-                              np.asarray(perm, np.int64), b)
+    xs = _ldl.solve(U, b, nested=True)
     assert np.abs(xs - x).max() <= 1e-12 * np.abs(x).max()
 
 
@@ -75,6 +74,16 @@ def test_a_zero_pivot_is_refused():
         factor_nested(U)
 
 
+def nested_from_here(monkeypatch):
+    """From here on every factorisation is the nested-dissection LDLᵀ (the threshold lowered to
+    0); returns the list of the sizes it factorises, filled as it goes."""
+    calls = []
+    real = _ldl._factor_arrays
+    monkeypatch.setattr(_ldl, "NESTED_MIN_UNKNOWNS", 0)
+    monkeypatch.setattr(_ldl, "_factor_arrays", lambda K: calls.append(K.shape[0]) or real(K))
+    return calls
+
+
 def test_the_path_with_nested_dissection_is_the_path_with_qdldl(monkeypatch):
     # every base factorised by the nested-dissection LDLᵀ (the threshold lowered to 0) against the
     # default (QDLDL: this stack's bases are all below the threshold)
@@ -82,10 +91,7 @@ def test_the_path_with_nested_dissection_is_the_path_with_qdldl(monkeypatch):
     model = BeamModel("shear", 1e9)
     record = (0.1, 0.15, 0.2)
     a = compact(stack, model, 0.25, record_phi=record)
-    calls = []
-    real = _ldl.factor_nested
-    monkeypatch.setattr(_ldl, "NESTED_MIN_UNKNOWNS", 0)
-    monkeypatch.setattr(_ldl, "factor_nested", lambda K: calls.append(K.shape[0]) or real(K))
+    calls = nested_from_here(monkeypatch)
     b = compact(stack, model, 0.25, record_phi=record)
     assert len(calls) >= max(5, b.refactorizations - 1)     # (the first base, before any contact, is empty)
     h = a.mesh.height
@@ -102,10 +108,7 @@ def test_the_sampled_mode_with_nested_dissection_is_the_sampled_mode_with_qdldl(
     stack = generate_stack(80, 25e-3, 1e-3, 0.1e-3, 35e-3, seed=5)
     model = BeamModel("shear", 1e9)
     a = compact_sampled(stack, model, 0.28, record_phi=(0.12, 0.2), samples=30)
-    calls = []
-    real = _ldl.factor_nested
-    monkeypatch.setattr(_ldl, "NESTED_MIN_UNKNOWNS", 0)
-    monkeypatch.setattr(_ldl, "factor_nested", lambda K: calls.append(K.shape[0]) or real(K))
+    calls = nested_from_here(monkeypatch)
     b = compact_sampled(stack, model, 0.28, record_phi=(0.12, 0.2), samples=30)
     assert len(calls) >= b.refactorizations - 1 >= 30
     assert len(a.states) == len(b.states) == 3

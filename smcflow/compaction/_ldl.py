@@ -38,27 +38,24 @@ __all__ = ["NESTED_MIN_UNKNOWNS", "factor", "factor_nested", "nested_dissection"
 NESTED_MIN_UNKNOWNS = 12000
 
 
-def factor(K_upper: sp.csc_matrix, nested: bool | None = None):
+def factor(K_upper: sp.csc_matrix):
     """K = P (I + L) D (I + L)ᵀ Pᵀ: (L as CSC, D, perm), by QDLDL (AMD ordering) below
-    :data:`NESTED_MIN_UNKNOWNS` unknowns and by :func:`factor_nested` from it on (``nested``
-    forces the one or the other)."""
-    if _nested(K_upper, nested):
+    :data:`NESTED_MIN_UNKNOWNS` unknowns and by :func:`factor_nested` from it on."""
+    if K_upper.shape[0] >= NESTED_MIN_UNKNOWNS:
         return factor_nested(K_upper)
     L, D, perm = qdldl.Solver(K_upper, upper=True).factors()
     return L.tocsc(), D, perm
 
 
 def solve(K_upper: sp.csc_matrix, rhs: np.ndarray, nested: bool | None = None) -> np.ndarray:
-    """x = K⁻¹ rhs (one right-hand side), by the factorisation :func:`factor` chooses."""
-    if not _nested(K_upper, nested):
+    """x = K⁻¹ rhs (one right-hand side), by the factorisation :func:`factor` chooses (``nested``
+    True or False forces the nested-dissection LDLᵀ or QDLDL)."""
+    if nested is None:
+        nested = K_upper.shape[0] >= NESTED_MIN_UNKNOWNS
+    if not nested:
         return qdldl.Solver(K_upper, upper=True).solve(rhs)
-    L, D, perm = factor_nested(K_upper)
-    return _solve_factored(L.indptr.astype(np.int64), L.indices.astype(np.int64), L.data, D,
-                           np.asarray(perm, np.int64), np.asarray(rhs, float))
-
-
-def _nested(K_upper, nested):
-    return K_upper.shape[0] >= NESTED_MIN_UNKNOWNS if nested is None else bool(nested)
+    Lp, Li, Lx, D, perm = _factor_arrays(K_upper)
+    return _solve_factored(Lp, Li, Lx, D, perm, np.asarray(rhs, float))
 
 
 def nested_dissection(K_upper: sp.csc_matrix) -> np.ndarray:
@@ -89,16 +86,22 @@ def _permuted_upper(K_upper: sp.csc_matrix, perm: np.ndarray) -> sp.csc_matrix:
 def factor_nested(K_upper: sp.csc_matrix):
     """K = P (I + L) D (I + L)ᵀ Pᵀ under the nested-dissection ordering: (L as CSC, D, perm),
     the form of QDLDL's ``factors()`` (L strictly lower, its rows increasing in each column)."""
+    Lp, Li, Lx, D, perm = _factor_arrays(K_upper)
+    n = D.size
+    return sp.csc_matrix((Lx, Li, Lp), shape=(n, n)), D, perm
+
+
+def _factor_arrays(K_upper):
+    """The factors of :func:`factor_nested` as arrays: L's (Lp, Li, Lx) (CSC), D, perm."""
     perm = nested_dissection(K_upper)
     U = _permuted_upper(K_upper, perm)
-    n = U.shape[0]
     Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
     parent, counts = _etree_counts(Ap, Ai)
     Lp, Li, Lx, D, ok = _numeric(Ap, Ai, U.data.astype(float), parent, counts)
     if not ok:
         raise ConvergenceError("shear network: zero pivot in the LDLᵀ factorisation of the base Laplacian "
                                "(a cluster of bundles held by no platen)")
-    return sp.csc_matrix((Lx, Li, Lp), shape=(n, n)), D, perm
+    return Lp, Li, Lx, D, perm
 
 
 @kernel
