@@ -47,6 +47,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _listing import require_listing  # noqa: E402
+from _power_law import power_law  # noqa: E402
 RESULTS = ROOT / "benchmarks" / "results"
 sys.path.insert(0, str(ROOT))
 
@@ -162,9 +163,8 @@ def scale_series(ns, kind: str = "shear") -> dict:
     key = "scale" if kind == "shear" else f"scale_{kind}"
     out = {key: scale, f"{key}_load": os.getloadavg()}
     if len(scale) > 1:
-        x = np.log([d["n"] for d in scale])
-        y = np.log([d["wall_s"] for d in scale])
-        out[f"{key}_exponent" if kind != "shear" else "scale_exponent"] = float(np.polyfit(x, y, 1)[0])
+        out[f"{key}_exponent" if kind != "shear" else "scale_exponent"] = power_law(
+            [d["n"] for d in scale], [d["wall_s"] for d in scale])[1]
     return out
 
 
@@ -397,7 +397,7 @@ def _fit(rows, key, lo=2400):
     pts = [(r["n"], r[key]["wall_s"]) for r in rows if key in r and r["n"] >= lo]
     if len(pts) < 2:
         return None
-    return float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
+    return power_law([p[0] for p in pts], [p[1] for p in pts])[1]
 
 
 def _save_sampled(out: dict) -> dict:

@@ -46,6 +46,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 sys.path.insert(0, str(ROOT))
 
+from _power_law import power_law  # noqa: E402
 from _shear_bases import recording_bases, shear_run  # noqa: E402
 
 from smcflow.compaction import BeamModel, compact  # noqa: E402
@@ -140,12 +141,6 @@ def stream_rate(gib: float = 1.0, repeat: int = 7) -> float:
     return a.nbytes / float(np.median(times)) / 1e9
 
 
-def fit(ns, ys) -> tuple[float, float]:
-    """y = a N^k through the points (least squares in logs): (a, k)."""
-    k, loga = np.polyfit(np.log(ns), np.log(ys), 1)
-    return float(np.exp(loga)), float(k)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, nargs="*", default=[600, 1200, 2400, 5000])
@@ -165,9 +160,9 @@ def main() -> None:
         print(json.dumps(r), flush=True)
     big = [r for r in runs if r["n"] >= 1200] or runs
     ns = [r["n"] for r in big]
-    a_e, k_e = fit(ns, [r["events"] for r in big])
-    a_s, k_s = fit(ns, [r["nnz_events"] for r in big])
-    a_w, k_w = fit(ns, [r["wall_s"] for r in big])
+    a_e, k_e = power_law(ns, [r["events"] for r in big])
+    a_s, k_s = power_law(ns, [r["nnz_events"] for r in big])
+    a_w, k_w = power_law(ns, [r["wall_s"] for r in big])
     ratio = min(r["best_fill_ratio"] for r in big)
     N = args.extrapolate
     extra = {"n": N, "events": a_e * N ** k_e, "nnz_events": a_s * N ** k_s, "wall_s_fit": a_w * N ** k_w,

@@ -32,6 +32,7 @@ from tqdm import tqdm
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _listing import require_listing  # noqa: E402
+from _power_law import power_law  # noqa: E402
 OUT = ROOT / "benchmarks" / "results"
 
 # the unmodified baseline source, executed up to its mesh step in two pieces (imports and
@@ -139,10 +140,10 @@ def main():
     nn = np.array([r["n"] for r in rows], float)
     to = np.array([r["ours_s"] for r in rows])
     big = nn >= 4000  # fit where fixed costs (thread start, small arrays) are negligible
-    k_ours = float(np.polyfit(np.log(nn[big]), np.log(to[big]), 1)[0])
+    k_ours = power_law(nn[big], to[big])[1]
     bn = np.array([r["n"] for r in rows if "baseline_s" in r], float)
     bt = np.array([r["baseline_s"] for r in rows if "baseline_s" in r])
-    k_base = float(np.polyfit(np.log(bn[bn >= 2000]), np.log(bt[bn >= 2000]), 1)[0])
+    k_base = power_law(bn[bn >= 2000], bt[bn >= 2000])[1]
     result = dict(machine=f"{platform.machine()}, {__import__('os').cpu_count()} cores, Python {platform.python_version()}",
                   jit_first_call_s=jit_first_call, rows=rows, memory_100k=mem,
                   exponent_ours=k_ours, exponent_baseline=k_base)
