@@ -47,14 +47,16 @@ def factor(K_upper: sp.csc_matrix):
     return L.tocsc(), D, perm
 
 
-def solve(K_upper: sp.csc_matrix, rhs: np.ndarray, nested: bool | None = None) -> np.ndarray:
+def solve(K_upper: sp.csc_matrix, rhs: np.ndarray, nested: bool | None = None,
+          order: np.ndarray | None = None) -> np.ndarray:
     """x = K⁻¹ rhs (one right-hand side), by the factorisation :func:`factor` chooses (``nested``
-    True or False forces the nested-dissection LDLᵀ or QDLDL)."""
+    True or False forces the nested-dissection LDLᵀ or QDLDL). ``order`` (new → old), for the
+    nested-dissection LDLᵀ only: the elimination order to use instead of METIS's."""
     if nested is None:
         nested = K_upper.shape[0] >= NESTED_MIN_UNKNOWNS
     if not nested:
         return qdldl.Solver(K_upper, upper=True).solve(rhs)
-    Lp, Li, Lx, D, perm = _factor_arrays(K_upper)
+    Lp, Li, Lx, D, perm = _factor_arrays(K_upper, order)
     return _solve_factored(Lp, Li, Lx, D, perm, np.asarray(rhs, float))
 
 
@@ -91,9 +93,10 @@ def factor_nested(K_upper: sp.csc_matrix):
     return sp.csc_matrix((Lx, Li, Lp), shape=(n, n)), D, perm
 
 
-def _factor_arrays(K_upper):
-    """The factors of :func:`factor_nested` as arrays: L's (Lp, Li, Lx) (CSC), D, perm."""
-    perm = nested_dissection(K_upper)
+def _factor_arrays(K_upper, order=None):
+    """The factors of :func:`factor_nested` as arrays: L's (Lp, Li, Lx) (CSC), D, perm; under the
+    elimination order ``order`` (new → old) if given, METIS's otherwise."""
+    perm = nested_dissection(K_upper) if order is None else order
     U = _permuted_upper(K_upper, perm)
     Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
     parent, counts = _etree_counts(Ap, Ai)
