@@ -14,9 +14,10 @@ Every event sweeps the factor once and every refactorisation computes it, so bot
 METIS's ordering has a cost of its own, though. Ordering and factorisation together took 2.4×
 QDLDL's time at 2646 unknowns, 1.07× at 10 371 and 0.35× at 22 108. Hence the threshold
 :data:`NESTED_MIN_UNKNOWNS` (12 000): below it, QDLDL. :func:`factor` and :func:`solve` make that
-choice for both users, the shear network's base (:mod:`smcflow.compaction._network`) and the
-sampled mode's equality problems (:mod:`smcflow.compaction.sampled`), which factorise the same kind
-of Laplacian from scratch.
+choice for the shear network's base (:mod:`smcflow.compaction._network`); the sampled mode's
+equality problems (:mod:`smcflow.compaction.sampled`), which factorise the same kind of Laplacian
+from scratch, compare with the same threshold and pass :func:`solve` an elimination order of their
+own from the second iteration at a platen position on (METIS's of the first one, taken over).
 
 The numeric factorisation is QDLDL's up-looking algorithm (Goulart, Stellato et al., the OSQP
 project's QDLDL), compiled here because QDLDL's Python binding applies its own AMD ordering:
