@@ -380,8 +380,7 @@ def _sampled_reading(rows) -> list[str]:
     """What the table says, from its own figures: iterations and cost per factorisation vs N."""
     lines = ["Per N, sampled mode: active-set iterations (= factorisations) and mean seconds per "
              "factorisation (from scratch each iteration: QDLDL with AMD below 12 000 unknowns, nested "
-             "dissection from there on, `compaction._ldl`, its METIS ordering computed at the first iteration "
-             "at a platen position and taken over by the later ones):", ""]
+             "dissection from there on, `compaction._ldl`):", ""]
     for r in rows:
         s_ = r["sampled"]
         lines.append(f"- N = {r['n']}: {s_['factorizations']} iterations over {s_['steps']} positions "

@@ -80,7 +80,7 @@ def nested_from_here(monkeypatch):
     calls = []
     real = _ldl._factor_arrays
     monkeypatch.setattr(_ldl, "NESTED_MIN_UNKNOWNS", 0)
-    monkeypatch.setattr(_ldl, "_factor_arrays", lambda K, order=None: calls.append(K.shape[0]) or real(K, order))
+    monkeypatch.setattr(_ldl, "_factor_arrays", lambda K: calls.append(K.shape[0]) or real(K))
     return calls
 
 
@@ -109,14 +109,8 @@ def test_the_sampled_mode_with_nested_dissection_is_the_sampled_mode_with_qdldl(
     model = BeamModel("shear", 1e9)
     a = compact_sampled(stack, model, 0.28, record_phi=(0.12, 0.2), samples=30)
     calls = nested_from_here(monkeypatch)
-    orderings = []
-    real = _ldl.nested_dissection
-    monkeypatch.setattr(_ldl, "nested_dissection", lambda K: orderings.append(K.shape[0]) or real(K))
     b = compact_sampled(stack, model, 0.28, record_phi=(0.12, 0.2), samples=30)
     assert len(calls) >= b.refactorizations - 1 >= 30
-    # METIS orders the first factorisation at each platen position; the later iterations there
-    # take its order over (sampled.SampledEquilibrium._order)
-    assert 30 <= len(orderings) < 0.8 * len(calls)
     assert len(a.states) == len(b.states) == 3
     for sa, sb in zip(a.states, b.states):
         d = state_difference(sa, sb)

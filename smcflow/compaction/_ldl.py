@@ -14,10 +14,9 @@ Every event sweeps the factor once and every refactorisation computes it, so bot
 METIS's ordering has a cost of its own, though. Ordering and factorisation together took 2.4×
 QDLDL's time at 2646 unknowns, 1.07× at 10 371 and 0.35× at 22 108. Hence the threshold
 :data:`NESTED_MIN_UNKNOWNS` (12 000): below it, QDLDL. :func:`factor` and :func:`solve` make that
-choice for the shear network's base (:mod:`smcflow.compaction._network`); the sampled mode's
-equality problems (:mod:`smcflow.compaction.sampled`), which factorise the same kind of Laplacian
-from scratch, compare with the same threshold and pass :func:`solve` an elimination order of their
-own from the second iteration at a platen position on (METIS's of the first one, taken over).
+choice for both users, the shear network's base (:mod:`smcflow.compaction._network`) and the
+sampled mode's equality problems (:mod:`smcflow.compaction.sampled`), which factorise the same kind
+of Laplacian from scratch.
 
 The numeric factorisation is QDLDL's up-looking algorithm (Goulart, Stellato et al., the OSQP
 project's QDLDL), compiled here because QDLDL's Python binding applies its own AMD ordering:
@@ -48,16 +47,14 @@ def factor(K_upper: sp.csc_matrix):
     return L.tocsc(), D, perm
 
 
-def solve(K_upper: sp.csc_matrix, rhs: np.ndarray, nested: bool | None = None,
-          order: np.ndarray | None = None) -> np.ndarray:
+def solve(K_upper: sp.csc_matrix, rhs: np.ndarray, nested: bool | None = None) -> np.ndarray:
     """x = K⁻¹ rhs (one right-hand side), by the factorisation :func:`factor` chooses (``nested``
-    True or False forces the nested-dissection LDLᵀ or QDLDL). ``order`` (new → old), for the
-    nested-dissection LDLᵀ only: the elimination order to use instead of METIS's."""
+    True or False forces the nested-dissection LDLᵀ or QDLDL)."""
     if nested is None:
         nested = K_upper.shape[0] >= NESTED_MIN_UNKNOWNS
     if not nested:
         return qdldl.Solver(K_upper, upper=True).solve(rhs)
-    Lp, Li, Lx, D, perm = _factor_arrays(K_upper, order)
+    Lp, Li, Lx, D, perm = _factor_arrays(K_upper)
     return _solve_factored(Lp, Li, Lx, D, perm, np.asarray(rhs, float))
 
 
@@ -94,10 +91,9 @@ def factor_nested(K_upper: sp.csc_matrix):
     return sp.csc_matrix((Lx, Li, Lp), shape=(n, n)), D, perm
 
 
-def _factor_arrays(K_upper, order=None):
-    """The factors of :func:`factor_nested` as arrays: L's (Lp, Li, Lx) (CSC), D, perm; under the
-    elimination order ``order`` (new → old) if given, METIS's otherwise."""
-    perm = nested_dissection(K_upper) if order is None else order
+def _factor_arrays(K_upper):
+    """The factors of :func:`factor_nested` as arrays: L's (Lp, Li, Lx) (CSC), D, perm."""
+    perm = nested_dissection(K_upper)
     U = _permuted_upper(K_upper, perm)
     Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
     parent, counts = _etree_counts(Ap, Ai)

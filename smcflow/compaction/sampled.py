@@ -18,9 +18,7 @@ This module solves them directly at the sampled platen positions only:
   consecutive such nodes are springs GS/l, and the energy over the free groups is a graph
   Laplacian (same assembly, ``_network._laplacian``) with a right-hand side from the prescribed
   values and the offsets. It is factorised by QDLDL (AMD ordering), or from
-  ``_ldl.NESTED_MIN_UNKNOWNS`` unknowns on under nested dissection (:func:`._ldl.solve`), whose
-  METIS ordering is computed at the first iteration at a platen position and taken over by the
-  later ones (:meth:`SampledEquilibrium._order`). Nodes
+  ``_ldl.NESTED_MIN_UNKNOWNS`` unknowns on under nested dissection (:func:`._ldl.solve`). Nodes
   between loaded nodes are interpolated linearly (exact for the shear chain), nodes beyond the
   last one are constant.
 * **Non-unique parts.** A component of the network held by no platen row carries no load
@@ -70,8 +68,6 @@ __all__ = ["SampledEquilibrium", "compact_sampled", "state_difference", "unique_
 BUDGET = 25
 #: zero test of a force, relative to the median bundle stiffness × the platen gap
 TOL_FORCE = 1e-9
-#: unknowns with no rank in the last METIS ordering (a fraction) from which METIS orders afresh
-REORDER_FRACTION = 0.02
 
 
 @kernel
@@ -295,9 +291,6 @@ class SampledEquilibrium:
         self.cycles = 0
         self.factorizations = 0
         self.factor_seconds = 0.0
-        self.orderings = 0              # nested-dissection orderings computed by METIS
-        self.node_rank = np.full(mesh.n_nodes, np.inf)   # rank of each base node in the last one
-        self._fresh_order = True
         self.history = []          # (τ, gaps, forces) of the last two positions solved
         self.tol_gap = 1e-13 * mesh.height
         self.kappa = float(np.median(self.gs / np.maximum(self._lengths(), 1e-300)))
@@ -357,7 +350,6 @@ class SampledEquilibrium:
         seen = set()
         stage = 0
         flips = np.zeros(self.mesh.n_constraints, np.int64)
-        self._fresh_order = True      # METIS orders the first nested factorisation
         for it in range(self.max_iterations):
             sol = self._solve_active(tau)
             self.iterations += 1
@@ -438,7 +430,7 @@ class SampledEquilibrium:
         gx[free] = np.arange(n0)
         rhs, Kp, Ki, Kx = nw._laplacian(gu, gw, k, gx, gval, n0)
         _offset_rhs(base, m.node_bundle, node_group, m.node_s, self.gs, off, gx, rhs)
-        X = self._factor_solve(Kp, Ki, Kx, rhs, (base, gx[node_group[base]]))
+        X = self._factor_solve(Kp, Ki, Kx, rhs, n0)
         xg = gval.copy()
         xg[free] = X
         v_base = np.zeros(nn)
@@ -454,48 +446,15 @@ class SampledEquilibrium:
         lam[act] = lam_act
         return _Solution(v=v, lam=lam, gap=m.gaps(v, float(tau)))
 
-    def _factor_solve(self, Kp, Ki, Kx, rhs, unknown_of):
-        """K0⁻¹ rhs (K0: upper triangle, CSC), counted and timed; ``unknown_of`` = (base nodes, the
-        unknown of each, −1: prescribed) for :meth:`_order`."""
-        n0 = rhs.size
+    def _factor_solve(self, Kp, Ki, Kx, rhs, n0):
         if n0 == 0:
             return np.zeros(0)
         t0 = time.perf_counter()
         K0 = sp.csc_matrix((Kx, Ki, Kp), shape=(n0, n0))
-        if n0 >= _ldl.NESTED_MIN_UNKNOWNS:
-            x = _ldl.solve(K0, rhs, nested=True, order=self._order(K0, *unknown_of))
-        else:
-            x = _ldl.solve(K0, rhs, nested=False)
+        x = _ldl.solve(K0, rhs)
         self.factorizations += 1
         self.factor_seconds += time.perf_counter() - t0
         return x
-
-    def _order(self, K0, nodes, unknown):
-        """The elimination order (new → old) of a nested-dissection factorisation. METIS's at the
-        first one of an attempt at a platen position (``nodes``: the base nodes, ``unknown``: the
-        unknown of each, −1: prescribed). The later iterations there, whose active sets differ
-        from it by a few rows, take its order over: each unknown (a group of tied base nodes) at
-        the greatest rank of its nodes in it (a group tied across a separator is eliminated
-        with the separator), the unknowns with no ranked node last. METIS orders afresh when more
-        than :data:`REORDER_FRACTION` of the unknowns have no rank. At 5000 bundles: 34 orderings
-        for 127 nested factorisations, METIS 2.8 s instead of 11.8 s, 4 % more non-zeros in L."""
-        n0 = K0.shape[0]
-        on = unknown >= 0
-        if not self._fresh_order:
-            rank = self.node_rank[nodes[on]]
-            key = np.full(n0, -1.0)
-            np.maximum.at(key, unknown[on], np.where(np.isinf(rank), -1.0, rank))
-            if (key < 0).sum() <= REORDER_FRACTION * n0:
-                key[key < 0] = np.inf
-                return np.argsort(key, kind="stable")
-        perm = _ldl.nested_dissection(K0)
-        rank = np.empty(n0)
-        rank[perm] = np.arange(n0)
-        self.node_rank[:] = np.inf
-        self.node_rank[nodes[on]] = rank[unknown[on]]
-        self._fresh_order = False
-        self.orderings += 1
-        return perm
 
 
 def unique_part(mesh, force, deflection, tol=1e-9):
