@@ -6,6 +6,8 @@ so that a later run can tell its own output from the user's file of the same nam
 * a TOML file (material card, scene) starts with :data:`CARD_MARK` or :data:`SCENE_MARK`;
 * a JSON document holds ``"written_by": "smcflow …"`` (:data:`JSON_MARK`);
 * a PNG figure holds the text chunk ``Software = smcflow …`` (:func:`save_figure`);
+* a VTK file (``.vtu``, ``.vtp``: XML; ``.vtk``: legacy) holds ``written by smcflow …``: an XML
+  comment after the declaration, the title line of a legacy file (:func:`write_marked_vtk`);
 * a CSV table starts with its own header line (the caller passes it as ``header``).
 
 Folders of results and OpenFOAM cases carry their own mark files (``smcflow.foam.case``).
@@ -13,13 +15,15 @@ Folders of results and OpenFOAM cases carry their own mark files (``smcflow.foam
 from __future__ import annotations
 
 import json
+import os
 import struct
+import tempfile
 from pathlib import Path
 
 from smcflow.errors import InputError
 
-__all__ = ["CARD_MARK", "SCENE_MARK", "JSON_MARK", "SOFTWARE", "written_by_smcflow", "missing_mark",
-           "refuse_foreign", "save_figure"]
+__all__ = ["CARD_MARK", "SCENE_MARK", "JSON_MARK", "SOFTWARE", "VTK_MARK", "written_by_smcflow", "missing_mark",
+           "refuse_foreign", "save_figure", "write_marked_vtk"]
 
 #: The first line of every material card smcflow writes.
 CARD_MARK = "# smcflow material card"
@@ -29,6 +33,8 @@ SCENE_MARK = "# smcflow scene"
 JSON_MARK = ("written_by", "smcflow")
 #: The ``Software`` text of every figure smcflow writes.
 SOFTWARE = "smcflow"
+#: The words of every VTK file smcflow writes (an XML comment, or a legacy file's title line).
+VTK_MARK = "written by smcflow"
 
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -70,12 +76,24 @@ def _png_marked(p: Path) -> bool:
     return _png_software(p).startswith(SOFTWARE)
 
 
+def _vtk_marked(p: Path) -> bool:
+    """Whether the VTK file ``p`` carries :data:`VTK_MARK` in its first lines (the comment after the
+    XML declaration, or the title, the second line, of a legacy file)."""
+    with open(p, "rb") as f:
+        head = f.read(4096).split(b"\n")[:3]
+    mark = VTK_MARK.encode()
+    return any(line.startswith(b"<!--" + mark) or line.startswith(mark) for line in head[1:3])
+
+
 #: The files whose content tells whether smcflow wrote them, by suffix: the test of the mark, and
 #: what a file without it lacks (the words of a refusal, :func:`missing_mark`).
 _MARKS = {
     ".toml": (_toml_marked, f"its first line is neither {CARD_MARK!r} nor {SCENE_MARK!r}"),
     ".json": (_json_marked, f"it has no \"{JSON_MARK[0]}\": \"{JSON_MARK[1]} ...\" key"),
     ".png": (_png_marked, "its Software text is not smcflow's"),
+    ".vtu": (_vtk_marked, f"it has no {VTK_MARK!r} comment after its first line"),
+    ".vtp": (_vtk_marked, f"it has no {VTK_MARK!r} comment after its first line"),
+    ".vtk": (_vtk_marked, f"its title line is not {VTK_MARK!r} ..."),
 }
 
 
@@ -132,4 +150,54 @@ def save_figure(fig, path: str | Path, **kwargs) -> Path:
         refuse_foreign(p)
         kwargs.setdefault("metadata", {"Software": f"{SOFTWARE} {__version__}"})
     fig.savefig(p, **kwargs)
+    return p
+
+
+def write_marked_vtk(path: str | Path, write) -> Path:
+    """Write a VTK file with smcflow's mark. ``write(tmp)`` writes the file (meshio, pyvista) to a
+    temporary name beside ``path`` that keeps its suffix (the writers choose the format by it); the
+    mark goes in (:data:`VTK_MARK`: an XML comment after the declaration line of a ``.vtu`` or
+    ``.vtp``, the title line of a legacy ``.vtk``) and the result replaces ``path`` in one rename.
+    Refuses to replace a file that smcflow did not write (:func:`missing_mark`); the parent folders
+    are created.
+
+    Raises
+    ------
+    InputError
+        ``path`` is a folder, or a file smcflow did not write.
+    """
+    from smcflow import __version__
+
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{p}: is a folder; give a VTK file name")
+    lacks = missing_mark(p) if p.exists() else None         # every suffix of a VTK file is marked
+    if lacks:
+        raise InputError(f"{p}: exists and was not written by smcflow ({lacks}); smcflow never overwrites it: "
+                         "move it, or give another file name")
+    p.parent.mkdir(parents=True, exist_ok=True)
+    made = []                 # the temporary files, each a fresh name: only these are removed
+    try:
+        for _ in range(2):
+            fd, name = tempfile.mkstemp(prefix=f".{p.stem}.", suffix=p.suffix, dir=p.parent)
+            os.close(fd)
+            made.append(Path(name))
+        raw, marked = made
+        write(raw)
+        with open(raw, "rb") as src, open(marked, "wb") as dst:
+            dst.write(src.readline())
+            if p.suffix.lower() == ".vtk":          # legacy: the version line, then the title (< 256 characters)
+                title = src.readline().rstrip(b"\r\n").decode("latin-1")
+                dst.write(f"{VTK_MARK} {__version__} ({title})"[:255].encode("latin-1") + b"\n")
+            else:
+                dst.write(f"<!--{VTK_MARK} {__version__}-->\n".encode())
+            while chunk := src.read(1 << 20):
+                dst.write(chunk)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(marked, 0o666 & ~mask)      # the permissions of a file written directly (mkstemp's are 0600)
+        os.replace(marked, p)
+    finally:
+        for tmp in made:
+            tmp.unlink(missing_ok=True)
     return p

@@ -82,6 +82,7 @@ def _setup(tmp: Path) -> None:
     (tmp / "hand_card.toml").write_text("# my own card, with my comments\n" + shipped_data("smcflow:LF-SMC-30")
                                         .read_text())
     (tmp / "user.json").write_text('{"mine": "the user\'s own JSON"}\n')
+    (tmp / "mine.vtu").write_text("<?xml version='1.0'?>\n<!-- the user's own mesh -->\n<VTKFile/>\n")
     (tmp / "card50.toml").write_text(shipped_data("smcflow:LF-SMC-30").read_text()
                                      .replace("fiber_length = 0.05", "fiber_length = 50"))
 
@@ -138,6 +139,17 @@ CASES = [
     (("mould", "--cell-size", "10um", "--out", "out"), "cells"),
     (("mould", "--out", "mydata"), "summary.json: exists and was not written by smcflow"),
     (("run", "fine_mesh.toml", "--out", "out"), "cells"),
+    # compact: a VTK file is replaced only if smcflow wrote it; the library's checks name the option;
+    # an option the run would ignore is refused
+    (("compact", "--n", "40", "--vtk", "mine.vtu"), "mine.vtu exists and was not written by smcflow"),
+    (("stack", "--n", "40", "--vtk", "mine.vtu"), "mine.vtu exists and was not written by smcflow"),
+    (("compact", "--n", "40", "--phi-target", "0.01"), "--phi-target: expected a volume fraction above the bulky"),
+    (("compact", "--n", "40", "--thickness", "0.1"), "--thickness: expected at most the width"),
+    (("compact", "--n", "40", "--length", "0.5mm"), "--width: expected at most the length"),
+    (("compact", "--n", "40", "--young", "10GPa"), "--young: the shear model has no Young's modulus"),
+    (("compact", "--n", "40", "--model", "bending", "--young", "10GPa", "--shear-modulus", "2GPa"),
+     "--shear-modulus: the bending model has no shear modulus"),
+    (("compact", "--n", "40", "--samples", "20"), "--samples: only --mode sampled"),
 ]
 
 
@@ -204,6 +216,36 @@ def _leaf_commands():
             todo += [(f"{name} {n}", cmd.get_command(sub, n)) for n in cmd.list_commands(sub)]
         else:
             yield name, cmd
+
+
+def test_compact_writes_its_vtk_with_the_mark_into_new_folders_and_replaces_only_that(tmp_path):
+    """--vtk into folders that do not exist yet (the JSON beside it), a second run replacing smcflow's
+    own file, and ``python -m smcflow`` as the entry point."""
+    import meshio
+
+    args = ("-m", "smcflow", "compact", "--n", "60", "--length", "10mm", "--size", "15mm", "--phi-target", "0.2",
+            "--vtk", "new/dir/c.vtu", "--json", "new/dir/c.json", "--quiet")
+    for _ in range(2):
+        p = subprocess.run([sys.executable, *args], cwd=tmp_path, env=ENV, capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0 and p.stdout == "", p.stderr
+    vtu = tmp_path / "new" / "dir" / "c.vtu"
+    assert vtu.read_bytes().split(b"\n")[1].startswith(b"<!--written by smcflow ")
+    doc = json.loads((tmp_path / "new" / "dir" / "c.json").read_text())
+    assert doc["vtk"] == "new/dir/c.vtu" and doc["inputs"]["length_m"] == pytest.approx(0.01)
+    assert doc["platen_gap_m"] > 0 and doc["curve"]["phi"][-1] == doc["phi_final"]
+    assert doc["curve"]["platen_force_N"][-1] == doc["platen_force_N"] and len(doc["curve"]["phi"]) <= 202
+    grid = meshio.read(vtu)
+    assert grid.points.shape[1] == 3 and "contact_force" in grid.cell_data and "deflection" in grid.point_data
+    assert sorted(x.name for x in vtu.parent.iterdir()) == ["c.json", "c.vtu"]      # no temporary file left
+
+
+def test_compact_warns_when_the_crossings_it_left_out_interpenetrate(tmp_path):
+    p = _smcflow("compact", "--n", "100", "--size", "30mm", "--max-layer-gap", "3", "--json", "w.json", "--quiet",
+                 cwd=tmp_path)
+    doc = json.loads((tmp_path / "w.json").read_text())
+    assert p.returncode == 0 and doc["dropped_crossings_interpenetrating"] > 0
+    assert (f"warning: {doc['dropped_crossings_interpenetrating']} of the {doc['dropped_crossings']} crossings "
+            "that --max-layer-gap 3 left out interpenetrate") in p.stderr
 
 
 def test_every_command_has_json_and_quiet():

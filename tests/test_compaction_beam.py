@@ -118,6 +118,8 @@ def test_single_bundle_pressed_at_one_node(model):
 def test_bad_model_inputs():
     with pytest.raises(InputError, match="shear_modulus"):
         BeamModel("shear", -1.0)
+    with pytest.raises(InputError, match=r"shear_modulus: expected a number in Pa \(SI: 1 GPa is 1e9\)"):
+        BeamModel("shear", "1GPa")
     with pytest.raises(InputError, match="young_modulus"):
         BeamModel("timoshenko", 1e9, -5.0)
     with pytest.raises(InputError, match="young_modulus"):

@@ -82,8 +82,11 @@ def test_refuses_what_it_cannot_do():
     for model in (BeamModel("timoshenko", 1e9, 5.625e12), BeamModel("bending", 1e9, 5.625e12)):
         with pytest.raises(InputError, match="model"):
             compact_sampled(stack, model, 0.2)
-    with pytest.raises(InputError, match="samples"):
-        compact_sampled(stack, SHEAR, 0.2, samples=0)
+    for samples in (0, 2.7, "a"):        # a whole number of positions, not truncated
+        with pytest.raises(InputError, match="samples: expected an integer"):
+            compact_sampled(stack, SHEAR, 0.2, samples=samples)
+    with pytest.raises(InputError, match="mesh: built from another stack"):
+        compact_sampled(stack, SHEAR, 0.2, mesh=build_mesh(generate_stack(30, 10e-3, 1e-3, 0.1e-3, 15e-3, seed=5)))
     with pytest.raises(InputError, match="phi_target"):
         compact_sampled(stack, SHEAR, 0.01)
 
@@ -98,7 +101,8 @@ def test_cli_mode_sampled(tmp_path):
     out = {}
     for mode in ("events", "sampled"):
         f = tmp_path / f"{mode}.json"
-        r = CliRunner().invoke(command, args + ["--mode", mode, "--samples", "20", "--json", str(f)])
+        r = CliRunner().invoke(command, args + ["--mode", mode, "--json", str(f)]
+                               + (["--samples", "20"] if mode == "sampled" else []))
         assert r.exit_code == 0, r.output
         out[mode] = json.loads(f.read_text())
     assert out["sampled"]["mode"] == "sampled" and out["sampled"]["events"] is None

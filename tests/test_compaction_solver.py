@@ -145,6 +145,18 @@ def test_bad_input(small_stack):
         compact(small_stack, "shear", 0.3)
 
 
+def test_a_stack_no_higher_than_a_crossing_has_no_reachable_target():
+    # 40 bundles on a 2 m domain: few crossings, the bulky stack is two bundles high, so no target
+    # can be reached; one message says so whatever the target (not "above phi_initial" for one
+    # target and "below" the same number for the next)
+    s = generate_stack(40, 25e-3, 1e-3, 1e-4, 0.5, seed=3)
+    mesh = build_mesh(s)
+    assert mesh.phi_solid <= mesh.phi(0.0)
+    for target in (0.5 * mesh.phi(0.0), 2 * mesh.phi(0.0), 0.3):
+        with pytest.raises(InputError, match="phi_target: no volume fraction can be reached with this stack"):
+            compact(s, MODELS["shear"], target, mesh=mesh)
+
+
 def test_target_beyond_crushed_crossings_is_refused():
     # 50 bundles 25 x 1 x 0.1 mm on 50 mm: phi = 0.30 would put the platens 0.167 mm apart, closer
     # than two crossing bundles are thick (0.2 mm); the rows of a crossing then sum to a negative
@@ -154,6 +166,8 @@ def test_target_beyond_crushed_crossings_is_refused():
     assert mesh.height_solid == pytest.approx(2e-4) and mesh.phi_solid == pytest.approx(0.25)
     with pytest.raises(InputError, match=r"phi_target.*cannot be reached.*below 0.25"):
         compact(s, MODELS["shear"], 0.30)
+    with pytest.raises(InputError, match="mesh: built from another stack"):
+        compact(s, MODELS["shear"], 0.2, mesh=build_mesh(generate_stack(51, 25e-3, 1e-3, 1e-4, 50e-3, seed=1)))
     res = compact(s, MODELS["shear"], 0.24)   # just below the limit: the forces grow, no failure
     f = res.final.force
     assert f.min() >= -1e-9 * f.max() and res.final.gap.min() >= -1e-9 * 1e-4

@@ -152,3 +152,11 @@ def test_the_process_compiling_aside_does_not_outlive_the_block_or_its_parent(tm
     finally:
         p.kill()
         p.communicate()
+
+
+def test_warm_up_takes_one_or_two_processes():
+    from smcflow.compaction import warm_up
+    from smcflow.errors import InputError
+    for bad in (0, 3, 1.5, "two"):
+        with pytest.raises(InputError, match=r"processes: expected an integer ≥ 1 and ≤ 2"):
+            warm_up(bad)

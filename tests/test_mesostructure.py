@@ -228,3 +228,12 @@ def test_clustered_bundles_overflow_the_estimate_and_stay_exact():
 def test_stack_bundles_invalid_input(kwargs, word):
     with pytest.raises(InputError, match=word):
         stack_bundles(width=1e-3, thickness=1e-4, size=0.05, **kwargs)
+
+
+def test_a_bundle_thicker_than_wide_is_refused():
+    # a thickness given in mm as a bare number (0.1 for 0.1 mm) makes a bundle 100 times thicker
+    # than wide: refused, as a width above the length is
+    with pytest.raises(InputError, match=r"thickness: expected at most the width .* for bundle 1"):
+        stack_bundles([0.01, 0.02], [0.01, 0.02], [0.0, 1.0], 0.01, 1e-3, [1e-4, 0.1], 0.05)
+    with pytest.raises(InputError, match="thickness: expected at most the width"):
+        generate_stack(20, 25e-3, 1e-3, 0.1, 0.05, seed=0)

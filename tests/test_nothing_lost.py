@@ -174,3 +174,33 @@ def test_ctrl_c_in_foam_to_vtk_resumes_and_keeps_the_history(tmp_path):
     assert "the solver had reached the end time" in (out / "run.log").read_text()
     ref = run_scene(p, tmp_path / "ref", progress=False)
     assert s["max_force_N"] == pytest.approx(ref["max_force_N"], rel=1e-9)
+
+
+def test_vtk_writers_mark_their_files_and_never_replace_a_users(tmp_path):
+    """Both VTK writers (the stack's reconstruction, pyvista; the compacted stack, meshio) put
+    smcflow's mark in the file, create its folders, replace their own file and refuse the user's,
+    which stays as it was; the marked files open in VTK's own readers (pyvista)."""
+    import pyvista as pv
+
+    from smcflow.compaction import BeamModel, compact
+    from smcflow.compaction.vtk import write_vtk as write_compacted
+    from smcflow.mesostructure import generate_stack
+    from smcflow.mesostructure import write_vtk as write_stack
+    from smcflow.ownership import written_by_smcflow
+
+    s = generate_stack(60, 10e-3, 1e-3, 0.1e-3, 15e-3, seed=0)
+    final = compact(s, BeamModel("shear", 1e9), 0.2).final
+    writers = {"a/s.vtu": lambda p: write_stack(s, p), "a/s.vtp": lambda p: write_stack(s, p),
+               "b/c.vtu": lambda p: write_compacted(p, s, final), "b/c.vtk": lambda p: write_compacted(p, s, final)}
+    for name, write in writers.items():
+        p = tmp_path / name
+        for _ in range(2):                                   # the second call replaces smcflow's own file
+            assert write(p) == p and written_by_smcflow(p)
+        grid = pv.read(p)
+        assert grid.n_points > 0 and grid.n_cells > 0
+        user = p.with_name("user" + p.suffix)
+        user.write_text("the user's own file\n")
+        with pytest.raises(InputError, match="was not written by smcflow"):
+            write(user)
+        assert user.read_text() == "the user's own file\n"
+    assert sorted(x.name for x in (tmp_path / "b").iterdir()) == ["c.vtk", "c.vtu", "user.vtk", "user.vtu"]

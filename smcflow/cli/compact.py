@@ -23,6 +23,18 @@ def _theory(model, phi, phi0, length, width, thickness):
     return float(mean_contact_force(phi, phi0, length, width, thickness, g, e, model.section))
 
 
+def _curve(res, points: int = 201) -> dict:
+    """The platen force against the volume fraction: at most ``points`` rows of the result's table
+    (evenly spaced in row number, the first and the last included), then the final state when the
+    platen moved on after the last row (the event path's last event comes before the target)."""
+    k = np.unique(np.linspace(0, res.phi.size - 1, min(points, res.phi.size)).round().astype(int))
+    phi, force = res.phi[k].tolist(), res.platen_force[k].tolist()
+    if not phi or res.final.tau > res.tau[-1]:
+        phi.append(float(res.final.phi))
+        force.append(float(res.final.platen_force))
+    return dict(phi=phi, platen_force_N=force)
+
+
 def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
         section="rectangle", vtk=None, progress=False, max_layer_gap=None, mode="events", samples=300) -> dict:
     """Generate, compact and summarise; returns the JSON-able summary.
@@ -61,15 +73,20 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
     fit = fit_forces(fc) if fc.size >= 2 else None
     phi0 = float(res.mesh.phi(0.0))
     d = model.dofs_per_node
-    out = dict(model=model.kind, n=int(n), crossings=int(stack.pairs.shape[0]), layers=int(stack.layer.max() + 1),
+    inputs = dict(length_m=length, width_m=width, thickness_m=thickness, size_m=size, phi_target=phi_target,
+                  seed=seed, section=section, shear_modulus_Pa=shear_modulus if model.kind != "bending" else None,
+                  young_modulus_Pa=young if model.kind != "shear" else None,
+                  samples=int(samples) if mode == "sampled" else None, max_layer_gap=max_layer_gap)
+    out = dict(model=model.kind, n=int(n), inputs=inputs, crossings=int(stack.pairs.shape[0]),
+               layers=int(stack.layer.max() + 1),
                mode=mode, events=res.events if mode == "events" else None,
                releases=res.releases if mode == "events" else None, phi_initial=phi0, phi_final=float(st.phi),
                active_contacts=int(fc.size), active_rows=int(res.active[-1]) if res.events else 0,
-               platen_force_N=st.platen_force,
+               platen_gap_m=float(res.mesh.height - st.tau), platen_force_N=st.platen_force,
                mean_contact_force_N=float(fc.mean()) if fc.size else 0.0,
                mean_contact_force_theory_N=_theory(model, st.phi, phi0, float(np.mean(stack.length)),
                                                    float(np.mean(stack.width)), float(np.mean(stack.thickness))),
-               ks_exponential=fit.ks if fit else None, dofs=int(d * res.mesh.n_nodes),
+               ks_exponential=fit.ks if fit else None, curve=_curve(res), dofs=int(d * res.mesh.n_nodes),
                seconds=round(seconds, 3), solver_seconds=round(res.seconds, 3))
     if mode == "sampled":
         out.update(samples=res.events, factorizations=res.refactorizations)
@@ -77,6 +94,11 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
         g = dropped_gaps(mesh, stack, st.deflection)
         out.update(max_layer_gap=int(max_layer_gap), dropped_crossings=int(g.size),
                    dropped_crossings_interpenetrating=int(np.sum(g < 0)))
+        if np.any(g < 0):
+            click.echo(f"[smcflow compact] warning: {int(np.sum(g < 0))} of the {g.size} crossings that "
+                       f"--max-layer-gap {max_layer_gap} left out interpenetrate in the final state: their "
+                       f"contact forces are missing from the result (raise --max-layer-gap, or leave it out)",
+                       err=True)
     if model.kind == "timoshenko":
         from smcflow.compaction import psi
         out["psi"] = float(psi(np.mean(stack.length), np.mean(stack.thickness), young, shear_modulus))
@@ -84,6 +106,22 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
         from smcflow.compaction.vtk import write_vtk
         out["vtk"] = str(write_vtk(vtk, stack, st))
     return out
+
+
+def _used_options(ctx, model_kind, young, mode) -> None:
+    """Refuse an option that the run would ignore (a modulus the model does not have, samples of
+    the event path): the user meant it to matter."""
+    def given(name):
+        return ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
+    if model_kind == "shear" and young is not None:
+        raise InputError("--young: the shear model has no Young's modulus (its bundles deform in shear only, "
+                         "Eq. (3.43)); leave --young out, or use --model bending or timoshenko")
+    if model_kind == "bending" and given("shear_modulus"):
+        raise InputError("--shear-modulus: the bending model has no shear modulus (Euler-Bernoulli bundles, "
+                         "Eq. (3.42)); leave --shear-modulus out, or use --model timoshenko")
+    if mode != "sampled" and given("samples"):
+        raise InputError("--samples: only --mode sampled solves sampled platen positions; add --mode sampled, "
+                         "or leave --samples out")
 
 
 @click.command("compact")
@@ -104,19 +142,32 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
               help="Leave out crossings of bundles this many layers apart or more (the thesis listing uses 20); "
                    "the JSON then counts the dropped crossings that interpenetrate.")
 @click.option("--vtk", type=OutputFile(suffixes=(".vtu",), replace=(".vtu",)), default=None,
-              help="Write the compacted stack (.vtu).")
+              help="Write the compacted stack (.vtu, for ParaView): bundles as polylines (point data deflection "
+                   "in m, upwards positive), loaded contacts as vertices (cell data contact_force in N); "
+                   "coordinates in m.")
 @click.option("--mode", type=click.Choice(["events", "sampled"]), default="events", show_default=True,
               help="events: the exact event path; sampled: the equilibria at --samples platen positions solved "
-                   "directly (shear only, frictionless, same states; no event table).")
-@click.option("--samples", type=click.IntRange(1), default=300, show_default=True,
+                   "directly (shear only, frictionless, same states: contact forces, platen force, deflections of "
+                   "the loaded bundles; active_rows may also count touching rows at zero force; no event table).")
+@click.option("--samples", type=Count(1), default=300, show_default=True,
               help="Platen positions of --mode sampled (equally spaced in platen travel).")
 @json_option("Write the summary as JSON to FILE (- for stdout).")
 @quiet_option("No progress bar and no table.")
 @allow_large_option()
 def command(model_kind, n, length, width, thickness, size, shear_modulus, young, section, phi_target, seed,
             max_layer_gap, vtk, mode, samples, json_out, quiet, allow_large):
-    """Compact a random stack between platens (exact event-driven path with contact release)."""
+    """Compact a random stack between platens (exact event-driven path with contact release).
+
+    The summary (--json) holds the inputs (SI), the final state (platen gap, platen force, active
+    contacts and rows), the platen force against the volume fraction (curve: at most 201 rows of
+    the event table or of the sampled positions, then the final state) and the statistics of the
+    contact forces: ks_exponential is the Kolmogorov-Smirnov distance of their distribution to the exponential
+    law of the same mean, thesis Eq. (3.149) (0: exponential); mean_contact_force_theory_N is the
+    statistical-mechanics estimate of the mean contact force (smcflow.statmech.mean_contact_force),
+    a reference, not a check of the run: on small or thin stacks the simulated mean can differ from
+    it several times over (see benchmarks/results/compaction_beam_statistics.md)."""
     from smcflow.geometry import expected_crossings
+    _used_options(click.get_current_context(), model_kind, young, mode)
     crossings = expected_crossings(n, length, size)
     check_size(f"compacting {n} bundles (~{crossings:.3g} crossings)", 4e3 * n + 6e3 * crossings, allow_large,
                seconds=1e-3 * crossings, model="~1 ms per crossing: contact events and sparse solves",
@@ -127,5 +178,11 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
     if json_out is not None:
         write_json(out, json_out)
     if not quiet and json_out != "-":
-        for k, v in out.items():
-            click.echo(f"{k:30s} {v}")
+        shown = {k: v for k, v in out.items() if k != "curve"}
+        rows = [(f"{k}.{kk}", vv) for k, v in shown.items() for kk, vv in (v.items() if isinstance(v, dict) else [])]
+        rows = [(k, v) for k, v in shown.items() if not isinstance(v, dict)] + rows
+        rows.append(("curve", f"platen force against phi, {len(out['curve']['phi'])} points (in --json)"))
+        rows = [(k, v) for k, v in rows if v is not None]
+        width = max(len(k) for k, _ in rows)
+        for k, v in rows:
+            click.echo(f"{k:{width}s} {v}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import errno
 import importlib
 import importlib.util
+import re
 import sys
 
 import click
@@ -60,6 +61,18 @@ def cli() -> None:
 _NO_ARGS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 
+def _in_option_names(message: str, argv: list[str]) -> str:
+    """An error of the library names its parameter as the Python API does (``phi_target: ...``);
+    at the command line it names the sub-command's option instead (``--phi-target: ...``)."""
+    name = next((a for a in argv if not a.startswith("-")), None)
+    head = re.match(r"(\w+):", message)
+    if name not in _COMMANDS or head is None:
+        return message
+    command = cli.get_command(None, name)
+    opts = {p.name: p.opts[0] for p in getattr(command, "params", ()) if isinstance(p, click.Option)}
+    return opts[head.group(1)] + message[head.end(1):] if head.group(1) in opts else message
+
+
 def main(argv: list[str] | None = None) -> None:
     """Run the CLI. An ordinary mistake is printed as one ``error:`` line naming the option, key or
     path and the fix, never as a traceback: smcflow's own errors and a bad option (exit 2), a file
@@ -81,7 +94,7 @@ def main(argv: list[str] | None = None) -> None:
         click.echo(f"error: {e.format_message()}", err=True)
         sys.exit(e.exit_code)
     except SmcflowError as e:
-        click.echo(f"error: {e}", err=True)
+        click.echo(f"error: {_in_option_names(str(e), sys.argv[1:] if argv is None else list(argv))}", err=True)
         sys.exit(2)
     except (PermissionError, IsADirectoryError, NotADirectoryError, FileNotFoundError, FileExistsError) as e:
         path = e.filename or ""

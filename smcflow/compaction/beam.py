@@ -58,6 +58,10 @@ class BeamModel:
             raise InputError(f"model: expected one of {', '.join(MODELS)}, got {self.kind!r}")
         if self.section not in ("rectangle", "ellipse"):
             raise InputError(f"section: expected 'rectangle' or 'ellipse', got {self.section!r}")
+        for name in ("shear_modulus", "young_modulus"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, (int, float, np.integer, np.floating)):
+                raise InputError(f"{name}: expected a number in Pa (SI: 1 GPa is 1e9), got {value!r}")
         if self.kind in ("shear", "timoshenko"):
             g = self.shear_modulus
             if g is None or not np.isfinite(g) or g <= 0:

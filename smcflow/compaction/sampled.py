@@ -61,6 +61,7 @@ from smcflow.compaction import _network as nw
 from smcflow.compaction._jit import kernel
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
+from smcflow.quantities import integer
 
 __all__ = ["SampledEquilibrium", "compact_sampled", "state_difference", "unique_part"]
 
@@ -513,12 +514,12 @@ def compact_sampled(stack, model, phi_target, *, record_phi=(), mesh=None, sampl
     if rule != "exact":
         raise InputError(f"rule: the sampled mode has only the exact rule (contacts open when their force would "
                          f"turn tensile); the listing's rule {rule!r} depends on the path: use compact()")
-    if int(samples) < 1:
-        raise InputError(f"samples: expected a number of platen positions >= 1, got {samples!r}")
+    samples = integer("samples", samples, 1)
+    max_iterations = integer("max_iterations", max_iterations, 1)
     t0 = time.perf_counter()
     run = sv._prepare(stack, model, phi_target, record_phi, mesh, rule, True, None, None)
     eq = SampledEquilibrium(run.mesh, run.gs, np.asarray(stack.layer), max_iterations)
-    taus = np.union1d(np.linspace(0.0, run.rec_tau[-1], int(samples) + 1)[1:], run.rec_tau)
+    taus = np.union1d(np.linspace(0.0, run.rec_tau[-1], samples + 1)[1:], run.rec_tau)
     rec = set(run.rec_tau)
     table = {key: [] for key in ("tau", "platen_force", "active", "contacts")}
     states = []

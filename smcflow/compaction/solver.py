@@ -261,6 +261,11 @@ def _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_even
         raise InputError(f"rule: expected one of {RULES}, got {rule!r}")
     if mesh is None:
         mesh = build_mesh(stack)
+    elif mesh.n_bundles != stack.n or not np.allclose(
+            mesh.node_s[mesh.bundle_start[1:] - 1] - mesh.node_s[mesh.bundle_start[:-1]], stack.length):
+        raise InputError(f"mesh: built from another stack (its {mesh.n_bundles} bundles do not match the "
+                         f"{stack.n} of this stack, in number or in length); give build_mesh(stack), or leave "
+                         f"mesh out")
     phi0 = float(mesh.phi(0.0))
     phi_target = _checked_target(mesh, phi_target, phi0)
     rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
@@ -286,12 +291,17 @@ def _checked_target(mesh, phi_target, phi0) -> float:
         phi_target = float(phi_target)
     except (TypeError, ValueError):
         raise InputError(f"phi_target: expected a volume fraction, got {phi_target!r}") from None
+    if mesh.phi_solid <= phi0:
+        raise InputError(f"phi_target: no volume fraction can be reached with this stack: the bulky stack "
+                         f"(phi_initial = {phi0:.4g}, {1e3 * mesh.height:.4g} mm high) is already no higher than "
+                         f"two crossing bundles are thick ({1e3 * mesh.height_solid:.4g} mm), so the platens "
+                         f"cannot close on it (use more bundles or a smaller domain)")
     if not (phi0 < phi_target < 1.0):
         raise InputError(f"phi_target: expected a volume fraction above the bulky one of the stack "
                          f"(phi_initial = {phi0:.4g}) and below 1, got {phi_target!r}")
     if phi_target >= mesh.phi_solid:
         raise InputError(f"phi_target: {phi_target!r} cannot be reached with this stack: the platens would be "
-                         f"{1e3 * float(mesh.height - mesh.tau(phi_target)):.4g} mm apart, less than two "
+                         f"{1e3 * float(mesh.height - mesh.tau(phi_target)):.4g} mm apart, no more than two "
                          f"crossing bundles are thick ({1e3 * mesh.height_solid:.4g} mm); expected a volume "
                          f"fraction below {mesh.phi_solid:.4g} (use more bundles or a smaller domain)")
     return phi_target

@@ -5,7 +5,8 @@ z = layer·e + e/2 + V (bundles are drawn unwrapped: a bundle crossing the perio
 past it). Point data: ``deflection`` (m), ``bundle``; cell data: ``bundle``, ``width``,
 ``thickness``. Loaded bundle-on-bundle contacts are written as vertex cells at the contact
 point (midway between the two fibres) with the cell data ``contact_force`` (N); other cells carry
-0 there. Coordinates in m.
+0 there. Coordinates in m. The file carries smcflow's mark (:func:`smcflow.ownership.write_marked_vtk`):
+a later call replaces it, never a file that smcflow did not write.
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from smcflow.compaction.mesh import CONTACT
 from smcflow.compaction.solver import CompactionState
 from smcflow.errors import InputError
 from smcflow.mesostructure.stack import Stack
+from smcflow.ownership import write_marked_vtk
 
 __all__ = ["write_vtk", "stack_points"]
 
@@ -42,14 +44,20 @@ def write_vtk(path, stack: Stack, state: CompactionState) -> Path:
     Parameters
     ----------
     path : str or Path
-        Output file; must end with ``.vtu`` (or ``.vtk``).
+        Output file; must end with ``.vtu`` (or ``.vtk``). Its folders are created; an existing file
+        is replaced only if smcflow wrote it.
     stack : Stack
     state : CompactionState
         e.g. ``result.final``.
+
+    Raises
+    ------
+    InputError
+        Another suffix, or ``path`` is a file that smcflow did not write.
     """
     import meshio
     path = Path(path)
-    if path.suffix not in (".vtu", ".vtk"):
+    if path.suffix.lower() not in (".vtu", ".vtk"):
         raise InputError(f"vtk: expected a .vtu or .vtk file name, got {path.name!r}")
     mesh = state.mesh
     pts = stack_points(stack, state)
@@ -73,5 +81,7 @@ def write_vtk(path, stack: Stack, state: CompactionState) -> Path:
     }
     point_data = {"deflection": np.r_[state.deflection, np.zeros(cpts.shape[0])],
                   "bundle": np.r_[mesh.node_bundle, -np.ones(cpts.shape[0], np.int64)].astype(np.int32)}
-    meshio.Mesh(allpts, cells, point_data=point_data, cell_data=cell_data).write(path)
-    return path
+    grid = meshio.Mesh(allpts, cells, point_data=point_data, cell_data=cell_data)
+    # legacy files in the 4.2 layout, which every VTK reader opens (VTK 9 refuses 5.1's int32 offsets)
+    kw = {} if path.suffix.lower() == ".vtu" else dict(file_format="vtk42")
+    return write_marked_vtk(path, lambda tmp: grid.write(tmp, **kw))

@@ -174,6 +174,9 @@ def warm_up(processes: int = 1) -> float:
     float
         Wall time in seconds (a few seconds on a warm cache, the compile on a cold one).
     """
+    from smcflow.quantities import integer
+
+    processes = integer("processes", processes, 1, maximum=2)
     t0 = time.perf_counter()
     with compiled_aside() if processes > 1 else contextlib.nullcontext():
         _run_paths(PATHS)

@@ -103,6 +103,11 @@ def stack_bundles(x: np.ndarray, y: np.ndarray, theta: np.ndarray, length: np.nd
     for nm, a in (("width", width), ("thickness", thickness)):
         if not np.all(np.isfinite(a)) or np.any(a <= 0):
             raise InputError(f"{nm}: expected strictly positive sizes in m")
+    if np.any(thickness > width):
+        k = int(np.argmax(thickness > width))
+        raise InputError(f"thickness: expected at most the width (a bundle is a flat tape lying in the plane, "
+                         f"thickness ≤ width), got thickness {thickness[k]:.4g} m > width {width[k]:.4g} m for "
+                         f"bundle {k}; lengths are in m (0.1 mm = 1e-4)")
     pairs, points, absc = _crossings.periodic_crossings(x, y, theta, length, size)
     layer = _crossings.stack_layers(n, pairs)
     stack = Stack(x=x, y=y, theta=theta, length=length, width=width, thickness=thickness, size=size,
@@ -158,8 +163,9 @@ def generate_stack(n: int, length: Size = 25e-3, width: Size = 1e-3, thickness: 
     Raises
     ------
     InputError
-        On a non-positive ``n``, size or dimension, a width larger than the length, a bundle
-        longer than the domain, ``gamma`` outside [0, π/2], or both ``gamma`` and ``orientation``.
+        On a non-positive ``n``, size or dimension, a width larger than the length, a thickness
+        larger than the width, a bundle longer than the domain, ``gamma`` outside [0, π/2], or
+        both ``gamma`` and ``orientation``.
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
         raise InputError(f"n: expected a positive integer number of bundles, got {n!r}")
@@ -193,5 +199,5 @@ def generate_stack(n: int, length: Size = 25e-3, width: Size = 1e-3, thickness: 
         k = int(np.argmax(width > length))
         raise InputError(f"width: expected at most the length (a fibre bundle is at least as long as it is "
                          f"wide), got width {width[k]:.4g} m > length {length[k]:.4g} m for bundle {k}; "
-                         "use a tape or disk shape")
+                         "check that both are in m, the length the larger")
     return stack_bundles(x, y, theta, length, width, thickness, size, gamma=gamma, alpha_theory=a_th)

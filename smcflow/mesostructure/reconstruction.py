@@ -15,6 +15,7 @@ import numpy as np
 
 from smcflow.errors import InputError
 from smcflow.mesostructure.stack import Stack
+from smcflow.ownership import write_marked_vtk
 
 __all__ = ["reconstruct", "write_vtk"]
 
@@ -109,19 +110,19 @@ def reconstruct(stack: Stack, *, sides: int = 12):
 def write_vtk(stack: Stack, path: str | Path, *, sides: int = 12) -> Path:
     """Write the 3D reconstruction to ``.vtp`` (PolyData) or ``.vtu`` (UnstructuredGrid).
 
-    Open in ParaView and colour by ``layer`` or ``bundle``.
+    Open in ParaView and colour by ``layer`` or ``bundle``. The folders of ``path`` are created; the
+    file carries smcflow's mark (:func:`smcflow.ownership.write_marked_vtk`), so that a later call
+    replaces it, never a file that smcflow did not write.
 
     Raises
     ------
     InputError
-        If the suffix is neither ``.vtp`` nor ``.vtu``.
+        If the suffix is neither ``.vtp`` nor ``.vtu``, or ``path`` is a file smcflow did not write.
     """
     path = Path(path)
-    mesh = reconstruct(stack, sides=sides)
-    if path.suffix == ".vtp":
-        mesh.save(str(path))
-    elif path.suffix == ".vtu":
-        mesh.cast_to_unstructured_grid().save(str(path))
-    else:
+    suffix = path.suffix.lower()
+    if suffix not in (".vtp", ".vtu"):
         raise InputError(f"path: expected a .vtp or .vtu file name, got {str(path)!r}")
-    return path
+    mesh = reconstruct(stack, sides=sides)
+    grid = mesh if suffix == ".vtp" else mesh.cast_to_unstructured_grid()
+    return write_marked_vtk(path, lambda tmp: grid.save(str(tmp)))
