@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import struct
 import tempfile
 from pathlib import Path
@@ -157,7 +158,8 @@ def write_marked_vtk(path: str | Path, write) -> Path:
     """Write a VTK file with smcflow's mark. ``write(tmp)`` writes the file (meshio, pyvista) to a
     temporary name beside ``path`` that keeps its suffix (the writers choose the format by it); the
     mark goes in (:data:`VTK_MARK`: an XML comment after the declaration line of a ``.vtu`` or
-    ``.vtp``, the title line of a legacy ``.vtk``) and the result replaces ``path`` in one rename.
+    ``.vtp``, the title line of a legacy ``.vtk``) and the result replaces ``path`` in one rename,
+    keeping the permissions of the file it replaces (through a symbolic link: the file linked to).
     Refuses to replace a file that smcflow did not write (:func:`missing_mark`); the parent folders
     are created.
 
@@ -169,17 +171,18 @@ def write_marked_vtk(path: str | Path, write) -> Path:
     from smcflow import __version__
 
     p = Path(path)
-    if p.is_dir():
+    target = Path(os.path.realpath(p)) if p.is_symlink() else p     # a link: its file is replaced, not the link
+    if target.is_dir():
         raise InputError(f"{p}: is a folder; give a VTK file name")
-    lacks = missing_mark(p) if p.exists() else None         # every suffix of a VTK file is marked
+    lacks = missing_mark(target) if target.exists() else None    # every suffix of a VTK file is marked
     if lacks:
         raise InputError(f"{p}: exists and was not written by smcflow ({lacks}); smcflow never overwrites it: "
                          "move it, or give another file name")
-    p.parent.mkdir(parents=True, exist_ok=True)
+    target.parent.mkdir(parents=True, exist_ok=True)
     made = []                 # the temporary files, each a fresh name: only these are removed
     try:
         for _ in range(2):
-            fd, name = tempfile.mkstemp(prefix=f".{p.stem}.", suffix=p.suffix, dir=p.parent)
+            fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent)
             os.close(fd)
             made.append(Path(name))
         raw, marked = made
@@ -193,10 +196,14 @@ def write_marked_vtk(path: str | Path, write) -> Path:
                 dst.write(f"<!--{VTK_MARK} {__version__}-->\n".encode())
             while chunk := src.read(1 << 20):
                 dst.write(chunk)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(marked, 0o666 & ~mask)      # the permissions of a file written directly (mkstemp's are 0600)
-        os.replace(marked, p)
+        if target.exists():                  # the permissions of the file replaced, else of a new file
+            mode = stat.S_IMODE(target.stat().st_mode)
+        else:
+            mode = os.umask(0)
+            os.umask(mode)
+            mode = 0o666 & ~mode             # (mkstemp's are 0600)
+        os.chmod(marked, mode)
+        os.replace(marked, target)
     finally:
         for tmp in made:
             tmp.unlink(missing_ok=True)

@@ -145,7 +145,10 @@ CASES = [
     (("stack", "--n", "40", "--vtk", "mine.vtu"), "mine.vtu exists and was not written by smcflow"),
     (("compact", "--n", "40", "--phi-target", "0.01"), "--phi-target: expected a volume fraction above the bulky"),
     (("compact", "--n", "40", "--thickness", "0.1"), "--thickness: expected at most the width"),
-    (("compact", "--n", "40", "--length", "0.5mm"), "--width: expected at most the length"),
+    (("compact", "--n", "40", "--length", "0.5mm"), "error: width: expected at most the length"),  # not --width
+    (("compact", "--n", "40", "--width", "30mm"), "--width: expected at most the length"),
+    (("stack", "--n", "40", "--shape", "tape:30mm"), "error: width: expected width <= length for a tape"),
+    (("stack", "--n", "40", "--shape", "curved:1", "--thickness", "2mm"), "--thickness: expected at most the width"),
     (("compact", "--n", "40", "--young", "10GPa"), "--young: the shear model has no Young's modulus"),
     (("compact", "--n", "40", "--model", "bending", "--young", "10GPa", "--shear-modulus", "2GPa"),
      "--shear-modulus: the bending model has no shear modulus"),
@@ -233,7 +236,10 @@ def test_compact_writes_its_vtk_with_the_mark_into_new_folders_and_replaces_only
     doc = json.loads((tmp_path / "new" / "dir" / "c.json").read_text())
     assert doc["vtk"] == "new/dir/c.vtu" and doc["inputs"]["length_m"] == pytest.approx(0.01)
     assert doc["platen_gap_m"] > 0 and doc["curve"]["phi"][-1] == doc["phi_final"]
-    assert doc["curve"]["platen_force_N"][-1] == doc["platen_force_N"] and len(doc["curve"]["phi"]) <= 202
+    assert doc["curve"]["platen_force_N"][-1] == doc["platen_force_N"] and len(doc["curve"]["phi"]) <= 203
+    phi = doc["curve"]["phi"]                     # from the bulky state, one point per platen position
+    assert phi[0] == doc["phi_initial"] and doc["curve"]["platen_force_N"][0] == 0.0
+    assert all(b >= a for a, b in zip(phi, phi[1:]))
     grid = meshio.read(vtu)
     assert grid.points.shape[1] == 3 and "contact_force" in grid.cell_data and "deflection" in grid.point_data
     assert sorted(x.name for x in vtu.parent.iterdir()) == ["c.json", "c.vtu"]      # no temporary file left

@@ -166,8 +166,10 @@ def test_target_beyond_crushed_crossings_is_refused():
     assert mesh.height_solid == pytest.approx(2e-4) and mesh.phi_solid == pytest.approx(0.25)
     with pytest.raises(InputError, match=r"phi_target.*cannot be reached.*below 0.25"):
         compact(s, MODELS["shear"], 0.30)
-    with pytest.raises(InputError, match="mesh: built from another stack"):
-        compact(s, MODELS["shear"], 0.2, mesh=build_mesh(generate_stack(51, 25e-3, 1e-3, 1e-4, 50e-3, seed=1)))
+    for other in (generate_stack(51, 25e-3, 1e-3, 1e-4, 50e-3, seed=1), generate_stack(50, 25e-3, 1e-3, 1e-4, 50e-3,
+                                                                                     seed=2)):
+        with pytest.raises(InputError, match="mesh: built from another stack"):     # another count, another seed
+            compact(s, MODELS["shear"], 0.2, mesh=build_mesh(other))
     res = compact(s, MODELS["shear"], 0.24)   # just below the limit: the forces grow, no failure
     f = res.final.force
     assert f.min() >= -1e-9 * f.max() and res.final.gap.min() >= -1e-9 * 1e-4

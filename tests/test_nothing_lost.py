@@ -204,3 +204,10 @@ def test_vtk_writers_mark_their_files_and_never_replace_a_users(tmp_path):
             write(user)
         assert user.read_text() == "the user's own file\n"
     assert sorted(x.name for x in (tmp_path / "b").iterdir()) == ["c.vtk", "c.vtu", "user.vtk", "user.vtu"]
+    # replacing its own file keeps that file's permissions, and through a link replaces the file linked to
+    own = tmp_path / "b" / "c.vtu"
+    own.chmod(0o640)
+    link = tmp_path / "link.vtu"
+    link.symlink_to(own)
+    assert write_compacted(link, s, final) == link and link.is_symlink() and written_by_smcflow(own)
+    assert own.stat().st_mode & 0o777 == 0o640

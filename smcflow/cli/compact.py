@@ -24,12 +24,18 @@ def _theory(model, phi, phi0, length, width, thickness):
 
 
 def _curve(res, points: int = 201) -> dict:
-    """The platen force against the volume fraction: at most ``points`` rows of the result's table
-    (evenly spaced in row number, the first and the last included), then the final state when the
-    platen moved on after the last row (the event path's last event comes before the target)."""
-    k = np.unique(np.linspace(0, res.phi.size - 1, min(points, res.phi.size)).round().astype(int))
-    phi, force = res.phi[k].tolist(), res.platen_force[k].tolist()
-    if not phi or res.final.tau > res.tau[-1]:
+    """The platen force against the volume fraction: the bulky state (no load), at most ``points``
+    platen positions of the result's table (its last row at each position; evenly spaced in row
+    number, the first and the last included), then the final state when the platen moved on after
+    the last row (the event path's last event comes before the target)."""
+    last = np.r_[res.tau[1:] != res.tau[:-1], True] if res.tau.size else np.zeros(0, bool)
+    phi_r, force_r = res.phi[last], res.platen_force[last]
+    k = np.unique(np.linspace(0, phi_r.size - 1, min(points, phi_r.size)).round().astype(int))
+    phi, force = phi_r[k].tolist(), force_r[k].tolist()
+    phi0 = float(res.mesh.phi(0.0))
+    if not phi or phi[0] > phi0:
+        phi, force = [phi0, *phi], [0.0, *force]
+    if res.final.tau > (res.tau[-1] if res.tau.size else 0.0):
         phi.append(float(res.final.phi))
         force.append(float(res.final.platen_force))
     return dict(phi=phi, platen_force_N=force)
@@ -104,7 +110,10 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
         out["psi"] = float(psi(np.mean(stack.length), np.mean(stack.thickness), young, shear_modulus))
     if vtk:
         from smcflow.compaction.vtk import write_vtk
-        out["vtk"] = str(write_vtk(vtk, stack, st))
+        try:
+            out["vtk"] = str(write_vtk(vtk, stack, st))
+        except OSError as e:            # the summary is still written (command), then the error reported
+            out["vtk_error"] = f"{e.filename or vtk}: {e.strerror or e}"
     return out
 
 
@@ -141,8 +150,8 @@ def _used_options(ctx, model_kind, young, mode) -> None:
 @click.option("--max-layer-gap", type=click.IntRange(1), default=None,
               help="Leave out crossings of bundles this many layers apart or more (the thesis listing uses 20); "
                    "the JSON then counts the dropped crossings that interpenetrate.")
-@click.option("--vtk", type=OutputFile(suffixes=(".vtu",), replace=(".vtu",)), default=None,
-              help="Write the compacted stack (.vtu, for ParaView): bundles as polylines (point data deflection "
+@click.option("--vtk", type=OutputFile(suffixes=(".vtu", ".vtk"), replace=(".vtu", ".vtk")), default=None,
+              help="Write the compacted stack (.vtu, or legacy .vtk, for ParaView): bundles as polylines (point data deflection "
                    "in m, upwards positive), loaded contacts as vertices (cell data contact_force in N); "
                    "coordinates in m.")
 @click.option("--mode", type=click.Choice(["events", "sampled"]), default="events", show_default=True,
@@ -159,13 +168,14 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
     """Compact a random stack between platens (exact event-driven path with contact release).
 
     The summary (--json) holds the inputs (SI), the final state (platen gap, platen force, active
-    contacts and rows), the platen force against the volume fraction (curve: at most 201 rows of
-    the event table or of the sampled positions, then the final state) and the statistics of the
-    contact forces: ks_exponential is the Kolmogorov-Smirnov distance of their distribution to the exponential
+    contacts and rows), the platen force against the volume fraction (curve: the bulky state, at
+    most 201 platen positions of the event table or of the samples, the final state) and the
+    statistics of the contact forces: ks_exponential is the Kolmogorov-Smirnov distance of their distribution to the exponential
     law of the same mean, thesis Eq. (3.149) (0: exponential); mean_contact_force_theory_N is the
     statistical-mechanics estimate of the mean contact force (smcflow.statmech.mean_contact_force),
     a reference, not a check of the run: on small or thin stacks the simulated mean can differ from
-    it several times over (see benchmarks/results/compaction_beam_statistics.md)."""
+    it several times over (measured: benchmarks/results/compaction_beam_statistics.md in the
+    repository)."""
     from smcflow.geometry import expected_crossings
     _used_options(click.get_current_context(), model_kind, young, mode)
     crossings = expected_crossings(n, length, size)
@@ -177,6 +187,9 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
               mode=mode, samples=samples)
     if json_out is not None:
         write_json(out, json_out)
+    if "vtk_error" in out:
+        kept = f"; the summary is in {json_out}" if json_out not in (None, "-") else ""
+        raise click.ClickException(f"cannot write the VTK file {out['vtk_error']}{kept}")
     if not quiet and json_out != "-":
         shown = {k: v for k, v in out.items() if k != "curve"}
         rows = [(f"{k}.{kk}", vv) for k, v in shown.items() for kk, vv in (v.items() if isinstance(v, dict) else [])]

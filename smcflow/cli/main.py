@@ -63,14 +63,19 @@ _NO_ARGS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
 
 def _in_option_names(message: str, argv: list[str]) -> str:
     """An error of the library names its parameter as the Python API does (``phi_target: ...``);
-    at the command line it names the sub-command's option instead (``--phi-target: ...``)."""
+    at the command line it names the sub-command's option instead (``--phi-target: ...``), when the
+    user gave that option (a value derived from another option, say a tape's width from
+    ``--shape tape:W``, keeps the library's name)."""
     name = next((a for a in argv if not a.startswith("-")), None)
     head = re.match(r"(\w+):", message)
     if name not in _COMMANDS or head is None:
         return message
     command = cli.get_command(None, name)
-    opts = {p.name: p.opts[0] for p in getattr(command, "params", ()) if isinstance(p, click.Option)}
-    return opts[head.group(1)] + message[head.end(1):] if head.group(1) in opts else message
+    for p in getattr(command, "params", ()):
+        if isinstance(p, click.Option) and p.name == head.group(1):
+            given = any(a == o or a.startswith(o + "=") for a in argv for o in p.opts)
+            return p.opts[0] + message[head.end(1):] if given else message
+    return message
 
 
 def main(argv: list[str] | None = None) -> None:

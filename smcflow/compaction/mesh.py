@@ -27,7 +27,7 @@ from smcflow.compaction._jit import kernel
 from smcflow.errors import InputError
 from smcflow.mesostructure.stack import Stack
 
-__all__ = ["ContactMesh", "build_mesh", "dropped_gaps", "BOTTOM", "CONTACT", "TOP"]
+__all__ = ["ContactMesh", "build_mesh", "dropped_gaps", "stack_digest", "BOTTOM", "CONTACT", "TOP"]
 
 BOTTOM, CONTACT, TOP = 0, 1, 2
 
@@ -69,6 +69,9 @@ class ContactMesh:
         cannot come closer than this (the crossing is crushed solid).
     dropped : ndarray of int or None
         Indices (into ``stack.pairs``) of the crossings left out by ``max_layer_gap``.
+    stack_digest : str
+        :func:`stack_digest` of the stack it was built from ('' if not known), so that a solver
+        given this mesh with another stack can refuse it.
     """
 
     node_s: np.ndarray
@@ -86,6 +89,7 @@ class ContactMesh:
     area: float
     height_solid: float = 0.0
     dropped: np.ndarray | None = None
+    stack_digest: str = ""
 
     @property
     def n_nodes(self) -> int:
@@ -147,6 +151,17 @@ def _gaps(g0, n0, c0, n1, c1, rate, v, tau):
     return g
 
 
+def stack_digest(stack: Stack) -> str:
+    """A digest of what a mesh is built from: the bundles (centres, orientations, sizes), their
+    layers and the domain side."""
+    import hashlib
+    h = hashlib.sha1()
+    for a in (stack.x, stack.y, stack.theta, stack.length, stack.width, stack.thickness, stack.layer):
+        h.update(np.ascontiguousarray(a).tobytes())
+    h.update(np.float64(stack.size).tobytes())
+    return h.hexdigest()
+
+
 def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | None = None) -> ContactMesh:
     """Mesh a stack: nodes, elements (implicit: consecutive nodes) and constraint rows.
 
@@ -190,7 +205,8 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | No
                        con_g0=con_g0, con_rate=np.concatenate(rate), con_kind=np.concatenate(kinds),
                        con_pair=np.concatenate(pair_id).astype(np.int64), height=H,
                        height_bulky=height_bulky, volume=vol, area=float(stack.size) ** 2,
-                       height_solid=float(np.max(thick[i] + thick[j])), dropped=dropped)
+                       height_solid=float(np.max(thick[i] + thick[j])), dropped=dropped,
+                       stack_digest=stack_digest(stack))
 
 
 def _checked_crossings(stack, top_clearance, max_layer_gap):

@@ -75,7 +75,7 @@ from smcflow.compaction import _policy as pol
 from smcflow.compaction._contact_space import ContactSpace
 from smcflow.compaction._network import ShearNetwork, net_mesh
 from smcflow.compaction.beam import BeamModel
-from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh
+from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh, stack_digest
 from smcflow.errors import ConvergenceError, InputError
 from smcflow.mesostructure.stack import Stack
 from smcflow.terminal import stderr_is_terminal
@@ -261,11 +261,9 @@ def _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_even
         raise InputError(f"rule: expected one of {RULES}, got {rule!r}")
     if mesh is None:
         mesh = build_mesh(stack)
-    elif mesh.n_bundles != stack.n or not np.allclose(
-            mesh.node_s[mesh.bundle_start[1:] - 1] - mesh.node_s[mesh.bundle_start[:-1]], stack.length):
-        raise InputError(f"mesh: built from another stack (its {mesh.n_bundles} bundles do not match the "
-                         f"{stack.n} of this stack, in number or in length); give build_mesh(stack), or leave "
-                         f"mesh out")
+    elif mesh.stack_digest and mesh.stack_digest != stack_digest(stack):
+        raise InputError(f"mesh: built from another stack ({mesh.n_bundles} bundles, against {stack.n} here, or "
+                         f"the same number placed otherwise); give build_mesh(stack), or leave mesh out")
     phi0 = float(mesh.phi(0.0))
     phi_target = _checked_target(mesh, phi_target, phi0)
     rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]

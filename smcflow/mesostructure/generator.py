@@ -51,6 +51,19 @@ def _check_bundles(x, y, theta, length, size, name="bundles"):
                          f"(size = {size:.4g} m) and would overlap itself; enlarge size")
 
 
+def check_flat(width, thickness, wide: str = "width") -> None:
+    """Refuse a bundle thicker than it is wide (``wide``: the name of the in-plane size, e.g. a
+    disk's diameter): bundles are flat tapes, disks or chips lying in the plane; a thickness in mm
+    given as a bare number is the usual cause."""
+    width, thickness = np.broadcast_arrays(np.asarray(width, float), np.asarray(thickness, float))
+    if np.any(thickness > width):
+        k = int(np.argmax(thickness > width))
+        which = f" for bundle {k}" if width.ndim else ""
+        raise InputError(f"thickness: expected at most the {wide} (a bundle is flat, lying in the plane), got "
+                         f"thickness {thickness.flat[k]:.4g} m > {wide} {width.flat[k]:.4g} m{which}; lengths are "
+                         f"in m (0.1 mm = 1e-4)")
+
+
 def stack_bundles(x: np.ndarray, y: np.ndarray, theta: np.ndarray, length: np.ndarray,
                   width: np.ndarray | float, thickness: np.ndarray | float, size: float,
                   *, gamma: float | None = None, alpha_theory: float | None = None) -> Stack:
@@ -103,11 +116,7 @@ def stack_bundles(x: np.ndarray, y: np.ndarray, theta: np.ndarray, length: np.nd
     for nm, a in (("width", width), ("thickness", thickness)):
         if not np.all(np.isfinite(a)) or np.any(a <= 0):
             raise InputError(f"{nm}: expected strictly positive sizes in m")
-    if np.any(thickness > width):
-        k = int(np.argmax(thickness > width))
-        raise InputError(f"thickness: expected at most the width (a bundle is a flat tape lying in the plane, "
-                         f"thickness ≤ width), got thickness {thickness[k]:.4g} m > width {width[k]:.4g} m for "
-                         f"bundle {k}; lengths are in m (0.1 mm = 1e-4)")
+    check_flat(width, thickness)
     pairs, points, absc = _crossings.periodic_crossings(x, y, theta, length, size)
     layer = _crossings.stack_layers(n, pairs)
     stack = Stack(x=x, y=y, theta=theta, length=length, width=width, thickness=thickness, size=size,

@@ -29,6 +29,7 @@ from smcflow.geometry.angular_factor import angular_factor, angular_factor_cos
 from smcflow.geometry.volume_fraction import bulky_fraction_disks, bulky_fraction_tapes
 from smcflow.mesostructure import _crossings
 from smcflow.mesostructure.descriptors import measure_descriptors
+from smcflow.mesostructure.generator import check_flat
 from smcflow.mesostructure.orientation import sample_isotropic, sample_uniform
 from smcflow.mesostructure.stack import Stack
 
@@ -49,6 +50,9 @@ def _check_common(n, size, **dims):
         v = float(v)
         if not np.isfinite(v) or v <= 0:
             raise InputError(f"{k}: expected a strictly positive size in m, got {v!r}")
+    wide = "width" if "width" in dims else "diameter"
+    if "thickness" in dims and wide in dims:
+        check_flat(dims[wide], dims["thickness"], wide)
     return size
 
 
