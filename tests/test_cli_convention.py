@@ -239,7 +239,7 @@ def test_compact_writes_its_vtk_with_the_mark_into_new_folders_and_replaces_only
     assert doc["curve"]["platen_force_N"][-1] == doc["platen_force_N"] and len(doc["curve"]["phi"]) <= 203
     phi = doc["curve"]["phi"]                     # from the bulky state, one point per platen position
     assert phi[0] == doc["phi_initial"] and doc["curve"]["platen_force_N"][0] == 0.0
-    assert all(b >= a for a, b in zip(phi, phi[1:]))
+    assert all(b >= a for a, b in zip(phi, phi[1:])) and phi.count(doc["phi_initial"]) == 1
     grid = meshio.read(vtu)
     assert grid.points.shape[1] == 3 and "contact_force" in grid.cell_data and "deflection" in grid.point_data
     assert sorted(x.name for x in vtu.parent.iterdir()) == ["c.json", "c.vtu"]      # no temporary file left
