@@ -98,15 +98,17 @@ _MARKS = {
 }
 
 
-def written_by_smcflow(path: str | Path, header: str | None = None) -> bool:
+def written_by_smcflow(path: str | Path, header: str | None = None, suffix: str | None = None) -> bool:
     """Whether the existing file ``path`` is one smcflow wrote and may replace (see the module
-    docstring; ``header``: the first line of a table smcflow writes). Any other file is the user's."""
+    docstring; ``header``: the first line of a table smcflow writes; ``suffix``: the kind of file
+    smcflow writes there, when the name has another, e.g. a JSON summary named ``out.txt``). Any
+    other file is the user's."""
     p = Path(path)
     try:
         if header is not None:
             with open(p, encoding="utf-8") as f:
                 return f.readline().rstrip("\r\n") == header
-        marked = _MARKS.get(p.suffix.lower())
+        marked = _MARKS.get((suffix or p.suffix).lower())
         return marked is not None and marked[0](p)
     except (OSError, ValueError):
         return False
@@ -122,22 +124,27 @@ def missing_mark(path: str | Path) -> str | None:
     return marked[1]
 
 
-def refuse_foreign(path: str | Path, what: str = "", header: str | None = None) -> None:
+def refuse_foreign(path: str | Path, what: str = "", header: str | None = None,
+                   fix: str = "give another --out folder") -> None:
     """Raise unless ``path`` is absent or a file smcflow wrote (:func:`written_by_smcflow`);
-    ``what`` names the command that writes it, for the message (e.g. ``"calibrate --check"``).
+    ``what`` names the command that writes it, for the message (e.g. ``"calibrate --check"``),
+    and ``fix`` the way out besides moving it (a command's folder option, a file name).
 
     Raises
     ------
     InputError
-        ``path`` is a folder, or a file smcflow did not write; the message names it and the way out.
+        ``path`` is a folder, or a file smcflow did not write; the message names it, the mark it
+        lacks (:func:`missing_mark`) and the way out.
     """
     p = Path(path)
     by = f" ({what} writes this file)" if what else ""
     if p.is_dir():
-        raise InputError(f"{p}: is a folder{by}; move it, or give another --out folder")
+        raise InputError(f"{p}: is a folder{by}; move it, or {fix}")
     if p.exists() and not written_by_smcflow(p, header):
-        raise InputError(f"{p}: exists and was not written by smcflow{by}; smcflow never overwrites it: "
-                         "move it, or give another --out folder")
+        lacks = f"its first line is not {header!r}" if header is not None else missing_mark(p)
+        why = f" ({lacks})" if lacks else ""
+        raise InputError(f"{p}: exists and was not written by smcflow{by}{why}; smcflow never overwrites it: "
+                         f"move it, or {fix}")
 
 
 def save_figure(fig, path: str | Path, **kwargs) -> Path:
@@ -160,7 +167,7 @@ def write_marked_vtk(path: str | Path, write) -> Path:
     mark goes in (:data:`VTK_MARK`: an XML comment after the declaration line of a ``.vtu`` or
     ``.vtp``, the title line of a legacy ``.vtk``) and the result replaces ``path`` in one rename,
     keeping the permissions of the file it replaces (through a symbolic link: the file linked to).
-    Refuses to replace a file that smcflow did not write (:func:`missing_mark`); the parent folders
+    Refuses to replace a file that smcflow did not write (:func:`refuse_foreign`); the parent folders
     are created.
 
     Raises
@@ -172,12 +179,7 @@ def write_marked_vtk(path: str | Path, write) -> Path:
 
     p = Path(path)
     target = Path(os.path.realpath(p)) if p.is_symlink() else p     # a link: its file is replaced, not the link
-    if target.is_dir():
-        raise InputError(f"{p}: is a folder; give a VTK file name")
-    lacks = missing_mark(target) if target.exists() else None    # every suffix of a VTK file is marked
-    if lacks:
-        raise InputError(f"{p}: exists and was not written by smcflow ({lacks}); smcflow never overwrites it: "
-                         "move it, or give another file name")
+    refuse_foreign(target, fix="give another file name")      # every suffix of a VTK file is marked
     target.parent.mkdir(parents=True, exist_ok=True)
     made = []                 # the temporary files, each a fresh name: only these are removed
     try:

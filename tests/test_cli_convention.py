@@ -109,6 +109,7 @@ CASES = [
     ((*SQ, "--out", "o1"), "o1/case: the folder holds files smcflow did not write (my_notes.txt)"),
     ((*SQ,), "give --out DIR"),
     (("stack", "--seed", "-1"), "--seed"),
+    (("stack", "--seed", "1.5"), "--seed': expected a whole number from 0 to"),
     # sizes: refused before work with a memory and a time estimate (its cost model stated) and the override
     (("stack", "--n", "100000000"), "--allow-large"),
     (("stack", "--n", "1e8"), "on one core (~20 µs per bundle and ~2.5 µs per crossing"),
@@ -203,6 +204,24 @@ def test_smcflow_replaces_only_the_card_and_json_it_wrote(tmp_path):
     assert (tmp_path / "c.toml").read_text().startswith("# smcflow material card")
     doc = json.loads((tmp_path / "c.json").read_text())
     assert doc["written_by"].startswith("smcflow ") and doc["rheology"]["mu"] == 1500
+
+
+def test_json_written_under_another_name_is_replaced_on_the_next_run(tmp_path):
+    """--json out.txt is written on the first run; the next run replaces it (its content is smcflow's
+    JSON), while a user's out.txt, or a JSON without the mark, is refused and left as it was."""
+    import click
+
+    from smcflow.cli._options import OutputFile, write_json
+    json_file = OutputFile(dash=True, replace=(".json",))
+    out = tmp_path / "out.txt"
+    assert json_file.convert(str(out), None, None) == out            # new
+    write_json({"a": 1}, out)
+    assert json_file.convert(str(out), None, None) == out            # smcflow's own summary
+    for text in ("the user's notes\n", '{"a": 1}\n'):
+        out.write_text(text)
+        with pytest.raises(click.BadParameter, match="out.txt exists and is not a .json file"):
+            json_file.convert(str(out), None, None)
+        assert out.read_text() == text
 
 
 def _leaf_commands():

@@ -106,7 +106,8 @@ def test_cli_mode_sampled(tmp_path):
         assert r.exit_code == 0, r.output
         out[mode] = json.loads(f.read_text())
     assert out["sampled"]["mode"] == "sampled" and out["sampled"]["events"] is None
-    assert out["sampled"]["samples"] == 20
+    assert out["sampled"]["inputs"]["samples"] == out["sampled"]["positions_solved"] == 20
+    assert "samples" not in out["sampled"] and "positions_solved" not in out["events"]
     assert out["sampled"]["platen_force_N"] == pytest.approx(out["events"]["platen_force_N"], rel=TOL)
     r = CliRunner().invoke(command, ["--model", "timoshenko", "--young", "5e12", "--mode", "sampled", "--quiet"])
     assert isinstance(r.exception, InputError) and "--mode" in str(r.exception)

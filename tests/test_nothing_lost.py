@@ -200,7 +200,8 @@ def test_vtk_writers_mark_their_files_and_never_replace_a_users(tmp_path):
         assert grid.n_points > 0 and grid.n_cells > 0
         user = p.with_name("user" + p.suffix)
         user.write_text("the user's own file\n")
-        with pytest.raises(InputError, match="was not written by smcflow"):
+        with pytest.raises(InputError, match=r"was not written by smcflow \((its title line|it has no) .*"
+                                             r"move it, or give another file name"):
             write(user)
         assert user.read_text() == "the user's own file\n"
     assert sorted(x.name for x in (tmp_path / "b").iterdir()) == ["c.vtk", "c.vtu", "user.vtk", "user.vtu"]
@@ -211,3 +212,24 @@ def test_vtk_writers_mark_their_files_and_never_replace_a_users(tmp_path):
     link.symlink_to(own)
     assert write_compacted(link, s, final) == link and link.is_symlink() and written_by_smcflow(own)
     assert own.stat().st_mode & 0o777 == 0o640
+
+
+def test_a_refusal_names_the_mark_the_file_lacks_and_the_way_out(tmp_path):
+    from smcflow.ownership import refuse_foreign
+
+    table = tmp_path / "30_check.csv"
+    table.write_text("time_s,gap_m\n0,1\n")
+    with pytest.raises(InputError, match=r"30_check.csv: exists and was not written by smcflow \(calibrate --check "
+                                         r"writes this file\) \(its first line is not 'a,b'\); .*give another --out"):
+        refuse_foreign(table, "calibrate --check", header="a,b")
+    card = tmp_path / "card.toml"
+    card.write_text("[material]\n")
+    with pytest.raises(InputError, match=r"\(its first line is neither .*move it, or give another file name$"):
+        refuse_foreign(card, fix="give another file name")
+    with pytest.raises(InputError, match=r": is a folder; move it, or give another --out folder$"):
+        refuse_foreign(tmp_path)
+    for own in (tmp_path / "absent.toml", tmp_path / "own.csv"):
+        if own.suffix == ".csv":
+            own.write_text("a,b\n1,2\n")
+        refuse_foreign(own, header="a,b" if own.suffix == ".csv" else None)     # absent, or its own: no error
+    assert table.read_text() == "time_s,gap_m\n0,1\n" and card.read_text() == "[material]\n"

@@ -35,7 +35,7 @@ from pathlib import Path
 import click
 
 from smcflow.errors import InputError
-from smcflow.ownership import JSON_MARK, missing_mark
+from smcflow.ownership import JSON_MARK, missing_mark, written_by_smcflow
 from smcflow.quantities import QuantityError, check, describe
 
 __all__ = ["Quantity", "OutputFile", "OutputDir", "quantity", "json_option", "out_option", "quiet_option",
@@ -130,7 +130,9 @@ class OutputFile(click.ParamType):
     """An output file: ``-`` (stdout, when ``dash``), else a path that is not a folder, whose parent
     is (or can be made) a writable folder, with one of ``suffixes`` when given. An existing file is
     replaced only if it has one of ``replace`` suffixes and, for the suffixes smcflow marks, if
-    smcflow wrote it (:func:`smcflow.ownership.missing_mark`, the one place of the marks)."""
+    smcflow wrote it (:func:`smcflow.ownership.missing_mark`, the one place of the marks), or, when
+    ``replace`` is one kind of file, if it is such a file smcflow wrote under another name (a JSON
+    summary named ``out.txt`` by an earlier ``--json out.txt``)."""
 
     name = "file"
 
@@ -152,7 +154,8 @@ class OutputFile(click.ParamType):
         if self.suffixes and p.suffix.lower() not in self.suffixes:
             self.fail(f"{value}: unknown file type {p.suffix or '(none)'!r}; expected one of "
                       + ", ".join(self.suffixes), param, ctx)
-        if p.exists() and self.replace is not None and p.suffix.lower() not in self.replace:
+        if (p.exists() and self.replace is not None and p.suffix.lower() not in self.replace
+                and not (len(self.replace) == 1 and written_by_smcflow(p, suffix=self.replace[0]))):
             self.fail(f"{value} exists and is not a {'/'.join(self.replace)} file: smcflow does not overwrite "
                       "it; give a new file name", param, ctx)
         lacks = missing_mark(p) if p.exists() and self.replace is not None else None
@@ -217,7 +220,7 @@ def quiet_option(help: str = "No progress bar and no table."):
 
 def seed_option(default: int = 0, help: str = "Seed of the random generator (a whole number ≥ 0)."):
     """``--seed N``, N ≥ 0."""
-    return click.option("--seed", type=click.IntRange(0, 2 ** 63 - 1), default=default, show_default=True,
+    return click.option("--seed", type=Count(0, 2 ** 63 - 1), default=default, show_default=True,
                         help=help)
 
 
@@ -245,13 +248,15 @@ def write_json(doc, target) -> str:
     return str(p)
 
 
-class Count(click.ParamType):
-    """A whole number ≥ ``minimum``: ``600``, or a float that is a whole number (``1e8``)."""
+class Count(click.IntRange):
+    """A whole number from ``minimum`` to ``maximum`` (None: no bound): ``600``, or a float that is a
+    whole number (``1e8``). The help shows the range, as click's ``IntRange`` does."""
 
     name = "count"
 
-    def __init__(self, minimum: int = 0):
-        self.minimum = minimum
+    def __init__(self, minimum: int = 0, maximum: int | None = None):
+        super().__init__(min=minimum, max=maximum)
+        self.minimum, self.maximum = minimum, maximum
 
     def convert(self, value, param, ctx):
         if isinstance(value, int) and not isinstance(value, bool):
@@ -264,13 +269,16 @@ class Count(click.ParamType):
                 try:
                     f = float(text)
                 except ValueError:
-                    self.fail(f"expected a whole number ≥ {self.minimum}, got {value!r}", param, ctx)
+                    self.fail(f"expected a whole number {self._range()}, got {value!r}", param, ctx)
                 if not (f == f and abs(f) != float("inf") and f.is_integer()):
-                    self.fail(f"expected a whole number ≥ {self.minimum}, got {value!r}", param, ctx)
+                    self.fail(f"expected a whole number {self._range()}, got {value!r}", param, ctx)
                 n = int(f)
-        if n < self.minimum:
-            self.fail(f"expected a whole number ≥ {self.minimum}, got {value!r}", param, ctx)
+        if n < self.minimum or (self.maximum is not None and n > self.maximum):
+            self.fail(f"expected a whole number {self._range()}, got {value!r}", param, ctx)
         return n
+
+    def _range(self) -> str:
+        return f"≥ {self.minimum}" if self.maximum is None else f"from {self.minimum} to {self.maximum}"
 
     def get_metavar(self, param, ctx=None):
         return "N"

@@ -95,10 +95,10 @@ def run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi
                ks_exponential=fit.ks if fit else None, curve=_curve(res), dofs=int(d * res.mesh.n_nodes),
                seconds=round(seconds, 3), solver_seconds=round(res.seconds, 3))
     if mode == "sampled":
-        out.update(samples=res.events, factorizations=res.refactorizations)
+        out.update(positions_solved=res.events, factorizations=res.refactorizations)   # samples and record points
     if max_layer_gap is not None:
         g = dropped_gaps(mesh, stack, st.deflection)
-        out.update(max_layer_gap=int(max_layer_gap), dropped_crossings=int(g.size),
+        out.update(dropped_crossings=int(g.size),
                    dropped_crossings_interpenetrating=int(np.sum(g < 0)))
         if np.any(g < 0):
             click.echo(f"[smcflow compact] warning: {int(np.sum(g < 0))} of the {g.size} crossings that "
@@ -147,7 +147,7 @@ def _used_options(ctx, model_kind, young, mode) -> None:
 @quantity("--phi-target", kind="fraction", low=1e-6, high=1.0, default=0.30, show_default=True,
           help="Final volume fraction")
 @seed_option()
-@click.option("--max-layer-gap", type=click.IntRange(1), default=None,
+@click.option("--max-layer-gap", type=Count(1), default=None,
               help="Leave out crossings of bundles this many layers apart or more (the thesis listing uses 20); "
                    "the JSON then counts the dropped crossings that interpenetrate.")
 @click.option("--vtk", type=OutputFile(suffixes=(".vtu", ".vtk"), replace=(".vtu", ".vtk")), default=None,

@@ -23,7 +23,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from smcflow.cli._options import json_option, out_option, quiet_option, write_json
+from smcflow.cli._options import Count, json_option, out_option, quiet_option, write_json
 
 __all__ = ["command", "run_stefan_demo"]
 
@@ -86,9 +86,9 @@ def run_stefan_demo(out: str | Path, *, cells_gap: int = 20, parallel: int = 1,
 
 @click.command("demo")
 @out_option("Output folder.", default="results/demo", show_default=True)
-@click.option("--cells-gap", type=click.IntRange(2, 400), default=20, show_default=True,
+@click.option("--cells-gap", type=Count(2, 400), default=20, show_default=True,
               help="Cells across the gap of the Stefan verification.")
-@click.option("--parallel", type=click.IntRange(1), default=1, show_default=True,
+@click.option("--parallel", type=Count(1), default=1, show_default=True,
               help="MPI ranks of the Stefan verification.")
 @quiet_option("No progress bar and no report.")
 @json_option("Write both results (the pipeline's summary and the Stefan verification) as JSON to FILE "

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import click
 
-from smcflow.cli._options import (OutputDir, allow_large_option, json_option, quantity, quiet_option,
+from smcflow.cli._options import (Count, OutputDir, allow_large_option, json_option, quantity, quiet_option,
                                   write_json)
 from smcflow.errors import InputError
 from smcflow.job_size import check_plane_cells
@@ -109,7 +109,7 @@ def scene_file_mould(path: str | Path, *, stop_time: float | None = None, log=la
               "overrides the plate-mould options below.")
 @quantity("--final-gap", kind="gap", default=3e-3, show_default=True, help="Final gap")
 @quantity("--speed", kind="speed", default=2e-3, show_default=True, help="Closing speed")
-@click.option("--plies", type=click.IntRange(1), default=3, show_default=True, help="Plies of the 600 x 200 mm charge.")
+@click.option("--plies", type=Count(1), default=3, show_default=True, help="Plies of the 600 x 200 mm charge.")
 @quantity("--ply-thickness", kind="gap", default=2e-3, show_default=True, help="Ply thickness")
 @click.option("--no-notch", is_flag=True, help="Plate without the semicircular notch.")
 @quantity("--stop-time", kind="time", low=1e-9, default=None, help="Stop at this time (short shot)")

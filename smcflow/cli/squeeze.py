@@ -27,7 +27,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from smcflow.cli._options import (PLOT_SUFFIXES, OutputDir, OutputFile, allow_large_option, json_option,
+from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputDir, OutputFile, allow_large_option, json_option,
                                   out_option, quantity, quiet_option, write_json)
 from smcflow.errors import InputError
 from smcflow.job_size import check_size
@@ -189,11 +189,11 @@ class _ClosedForm:
               help="Segregation transport of the fibres with the flowing fraction 1 − p_seg. Off "
                    "by default: a card is calibrated under the no-segregation assumption (4.9), and "
                    "the closed-form comparison holds only without it.")
-@click.option("--cells-gap", type=click.IntRange(2), default=20, show_default=True, help="Cells across the gap.")
-@click.option("--cells-radial", type=click.IntRange(1), default=None, help="Cells along the radius.")
-@click.option("--steps", type=click.IntRange(2), default=40, show_default=True,
+@click.option("--cells-gap", type=Count(2), default=20, show_default=True, help="Cells across the gap.")
+@click.option("--cells-radial", type=Count(1), default=None, help="Cells along the radius.")
+@click.option("--steps", type=Count(2), default=40, show_default=True,
               help="Time steps over the stroke (fixed Δt; VoF runs adapt Δt to the Courant number).")
-@click.option("--parallel", type=click.IntRange(1), default=1, show_default=True, help="MPI ranks.")
+@click.option("--parallel", type=Count(1), default=1, show_default=True, help="MPI ranks.")
 @out_option("Results folder of a resolved run: the OpenFOAM case DIR/case and DIR/squeeze.json.")
 @click.option("--case", "case_dir", type=OutputDir(), default=None,
               help="OpenFOAM case folder instead of DIR/case: a new or empty folder, or one an earlier "
