@@ -82,6 +82,37 @@ def test_every_cached_kernel_is_stamped_with_all_the_package_sources(tmp_path):
     assert _jit.sources_stamp(copy) != _jit.SOURCES_STAMP[1]
 
 
+# an older smcflow's cache: the index of a kernel names a type that these sources no longer define
+_STALE = """
+import pickle, sys, types
+import numpy as np
+from smcflow.compaction import _jit, _network
+gone = types.ModuleType("smcflow_gone")
+class Removed:
+    pass
+Removed.__module__ = "smcflow_gone"
+gone.Removed = Removed
+sys.modules["smcflow_gone"] = gone
+index = _network._etree._cache._cache_file
+with open(index._index_path, "wb") as f:
+    pickle.dump(index._version, f, protocol=-1)
+    f.write(pickle.dumps((("an older", "stamp"), {(Removed(),): "x.nbc"})))
+del sys.modules["smcflow_gone"]
+print(index._load_index())
+Lp, Li = np.array([0, 1, 1]), np.array([1], np.int32)
+print(_network._etree(Lp, Li).tolist(), len(index._load_index()))
+"""
+
+
+def test_an_index_from_an_older_smcflow_is_a_stale_cache_not_an_error(tmp_path):
+    """numba unpickles a cache index before it compares its stamp: an index that names a class since
+    removed (an upgrade of smcflow over its numba cache) is read as empty, then rewritten."""
+    p = _fresh(_STALE, tmp_path)
+    out, err = p.communicate(timeout=600)
+    assert p.returncode == 0, err
+    assert out.split("\n")[:2] == ["{}", "[1, -1] 1"]
+
+
 # a shear `smcflow compact` (the command's own function) on an empty cache, in a fresh process:
 # the event loop must come from the process started aside (a cache hit here, no compile)
 _ASIDE = """

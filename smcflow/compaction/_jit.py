@@ -202,8 +202,22 @@ def _jit(fn, cls, options, pipeline, cache):
     disp = cls(py_func=fn, locals={}, targetoptions=dict(nopython=True, **options), pipeline_class=pipeline)
     if cache:
         disp.enable_caching()
-        disp._cache._cache_file._source_stamp = SOURCES_STAMP   # numba's: the function's own file
+        index = disp._cache._cache_file
+        index._source_stamp = SOURCES_STAMP   # numba's: the function's own file
+        index._load_index = _tolerant(index._load_index)
     return disp
+
+
+def _tolerant(load_index):
+    """numba's load of a cache index, reading an index that names a type these sources no longer
+    define (the cache of an older smcflow) as an empty one, as numba reads a stale stamp: numba
+    unpickles the index before it compares the stamp, and a class since removed raised there."""
+    def load():
+        try:
+            return load_index()
+        except (AttributeError, ImportError):
+            return {}
+    return load
 
 
 def kernel(fn):

@@ -31,7 +31,8 @@ bordered update, exactly:
 The border columns form the small dense Schur complement S = D − Eᵀ K0⁻¹ E. With the factors
 K0 = P (I + L) D0 (I + L)ᵀ Pᵀ, a new column needs only W = (I + L)⁻¹ Pᵀ E, a forward solve that
 visits the reach of E's few entries in the elimination tree (sparse), and S's new column is
-D − W_jᵀ D0⁻¹ W_k; a solve is one dense k × k solve for the border values y and one back solve,
+D − W_jᵀ D0⁻¹ W_k; a solve is one k × k solve for the border values y (through an LDLᵀ factor of
+S updated slot by slot, :mod:`smcflow.compaction._schur_factor`) and one back solve,
 X = z0 − P (I + L)⁻ᵀ D0⁻¹ Σ y_j W_j. The force rates of all active rows follow from nodal
 equilibrium by peeling the forest of active rows (a crossing's rows form a path to a platen).
 
@@ -49,8 +50,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from smcflow.compaction import _ldl
+from smcflow.compaction import _schur_factor as sf
 from smcflow.compaction._jit import inner, kernel
-from smcflow.compaction._lapack import dense_solve
 from smcflow.compaction.mesh import CONTACT, TOP
 from smcflow.errors import ConvergenceError
 
@@ -113,9 +114,9 @@ class NetBase(NamedTuple):
 
 
 #: the counters ``NetBorder.cnt``: border slots, nodes with a deviation, bundles with deviations,
-#: active rows
-BORDER, DEV_NODES, DEV_BUNDLES, N_ACTIVE = range(4)
-N_BORDER_COUNTERS = 4
+#: active rows, and from SCHUR on those of the Schur complement's factor (compaction._schur_factor)
+BORDER, DEV_NODES, DEV_BUNDLES, N_ACTIVE, SCHUR = range(5)
+N_BORDER_COUNTERS = SCHUR + sf.N_COUNTERS
 
 
 class NetBorder(NamedTuple):
@@ -127,6 +128,9 @@ class NetBorder(NamedTuple):
     rslot: np.ndarray          # slot of a row's multiplier
     pslot: np.ndarray          # slot of a bundle's pin
     S: np.ndarray              # Schur complement (capacity²)
+    SL: np.ndarray             # its updated LDLᵀ factor (compaction._schur_factor: L, V, I)
+    SV: np.ndarray
+    SI: np.ndarray
     W: np.ndarray              # W = (I + L)⁻¹ Pᵀ E, transposed (n0 × capacity)
     Ez0: np.ndarray            # E_kᵀ z0 per slot
     bb: np.ndarray             # border right-hand side
@@ -467,6 +471,7 @@ def _append(BT, DT, ktype, kid, e_col, d_col, rhs):
     k = cnt[BORDER]
     key_type[k] = ktype
     key_id[k] = kid
+    sf.add_slot(DT.SI, k)
     _set_slot(DT, ktype, kid, k)
     E_n[k] = ne
     for t in range(ne):
@@ -512,6 +517,8 @@ def _delete(DT, k):
     W_nz, W_cnt, W_val = DT.W_nz, DT.W_cnt, DT.W_val
     last = cnt[BORDER] - 1
     _set_slot(DT, key_type[k], key_id[k], -1)
+    sf.changed(DT.SI, cnt[SCHUR:], k)       # slot k leaves, the last slot moves into it
+    sf.changed(DT.SI, cnt[SCHUR:], last)
     if k != last:
         for j in range(last + 1):
             S[k, j] = S[last, j]
@@ -609,8 +616,10 @@ def _add_deviation(MT, BT, DT, kappa, n):
         dl, dr = dslot[left], dslot[right]
         if dl >= 0:
             S[dl, dl] -= k_lr
+            sf.changed(DT.SI, cnt[SCHUR:], dl)
         if dr >= 0:
             S[dr, dr] -= k_lr
+            sf.changed(DT.SI, cnt[SCHUR:], dr)
         if dl >= 0 and dr >= 0:
             S[dl, dr] += k_lr
             S[dr, dl] += k_lr
@@ -624,6 +633,7 @@ def _add_deviation(MT, BT, DT, kappa, n):
         if j >= 0:
             if new:
                 S[j, j] += k_      # new spring n–neighbour (a node of the chain already had it)
+                sf.changed(DT.SI, cnt[SCHUR:], j)
             dj[nd] = j
             dv[nd] = -k_
             nd += 1
@@ -803,11 +813,11 @@ def release_row(MT, BT, DT, kappa, c, border):
 
 @inner
 def solve_border(BT, DT):
-    """Rates of the current problem: border values y (dense Schur solve; the deviations go to dval)
-    and the base unknowns X = z0 − A0⁻¹ E y (one back solve: (I + L)⁻¹ Pᵀ E y = Σ y_j W_j). False:
-    singular Schur complement."""
+    """Rates of the current problem: border values y (the Schur solve, :func:`._schur_factor.solve`; the
+    deviations go to dval) and the base unknowns X = z0 − A0⁻¹ E y (one back solve:
+    (I + L)⁻¹ Pᵀ E y = Σ y_j W_j). False: singular Schur complement."""
     z0, work = BT.z0, BT.work
-    cnt, dslot, S, Ez0, bb = DT.cnt, DT.dslot, DT.S, DT.Ez0, DT.bb
+    cnt, dslot, Ez0, bb = DT.cnt, DT.dslot, DT.Ez0, DT.bb
     dval, dnodes, X, W_nz, W_cnt, W_val = DT.dval, DT.dnodes, DT.X, DT.W_nz, DT.W_cnt, DT.W_val
     k = cnt[BORDER]
     if k == 0:
@@ -815,7 +825,7 @@ def solve_border(BT, DT):
             X[i] = z0[i]
         return True
     y = bb[:k] - Ez0[:k]
-    if not dense_solve(S, k, y):
+    if not sf.solve(DT.S, DT.SL, DT.SV, DT.SI, cnt[SCHUR:], k, y):
         return False
     work[:] = 0.0
     for j in range(k):
@@ -978,11 +988,14 @@ class ShearNetwork:
             width = max(n0, int(1.25 * n0) + 16)
             W, W_nz, W_val = np.zeros((width, cap)), np.zeros((cap, width), np.int32), np.zeros((cap, width))
         self.cnt[BORDER] = self.cnt[DEV_NODES] = self.cnt[DEV_BUNDLES] = 0
+        self.cnt[SCHUR:] = 0
+        SL, SV, SI = sf.arrays(cap)
         self.DT = NetBorder(
             cnt=self.cnt, key_type=np.zeros(cap, np.int64), key_id=np.zeros(cap, np.int64),
             dslot=-np.ones(nn, np.int64), rslot=-np.ones(nc, np.int64), pslot=-np.ones(nb, np.int64),
-            S=np.zeros((cap, cap)), W=W, Ez0=np.zeros(cap), bb=np.zeros(cap), E_idx=np.zeros((cap, 4), np.int64),
-            E_val=np.zeros((cap, 4)), E_n=np.zeros(cap, np.int64), in_set=is_base.copy(), dval=np.zeros(nn),
+            S=np.zeros((cap, cap)), SL=SL, SV=SV, SI=SI, W=W, Ez0=np.zeros(cap), bb=np.zeros(cap),
+            E_idx=np.zeros((cap, 4), np.int64), E_val=np.zeros((cap, 4)), E_n=np.zeros(cap, np.int64),
+            in_set=is_base.copy(), dval=np.zeros(nn),
             delta_count=np.zeros(nb, np.int64), dnodes=np.zeros(nn, np.int64), dbund=np.zeros(nb, np.int64),
             node_rows=self.node_rows, bundle_rows=self.bundle_rows, is_active=self.is_active, act=self.act,
             act_pos=self.act_pos, row_group=self.row_group, X=np.zeros(n0), W_nz=W_nz,
@@ -1023,8 +1036,8 @@ class ShearNetwork:
 
 
 #: the border arrays indexed by slot (NetBorder fields) and their slot axes
-_SLOT_AXES = dict(key_type=(0,), key_id=(0,), S=(0, 1), W=(1,), Ez0=(0,), bb=(0,), E_idx=(0,), E_val=(0,),
-                  E_n=(0,), W_nz=(0,), W_cnt=(0,), W_val=(0,))
+_SLOT_AXES = dict(key_type=(0,), key_id=(0,), S=(0, 1), SL=(0, 1), SV=(1,), SI=(1,), W=(1,), Ez0=(0,), bb=(0,),
+                  E_idx=(0,), E_val=(0,), E_n=(0,), W_nz=(0,), W_cnt=(0,), W_val=(0,))
 
 
 def _grow(a, k, cap, axes):

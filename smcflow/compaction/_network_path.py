@@ -5,8 +5,9 @@ policy (:mod:`smcflow.compaction._policy`: candidate rows, ratio test, advance, 
 the anti-cycling guard at degenerate points, activation and release), run without leaving
 compiled code from one event to the next: it returns to
 the Python driver only to refresh the candidate rows, to refactorise, at a record point or every
-``progress_every`` events. Each event costs one dense border solve and one back solve with the
-base factor, a sparse forward solve per new border slot (:mod:`smcflow.compaction._network`) and
+``progress_every`` events. Each event costs one border solve (an updated LDLᵀ factor,
+:mod:`smcflow.compaction._schur_factor`) and one back solve with the base factor, a sparse forward
+solve per new border slot (:mod:`smcflow.compaction._network`) and
 one pass over arrays aligned with the candidate rows; an event that hangs a bundle with no other
 active row on one row skips the solve (that bundle carries no load, nothing else changes).
 """
