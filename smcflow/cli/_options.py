@@ -256,7 +256,6 @@ class Count(click.IntRange):
 
     def __init__(self, minimum: int = 0, maximum: int | None = None):
         super().__init__(min=minimum, max=maximum)
-        self.minimum, self.maximum = minimum, maximum
 
     def convert(self, value, param, ctx):
         if isinstance(value, int) and not isinstance(value, bool):
@@ -273,12 +272,12 @@ class Count(click.IntRange):
                 if not (f == f and abs(f) != float("inf") and f.is_integer()):
                     self.fail(f"expected a whole number {self._range()}, got {value!r}", param, ctx)
                 n = int(f)
-        if n < self.minimum or (self.maximum is not None and n > self.maximum):
+        if n < self.min or (self.max is not None and n > self.max):
             self.fail(f"expected a whole number {self._range()}, got {value!r}", param, ctx)
         return n
 
     def _range(self) -> str:
-        return f"≥ {self.minimum}" if self.maximum is None else f"from {self.minimum} to {self.maximum}"
+        return f"≥ {self.min}" if self.max is None else f"from {self.min} to {self.max}"
 
     def get_metavar(self, param, ctx=None):
         return "N"

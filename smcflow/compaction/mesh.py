@@ -18,6 +18,7 @@ Forces λ ≥ 0 are compressive and conjugate to the gaps: K V = Cᵀ λ.
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -154,7 +155,6 @@ def _gaps(g0, n0, c0, n1, c1, rate, v, tau):
 def stack_digest(stack: Stack) -> str:
     """A digest of what a mesh is built from: the bundles (centres, orientations, sizes), their
     layers and the domain side."""
-    import hashlib
     h = hashlib.sha1()
     for a in (stack.x, stack.y, stack.theta, stack.length, stack.width, stack.thickness, stack.layer):
         h.update(np.ascontiguousarray(a).tobytes())

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 from smcflow.children import start_child
+from smcflow.quantities import integer
 
 __all__ = ["warm_up", "compiled_aside"]
 
@@ -174,8 +175,6 @@ def warm_up(processes: int = 1) -> float:
     float
         Wall time in seconds (a few seconds on a warm cache, the compile on a cold one).
     """
-    from smcflow.quantities import integer
-
     processes = integer("processes", processes, 1, maximum=2)
     t0 = time.perf_counter()
     with compiled_aside() if processes > 1 else contextlib.nullcontext():
