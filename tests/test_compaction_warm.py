@@ -191,3 +191,30 @@ def test_warm_up_takes_one_or_two_processes():
     for bad in (0, 3, 1.5, "two"):
         with pytest.raises(InputError, match=r"processes: expected an integer ≥ 1 and ≤ 2"):
             warm_up(bad)
+
+
+# a fresh process builds the shear network of a stack (its first base is empty) and lists the base's
+# solve kernels that have machine code by then (compiled, or loaded from numba's cache)
+_FIRST_BASE = """
+import json
+from smcflow.compaction import BeamModel, build_mesh
+from smcflow.compaction import _network
+from smcflow.mesostructure import generate_stack
+s = generate_stack(40, 10e-3, 1e-3, 0.1e-3, 15e-3, seed=0)
+gs, _ = BeamModel("shear", 1e9).rigidities(s.width, s.thickness)
+net = _network.ShearNetwork(build_mesh(s), gs)
+ready = [k for k in ("_forward_sparse", "_back_solve", "_clear_columns") if getattr(_network, k).overloads]
+print(json.dumps(dict(n0=net.n0, ready=ready)))
+"""
+
+
+def test_the_base_solves_compile_with_the_network_not_at_the_first_refactorisation():
+    """On an empty cache the event loop compiles in a second process while this one builds the
+    network (``warm.compiled_aside``). The kernels that each refactorisation calls from Python
+    compile here meanwhile, on the first (empty) base, instead of after the loop's first call, when
+    they would add to the cold compile (~1 s)."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    p = subprocess.run([sys.executable, "-c", _FIRST_BASE], capture_output=True, text=True, env=env, cwd=ROOT)
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert out == dict(n0=0, ready=["_forward_sparse", "_back_solve", "_clear_columns"]), out

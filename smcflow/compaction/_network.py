@@ -971,22 +971,16 @@ class ShearNetwork:
         has_base[m.node_bundle[base]] = True
         BT = NetBase(node_xi, node_v, i0, w0, i1, w1, c, left_base, right_base, is_base, node_group, gn,
                      gn_start, gr, gr_start, has_base, np.zeros(n0), *factors)
-        if n0:
-            w = np.zeros(n0)
-            _forward_sparse(BT, np.arange(n0, dtype=np.int64), rhs, n0, w, np.empty(n0, np.int32))
-            _back_solve(BT, w, np.zeros(n0), BT.z0)
-            BT.z0[:] *= -1.0
+        # also on an empty base (the first one): the solves' kernels then compile with the network,
+        # while the event loop compiles aside (warm.compiled_aside), not at the first refactorisation
+        w = np.zeros(n0)
+        _forward_sparse(BT, np.arange(n0, dtype=np.int64), rhs, n0, w, np.empty(n0, np.int32))
+        _back_solve(BT, w, np.zeros(n0), BT.z0)
+        BT.z0[:] *= -1.0
         self.BT = BT
-        # empty border; the solved columns W (capacity × n0, dense rows holding sparse entries) are
-        # reused from one base to the next, their used entries cleared
+        # empty border
         cap = self.capacity
-        old = getattr(self, "DT", None)
-        if old is not None and old.W.shape[1] == cap and old.W.shape[0] >= n0:
-            W, W_nz, W_val = old.W, old.W_nz, old.W_val
-            _clear_columns(W, W_nz, old.W_cnt, int(self.cnt[BORDER]))
-        else:
-            width = max(n0, int(1.25 * n0) + 16)
-            W, W_nz, W_val = np.zeros((width, cap)), np.zeros((cap, width), np.int32), np.zeros((cap, width))
+        W, W_nz, W_val = self._solved_columns(n0)
         self.cnt[BORDER] = self.cnt[DEV_NODES] = self.cnt[DEV_BUNDLES] = 0
         self.cnt[SCHUR:] = 0
         SL, SV, SI = sf.arrays(cap)
@@ -1002,6 +996,19 @@ class ShearNetwork:
             W_cnt=np.zeros(cap, np.int64), W_val=W_val)
         self.refactor_count += 1
         self.factor_seconds += time.perf_counter() - t0
+
+    def _solved_columns(self, n0):
+        """The arrays of the border's solved columns W for a base of n0 unknowns (capacity × n0, dense
+        rows holding sparse entries): the last base's, their used entries cleared, if they fit."""
+        cap, old = self.capacity, getattr(self, "DT", None)
+        if old is not None and old.W.shape[1] == cap and old.W.shape[0] >= n0:
+            _clear_columns(old.W, old.W_nz, old.W_cnt, int(self.cnt[BORDER]))
+            return old.W, old.W_nz, old.W_val
+        width = max(n0, int(1.25 * n0) + 16)
+        W, W_nz = np.zeros((width, cap)), np.zeros((cap, width), np.int32)
+        # nothing to clear: called so that the kernel compiles with the first base (as the solves above)
+        _clear_columns(W, W_nz, np.zeros(cap, np.int64), 0)
+        return W, W_nz, np.zeros((cap, width))
 
     def ensure_capacity(self, need):
         """Grow the border arrays so that ``need`` more slots fit."""
