@@ -145,6 +145,34 @@ def test_bad_input(small_stack):
         compact(small_stack, "shear", 0.3)
 
 
+def test_bad_options_and_arguments_are_refused_by_name(small_stack):
+    # each was a hang (refactor_every 0), a silent drop (record points outside the path) or a raw
+    # Python error (a stack or mesh of another type) before
+    from smcflow.mesostructure import generate_disk_stack
+    model = MODELS["shear"]
+    phi0 = build_mesh(small_stack).phi(0.0)
+    bad = [(dict(refactor_every=0), "refactor_every: expected an integer ≥ 1"),
+           (dict(refactor_every=-5), "refactor_every"), (dict(max_events=0), "max_events: expected an integer ≥ 1"),
+           (dict(record_phi=[0.5 * phi0, 0.2]), r"record_phi: expected volume fractions from the bulky one"),
+           (dict(record_phi=[0.2, 0.4]), "record_phi.*got 0.4"), (dict(record_phi=[float("nan")]), "record_phi.*nan"),
+           (dict(record_phi=[None]), "record_phi: expected a sequence of volume fractions"),
+           (dict(mesh="x"), "mesh: expected a ContactMesh")]
+    for kw, message in bad:
+        with pytest.raises(InputError, match=message):
+            compact(small_stack, model, 0.3, **kw)
+    for stack, message in ((None, "stack: expected a smcflow.mesostructure.Stack"),
+                           ([1, 2], "got list"), (generate_disk_stack(100, seed=0), "stack of disks")):
+        with pytest.raises(InputError, match=message):
+            compact(stack, model, 0.3)
+    with pytest.raises(InputError, match="top_clearance"):
+        build_mesh(small_stack, top_clearance="1mm")
+    with pytest.raises(InputError, match="max_layer_gap: expected an integer"):
+        build_mesh(small_stack, max_layer_gap=2.5)
+    # record points in any order, repeated or at the target: one state each, in increasing φ, then the final one
+    phis_ = [s.phi for s in compact(small_stack, model, 0.25, record_phi=(0.2, 0.15, 0.15, 0.25)).states]
+    assert phis_ == pytest.approx([0.15, 0.2, 0.25], rel=1e-12)
+
+
 def test_a_stack_no_higher_than_a_crossing_has_no_reachable_target():
     # 40 bundles on a 2 m domain: few crossings, the bulky stack is two bundles high, so no target
     # can be reached; one message says so whatever the target (not "above phi_initial" for one
@@ -239,3 +267,13 @@ def test_max_layer_gap_reduction_and_its_check(small_stack):
     assert g.size == d and np.sum(g < 0) > 0   # too aggressive: bundles left out pass through each other
     with pytest.raises(InputError, match="max_layer_gap"):
         build_mesh(small_stack, max_layer_gap=0)
+
+
+def test_beams_refactorise_where_the_refinement_finds_the_updated_factor_inaccurate():
+    # 150 Timoshenko bundles (seed 3, elliptic sections): with the border of 32 events alone and one
+    # step of refinement, loaded contacts had drifted 4.5 nm into each other by phi = 0.15
+    s = generate_stack(150, seed=3)
+    res = compact(s, BeamModel("timoshenko", 1e9, 1e10, section="ellipse"), 0.3, record_phi=[0.15])
+    for state in res.states:
+        assert state.gap.min() >= -1e-12, state.phi
+        assert state.force.min() >= -1e-12 * state.force.max(), state.phi

@@ -19,6 +19,7 @@ Forces λ ≥ 0 are compressive and conjugate to the gaps: K V = Cᵀ λ.
 from __future__ import annotations
 
 import hashlib
+import numbers
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -27,6 +28,7 @@ import numpy as np
 from smcflow.compaction._jit import kernel
 from smcflow.errors import InputError
 from smcflow.mesostructure.stack import Stack
+from smcflow.quantities import integer
 
 __all__ = ["ContactMesh", "build_mesh", "dropped_gaps", "stack_digest", "BOTTOM", "CONTACT", "TOP"]
 
@@ -209,9 +211,21 @@ def build_mesh(stack: Stack, top_clearance: float = 0.0, max_layer_gap: int | No
                        stack_digest=stack_digest(stack))
 
 
+def checked_stack(stack) -> Stack:
+    """``stack`` if it is a stack of bundles that compaction can mesh, else :class:`InputError`."""
+    if not isinstance(stack, Stack):
+        raise InputError(f"stack: expected a smcflow.mesostructure.Stack (e.g. generate_stack(...)), got "
+                         f"{type(stack).__name__}")
+    if stack.shape == "disk":
+        raise InputError("stack: a stack of disks has no bundle axis to mesh as beams; compaction takes "
+                         "bundles (generate_stack, or its tape and polyline shapes)")
+    return stack
+
+
 def _checked_crossings(stack, top_clearance, max_layer_gap):
     """The stack's crossings (pairs, abscissae), lengths and layers, checked; the crossings left
     out by ``max_layer_gap`` (None: none). (pairs, absc, length, layer, dropped)."""
+    checked_stack(stack)
     n = stack.n
     pairs = np.asarray(stack.pairs, dtype=np.int64).reshape(-1, 2)
     absc = np.asarray(stack.abscissae, float).reshape(-1, 2)
@@ -227,7 +241,7 @@ def _checked_crossings(stack, top_clearance, max_layer_gap):
     length = np.asarray(stack.length, float)
     if np.any(absc < -1e-9 * length[pairs]) or np.any(absc > length[pairs] * (1 + 1e-9)):
         raise InputError("stack.abscissae: expected abscissae within [0, length] of each bundle")
-    if not (np.isfinite(top_clearance) and top_clearance >= 0):
+    if not (isinstance(top_clearance, numbers.Real) and np.isfinite(top_clearance) and top_clearance >= 0):
         raise InputError(f"top_clearance: expected a clearance >= 0 in m, got {top_clearance!r}")
     layer = np.asarray(stack.layer, np.int64)
     if np.any(layer[pairs[:, 1]] <= layer[pairs[:, 0]]):
@@ -235,9 +249,8 @@ def _checked_crossings(stack, top_clearance, max_layer_gap):
                          "the lower one")
     dropped = None
     if max_layer_gap is not None:
-        if int(max_layer_gap) < 1:
-            raise InputError(f"max_layer_gap: expected a number of layers >= 1, got {max_layer_gap!r}")
-        keep = (layer[pairs[:, 1]] - layer[pairs[:, 0]]) < int(max_layer_gap)
+        max_layer_gap = integer("max_layer_gap", max_layer_gap, 1)      # a number of layers
+        keep = (layer[pairs[:, 1]] - layer[pairs[:, 0]]) < max_layer_gap
         dropped = np.flatnonzero(~keep)
         pairs, absc = pairs[keep], absc[keep]
         if pairs.shape[0] == 0:

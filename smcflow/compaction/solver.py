@@ -75,9 +75,10 @@ from smcflow.compaction import _policy as pol
 from smcflow.compaction._contact_space import ContactSpace
 from smcflow.compaction._network import ShearNetwork, net_mesh
 from smcflow.compaction.beam import BeamModel
-from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh, stack_digest
+from smcflow.compaction.mesh import CONTACT, TOP, ContactMesh, build_mesh, checked_stack, stack_digest
 from smcflow.errors import ConvergenceError, InputError
 from smcflow.mesostructure.stack import Stack
+from smcflow.quantities import integer
 from smcflow.terminal import stderr_is_terminal
 
 __all__ = ["CompactionState", "CompactionResult", "compact"]
@@ -196,7 +197,8 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
     phi_target : float
         Final bundle volume fraction (above the bulky one, below 1).
     record_phi : sequence of float
-        Volume fractions at which the full state is stored (plus the final one).
+        Volume fractions, from the bulky one to ``phi_target``, at which the full state is stored:
+        ``states`` holds one per distinct value in increasing order, then the final one.
     mesh : ContactMesh, optional
         A mesh already built from ``stack`` (default ``build_mesh(stack)``: the bulky state, platen
         on the highest bundles; ``build_mesh(stack, top_clearance)`` starts with a gap over it).
@@ -211,13 +213,15 @@ def compact(stack: Stack, model: BeamModel, phi_target: float, *, record_phi=(),
         Cholesky factorisation (:mod:`smcflow.compaction._network`, the default) rather than in
         contact space (``False``; both give the same path).
     max_events : int, optional
-        Stop with :class:`ConvergenceError` beyond this number of events (default 50 per row).
+        Stop with :class:`ConvergenceError` beyond this number of events (≥ 1; default 50 per
+        constraint row, plus 1000).
     refactor_every : int, optional
-        Largest border of the updated factorisation before refactorising (shear model on 600
+        Largest border of the updated factorisation before refactorising (≥ 1; shear model on 600
         bundles: 128 on the spring network, 96 in contact space, growing as the square root of the
         stack; 32 for Timoshenko: on its 600-bundle stack 64 lets the forces drift by 1e-9 relative
-        and the gaps by 1e-10 m, 32 keeps them at 16's 1e-11; 16 for bending, whose operator is the
-        least well conditioned: with 32 its path took 16 % more events and gained nothing).
+        and the gaps by 1e-10 m; 16 for bending, whose operator is the least well conditioned: with
+        32 its path took 16 % more events and gained nothing). The beams also refactorise where
+        the iterative refinement of their rates corrects them by more than :data:`REFINE_TOL`.
 
     Returns
     -------
@@ -253,20 +257,30 @@ class _Run:
     refactor_every: int
 
 
+#: beams: the largest relative correction (max norm) of the rates by iterative refinement that the
+#: updated factorisation is trusted with; beyond it the operator is refactorised (on 150 Timoshenko
+#: bundles, seed 3, the gaps of loaded contacts then stay at −9e-14 m instead of −4.5e-9 m)
+REFINE_TOL = 1e-6
+
+
 def _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_events, refactor_every) -> _Run:
     """Check the input of :func:`compact` and fill in its defaults."""
     if not isinstance(model, BeamModel):
         raise InputError(f"model: expected a BeamModel, got {type(model).__name__}")
     if rule not in RULES:
         raise InputError(f"rule: expected one of {RULES}, got {rule!r}")
+    checked_stack(stack)
     if mesh is None:
         mesh = build_mesh(stack)
+    elif not isinstance(mesh, ContactMesh):
+        raise InputError(f"mesh: expected a ContactMesh (build_mesh(stack)), got {type(mesh).__name__}")
     elif mesh.stack_digest and mesh.stack_digest != stack_digest(stack):
-        raise InputError(f"mesh: built from another stack ({mesh.n_bundles} bundles, against {stack.n} here, or "
-                         f"the same number placed otherwise); give build_mesh(stack), or leave mesh out")
+        raise InputError(f"mesh: built from another stack than this one ({mesh.n_bundles} bundles, against "
+                         f"{stack.n}; or the same number of bundles placed otherwise); give build_mesh(stack), "
+                         f"or leave mesh out")
     phi0 = float(mesh.phi(0.0))
     phi_target = _checked_target(mesh, phi_target, phi0)
-    rec = sorted({float(p) for p in record_phi if phi0 <= float(p) < phi_target}) + [phi_target]
+    rec = sorted(set(_checked_records(record_phi, phi0, phi_target)) - {phi_target}) + [phi_target]
     rec_tau = [float(mesh.tau(p)) for p in rec]
     rec_tau[0] = max(rec_tau[0], 0.0)
     gs, ei = model.rigidities(stack.width, stack.thickness)
@@ -278,10 +292,23 @@ def _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_even
         # the refactorisation grows faster with the stack than the border's running cost
         refactor_every = (int((128 if network else 96) * max(1.0, np.sqrt(mesh.n_nodes / 6e4)))
                           if model.kind == "shear" else (32 if model.kind == "timoshenko" else 16))
-    if max_events is None:
-        max_events = 50 * mesh.n_constraints + 1000
+    refactor_every = integer("refactor_every", refactor_every, 1)
+    max_events = 50 * mesh.n_constraints + 1000 if max_events is None else integer("max_events", max_events, 1)
     return _Run(mesh, model, gs, ei, phi0, phi_target, tuple(rec_tau), rule, bool(network), int(max_events),
                 int(refactor_every))
+
+
+def _checked_records(record_phi, phi0, phi_target) -> list:
+    """The volume fractions of ``record_phi``, each a number from the bulky one to the target."""
+    try:
+        values = [float(p) for p in np.atleast_1d(np.asarray(record_phi, dtype=object))]
+    except (TypeError, ValueError):
+        raise InputError(f"record_phi: expected a sequence of volume fractions, got {record_phi!r}") from None
+    for p in values:
+        if not phi0 <= p <= phi_target:
+            raise InputError(f"record_phi: expected volume fractions from the bulky one ({phi0:.6g}) to "
+                             f"phi_target ({phi_target:.6g}), got {p!r}")
+    return values
 
 
 def _checked_target(mesh, phi_target, phi0) -> float:
@@ -292,16 +319,16 @@ def _checked_target(mesh, phi_target, phi0) -> float:
     if mesh.phi_solid <= phi0:
         raise InputError(f"phi_target: no volume fraction can be reached with this stack: the bulky stack "
                          f"(phi_initial = {phi0:.4g}, {1e3 * mesh.height:.4g} mm high) is already no higher than "
-                         f"two crossing bundles are thick ({1e3 * mesh.height_solid:.4g} mm), so the platens "
-                         f"cannot close on it (use more bundles or a smaller domain)")
+                         f"the thickness of two crossing bundles ({1e3 * mesh.height_solid:.4g} mm), so the "
+                         f"platens cannot close on it (use more bundles or a smaller domain)")
     if not (phi0 < phi_target < 1.0):
         raise InputError(f"phi_target: expected a volume fraction above the bulky one of the stack "
                          f"(phi_initial = {phi0:.4g}) and below 1, got {phi_target!r}")
     if phi_target >= mesh.phi_solid:
         raise InputError(f"phi_target: {phi_target!r} cannot be reached with this stack: the platens would be "
-                         f"{1e3 * float(mesh.height - mesh.tau(phi_target)):.4g} mm apart, no more than two "
-                         f"crossing bundles are thick ({1e3 * mesh.height_solid:.4g} mm); expected a volume "
-                         f"fraction below {mesh.phi_solid:.4g} (use more bundles or a smaller domain)")
+                         f"{1e3 * float(mesh.height - mesh.tau(phi_target)):.4g} mm apart, less than the thickness of "
+                         f"two crossing bundles ({1e3 * mesh.height_solid:.4g} mm); expected a volume fraction "
+                         f"below {mesh.phi_solid:.4g} (use more bundles or a smaller domain)")
     return phi_target
 
 
@@ -383,8 +410,15 @@ class _ContactPath:
         keys, y = cs.solve()
         if self.refine:
             # the operator of beams with pivoting chains is ill-conditioned (regularised rotations):
-            # one step of iterative refinement restores the exact rates
-            keys, y = cs.refine(keys, y, self._residual)
+            # one step of iterative refinement restores the exact rates; one that corrects them by
+            # more than REFINE_TOL finds an updated factorisation that lost its accuracy (its rates
+            # let loaded contacts drift into each other by nanometres): refactorise and solve again
+            keys, y1 = cs.refine(keys, y, self._residual)
+            if cs.border and y1.size and np.abs(y1 - y).max() > REFINE_TOL * np.abs(y1).max():
+                cs.refactor()
+                keys, y = cs.solve()
+                keys, y1 = cs.refine(keys, y, self._residual)
+            y = y1
         self.lam_rate[self.act] = 0.0
         ck = keys < nc
         self.act = keys[ck]

@@ -1,6 +1,7 @@
 """VTK export of a compacted stack with its contact forces, for ParaView (meshio).
 
-Each bundle is a polyline through its nodes at the altitude of its neutral fibre
+Each bundle is a chain of line cells, one per beam element (two consecutive nodes), at the
+altitude of its neutral fibre
 z = layer·e + e/2 + V (bundles are drawn unwrapped: a bundle crossing the periodic border runs
 past it). Point data: ``deflection`` (m), ``bundle``; cell data: ``bundle``, ``width``,
 ``thickness``. Loaded bundle-on-bundle contacts are written as vertex cells at the contact

@@ -45,15 +45,15 @@ def _run_paths(names) -> None:
     for name in names:
         # refactor_every=2: the refactorisation branches run too (their kernels are called from Python)
         if name == "network":
-            compact(stack, shear, 0.2, record_phi=(0.12,), refactor_every=2)
+            compact(stack, shear, 0.2, record_phi=(0.15,), refactor_every=2)
             # the LDLᵀ of the larger bases (nested dissection), which this stack's bases are too small
             # for, and its solve (the sampled mode's)
             _ldl.solve(sp.triu(sp.diags([-1.0, 2.5, -1.0], [-1, 0, 1], shape=(8, 8)), format="csc"), np.ones(8),
                        nested=True)
         elif name == "contact_space":
-            compact(stack, shear, 0.2, record_phi=(0.12,), refactor_every=2, network=False)
+            compact(stack, shear, 0.2, record_phi=(0.15,), refactor_every=2, network=False)
         elif name == "sampled":
-            compact_sampled(stack, shear, 0.2, record_phi=(0.12,), samples=4)
+            compact_sampled(stack, shear, 0.2, record_phi=(0.15,), samples=4)
         elif name == "listing":
             compact(stack, shear, 0.2, mesh=build_mesh(stack, 2e-4), rule="listing")
         else:
