@@ -60,7 +60,7 @@ SI_FACTORS: dict[str, float] = {
     # speed
     "m/s": 1.0, "mm/s": 1e-3, "cm/s": 1e-2, "µm/s": 1e-6, "mm/min": 1e-3 / 60, "m/min": 1 / 60,
     # stress, viscosity
-    "Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "bar": 1e5,
+    "Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "TPa": 1e12, "bar": 1e5,
     "Pa.s": 1.0, "mPa.s": 1e-3, "kPa.s": 1e3, "MPa.s": 1e6, "GPa.s": 1e9, "P": 0.1, "cP": 1e-3,
     # angle, fraction
     "rad": 1.0, "deg": math.pi / 180, "%": 1e-2,
@@ -106,7 +106,7 @@ KINDS: dict[str, Kind] = {
                                _units("Pa.s", "kPa.s", "MPa.s", "GPa.s"),
                                (("MPa·s", "MPa.s"),), "a friction viscosity"),
     "stress": Kind("Pa", 0.0, 1e10, dict(_PA), (("MPa", "MPa"), ("kPa", "kPa")), "a stress or pressure"),
-    "modulus": Kind("Pa", 1e3, 1e13, dict(_PA), (("GPa", "GPa"), ("MPa", "MPa")), "an elastic modulus"),
+    "modulus": Kind("Pa", 1e3, 1e13, dict(_PA, TPa=1e12), (("GPa", "GPa"), ("MPa", "MPa")), "an elastic modulus"),
     "force": Kind("N", 0.0, 1e9, _units("N", "kN", "MN"), (("kN", "kN"),), "a force"),
     "time": Kind("s", 0.0, 1e7, _units("s", "ms", "min", "h"),
                  (("milliseconds", "ms"),), "a time"),

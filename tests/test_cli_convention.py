@@ -154,6 +154,12 @@ CASES = [
     (("compact", "--n", "40", "--model", "bending", "--young", "10GPa", "--shear-modulus", "2GPa"),
      "--shear-modulus: the bending model has no shear modulus"),
     (("compact", "--n", "40", "--samples", "20"), "--samples: only --mode sampled"),
+    # two outputs onto one file (the JSON replaced the VTK, rc 0); an empty file name; a --gamma the
+    # generator refuses (the range said [0, pi])
+    (("compact", "--n", "40", "--json", "same.vtu", "--vtk", "same.vtu"), "--json: same.vtu is also the file of --vtk"),
+    (("stack", "--n", "40", "--vtk", "s.vtu", "--json", "./s.vtu"), "--json: s.vtu is also the file of --vtk"),
+    (("compact", "--n", "40", "--json", ""), "expected a file name, got an empty one"),
+    (("stack", "--n", "40", "--gamma", "2"), "outside the plausible range [0, 1.5708] rad"),
 ]
 
 
@@ -377,3 +383,18 @@ def test_no_progress_bar_carriage_returns_off_a_terminal(tmp_path):
                  cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert "\r" not in p.stderr and "fitted" in p.stdout + p.stderr
+
+
+def test_ctrl_c_offers_resume_only_for_run(monkeypatch, capsys):
+    # compact has no scene and no --resume; the hint was printed after every command
+    from smcflow.cli import main as cli_main
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(cli_main.cli, "main", interrupted)
+    for argv, hint in ((["compact", "--n", "40"], False), (["run", "scene.toml", "--out", "o"], True)):
+        with pytest.raises(SystemExit) as stop:
+            cli_main.main(argv)
+        err = capsys.readouterr().err
+        assert stop.value.code == 130 and err.startswith("error: interrupted (Ctrl-C)")
+        assert ("--resume" in err) == hint, err

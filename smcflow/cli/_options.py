@@ -126,6 +126,20 @@ def _writable_parent(path: Path) -> str | None:
     return None
 
 
+def distinct_outputs(**options) -> None:
+    """Refuse two output options (name → path, None or ``-`` when not a file) that name one file:
+    the second write would replace the first."""
+    seen = {}
+    for name, path in options.items():
+        if path is None or path == "-":
+            continue
+        key = Path(path).resolve()
+        if key in seen:
+            raise InputError(f"{name}: {path} is also the file of {seen[key]}; the second would replace the "
+                             f"first: give each its own file")
+        seen[key] = name
+
+
 class OutputFile(click.ParamType):
     """An output file: ``-`` (stdout, when ``dash``), else a path that is not a folder, whose parent
     is (or can be made) a writable folder, with one of ``suffixes`` when given. An existing file is
@@ -144,6 +158,8 @@ class OutputFile(click.ParamType):
             value = str(value)
         if self.dash and value == "-":
             return "-"
+        if not value:
+            self.fail("expected a file name, got an empty one", param, ctx)
         if value.startswith("-"):
             self.fail(f"expected a file name{' (or - for stdout)' if self.dash else ''}, got the option "
                       f"{value!r}; give the file name right after the flag", param, ctx)

@@ -10,8 +10,8 @@ from contextlib import nullcontext
 import click
 import numpy as np
 
-from smcflow.cli._options import (Count, OutputFile, allow_large_option, json_option, quantity, quiet_option,
-                                  seed_option, write_json)
+from smcflow.cli._options import (Count, OutputFile, allow_large_option, distinct_outputs, json_option, quantity,
+                                  quiet_option, seed_option, write_json)
 from smcflow.errors import InputError
 from smcflow.job_size import check_size
 
@@ -151,9 +151,11 @@ def _used_options(ctx, model_kind, young, mode) -> None:
               help="Leave out crossings of bundles this many layers apart or more (the thesis listing uses 20); "
                    "the JSON then counts the dropped crossings that interpenetrate.")
 @click.option("--vtk", type=OutputFile(suffixes=(".vtu", ".vtk"), replace=(".vtu", ".vtk")), default=None,
-              help="Write the compacted stack (.vtu, or legacy .vtk, for ParaView): bundles as polylines (point "
-                   "data deflection in m, upwards positive), loaded contacts as vertices (cell data contact_force "
-                   "in N); coordinates in m.")
+              help="Write the compacted stack (.vtu, or legacy .vtk, for ParaView): bundles as line cells, one "
+                   "per beam element, unwrapped across the periodic border (point data deflection in m, upwards "
+                   "positive; bundle), loaded contacts as vertices (cell data contact_force in N, 0 on the "
+                   "bundles' cells; bundle, width, thickness in m; a contact's point has deflection 0 and bundle "
+                   "-1); coordinates in m.")
 @click.option("--mode", type=click.Choice(["events", "sampled"]), default="events", show_default=True,
               help="events: the exact event path; sampled: the equilibria at --samples platen positions solved "
                    "directly (shear only, frictionless, same states: contact forces, platen force, deflections of "
@@ -169,15 +171,21 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
 
     The summary (--json) holds the inputs (SI), the final state (platen gap, platen force, active
     contacts and rows), the platen force against the volume fraction (curve: the bulky state, at
-    most 201 platen positions of the event table or of the samples, the final state) and the
-    statistics of the contact forces: ks_exponential is the Kolmogorov-Smirnov distance of their
-    distribution to the exponential law of the same mean, thesis Eq. (3.149) (0: exponential);
+    most 201 platen positions of the event table or of the samples, the final state), the run's
+    counts (events: every activation and release of a row, zero-length steps at degenerate points
+    included, so a run with other record points may count a few more or fewer; releases; in the
+    sampled mode positions_solved and factorizations instead; dofs, the unknowns of the bundles'
+    nodes), psi for Timoshenko (Ψ = (e/l)·√(E/G) of the mean bundle, Eq. (3.29)), the wall time
+    (seconds; solver_seconds, the compaction alone) and the statistics of the contact forces:
+    ks_exponential is the Kolmogorov-Smirnov distance of their distribution to the exponential law
+    of the same mean, thesis Eq. (3.149) (0: exponential);
     mean_contact_force_theory_N is the statistical-mechanics estimate of the mean contact force
     (smcflow.statmech.mean_contact_force), a reference, not a check of the run: on small or thin
     stacks the simulated mean can differ from it several times over (measured:
     benchmarks/results/compaction_beam_statistics.md in the repository)."""
     from smcflow.geometry import expected_crossings
     _used_options(click.get_current_context(), model_kind, young, mode)
+    distinct_outputs(**{"--vtk": vtk, "--json": json_out})
     crossings = expected_crossings(n, length, size)
     check_size(f"compacting {n} bundles (~{crossings:.3g} crossings)", 4e3 * n + 6e3 * crossings, allow_large,
                seconds=1e-3 * crossings, model="~1 ms per crossing: contact events and sparse solves",

@@ -85,7 +85,9 @@ def main(argv: list[str] | None = None) -> None:
     try:
         rv = cli.main(args=argv, prog_name="smcflow", standalone_mode=False)   # also as python -m smcflow.cli
     except (click.exceptions.Abort, KeyboardInterrupt):
-        click.echo("error: interrupted (Ctrl-C); `smcflow run SCENE --out DIR --resume` continues a run", err=True)
+        words = sys.argv[1:] if argv is None else list(argv)
+        resume = "; `smcflow run SCENE --out DIR --resume` continues the run" if words[:1] == ["run"] else ""
+        click.echo(f"error: interrupted (Ctrl-C){resume}", err=True)
         sys.exit(130)
     except _NO_ARGS_HELP as e:
         click.echo(e.format_message(), err=True)

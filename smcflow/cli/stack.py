@@ -8,8 +8,8 @@ import time
 
 import click
 
-from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputFile, allow_large_option, json_option, quantity,
-                                  quiet_option, seed_option, write_json)
+from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputFile, allow_large_option, distinct_outputs, json_option,
+                                  quantity, quiet_option, seed_option, write_json)
 from smcflow.errors import InputError
 from smcflow.job_size import check_size
 from smcflow.quantities import check
@@ -58,8 +58,8 @@ def _jsonable(d: dict) -> dict:
 @quantity("--thickness", kind="fibre", default=0.1e-3, show_default=True, help="Bundle thickness")
 @quantity("--size", kind="length", default=50e-3, show_default=True, help="Side of the periodic square")
 @seed_option()
-@quantity("--gamma", kind="angle", low=0.0, high=3.1416, default=None,
-          help="Orientations uniform on [-GAMMA, GAMMA] (default: isotropic)")
+@quantity("--gamma", kind="angle", low=0.0, high=1.5708, default=None,
+          help="Orientations uniform on [-GAMMA, GAMMA], GAMMA from 0 to pi/2 (default: isotropic)")
 @click.option("--shape", default="straight", show_default=True,
               help="straight | curved:ANGLE | folded:ANGLE (rad) | tape:WIDTH | disk:DIAMETER (m).")
 @click.option("--vtk", "vtk", type=OutputFile(suffixes=(".vtu", ".vtp"), replace=(".vtu", ".vtp")), default=None,
@@ -75,6 +75,7 @@ def command(n, length, width, thickness, size, seed, gamma, shape, vtk, plot, js
 
     from smcflow import mesostructure as ms
 
+    distinct_outputs(**{"--vtk": vtk, "--plot": plot, "--json": json_out})
     kind, value = _parse_shape(shape)
     from smcflow.geometry import expected_crossings
 
