@@ -200,6 +200,12 @@ def test_seed_and_generator_reproducible_and_sampled_dimensions():
     (dict(n=10, size=20e-3), "length"),          # longer than the domain
     (dict(n=10, gamma=0.5, orientation=lambda t: t), "orientation"),
     (dict(n=10, length=np.ones(3) * 1e-3), "length"),
+    # raw numpy/Python errors before
+    (dict(n=10, length="25mm"), "length: expected a size in m .* 25 mm is 25e-3"),
+    (dict(n=10, seed=-1), "seed: expected an integer ≥ 0"),
+    (dict(n=10, seed=1.5), "seed: expected an integer ≥ 0"),
+    (dict(n=10, seed="a"), "seed"),
+    (dict(n=10, rng=3), "rng: expected a numpy.random.Generator"),
 ])
 def test_invalid_input_raises_input_error_naming_the_parameter(kwargs, word):
     with pytest.raises(InputError, match=word):

@@ -90,7 +90,7 @@ def test_cli_shapes_and_vtk(shape, tmp_path):
 def test_cli_bad_input_is_a_clear_error_exit_2():
     r = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "stack", "--gamma", "3", "--json", "-"],
                        capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "gamma" in r.stderr and "[0, pi/2]" in r.stderr
+    assert r.returncode == 2 and "gamma" in r.stderr and "[0, 1.5708] rad" in r.stderr
     r = subprocess.run([sys.executable, "-m", "smcflow.cli.main", "stack", "--shape", "blob"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "--shape" in r.stderr

@@ -104,6 +104,8 @@ def test_disk_overlaps_and_layers():
     (lambda: generate_disk_stack(10, diameter=-1.0), "diameter"),
     (lambda: generate_disk_stack(10, diameter=60e-3, size=100e-3), "diameter"),
     (lambda: generate_disk_stack(10, thickness=0.0), "thickness"),
+    (lambda: generate_tape_stack(10, seed=-2), "seed"),
+    (lambda: generate_disk_stack(10, seed=0.5), "seed"),
 ])
 def test_shapes_invalid_input(call, word):
     with pytest.raises(InputError, match=word):

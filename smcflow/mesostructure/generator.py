@@ -18,17 +18,32 @@ from smcflow.mesostructure import _crossings
 from smcflow.mesostructure.descriptors import measure_descriptors
 from smcflow.mesostructure.orientation import sample_density, sample_isotropic, sample_uniform
 from smcflow.mesostructure.stack import Stack
+from smcflow.quantities import integer
 
 __all__ = ["generate_stack", "stack_bundles"]
 
 Size = float | np.ndarray | Callable[[np.random.Generator, int], np.ndarray]
 
 
+def random_source(rng, seed) -> np.random.Generator:
+    """``rng``, or numpy's generator seeded by ``seed`` (a whole number ≥ 0, or None: fresh entropy)."""
+    if rng is not None:
+        if not isinstance(rng, np.random.Generator):
+            raise InputError(f"rng: expected a numpy.random.Generator (numpy.random.default_rng(...)), got "
+                             f"{type(rng).__name__}")
+        return rng
+    return np.random.default_rng(None if seed is None else integer("seed", seed, 0))
+
+
 def _positive(name: str, value, n: int, rng: np.random.Generator) -> np.ndarray:
     """A bundle dimension as an array (n,): a number, an array (n,), or a sampler f(rng, n)."""
     if callable(value):
         value = value(rng, n)
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a size in m (a number, an array of {n} values or a sampler "
+                         f"f(rng, n)), got {value!r}; the API takes SI numbers: 25 mm is 25e-3") from None
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
@@ -188,8 +203,7 @@ def generate_stack(n: int, length: Size = 25e-3, width: Size = 1e-3, thickness: 
         raise InputError(f"size: expected a strictly positive domain side in m, got {size!r}")
     if gamma is not None and orientation is not None:
         raise InputError("gamma/orientation: give one orientation law, not both")
-    if rng is None:
-        rng = np.random.default_rng(seed)
+    rng = random_source(rng, seed)
     x = rng.random(n) * size
     y = rng.random(n) * size
     if gamma is not None:

@@ -29,15 +29,13 @@ from smcflow.geometry.angular_factor import angular_factor, angular_factor_cos
 from smcflow.geometry.volume_fraction import bulky_fraction_disks, bulky_fraction_tapes
 from smcflow.mesostructure import _crossings
 from smcflow.mesostructure.descriptors import measure_descriptors
-from smcflow.mesostructure.generator import check_flat
+from smcflow.mesostructure.generator import check_flat, random_source
 from smcflow.mesostructure.orientation import sample_isotropic, sample_uniform
 from smcflow.mesostructure.stack import Stack
 
 __all__ = ["polyline_vertices", "generate_polyline_stack", "generate_tape_stack", "generate_disk_stack"]
 
 
-def _rng(rng, seed):
-    return np.random.default_rng(seed) if rng is None else rng
 
 
 def _check_common(n, size, **dims):
@@ -175,7 +173,7 @@ def generate_polyline_stack(n: int, length: float = 25e-3, width: float = 1e-3, 
                          f"wide), got width {width} m > length {length} m")
     if length > size:
         raise InputError(f"length: {length} m is longer than the periodic domain (size = {size} m)")
-    rng = _rng(rng, seed)
+    rng = random_source(rng, seed)
     x = rng.random(n) * size
     y = rng.random(n) * size
     theta = sample_isotropic(rng, n) if gamma is None else sample_uniform(rng, n, gamma)
@@ -216,7 +214,7 @@ def generate_tape_stack(n: int, length: float = 25e-3, width: float = 6e-3, thic
     if np.hypot(length, width) > size:
         raise InputError(f"size: expected a periodic domain larger than the tape diagonal "
                          f"({np.hypot(length, width):.4g} m), got {size} m")
-    rng = _rng(rng, seed)
+    rng = random_source(rng, seed)
     x = rng.random(n) * size
     y = rng.random(n) * size
     theta = sample_isotropic(rng, n) if gamma is None else sample_uniform(rng, n, gamma)
@@ -279,7 +277,7 @@ def generate_disk_stack(n: int, diameter: float = 10e-3, thickness: float = 0.1e
     size = _check_common(n, size, diameter=diameter, thickness=thickness)
     if diameter > size / 2:
         raise InputError(f"diameter: expected at most half the domain side ({size / 2} m), got {diameter} m")
-    rng = _rng(rng, seed)
+    rng = random_source(rng, seed)
     xy = rng.random((n, 2)) * size
     tree = cKDTree(xy, boxsize=size)
     pairs = tree.query_pairs(float(diameter), output_type="ndarray").astype(np.int64)
