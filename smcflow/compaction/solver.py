@@ -258,9 +258,11 @@ class _Run:
 
 
 #: beams: the largest relative correction (max norm) of the rates by iterative refinement that the
-#: updated factorisation is trusted with; beyond it the operator is refactorised (on 150 Timoshenko
-#: bundles, seed 3, the gaps of loaded contacts then stay at −9e-14 m instead of −4.5e-9 m)
-REFINE_TOL = 1e-6
+#: updated factorisation is trusted with; beyond it the operator is refactorised. On 150 Timoshenko
+#: bundles (seed 3, elliptic sections) the gaps of loaded contacts then stay at −9e-14 m instead of
+#: −4.5e-9 m (1e-2: −2.4e-11 m); on the 600-bundle benchmark (Ψ = 0.3) the path refactorises 241
+#: times with 1e-3 (243 without the rule) and 1512 times with 1e-6 (40.2 s against 31.4 s)
+REFINE_TOL = 1e-3
 
 
 def _prepare(stack, model, phi_target, record_phi, mesh, rule, network, max_events, refactor_every) -> _Run:
