@@ -36,8 +36,6 @@ from smcflow.mesostructure.stack import Stack
 __all__ = ["polyline_vertices", "generate_polyline_stack", "generate_tape_stack", "generate_disk_stack"]
 
 
-
-
 def _check_common(n, size, **dims):
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n <= 0:
         raise InputError(f"n: expected a positive integer number of objects (an empty domain has no stack), got {n!r}")
