@@ -124,6 +124,8 @@ def test_bad_model_inputs():
         BeamModel("timoshenko", 1e9, -5.0)
     with pytest.raises(InputError, match="young_modulus"):
         BeamModel("bending", 1e9, None)
+    with pytest.raises(InputError, match="young_modulus: the shear model has no Young's modulus"):
+        BeamModel("shear", 1e9, 1e10)       # kept and ignored before, while the CLI refused --young
     with pytest.raises(InputError, match="model"):
         BeamModel("plate", 1e9)
     with pytest.raises(InputError, match="section"):

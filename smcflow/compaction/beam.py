@@ -67,6 +67,10 @@ class BeamModel:
             if g is None or not np.isfinite(g) or g <= 0:
                 raise InputError(f"shear_modulus: expected a strictly positive G in Pa for the {self.kind} "
                                  f"model, got {g!r}")
+        if self.kind == "shear" and self.young_modulus is not None:
+            raise InputError(f"young_modulus: the shear model has no Young's modulus (its bundles deform in "
+                             f"shear only, Eq. (3.43)), got {self.young_modulus!r}; leave it out, or use the "
+                             f"bending or timoshenko model")
         if self.kind in ("bending", "timoshenko"):
             e = self.young_modulus
             if e is None or not np.isfinite(e) or e <= 0:
