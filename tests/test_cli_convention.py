@@ -158,6 +158,7 @@ CASES = [
     # generator refuses (the range said [0, pi])
     (("compact", "--n", "40", "--json", "same.vtu", "--vtk", "same.vtu"), "--json: same.vtu is also the file of --vtk"),
     (("stack", "--n", "40", "--vtk", "s.vtu", "--json", "./s.vtu"), "--json: s.vtu is also the file of --vtk"),
+    ((*SQ, "--json", "p.png", "--plot", "p.png"), "--plot: p.png is also the file of --json"),   # every command
     (("compact", "--n", "40", "--json", ""), "expected a file name, got an empty one"),
     (("stack", "--n", "40", "--gamma", "2"), "outside the plausible range [0, 1.5708] rad"),
 ]

@@ -126,18 +126,18 @@ def _writable_parent(path: Path) -> str | None:
     return None
 
 
-def distinct_outputs(**options) -> None:
-    """Refuse two output options (name → path, None or ``-`` when not a file) that name one file:
-    the second write would replace the first."""
-    seen = {}
-    for name, path in options.items():
-        if path is None or path == "-":
-            continue
-        key = Path(path).resolve()
-        if key in seen:
-            raise InputError(f"{name}: {path} is also the file of {seen[key]}; the second would replace the "
-                             f"first: give each its own file")
-        seen[key] = name
+def _claim(path: Path, param, ctx) -> None:
+    """Refuse ``path`` if another output file of the same command already names it (the second
+    write would replace the first); the option declared later is the one named."""
+    if ctx is None or param is None:
+        return
+    params = ctx.command.params
+    for other in params:
+        q = ctx.params.get(other.name) if other is not param and isinstance(other.type, OutputFile) else None
+        if isinstance(q, Path) and q.resolve() == path.resolve():
+            (first, _), (second, value) = sorted(((other, q), (param, path)), key=lambda pv: params.index(pv[0]))
+            raise InputError(f"{second.opts[0]}: {value} is also the file of {first.opts[0]}; the second would "
+                             f"replace the first: give each its own file")
 
 
 class OutputFile(click.ParamType):
@@ -146,7 +146,8 @@ class OutputFile(click.ParamType):
     replaced only if it has one of ``replace`` suffixes and, for the suffixes smcflow marks, if
     smcflow wrote it (:func:`smcflow.ownership.missing_mark`, the one place of the marks), or, when
     ``replace`` is one kind of file, if it is such a file smcflow wrote under another name (a JSON
-    summary named ``out.txt`` by an earlier ``--json out.txt``)."""
+    summary named ``out.txt`` by an earlier ``--json out.txt``). Two output files of one command
+    may not be the same file."""
 
     name = "file"
 
@@ -181,6 +182,7 @@ class OutputFile(click.ParamType):
         why = _writable_parent(p)
         if why:
             self.fail(f"cannot write {value}: {why}", param, ctx)
+        _claim(p, param, ctx)
         return p
 
     def get_metavar(self, param, ctx=None):

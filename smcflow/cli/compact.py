@@ -10,8 +10,8 @@ from contextlib import nullcontext
 import click
 import numpy as np
 
-from smcflow.cli._options import (Count, OutputFile, allow_large_option, distinct_outputs, json_option, quantity,
-                                  quiet_option, seed_option, write_json)
+from smcflow.cli._options import (Count, OutputFile, allow_large_option, json_option, quantity, quiet_option,
+                                  seed_option, write_json)
 from smcflow.errors import InputError
 from smcflow.job_size import check_size
 
@@ -185,7 +185,6 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
     benchmarks/results/compaction_beam_statistics.md in the repository)."""
     from smcflow.geometry import expected_crossings
     _used_options(click.get_current_context(), model_kind, young, mode)
-    distinct_outputs(**{"--vtk": vtk, "--json": json_out})
     crossings = expected_crossings(n, length, size)
     check_size(f"compacting {n} bundles (~{crossings:.3g} crossings)", 4e3 * n + 6e3 * crossings, allow_large,
                seconds=1e-3 * crossings, model="~1 ms per crossing: contact events and sparse solves",

@@ -8,8 +8,8 @@ import time
 
 import click
 
-from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputFile, allow_large_option, distinct_outputs, json_option,
-                                  quantity, quiet_option, seed_option, write_json)
+from smcflow.cli._options import (PLOT_SUFFIXES, Count, OutputFile, allow_large_option, json_option, quantity,
+                                  quiet_option, seed_option, write_json)
 from smcflow.errors import InputError
 from smcflow.job_size import check_size
 from smcflow.quantities import check
@@ -75,7 +75,6 @@ def command(n, length, width, thickness, size, seed, gamma, shape, vtk, plot, js
 
     from smcflow import mesostructure as ms
 
-    distinct_outputs(**{"--vtk": vtk, "--plot": plot, "--json": json_out})
     kind, value = _parse_shape(shape)
     from smcflow.geometry import expected_crossings
 
