@@ -1,0 +1,194 @@
+"""Can an LDLᵀ of the beams' contact-space matrix replace its LU (SuperLU)?
+
+The contact-space matrix of the beam models (``smcflow.compaction._contact_space``)
+
+    M0 = [[C G Cᵀ, C N σ], [σ Nᵀ Cᵀ, −η σ]]
+
+is symmetric; the solver factorises it by SuperLU (COLAMD, partial pivoting), whose factors reach
+2.7 M non-zeros on the 600-bundle Timoshenko case at φ = 30 %. Its solves and factorisations are
+most of that case's time (``benchmarks/results/compaction_beams.md``). A symmetric LDLᵀ with static
+pivots (QDLDL's) cannot factorise M0 as it is: the translation rows have a zero diagonal (η = 0),
+and so do the rows of contacts at a bundle's first node (zero clamped flexibility). This script
+hooks the refactorisations of a run, keeps every ``--every``-th matrix M0 and its right-hand side,
+and measures three ways to an LDLᵀ beside SuperLU, on the same matrices in one process:
+
+* ``qd``: M0 made quasi-definite, −δσ added on every mode row and +δ·max diag on the zero-diagonal
+  contact rows, QDLDL (AMD), then steps of iterative refinement against M0, and GMRES(20)
+  preconditioned by that factor (at most 100 iterations, to a residual of 1e-15);
+* ``zero``: only the exactly zero diagonals regularised (the rotation rows keep their −ησ), the
+  same refinement and GMRES;
+* ``block``: M0 exactly, under a block ordering that makes every pivot definite: the contact rows
+  with a flexibility first (their AMD order), then the modes, then the zero-flexibility contacts;
+  factorised by ``smcflow.compaction._ldl``'s compiled up-looking LDLᵀ.
+
+The error is max |x − x_LU| / max |x_LU|, x_LU SuperLU's solution (residual ~1e-15).
+Writes benchmarks/results/compaction_beam_ldl.json.
+
+Usage: python benchmarks/compaction_beam_ldl.py [--n 600] [--every 20] [--deltas 1e-12 1e-10 1e-8]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import LinearOperator, gmres, splu
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from smcflow.compaction import BeamModel, _ldl, compact, warm_up  # noqa: E402
+from smcflow.compaction import _contact_space as cs  # noqa: E402
+from smcflow.mesostructure import generate_stack  # noqa: E402
+
+RESULTS = ROOT / "benchmarks" / "results"
+E_TIMO = 5.625e12        # Ψ = 0.3 for 25 × 1 × 0.1 mm bundles, G = 1 GPa (as compaction_benchmark.py)
+
+
+def captured_matrices(n: int, every: int):
+    """Run Timoshenko to φ = 30 % on n bundles (L = 50 mm √(n/600)) and keep every ``every``-th
+    factorised M0, with its base keys and right-hand side."""
+    kept, calls = [], [0]
+    original = cs.ContactSpace.refactor
+
+    def refactor(self):
+        original(self)
+        calls[0] += 1
+        if self.lu is not None and calls[0] % every == 0:
+            kept.append(dict(M=keeping_splu.last, keys=self.base_keys.copy(), nc=self.nc, b=self.b0.copy(),
+                             sigma=self.sigma[(self.base_keys[self.base_keys >= self.nc] - self.nc) // 2]))
+
+    def keeping_splu(M, **kw):
+        keeping_splu.last = M.copy()
+        return splu(M, **kw)
+
+    cs.ContactSpace.refactor = refactor
+    cs.splu = keeping_splu
+    try:
+        s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
+        r = compact(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
+    finally:
+        cs.ContactSpace.refactor, cs.splu = original, splu
+    return kept, r.events, calls[0]
+
+
+def timed(f, repeat=1):
+    best = np.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = f()
+        best = min(best, time.perf_counter() - t)
+    return out, best
+
+
+def err(x, ref):
+    return float(np.abs(x - ref).max() / np.abs(ref).max())
+
+
+def refined(solve, M, b, steps):
+    """Errors after 0 … steps refinement steps against M (returned with the last iterate)."""
+    x = solve(b)
+    out = [x]
+    for _ in range(steps):
+        x = x + solve(b - M @ x)
+        out.append(x)
+    return out
+
+
+def amd_order(A):
+    """AMD's order of A's pattern (QDLDL's, on an SPD matrix with that pattern)."""
+    import qdldl
+    n = A.shape[0]
+    B = sp.triu(abs(A) + sp.diags(np.full(n, abs(A).max() + 1.0)), format="csc")
+    return np.asarray(qdldl.Solver(B, upper=True).factors()[2], np.int64)
+
+
+def measure(c, deltas):
+    import qdldl
+    M, keys, nc, b = c["M"].tocsc(), c["keys"], c["nc"], c["b"]
+    n = M.shape[0]
+    lu, t_lu = timed(lambda: splu(M, permc_spec="COLAMD", diag_pivot_thresh=0.1, options=dict(SymmetricMode=False)))
+    x, t_lus = timed(lambda: lu.solve(b), 5)
+    d = M.diagonal()
+    mode = keys >= nc
+    zero_flex = ~mode & (d == 0)
+    scale = np.abs(d[~mode]).max()
+    row = dict(n=n, modes=int(mode.sum()), zero_flex=int(zero_flex.sum()), lu_nnz=int(lu.L.nnz + lu.U.nnz),
+               lu_factor_ms=1e3 * t_lu, lu_solve_ms=1e3 * t_lus, qd=[], zero=[])
+    for delta in deltas:
+        for kind in ("qd", "zero"):
+            reg = np.zeros(n)
+            where = mode if kind == "qd" else mode & (d == 0)
+            reg[where] = -delta * (c["sigma"] if kind == "qd" else c["sigma"][(d == 0)[mode]])
+            reg[zero_flex] = delta * scale
+            try:
+                f, t_f = timed(lambda: qdldl.Solver(sp.triu(M + sp.diags(reg), format="csc"), upper=True))
+            except Exception as e:                 # a zero pivot left
+                row[kind].append(dict(delta=delta, failed=str(e)))
+                continue
+            _, t_s = timed(lambda: f.solve(b), 5)
+            entry = dict(delta=delta, nnz=int(f.factors()[0].nnz), factor_ms=1e3 * t_f, solve_ms=1e3 * t_s,
+                         refinement_errors=[err(v, x) for v in refined(f.solve, M, b, 3)])
+            its = [0]
+            xg, _ = gmres(M, b, M=LinearOperator((n, n), matvec=f.solve), x0=f.solve(b), rtol=1e-15, atol=0.0,
+                          restart=20, maxiter=5, callback=lambda _: its.__setitem__(0, its[0] + 1),
+                          callback_type="pr_norm")
+            entry.update(gmres_iterations=its[0], gmres_error=err(xg, x))
+            row[kind].append(entry)
+    # block order: contacts with a flexibility (AMD), modes, zero-flexibility contacts
+    flex = np.flatnonzero(~mode & ~zero_flex)
+    rank = np.empty(n, np.int64)
+    rank[amd_order(M)] = np.arange(n)
+    rest = [i[np.argsort(rank[i])] for i in (np.flatnonzero(mode), np.flatnonzero(zero_flex))]
+    perm = np.concatenate([flex[amd_order(M[flex][:, flex])], *rest])
+
+    def block():
+        U = _ldl._permuted_upper(sp.triu(M, format="csc"), perm)
+        Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
+        parent, counts = _ldl._etree_counts(Ap, Ai)
+        return _ldl._numeric(Ap, Ai, U.data.astype(float), parent, counts)
+    (Lp, Li, Lx, D, ok), t_b = timed(block)
+    if ok:
+        solve = lambda rhs: _ldl._solve_factored(Lp, Li, Lx, D, perm, np.asarray(rhs, float))  # noqa: E731
+        _, t_bs = timed(lambda: solve(b), 5)
+        row["block"] = dict(nnz=int(Lx.size), factor_ms=1e3 * t_b, solve_ms=1e3 * t_bs,
+                            refinement_errors=[err(v, x) for v in refined(solve, M, b, 1)],
+                            residual=float(np.abs(b - M @ solve(b)).max() / (abs(M).max() * np.abs(x).max())))
+    else:
+        row["block"] = dict(failed="zero pivot")
+    row["lu_residual"] = float(np.abs(b - M @ x).max() / (abs(M).max() * np.abs(x).max()))
+    return row
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=600)
+    ap.add_argument("--every", type=int, default=20)
+    ap.add_argument("--deltas", type=float, nargs="*", default=[1e-12, 1e-10, 1e-8])
+    a = ap.parse_args()
+    warm_up()
+    kept, events, refactors = captured_matrices(a.n, a.every)
+    _ldl._numeric(np.zeros(2, np.int64), np.zeros(0, np.int64), np.zeros(0), -np.ones(1, np.int64),
+                  np.zeros(1, np.int64))                              # compiled (or loaded) before timing
+    rows = []
+    for c in kept:
+        rows.append(measure(c, a.deltas))
+        r = rows[-1]
+        qd = " ".join(f"{e['delta']:.0e}: " + ("failed" if "failed" in e else
+                      f"{e['nnz']} nnz {e['factor_ms']:.1f}/{e['solve_ms']:.2f} ms errors "
+                      + ",".join(f"{v:.1e}" for v in e["refinement_errors"])) for e in r["qd"])
+        print(f"n {r['n']}: LU {r['lu_nnz']} nnz {r['lu_factor_ms']:.1f}/{r['lu_solve_ms']:.2f} ms | qd {qd} | "
+              f"block {r['block']}", flush=True)
+    out = dict(n_bundles=a.n, events=events, refactorisations=refactors, every=a.every, load=os.getloadavg(),
+               matrices=rows)
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "compaction_beam_ldl.json").write_text(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
