@@ -1,4 +1,4 @@
-"""Can an LDLᵀ of the beams' contact-space matrix replace its LU (SuperLU)?
+"""Can an LDLᵀ of the beams' contact-space matrix, or a symmetric LU, replace its LU (SuperLU)?
 
 The contact-space matrix of the beam models (``smcflow.compaction._contact_space``)
 
@@ -19,7 +19,9 @@ and measures three ways to an LDLᵀ beside SuperLU, on the same matrices in one
   same refinement and GMRES;
 * ``block``: M0 exactly, under a block ordering that makes every pivot definite: the contact rows
   with a flexibility first (their AMD order), then the modes, then the zero-flexibility contacts;
-  factorised by ``smcflow.compaction._ldl``'s compiled up-looking LDLᵀ.
+  factorised by ``smcflow.compaction._ldl``'s compiled up-looking LDLᵀ;
+* ``symmetric``: SuperLU itself in its symmetric mode, M0 permuted by AMD's symmetric order (natural
+  column order, diagonal pivots preferred above a threshold of 0.1, 0.01 or 0.001 of the column).
 
 The error is max |x − x_LU| / max |x_LU|, x_LU SuperLU's solution (residual ~1e-15).
 Writes benchmarks/results/compaction_beam_ldl.json.
@@ -161,6 +163,17 @@ def measure(c, deltas):
                             residual=float(np.abs(b - M @ solve(b)).max() / (abs(M).max() * np.abs(x).max())))
     else:
         row["block"] = dict(failed="zero pivot")
+    p = amd_order(M)
+    Mp = M[p][:, p].tocsc()
+    row["symmetric"] = []
+    for threshold in (0.1, 0.01, 0.001):
+        f, t_f = timed(lambda: splu(Mp, permc_spec="NATURAL", diag_pivot_thresh=threshold,
+                                    options=dict(SymmetricMode=True)))
+        y, t_s = timed(lambda: f.solve(b[p]), 5)
+        xs = np.empty(n)
+        xs[p] = y
+        row["symmetric"].append(dict(threshold=threshold, nnz=int(f.L.nnz + f.U.nnz), factor_ms=1e3 * t_f,
+                                     solve_ms=1e3 * t_s, error=err(xs, x)))
     row["lu_residual"] = float(np.abs(b - M @ x).max() / (abs(M).max() * np.abs(x).max()))
     return row
 
