@@ -52,10 +52,14 @@ if "timoshenko_600_to_30" in d:
     L += [f"smcflow Timoshenko Ψ = 0.3, 600 bundles, 4 % → 30 %: {t['wall_s']:.1f} s, {t['events']} events, "
           f"{t['releases']} releases, max RSS {t['maxrss_mb']:.0f} MB", ""]
 L += ["fibermat 1.0.12: benchmarks/results/compaction_vs_fibermat.md", ""]
-if d.get("scale"):
-    L += ["## Scale (shear, 30 %)", "", "| N | L mm | wall s | events | max RSS MB (own process) |", "|---|---|---|---|---|"]
-    L += [f"| {s['n']} | {1e3 * s['size']:.1f} | {s['wall_s']:.1f} | {s['events']} | {s['maxrss_mb']:.0f} |" for s in d["scale"]]
-    if "scale_exponent" in d:
-        L += ["", f"fitted exponent: time ∝ N^{d['scale_exponent']:.2f}"]
+for key, title, exponent in (("scale", "shear", "scale_exponent"),
+                             ("scale_timoshenko", "Timoshenko Ψ = 0.3", "scale_timoshenko_exponent")):
+    if d.get(key):
+        L += [f"## Scale ({title}, 30 %)", "", "| N | L mm | wall s | events | max RSS MB (own process) |",
+              "|---|---|---|---|---|"]
+        L += [f"| {s['n']} | {1e3 * s['size']:.1f} | {s['wall_s']:.1f} | {s['events']} | {s['maxrss_mb']:.0f} |"
+              for s in d[key]]
+        if exponent in d:
+            L += ["", f"fitted exponent: time ∝ N^{d[exponent]:.2f}", ""]
 (R / "compaction_benchmark_table.md").write_text("\n".join(L) + "\n")
 print("\n".join(L))
