@@ -12,8 +12,8 @@ import os
 
 from smcflow.errors import InputError
 
-__all__ = ["available_memory", "MAX_SECONDS", "check_size", "check_plane_cells", "PLANE_BYTES_PER_CELL",
-           "PLANE_SECONDS_PER_CELL_STEP", "PLANE_STEPS"]
+__all__ = ["available_memory", "MAX_SECONDS", "check_size", "duration", "check_plane_cells",
+           "PLANE_BYTES_PER_CELL", "PLANE_SECONDS_PER_CELL_STEP", "PLANE_STEPS"]
 
 
 def available_memory() -> int:
@@ -36,7 +36,8 @@ def available_memory() -> int:
 MAX_SECONDS = 24 * 3600.0
 
 
-def _duration(seconds: float) -> str:
+def duration(seconds: float) -> str:
+    """A duration in words: "45 s", "3.2 min", "2.5 h", "4 days"."""
     for unit, sec in (("years", 365.25 * 86400), ("days", 86400), ("h", 3600), ("min", 60)):
         if seconds >= 2 * sec:
             return f"{seconds / sec:.3g} {unit}"
@@ -75,9 +76,9 @@ def check_size(what: str, estimate_bytes: float, allow: bool, *, seconds: float 
     too_long = seconds is not None and seconds > MAX_SECONDS
     if not (too_big or too_long):
         return
-    when = "" if seconds is None else (f" and about {_duration(seconds)} on one core"
+    when = "" if seconds is None else (f" and about {duration(seconds)} on one core"
                                        + (f" ({model})" if model else "")
-                                       + (f", more than the {_duration(MAX_SECONDS)} smcflow starts unasked"
+                                       + (f", more than the {duration(MAX_SECONDS)} smcflow starts unasked"
                                           if too_long else ""))
     raise InputError(f"{what} needs about {estimate_bytes / 1e9:.3g} GB of memory (this machine has "
                      f"{avail / 1e9:.3g} GB available){when}; {hint or 'make it smaller'}, or "

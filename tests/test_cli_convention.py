@@ -114,7 +114,7 @@ CASES = [
     (("stack", "--n", "100000000"), "--allow-large"),
     (("stack", "--n", "1e8"), "on one core (~20 µs per bundle and ~2.5 µs per crossing"),
     (("stack", "--n", "1.5"), "expected a whole number ≥ 1, got '1.5'"),
-    (("compact", "--n", "1e6"), "on one core (~1 ms per crossing"),
+    (("compact", "--n", "1e6"), "on one core (measured: "),
     (("stack", "--plot", "out/p.bmpx"), "unknown file type"),
     (("compact", "--n", "1000000"), "--allow-large"),
     (("run", "latin1.toml", "--out", "out"), "not a UTF-8 text file"),

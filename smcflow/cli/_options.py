@@ -245,7 +245,8 @@ def seed_option(default: int = 0, help: str = "Seed of the random generator (a w
 def allow_large_option():
     """``--allow-large``: run although the size estimate exceeds the machine."""
     return click.option("--allow-large", is_flag=True,
-                        help="Run although the memory estimate exceeds the memory available on this machine.")
+                        help="Run although the job looks too large for this machine: its memory estimate "
+                             "above 80 % of the memory available, or its time estimate above a day on one core.")
 
 
 def write_json(doc, target) -> str:

@@ -13,7 +13,35 @@ import numpy as np
 from smcflow.cli._options import (Count, OutputFile, allow_large_option, json_option, quantity, quiet_option,
                                   seed_option, write_json)
 from smcflow.errors import InputError
-from smcflow.job_size import check_size
+from smcflow.job_size import check_size, duration
+
+
+#: The cost of a compaction, fitted to the benchmark's runs on the project's 2-core machine (bundles
+#: 25 × 1 × 0.1 mm on L = 50 mm √(N/600), from the bulky state to φ = 30 %, Timoshenko at Ψ = 0.3):
+#: (model, mode) → (a, k, b): seconds ≈ a (crossings / 1e5)^k, bytes ≈ 4 kB per bundle + b per
+#: crossing, fitted from 1200 bundles on (the sizes that decide a refusal). The time grows faster
+#: than the crossings: Θ(N) events, each changing the rates over the whole connected network; for the
+#: beams, each a solve with an LU factor whose fill grows faster still (N^3.76 from 1200 to 2400). Measured in benchmarks/results/compaction_benchmark.json ("scale",
+#: "scale_timoshenko") and compaction_sampled.json; the bending model was measured on 600 bundles
+#: only, alternated with Timoshenko (compaction_beams.md: 4.3–5.9× its time), and takes 5× its cost.
+#: tests/test_compact_cost.py holds the estimate to those measurements.
+COST = {
+    ("shear", "events"): (16.7, 2.10, 6e3),
+    ("shear", "sampled"): (13.6, 2.33, 3e3),
+    ("timoshenko", "events"): (1884.0, 3.76, 12e3),
+    ("bending", "events"): (5.0 * 1884.0, 3.76, 12e3),
+}
+#: estimated seconds beyond which ``smcflow compact`` says how long it will take
+LONG_SECONDS = 300.0
+
+
+def cost_estimate(n: int, crossings: float, model_kind: str, mode: str = "events") -> tuple[float, float, str]:
+    """(bytes, seconds on one core, the cost model in words) of compacting ``n`` bundles with
+    ``crossings`` expected crossings (:data:`COST`; a mode the model does not have, which the run
+    refuses, is estimated as the event path)."""
+    a, k, b = COST.get((model_kind, mode), COST[(model_kind, "events")])
+    seconds = a * (crossings / 1e5) ** k
+    return 4e3 * n + b * crossings, seconds, f"measured: {duration(a)} at 1e5 crossings, growing as crossings^{k:g}"
 
 
 def _theory(model, phi, phi0, length, width, thickness):
@@ -186,9 +214,12 @@ def command(model_kind, n, length, width, thickness, size, shear_modulus, young,
     from smcflow.geometry import expected_crossings
     _used_options(click.get_current_context(), model_kind, young, mode)
     crossings = expected_crossings(n, length, size)
-    check_size(f"compacting {n} bundles (~{crossings:.3g} crossings)", 4e3 * n + 6e3 * crossings, allow_large,
-               seconds=1e-3 * crossings, model="~1 ms per crossing: contact events and sparse solves",
+    memory, seconds, cost_model = cost_estimate(n, crossings, model_kind, mode)
+    what = f"compacting {n} bundles (~{crossings:.3g} crossings)"
+    check_size(what, memory, allow_large, seconds=seconds, model=cost_model,
                hint="the crossings grow as n² (l/size)²")
+    if seconds > LONG_SECONDS and not quiet:
+        click.echo(f"{what}: about {duration(seconds)} on one core ({cost_model})", err=True)
     out = run(n, length, width, thickness, size, model_kind, shear_modulus, young, phi_target, seed,
               section=section, vtk=vtk, progress=not quiet and json_out != "-", max_layer_gap=max_layer_gap,
               mode=mode, samples=samples)
