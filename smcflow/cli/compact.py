@@ -20,10 +20,11 @@ from smcflow.job_size import check_size, duration
 #: 25 × 1 × 0.1 mm on L = 50 mm √(N/600), from the bulky state to φ = 30 %, Timoshenko at Ψ = 0.3):
 #: (model, mode) → (a, k, b): seconds ≈ a (crossings / 1e5)^k, bytes ≈ 4 kB per bundle + b per
 #: crossing, fitted from 1200 bundles on (the sizes that decide a refusal). The time grows faster
-#: than the crossings: Θ(N) events, each changing the rates over the whole connected network; for the
-#: beams, each a solve with an LU factor whose fill grows faster still (N^3.76 from 1200 to 2400). Measured in benchmarks/results/compaction_benchmark.json ("scale",
-#: "scale_timoshenko") and compaction_sampled.json; the bending model was measured on 600 bundles
-#: only, alternated with Timoshenko (compaction_beams.md: 4.3–5.9× its time), and takes 5× its cost.
+#: than the crossings: Θ(N) events, each changing the rates over the whole connected network; for
+#: the beams, each a solve with an LU factor whose fill grows faster still (N^3.76 from 1200 to 2400
+#: bundles). Measured in benchmarks/results/compaction_benchmark.json ("scale", "scale_timoshenko")
+#: and compaction_sampled.json; the bending model was measured on 600 bundles only, alternated with
+#: Timoshenko (compaction_beams.md: 4.3–5.9× its time), and takes 5× its cost.
 #: tests/test_compact_cost.py holds the estimate to those measurements.
 COST = {
     ("shear", "events"): (16.7, 2.10, 6e3),
