@@ -38,8 +38,8 @@ from scipy.sparse.linalg import splu
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _contact_bases import recording_bases  # noqa: E402
 from smcflow.compaction import BeamModel, compact  # noqa: E402
-from smcflow.compaction import _contact_space as csm  # noqa: E402
 from smcflow.compaction.beam import element_stiffness  # noqa: E402
 from smcflow.mesostructure import generate_stack  # noqa: E402
 
@@ -133,14 +133,8 @@ class DisplacementBase:
 def measure(n, kind, solver):
     """Run the contact-space path and, at each refactorisation, the displacement form beside it."""
     rows = []
-    original = csm.ContactSpace.refactor
 
-    def refactor(cs):
-        t = time.perf_counter()
-        original(cs)
-        t_cs = time.perf_counter() - t
-        if cs.lu is None:
-            return
+    def on_base(cs, _, t_cs):
         t = time.perf_counter()
         d = DisplacementBase(cs, cs.base_keys, solver)
         t_d = time.perf_counter() - t
@@ -155,12 +149,9 @@ def measure(n, kind, solver):
                          nnz_displacement=d.nnz, factor_contact_ms=1e3 * t_cs, factor_displacement_ms=1e3 * t_d,
                          solve_contact_ms=1e3 * s_cs, solve_displacement_ms=1e3 * s_d,
                          rel_diff=float(np.abs(x_cs - x_d).max() / np.abs(x_cs).max())))
-    csm.ContactSpace.refactor = refactor
-    try:
+    with recording_bases(on_base):
         s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
         compact(s, BeamModel(kind, 1e9, 5.625e12), 0.3)
-    finally:
-        csm.ContactSpace.refactor = original
     return rows
 
 

@@ -44,8 +44,8 @@ from scipy.sparse.linalg import LinearOperator, gmres, splu
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from _contact_bases import recording_bases  # noqa: E402
 from smcflow.compaction import BeamModel, _ldl, compact, warm_up  # noqa: E402
-from smcflow.compaction import _contact_space as cs  # noqa: E402
 from smcflow.mesostructure import generate_stack  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
@@ -56,26 +56,16 @@ def captured_matrices(n: int, every: int):
     """Run Timoshenko to φ = 30 % on n bundles (L = 50 mm √(n/600)) and keep every ``every``-th
     factorised M0, with its base keys and right-hand side."""
     kept, calls = [], [0]
-    original = cs.ContactSpace.refactor
 
-    def refactor(self):
-        original(self)
+    def on_base(cs, M, _):
         calls[0] += 1
-        if self.lu is not None and calls[0] % every == 0:
-            kept.append(dict(M=keeping_splu.last, keys=self.base_keys.copy(), nc=self.nc, b=self.b0.copy(),
-                             sigma=self.sigma[(self.base_keys[self.base_keys >= self.nc] - self.nc) // 2]))
+        if calls[0] % every == 0:
+            kept.append(dict(M=M, keys=cs.base_keys.copy(), nc=cs.nc, b=cs.b0.copy(),
+                             sigma=cs.sigma[(cs.base_keys[cs.base_keys >= cs.nc] - cs.nc) // 2]))
 
-    def keeping_splu(M, **kw):
-        keeping_splu.last = M.copy()
-        return splu(M, **kw)
-
-    cs.ContactSpace.refactor = refactor
-    cs.splu = keeping_splu
-    try:
+    with recording_bases(on_base):
         s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
         r = compact(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
-    finally:
-        cs.ContactSpace.refactor, cs.splu = original, splu
     return kept, r.events, calls[0]
 
 
