@@ -133,9 +133,10 @@ def measure(c, deltas):
             entry.update(gmres_iterations=its[0], gmres_error=err(xg, x))
             row[kind].append(entry)
     # block order: contacts with a flexibility (AMD), modes, zero-flexibility contacts
+    amd = amd_order(M)
     flex = np.flatnonzero(~mode & ~zero_flex)
     rank = np.empty(n, np.int64)
-    rank[amd_order(M)] = np.arange(n)
+    rank[amd] = np.arange(n)
     rest = [i[np.argsort(rank[i])] for i in (np.flatnonzero(mode), np.flatnonzero(zero_flex))]
     perm = np.concatenate([flex[amd_order(M[flex][:, flex])], *rest])
 
@@ -153,7 +154,7 @@ def measure(c, deltas):
                             residual=float(np.abs(b - M @ solve(b)).max() / (abs(M).max() * np.abs(x).max())))
     else:
         row["block"] = dict(failed="zero pivot")
-    p = amd_order(M)
+    p = amd                     # symmetric mode: SuperLU on M0 in AMD's order
     Mp = M[p][:, p].tocsc()
     row["symmetric"] = []
     for threshold in (0.1, 0.01, 0.001):
