@@ -1,0 +1,121 @@
+"""How much of a beam run would remain if the contact-space LU cost nothing?
+
+The beam models' event path (``smcflow.compaction._contact_space``) factorises its operator M0
+with SuperLU and solves with that factor twice per event (the new border slot's column and the
+iterative refinement). This script runs the Timoshenko case of ``compaction_benchmark.py``
+(Ψ = 0.3, 600 bundles, L = 50 mm, seed 0, → 30 %) in fresh processes, alternating:
+
+* ``plain``: the solver as it is (wall time only);
+* ``timed``: the same run with SuperLU's factorisations and the factor's solves timed by wrappers
+  (the solver's own calls, unchanged), after ``warm_up()``;
+
+and reports the wall time outside SuperLU: the floor of any change that only makes the LU cheaper.
+
+Usage: python benchmarks/compaction_beam_lu_share.py [--n 600] [--repeat 2]
+Writes benchmarks/results/compaction_beam_lu_share.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+E_TIMO = 5.625e12  # Ψ = (e/l)√(E/G) = 0.3, as compaction_benchmark.py
+
+
+class _TimedFactor:
+    """A SuperLU factor whose solves are timed into ``acc``."""
+
+    def __init__(self, lu, acc):
+        self.lu, self.acc = lu, acc
+
+    def solve(self, b):
+        t = time.perf_counter()
+        x = self.lu.solve(b)
+        self.acc["solve_s"] += time.perf_counter() - t
+        self.acc["solves"] += 1
+        return x
+
+
+def _timed_splu(acc):
+    from smcflow.compaction import _contact_space as csm
+    real = csm.splu
+
+    def splu(M, **kw):
+        t = time.perf_counter()
+        lu = real(M, **kw)
+        acc["factor_s"] += time.perf_counter() - t
+        acc["factorizations"] += 1
+        return _TimedFactor(lu, acc)
+
+    csm.splu = splu
+
+
+def one_run(n: int, timed: bool) -> dict:
+    """The Timoshenko run in this process (kernels from the cache)."""
+    sys.path.insert(0, str(ROOT))
+    from smcflow.compaction import BeamModel, compact, warm_up
+    from smcflow.mesostructure import generate_stack
+    warm_up()
+    acc = dict(factor_s=0.0, solve_s=0.0, factorizations=0, solves=0)
+    if timed:
+        _timed_splu(acc)
+    s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
+    t = time.perf_counter()
+    r = compact(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
+    wall = time.perf_counter() - t
+    out = dict(mode="timed" if timed else "plain", wall_s=wall, events=int(r.events),
+               refactorizations=int(r.refactorizations), platen_force_N=float(r.platen_force[-1]))
+    if timed:
+        out.update(acc, outside_lu_s=wall - acc["factor_s"] - acc["solve_s"])
+    return out
+
+
+def _loop_seconds() -> float:
+    """A Python loop of 1e7 additions: the machine's speed at the time."""
+    t = time.perf_counter()
+    s = 0
+    for i in range(10 ** 7):
+        s += i
+    return time.perf_counter() - t
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=600)
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--child", choices=["plain", "timed"], help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        print(json.dumps(one_run(args.n, args.child == "timed")))
+        return
+    runs = []
+    for _ in range(args.repeat):
+        for mode in ("plain", "timed"):
+            loop = _loop_seconds()
+            p = subprocess.run([sys.executable, __file__, "--n", str(args.n), "--child", mode],
+                               capture_output=True, text=True, check=True)
+            run = dict(json.loads(p.stdout.strip().splitlines()[-1]), loop_1e7_s=loop,
+                       at=time.strftime("%H:%M:%S", time.gmtime()))
+            print(json.dumps(run), flush=True)
+            runs.append(run)
+    timed = [r for r in runs if r["mode"] == "timed"]
+    share = [(r["factor_s"] + r["solve_s"]) / r["wall_s"] for r in timed]
+    summary = dict(n=args.n, load=os.getloadavg(), lu_share_median=float(np.median(share)),
+                   lu_share_range=[min(share), max(share)],
+                   outside_lu_fraction_median=float(1 - np.median(share)))
+    print(json.dumps(summary, indent=1))
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "compaction_beam_lu_share.json").write_text(json.dumps(dict(summary=summary, runs=runs), indent=1))
+
+
+if __name__ == "__main__":
+    main()
