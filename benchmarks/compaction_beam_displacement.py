@@ -38,10 +38,9 @@ from scipy.sparse.linalg import splu
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from _contact_bases import recording_bases  # noqa: E402
-from smcflow.compaction import BeamModel, compact  # noqa: E402
+from _contact_bases import beam_run, recording_bases  # noqa: E402
+from smcflow.compaction import BeamModel  # noqa: E402
 from smcflow.compaction.beam import element_stiffness  # noqa: E402
-from smcflow.mesostructure import generate_stack  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
 
@@ -150,8 +149,7 @@ def measure(n, kind, solver):
                          solve_contact_ms=1e3 * s_cs, solve_displacement_ms=1e3 * s_d,
                          rel_diff=float(np.abs(x_cs - x_d).max() / np.abs(x_cs).max())))
     with recording_bases(on_base):
-        s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
-        compact(s, BeamModel(kind, 1e9, 5.625e12), 0.3)
+        beam_run(n, kind)
     return rows
 
 

@@ -44,12 +44,10 @@ from scipy.sparse.linalg import LinearOperator, gmres, splu
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from _contact_bases import recording_bases  # noqa: E402
-from smcflow.compaction import BeamModel, _ldl, compact, warm_up  # noqa: E402
-from smcflow.mesostructure import generate_stack  # noqa: E402
+from _contact_bases import beam_run, recording_bases  # noqa: E402
+from smcflow.compaction import _ldl, warm_up  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results"
-E_TIMO = 5.625e12        # Ψ = 0.3 for 25 × 1 × 0.1 mm bundles, G = 1 GPa (as compaction_benchmark.py)
 
 
 def captured_matrices(n: int, every: int):
@@ -64,8 +62,7 @@ def captured_matrices(n: int, every: int):
                              sigma=cs.sigma[(cs.base_keys[cs.base_keys >= cs.nc] - cs.nc) // 2]))
 
     with recording_bases(on_base):
-        s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
-        r = compact(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
+        r, _ = beam_run(n)
     return kept, r.events, calls[0]
 
 

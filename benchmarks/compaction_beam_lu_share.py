@@ -17,6 +17,7 @@ Writes benchmarks/results/compaction_beam_lu_share.json.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import subprocess
@@ -28,50 +29,17 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
-E_TIMO = 5.625e12  # Ψ = (e/l)√(E/G) = 0.3, as compaction_benchmark.py
+sys.path.insert(0, str(ROOT))
 
-
-class _TimedFactor:
-    """A SuperLU factor whose solves are timed into ``acc``."""
-
-    def __init__(self, lu, acc):
-        self.lu, self.acc = lu, acc
-
-    def solve(self, b):
-        t = time.perf_counter()
-        x = self.lu.solve(b)
-        self.acc["solve_s"] += time.perf_counter() - t
-        self.acc["solves"] += 1
-        return x
-
-
-def _timed_splu(acc):
-    from smcflow.compaction import _contact_space as csm
-    real = csm.splu
-
-    def splu(M, **kw):
-        t = time.perf_counter()
-        lu = real(M, **kw)
-        acc["factor_s"] += time.perf_counter() - t
-        acc["factorizations"] += 1
-        return _TimedFactor(lu, acc)
-
-    csm.splu = splu
+from _contact_bases import beam_run, timing_lu  # noqa: E402
+from smcflow.compaction import warm_up  # noqa: E402
 
 
 def one_run(n: int, timed: bool) -> dict:
     """The Timoshenko run in this process (kernels from the cache)."""
-    sys.path.insert(0, str(ROOT))
-    from smcflow.compaction import BeamModel, compact, warm_up
-    from smcflow.mesostructure import generate_stack
     warm_up()
-    acc = dict(factor_s=0.0, solve_s=0.0, factorizations=0, solves=0)
-    if timed:
-        _timed_splu(acc)
-    s = generate_stack(n, 25e-3, 1e-3, 0.1e-3, 50e-3 * np.sqrt(n / 600), seed=0)
-    t = time.perf_counter()
-    r = compact(s, BeamModel("timoshenko", 1e9, E_TIMO), 0.3)
-    wall = time.perf_counter() - t
+    with timing_lu() if timed else contextlib.nullcontext() as acc:
+        r, wall = beam_run(n)
     out = dict(mode="timed" if timed else "plain", wall_s=wall, events=int(r.events),
                refactorizations=int(r.refactorizations), platen_force_N=float(r.platen_force[-1]))
     if timed:
