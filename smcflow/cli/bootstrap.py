@@ -41,8 +41,8 @@ def command(cache: Path | None, solvers_dir: Path | None, no_build: bool, force:
     # do it here, once, rather than in a user's first `smcflow compact`
     from smcflow.compaction import warm_up
     if not quiet:
-        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, about half a "
-                   "minute; seconds when cached)", err=to_err)
+        click.echo("[smcflow bootstrap] compiling compaction kernels (once after a fresh clone, half a minute to "
+                   "a minute or more with the machine's speed; seconds when cached)", err=to_err)
     seconds = warm_up(processes=2)
     if not quiet:
         click.echo(f"[smcflow bootstrap] compaction kernels ready ({seconds:.1f} s)", err=to_err)
