@@ -137,12 +137,7 @@ def measure(c, deltas):
     rest = [i[np.argsort(rank[i])] for i in (np.flatnonzero(mode), np.flatnonzero(zero_flex))]
     perm = np.concatenate([flex[amd_order(M[flex][:, flex])], *rest])
 
-    def block():
-        U = _ldl._permuted_upper(sp.triu(M, format="csc"), perm)
-        Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
-        parent, counts = _ldl._etree_counts(Ap, Ai)
-        return _ldl._numeric(Ap, Ai, U.data.astype(float), parent, counts)
-    (Lp, Li, Lx, D, ok), t_b = timed(block)
+    (Lp, Li, Lx, D, ok), t_b = timed(lambda: _ldl._numeric(*_ldl._symbolic(sp.triu(M, format="csc"), perm)))
     if ok:
         solve = lambda rhs: _ldl._solve_factored(Lp, Li, Lx, D, perm, np.asarray(rhs, float))  # noqa: E731
         _, t_bs = timed(lambda: solve(b), 5)

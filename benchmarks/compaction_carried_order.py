@@ -87,13 +87,6 @@ def carried_order(K, items, unknown, rank, parent):
     return np.argsort(r, kind="stable").astype(np.int64)
 
 
-def _symbolic(K, perm):
-    U = _ldl._permuted_upper(K, perm)
-    Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
-    parent, counts = _ldl._etree_counts(Ap, Ai)
-    return Ap, Ai, U.data.astype(float), parent, counts
-
-
 def _numeric_seconds(sym):
     t = time.perf_counter()
     _ldl._numeric(*sym)
@@ -125,13 +118,13 @@ def main():
         t = time.perf_counter()
         fresh = _ldl.nested_dissection(K)
         t_metis = time.perf_counter() - t
-        sym = _symbolic(K, fresh)
+        sym = _ldl._symbolic(K, fresh)
         row = dict(unknowns=n, metis_s=t_metis, metis_nnz=int(sym[4].sum()), metis_numeric_s=_numeric_seconds(sym))
         if prev:
             t = time.perf_counter()
             perm = carried_order(K, items, unknown, prev["rank"], prev["parent"])
             row["carried_s"] = time.perf_counter() - t
-            sym_c = _symbolic(K, perm)
+            sym_c = _ldl._symbolic(K, perm)
             row["carried_nnz"], row["carried_numeric_s"] = int(sym_c[4].sum()), _numeric_seconds(sym_c)
             row["new_unknowns"] = int(n - np.unique(unknown[(unknown >= 0) & np.isfinite(prev["rank"][items])]).size)
         pinv = np.empty(n, np.int64)

@@ -54,7 +54,7 @@ from smcflow.compaction import _network as nw  # noqa: E402
 from smcflow.compaction import _network_path as npath  # noqa: E402
 from smcflow.compaction import _policy as pol  # noqa: E402
 from smcflow.compaction import solver as sv  # noqa: E402
-from smcflow.compaction._ldl import _etree_counts, _permuted_upper, nested_dissection  # noqa: E402
+from smcflow.compaction._ldl import _symbolic, nested_dissection  # noqa: E402
 from smcflow.mesostructure import generate_stack  # noqa: E402
 
 BYTES_PER_NONZERO = 12          # float64 value + int32 row index
@@ -97,9 +97,7 @@ def record(n: int) -> tuple[dict, object, sp.csc_matrix]:
 def fill(K: sp.csc_matrix, perm: np.ndarray) -> int:
     """nnz of the strictly lower LDLᵀ factor of the symmetric matrix whose upper triangle is K,
     under the ordering ``perm`` (new → old): the column counts of the solver's own factorisation."""
-    U = _permuted_upper(K, perm)
-    _, counts = _etree_counts(U.indptr.astype(np.int64), U.indices.astype(np.int64))
-    return int(counts.sum())
+    return int(_symbolic(K, perm)[4].sum())
 
 
 def orderings(K: sp.csc_matrix, net) -> dict:

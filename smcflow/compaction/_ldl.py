@@ -94,14 +94,20 @@ def factor_nested(K_upper: sp.csc_matrix):
 def _factor_arrays(K_upper):
     """The factors of :func:`factor_nested` as arrays: L's (Lp, Li, Lx) (CSC), D, perm."""
     perm = nested_dissection(K_upper)
-    U = _permuted_upper(K_upper, perm)
-    Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
-    parent, counts = _etree_counts(Ap, Ai)
-    Lp, Li, Lx, D, ok = _numeric(Ap, Ai, U.data.astype(float), parent, counts)
+    Lp, Li, Lx, D, ok = _numeric(*_symbolic(K_upper, perm))
     if not ok:
         raise ConvergenceError("shear network: zero pivot in the LDLᵀ factorisation of the base Laplacian "
                                "(a cluster of bundles held by no platen)")
     return Lp, Li, Lx, D, perm
+
+
+def _symbolic(K_upper: sp.csc_matrix, perm: np.ndarray):
+    """The symbolic LDLᵀ of K under the ordering ``perm`` (new → old): the permuted upper triangle
+    (Ap, Ai, Ax), the elimination tree and L's column counts, the arguments of :func:`_numeric`."""
+    U = _permuted_upper(K_upper, perm)
+    Ap, Ai = U.indptr.astype(np.int64), U.indices.astype(np.int64)
+    parent, counts = _etree_counts(Ap, Ai)
+    return Ap, Ai, U.data.astype(float), parent, counts
 
 
 @kernel
